@@ -1,0 +1,50 @@
+# vgdr — the virtual gravitational displacement rheometer.
+cmake_minimum_required(VERSION 3.25)
+project(vgdr VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(VGDR_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(VGDR_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(VGDR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VGDR_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+include(cmake/Dependencies.cmake)
+include(cmake/VgdrModule.cmake)
+
+# Warnings apply to our targets only (vgdr_warnings is linked privately by every module).
+add_library(vgdr_warnings INTERFACE)
+target_compile_options(vgdr_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${VGDR_WERROR}>:-Werror>)
+if(VGDR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Version string recorded in every results summary.
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE VGDR_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT VGDR_GIT_DESCRIBE)
+  set(VGDR_GIT_DESCRIBE "unknown")
+endif()
+
+# Module libraries; dependency direction: dsp, rig, particles <- coupling <- scenarios.
+add_subdirectory(dsp)
+add_subdirectory(rig)
+add_subdirectory(particles)
+add_subdirectory(coupling)
+add_subdirectory(scenarios)
+
+if(VGDR_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(VGDR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+vgdr_module(vgdr_rig DEPS SUNDIALS::cvode Eigen3::Eigen)
