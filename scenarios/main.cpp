@@ -1,7 +1,100 @@
-// vgdr command line: see `vgdr --help`.
+// vgdr command line (CLI11). Every subcommand's work lives in scenarios/commands.h; this file only
+// declares the flags and their help texts.
 #include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "scenarios/commands.h"
+#include "scenarios/version.h"
+
+namespace {
+void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
+  cmd.add_option("--band", o.band, "pass band lo:hi in Hz (the GDR method uses 0.1:5)")->capture_default_str();
+  cmd.add_option("--filter", o.filter,
+                 "brick-wall: zero every FFT bin outside the band (the paper's filter); "
+                 "butterworth: zero-phase Butterworth band-pass")
+      ->check(CLI::IsMember({"brick-wall", "butterworth"}))
+      ->capture_default_str();
+  cmd.add_option("--order", o.butterworth_order, "Butterworth prototype order (with --filter butterworth)")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  cmd.add_option("--spectrum", o.spectrum, "power spectrum estimate: periodogram or welch (Hann, 50 % overlap)")
+      ->check(CLI::IsMember({"periodogram", "welch"}))
+      ->capture_default_str();
+  cmd.add_option("--density-kg-m3", o.density_kg_m3,
+                 "bulk density: divide the weight signal by density*g to get a 'volume' signal (as the paper)");
+  cmd.add_option("--bed-mass-kg", o.bed_mass_kg,
+                 "mass of powder in the drum; RSD = SD of the filtered signal / bed weight "
+                 "(without it: / mean raw reading, with a warning)");
+  cmd.add_option("--sample-rate", o.sample_rate_hz, "sample rate in Hz, for files without a time_s column");
+  cmd.add_option("--calibration", o.calibration,
+                 "for raw ADC counts: N_per_count[:offset_counts], load_N = (counts - offset) * N_per_count");
+  cmd.add_option("--load-column", o.load_column, "which load column to analyse when the file has several");
+  cmd.add_option("--unit", o.unit, "unit of the load column when its name does not say (N, kg, lbf, counts)")
+      ->check(CLI::IsMember({"N", "kg", "lbf", "counts"}));
+  cmd.add_option("--peaks", o.n_peaks, "number of spectral peaks to list")->capture_default_str();
+}
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"vgdr - the virtual gravitational displacement rheometer"};
+  using namespace vgdr::scenarios;
+  CLI::App app{
+      "vgdr - the virtual gravitational displacement rheometer (GDR).\n"
+      "Analyse load-cell recordings of a rotating drum exactly as the GDR method prescribes\n"
+      "(FFT, keep 0.1-5 Hz, inverse FFT, RSD; flow index = mean RSD over 5, 10, 15, 20 rpm)."};
+  app.set_version_flag("--version", std::string(vgdr::kVersion) + " (" + vgdr::kGitDescribe + ")");
+  app.require_subcommand(1);
+
+  AnalyzeCliOptions an;
+  std::string rec_path;
+  std::string an_out;
+  auto* analyze = app.add_subcommand("analyze",
+                                     "analyse one load-cell recording (CSV: time_s,load_N|load_kg|load_lbf|"
+                                     "load_counts, or one/two columns with --sample-rate)");
+  analyze->add_option("recording", rec_path, "recording file (CSV)")->required()->check(CLI::ExistingFile);
+  analyze->add_option("--out", an_out, "results folder (default: results/analyze-<file name>)");
+  add_analysis_flags(*analyze, an);
+  analyze->footer(
+      "Writes summary.json (SD, RSD, peaks, avalanche statistics, band, sample rate, record length,\n"
+      "warnings), spectrum.csv, filtered.csv, spectrum.png and signal.png. Example:\n"
+      "  vgdr analyze lactose_15rpm.csv --bed-mass-kg 2.0 --out results/lactose15");
+
+  AnalyzeCliOptions fi;
+  std::vector<std::string> fi_files;
+  std::vector<double> fi_rpm;
+  std::string fi_out = "results/flow-index";
+  auto* flow = app.add_subcommand("flow-index", "flow index from recordings at 5, 10, 15 and 20 rpm");
+  flow->add_option("recordings", fi_files, "one recording per speed")->required()->check(CLI::ExistingFile);
+  flow->add_option("--rpm", fi_rpm, "speeds of the recordings, in order (default: '# speed_rpm' in each file)")
+      ->delimiter(',');
+  flow->add_option("--out", fi_out, "results folder")->capture_default_str();
+  add_analysis_flags(*flow, fi);
+
+  std::string demo_out;
+  double demo_rpm = 15.0, demo_duration = 100.0;
+  std::uint64_t demo_seed = 1;
+  auto* demo = app.add_subcommand("demo-recording",
+                                  "write a demonstration recording with known content (avalanche sawtooth, "
+                                  "20 Hz mode, drum wobble, 180 Hz vibration, noise)");
+  demo->add_option("out", demo_out, "CSV file to write")->required();
+  demo->add_option("--rpm", demo_rpm, "drum speed")->check(CLI::PositiveNumber)->capture_default_str();
+  demo->add_option("--duration-s", demo_duration, "record length")->check(CLI::PositiveNumber)->capture_default_str();
+  demo->add_option("--seed", demo_seed, "random seed")->capture_default_str();
+
   CLI11_PARSE(app, argc, argv);
+  try {
+    if (*analyze) {
+      if (an_out.empty()) an_out = "results/analyze-" + std::filesystem::path(rec_path).stem().string();
+      return run_analyze(rec_path, an, an_out);
+    }
+    if (*flow) {
+      std::vector<std::filesystem::path> files(fi_files.begin(), fi_files.end());
+      return run_flow_index(files, fi_rpm, fi, fi_out);
+    }
+    if (*demo) return run_demo_recording(demo_out, demo_rpm, demo_duration, demo_seed);
+  } catch (const std::exception& e) {
+    std::cerr << "vgdr: error: " << e.what() << '\n';
+    return 2;
+  }
   return 0;
 }

@@ -9,6 +9,12 @@ foreach(module dsp rig particles coupling scenarios)
       VGDR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
       VGDR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       VGDR_BINARY="$<TARGET_FILE:vgdr>")
-    gtest_discover_tests(vgdr_${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    if(module STREQUAL "scenarios")
+      set(label cli)  # end-to-end tests of the vgdr command
+      add_dependencies(vgdr_${module}_tests vgdr)
+    else()
+      set(label unit)
+    endif()
+    gtest_discover_tests(vgdr_${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${label})
   endif()
 endforeach()

@@ -1,0 +1,51 @@
+// A small writer of gnuplot data + script that renders PNG plots (pngcairo terminal).
+// The data file and the script are kept beside the PNG so a user can restyle a figure.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vgdr::scenarios {
+
+struct PlotSeries {
+  std::string title;
+  std::vector<double> x;
+  std::vector<double> y;
+  std::string style = "lines";  // gnuplot style: "lines", "points", "linespoints", "impulses"
+  std::string color;            // e.g. "#1f77b4"; empty: gnuplot's default cycle
+  double line_width = 1.5;
+  bool second_y_axis = false;   // plot against y2 (right axis)
+  // Optional symmetric error bars (same length as y) drawn with "yerrorlines".
+  std::vector<double> y_error;
+};
+
+struct PlotLabel {
+  double x = 0.0;
+  double y = 0.0;
+  std::string text;
+};
+
+struct PlotSpec {
+  std::string title;
+  std::string x_label;
+  std::string y_label;
+  std::string y2_label;
+  bool log_x = false;
+  bool log_y = false;
+  std::optional<std::pair<double, double>> x_range;
+  std::optional<std::pair<double, double>> y_range;
+  std::vector<std::pair<double, double>> shaded_x_bands;  // e.g. the pass band [f_lo, f_hi]
+  std::string shaded_band_title;                          // legend text for the shaded band
+  std::vector<PlotLabel> labels;                          // e.g. peak annotations
+  std::vector<PlotSeries> series;
+  int width_px = 1200;
+  int height_px = 700;
+};
+
+// Writes <stem>.dat, <stem>.gp and renders <stem>.png in `folder`. Returns an empty string on
+// success, else a warning (gnuplot missing or failed) — the data and script are written anyway.
+std::string write_plot(const std::filesystem::path& folder, const std::string& stem, const PlotSpec& spec);
+
+}  // namespace vgdr::scenarios
