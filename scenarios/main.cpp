@@ -2,9 +2,14 @@
 // declares the flags and their help texts.
 #include <CLI/CLI.hpp>
 
+#include <cstdio>
 #include <iostream>
 
+#include "scenarios/results_dir.h"
+
 #include "scenarios/commands.h"
+#include "scenarios/run_command.h"
+#include "scenarios/scenario.h"
 #include "scenarios/version.h"
 
 namespace {
@@ -81,6 +86,22 @@ int main(int argc, char** argv) {
   demo->add_option("--duration-s", demo_duration, "record length")->check(CLI::PositiveNumber)->capture_default_str();
   demo->add_option("--seed", demo_seed, "random seed")->capture_default_str();
 
+  std::string check_file;
+  auto* check = app.add_subcommand("check", "validate a scenario file without running it");
+  check->add_option("scenario", check_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+
+  std::string run_file, run_out;
+  RunOptions run_opts;
+  auto* run = app.add_subcommand("run", "run a scenario (default: the built-in default virtual GDR experiment)");
+  run->add_option("scenario", run_file, "scenario file (TOML); see docs/scenario-reference.md")
+      ->check(CLI::ExistingFile);
+  run->add_option("--out", run_out, "results folder (default: results/<scenario name>)");
+  run->add_flag("--quiet", run_opts.quiet, "no progress line on stderr");
+
+  std::string ref_out;
+  auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
+  ref->add_option("--out", ref_out, "write to this file instead of stdout");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*analyze) {
@@ -92,6 +113,28 @@ int main(int argc, char** argv) {
       return run_flow_index(files, fi_rpm, fi, fi_out);
     }
     if (*demo) return run_demo_recording(demo_out, demo_rpm, demo_duration, demo_seed);
+    if (*check) {
+      const Scenario sc = read_scenario(check_file);
+      std::printf("%s: ok (%s, %g rpm, %g s record)\n", check_file.c_str(), sc.run.kind.c_str(), sc.run.speed_rpm,
+                  sc.run.record_duration_s);
+      return 0;
+    }
+    if (*run) {
+      const Scenario sc = run_file.empty() ? default_scenario() : read_scenario(run_file);
+      if (run_out.empty()) {
+        run_out = "results/" + (run_file.empty() ? std::string("default") : std::filesystem::path(run_file).stem().string());
+      }
+      return run_scenario(sc, run_out, run_opts);
+    }
+    if (*ref) {
+      const std::string md = scenario_reference_markdown();
+      if (ref_out.empty()) {
+        std::fwrite(md.data(), 1, md.size(), stdout);
+      } else {
+        write_file_atomically(ref_out, md);
+      }
+      return 0;
+    }
   } catch (const std::exception& e) {
     std::cerr << "vgdr: error: " << e.what() << '\n';
     return 2;

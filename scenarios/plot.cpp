@@ -47,7 +47,7 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
   g << "set terminal pngcairo size " << spec.width_px << "," << spec.height_px
     << " enhanced font 'Sans,12'\n";
   g << "set output " << quote(png.filename().string()) << "\n";
-  g << "set title " << quote(spec.title) << "\n";
+  g << "set title " << quote(spec.title) << " noenhanced\n";
   g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";
   if (!spec.y2_label.empty()) g << "set y2label " << quote(spec.y2_label) << "\nset y2tics\nset ytics nomirror\n";
   g << "set grid\nset key outside bottom center horizontal\n";
@@ -85,7 +85,7 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
     g << " lw " << ser.line_width;
     if (!ser.color.empty()) g << " lc rgb " << quote(ser.color);
     if (ser.second_y_axis) g << " axes x1y2";
-    g << " title " << quote(ser.title);
+    g << " title " << quote(ser.title) << " noenhanced";
   }
   g << "\n";
   {

@@ -200,6 +200,21 @@ void TableReader::number_list(std::string_view key, std::vector<double>& field, 
   field = std::move(out);
 }
 
+void TableReader::point_xz(std::string_view key, double& x, double& z, Range range, std::string_view unit,
+                           std::string_view description) {
+  if (documenting()) {
+    record(key, "[x, z]", std::string(unit), "each in " + range.describe(),
+           "[" + format_number(x) + ", " + format_number(z) + "]", description);
+    return;
+  }
+  if (!find(key)) return;
+  std::vector<double> v;
+  number_list(key, v, range, unit, description);
+  if (v.size() != 2) fail(key, "expected a list of two numbers [x, z], got " + std::to_string(v.size()));
+  x = v[0];
+  z = v[1];
+}
+
 TableReader TableReader::table(std::string_view key) {
   if (documenting()) return TableReader(docs_, full_key(key));
   const toml::value* v = find(key);

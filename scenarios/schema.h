@@ -72,6 +72,9 @@ class TableReader {
   // A list of numbers, each within `range`.
   void number_list(std::string_view key, std::vector<double>& field, Range range, std::string_view unit,
                    std::string_view description);
+  // A point in the x-z plane as a two-element list [x, z], each element within `range`.
+  void point_xz(std::string_view key, double& x, double& z, Range range, std::string_view unit,
+                std::string_view description);
   // An optional number: absent keeps std::nullopt.
   void optional_number(std::string_view key, std::optional<double>& field, Range range,
                        std::string_view unit, std::string_view description);

@@ -1,0 +1,150 @@
+#include "scenarios/scenario.h"
+
+#include <regex>
+#include <sstream>
+
+#include "scenarios/rig_schema.h"
+
+namespace vgdr::scenarios {
+namespace {
+
+void bind_run(TableReader t, RunSection& r) {
+  t.choice("kind", r.kind, {"gdr", "empty_cylinder"},
+           "gdr: cohesive DEM bed coupled to the rig; empty_cylinder: the rig alone, no powder");
+  t.text("name", r.name, "free text recorded in the summary");
+  t.integer("seed", r.seed, 0, std::numeric_limits<std::int64_t>::max(),
+            "seed of every random source (same seed, same result)");
+  t.number("speed_rpm", r.speed_rpm, Range::open_closed(0.0, 60.0), "rpm", "drum speed set point");
+  t.number("conditioning_revolutions", r.conditioning_revolutions, Range::non_negative(), "rev",
+           "drum revolutions run before recording starts (the paper waits 5 min)");
+  t.number("record_duration_s", r.record_duration_s, Range::positive(), "s", "recorded length (paper: 100 s)");
+  t.finish();
+}
+
+void bind_analysis(TableReader t, AnalysisSection& a) {
+  t.number("band_lo_hz", a.band_lo_hz, Range::positive(), "Hz", "low edge of the pass band (paper: 0.1 Hz)");
+  t.number("band_hi_hz", a.band_hi_hz, Range::positive(), "Hz", "high edge of the pass band (paper: 5 Hz)");
+  t.choice("filter", a.filter, {"brick-wall", "butterworth"},
+           "brick-wall: zero FFT bins outside the band (paper); butterworth: zero-phase IIR");
+  t.integer("butterworth_order", a.butterworth_order, 1, 20, "Butterworth prototype order");
+  t.choice("spectrum", a.spectrum, {"periodogram", "welch"}, "power spectrum estimate");
+  t.optional_number("density_kg_m3", a.density_kg_m3, Range::positive(), "kg/m^3",
+                    "bulk density: analyse weight/(density g) as a volume signal, as the paper");
+  t.integer("n_peaks", a.n_peaks, 1, 1000, "spectral peaks listed in the summary");
+  t.finish();
+}
+
+void bind_output(TableReader t, OutputSection& o) {
+  t.number("vtk_interval_s", o.vtk_interval_s, Range::non_negative(), "s",
+           "simulated time between VTK snapshots of particles and walls (0 = none)");
+  t.number("checkpoint_interval_s", o.checkpoint_interval_s, Range::non_negative(), "s",
+           "simulated time between checkpoints (0 = none)");
+  t.integer("plot_max_points", o.plot_max_points, 100, 10'000'000, "points per time-series plot (min/max decimated)");
+  t.finish();
+}
+
+// Binds every section; `root` is a reader of the whole file or a documenting reader.
+void bind_all(TableReader& root, Scenario& s) {
+  bind_run(root.table("run"), s.run);
+  bind_analysis(root.table("analysis"), s.analysis);
+  bind_rig(root.table("rig"), s.rig);
+  bind_output(root.table("output"), s.output);
+  root.finish();
+}
+
+// Maps a module's validation message (which names a field like "load_cell.stiffness_N_m") back to
+// the file and line of that key under `section`.
+[[noreturn]] void rethrow_located(const std::invalid_argument& e, const toml::value& root, const std::string& file,
+                                  const std::string& section) {
+  const std::string msg = e.what();
+  static const std::regex field(R"(([a-z_]+(?:\.[a-zA-Z0-9_]+)+|[a-z]+_[a-zA-Z0-9_]+))");
+  std::smatch m;
+  std::string where = file;
+  if (std::regex_search(msg, m, field)) {
+    where = locate_key(root, file, section + "." + m[1].str());
+    if (where == file) where = locate_key(root, file, section);
+    throw ScenarioError(where + ": [" + section + "] " + msg);
+  }
+  throw ScenarioError(file + ": [" + section + "] " + msg);
+}
+
+void validate_analysis(const AnalysisSection& a, const toml::value& root, const std::string& file) {
+  if (!(a.band_hi_hz > a.band_lo_hz)) {
+    throw ScenarioError(locate_key(root, file, "analysis.band_hi_hz") + ": key 'analysis.band_hi_hz': value " +
+                        format_number(a.band_hi_hz) + " must be greater than analysis.band_lo_hz = " +
+                        format_number(a.band_lo_hz));
+  }
+}
+}  // namespace
+
+dsp::AnalysisOptions analysis_options(const AnalysisSection& a) {
+  dsp::AnalysisOptions o;
+  o.band_lo_hz = a.band_lo_hz;
+  o.band_hi_hz = a.band_hi_hz;
+  o.filter = a.filter == "butterworth" ? dsp::FilterKind::butterworth : dsp::FilterKind::brickwall;
+  o.butterworth.order = a.butterworth_order;
+  o.spectrum_method = a.spectrum == "welch" ? dsp::SpectrumMethod::welch : dsp::SpectrumMethod::periodogram;
+  o.density_kg_m3 = a.density_kg_m3;
+  o.n_peaks = static_cast<std::size_t>(a.n_peaks);
+  return o;
+}
+
+Scenario default_scenario() {
+  Scenario s;
+  s.file = "(built-in defaults)";
+  return s;
+}
+
+Scenario read_scenario(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  const toml::value root = parse_toml_file(file);
+  Scenario s = default_scenario();
+  s.file = file;
+  TableReader reader(root, file, "");
+  bind_all(reader, s);
+  s.rig.drive.speed_rpm = s.run.speed_rpm;
+  validate_analysis(s.analysis, root, file);
+  try {
+    rig::validate(s.rig);
+  } catch (const std::invalid_argument& e) {
+    if (std::string(e.what()).find("speed_rpm") != std::string::npos) {
+      throw ScenarioError(locate_key(root, file, "run.speed_rpm") + ": key 'run.speed_rpm': " + e.what());
+    }
+    rethrow_located(e, root, file, "rig");
+  }
+  try {
+    dsp::validate(analysis_options(s.analysis));
+  } catch (const std::invalid_argument& e) {
+    rethrow_located(e, root, file, "analysis");
+  }
+  return s;
+}
+
+std::string scenario_reference_markdown() {
+  std::vector<FieldDoc> docs;
+  Scenario s = default_scenario();
+  TableReader reader(&docs, "");
+  bind_all(reader, s);
+  std::ostringstream md;
+  md << "# Scenario file reference\n\n"
+        "Generated by `vgdr scenario-reference` from the code that reads scenario files; a test checks\n"
+        "that this file matches, so it cannot drift. Every key is optional: an absent key keeps the\n"
+        "default shown. Unknown keys, wrong types and out-of-range values are errors naming the file,\n"
+        "line, key, value and allowed range. Units are SI (rpm only for drum speeds).\n";
+  std::string section = "\x01";
+  for (const auto& d : docs) {
+    const auto dot = d.key.rfind('.');
+    const std::string sec = dot == std::string::npos ? "" : d.key.substr(0, dot);
+    if (sec != section) {
+      section = sec;
+      md << "\n## [" << (sec.empty() ? "top level" : sec) << "]\n\n"
+         << "| key | type | unit | allowed | default | description |\n|---|---|---|---|---|---|\n";
+    }
+    const std::string key = dot == std::string::npos ? d.key : d.key.substr(dot + 1);
+    md << "| `" << key << "` | " << d.type << " | " << d.unit << " | " << d.range << " | `" << d.default_value
+       << "` | " << d.description << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace vgdr::scenarios
