@@ -11,9 +11,18 @@ namespace vgdr::scenarios {
 namespace fs = std::filesystem;
 
 namespace {
+// A hidden sibling name: ".<name>.<tag>-<pid>-<ticks>" (built by appends: GCC 12 warns falsely
+// on chains of operator+ here).
+std::string hidden_name(const fs::path& p, const char* tag);
+
 std::string unique_suffix() {
   const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
   return std::to_string(::getpid()) + "-" + std::to_string(ticks);
+}
+std::string hidden_name(const fs::path& p, const char* tag) {
+  std::string s(".");
+  s.append(p.filename().string()).append(".").append(tag).append("-").append(unique_suffix());
+  return s;
 }
 }  // namespace
 
@@ -29,7 +38,7 @@ ResultsDir::ResultsDir(fs::path final_dir) : final_(std::move(final_dir)) {
   if (fs::exists(final_) && !fs::is_directory(final_)) {
     throw std::runtime_error("results folder '" + final_.string() + "' exists and is not a folder");
   }
-  staging_ = parent / ("." + final_.filename().string() + ".tmp-" + unique_suffix());
+  staging_ = parent / hidden_name(final_, "tmp");
   fs::create_directory(staging_, ec);
   if (ec || ::access(staging_.c_str(), W_OK) != 0) {
     throw std::runtime_error("results folder '" + final_.string() + "': parent folder '" + parent.string() +
@@ -50,8 +59,7 @@ void ResultsDir::commit() {
   if (committed_) return;
   fs::path old;
   if (fs::exists(final_)) {
-    old = final_.parent_path() / ("." + final_.filename().string() + ".old-" + unique_suffix());
-    if (final_.parent_path().empty()) old = fs::path("." + final_.filename().string() + ".old-" + unique_suffix());
+    old = final_.parent_path() / hidden_name(final_, "old");
     fs::rename(final_, old);
   }
   try {
@@ -68,7 +76,7 @@ void ResultsDir::commit() {
 }
 
 void write_file_atomically(const fs::path& file, std::string_view contents) {
-  const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp-" + unique_suffix());
+  const fs::path tmp = file.parent_path() / hidden_name(file, "tmp");
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");

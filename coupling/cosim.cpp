@@ -1,0 +1,96 @@
+#include "coupling/cosim.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "coupling/exchange.h"
+
+namespace vgdr::coupling {
+
+void validate(const CouplingParams& p, double dem_timestep_s, double sample_rate_hz) {
+  const auto whole = [](double ratio) { return ratio >= 1.0 - 1e-9 && std::abs(ratio - std::round(ratio)) < 1e-6; };
+  if (!(p.interval_s > 0.0) || !std::isfinite(p.interval_s)) {
+    throw std::invalid_argument("coupling.interval_s = " + std::to_string(p.interval_s) + " must be > 0");
+  }
+  if (!whole(p.interval_s / dem_timestep_s)) {
+    throw std::invalid_argument("coupling.interval_s = " + std::to_string(p.interval_s) +
+                                " must be a whole number of DEM steps (dem.timestep_s = " +
+                                std::to_string(dem_timestep_s) + ")");
+  }
+  if (!whole((1.0 / sample_rate_hz) / p.interval_s)) {
+    throw std::invalid_argument("coupling.interval_s = " + std::to_string(p.interval_s) +
+                                " must divide the sample interval 1/sample_rate_hz = " +
+                                std::to_string(1.0 / sample_rate_hz) + " s into whole intervals");
+  }
+}
+
+CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, rig::RigModel& rig,
+                           const CouplingParams& params, double axial_scale)
+    : bed_(&bed), drum_walls_(std::move(drum_walls)), rig_(&rig), params_(params), axial_scale_(axial_scale) {
+  validate(params_, bed.engine().params().timestep_s, rig.params().adc.sample_rate_hz);
+  if (!(axial_scale > 0.0)) throw std::invalid_argument("axial scale must be > 0");
+  steps_per_interval_ =
+      static_cast<std::uint64_t>(std::llround(params_.interval_s / bed.engine().params().timestep_s));
+  const auto& pv = rig.params().frame.pivot_position_m;
+  pivot_m_ = Eigen::Vector3d(pv.x(), 0.0, pv.y());
+}
+
+TruthSample CoSimulation::truth_now() const {
+  const auto& e = bed_->engine();
+  const rig::DrumPose pose = rig_->drum_pose();
+  TruthSample t;
+  t.time_s = rig_->time_s();
+  const double mass = e.total_mass_kg();
+  const Eigen::Vector3d com = e.center_of_mass_m();
+  t.com_x_m = com.x() - pose.drum_centre_m.x();
+  t.com_z_m = com.z() - pose.drum_centre_m.z();
+  const Eigen::Vector3d weight(0.0, 0.0, -mass * rig_->params().gravity_m_s2);
+  t.weight_moment_about_pivot_Nm = axial_scale_ * moment_y(com - pivot_m_, weight);
+  t.wall_moment_about_pivot_Nm = last_load_.moment_about_pivot_Nm;
+  t.wall_torque_about_drum_axis_Nm = last_load_.torque_about_drum_axis_Nm;
+  t.moment_of_inertia_kg_m2 = axial_scale_ * e.moment_of_inertia(pose.drum_centre_m, Eigen::Vector3d::UnitY());
+  t.drum_omega_rad_s = pose.drum_omega_rad_s;
+  t.kinetic_energy_J = axial_scale_ * e.kinetic_energy_J();
+  const auto& d = e.contact_diagnostics();
+  t.cohesive_contacts = static_cast<double>(d.cohesive_pair_contacts + d.cohesive_wall_contacts);
+  t.coordination_number = d.coordination_number;
+  t.max_overlap_over_diameter = d.max_overlap_over_diameter;
+  return t;
+}
+
+void CoSimulation::advance_to(double t_end_s, std::vector<rig::RigSample>& rig_out,
+                              std::vector<TruthSample>& truth_out) {
+  const double dt = bed_->engine().params().timestep_s;
+  const double dtc = params_.interval_s;
+  const auto t0_index = static_cast<std::uint64_t>(std::llround(rig_->time_s() / dtc));
+  const auto t_end_index = static_cast<std::uint64_t>(std::floor(t_end_s / dtc + 1e-9));
+  for (std::uint64_t k = t0_index; k < t_end_index; ++k) {
+    const TruthSample truth = truth_now();
+    // rig -> bed: walls follow the drum pose extrapolated from t0.
+    const rig::DrumPose pose = rig_->drum_pose();
+    bed_->engine().reset_wall_load_accumulators();
+    for (std::uint64_t s = 1; s <= steps_per_interval_; ++s) {
+      const particles::RigidMotion m = drum_wall_motion(pose, static_cast<double>(s) * dt);
+      for (const std::uint32_t w : drum_walls_) bed_->walls().set_motion(w, m);
+      bed_->step();
+    }
+    // bed -> rig: the mean wall load over the interval, held while the rig integrates it.
+    last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), drum_walls_,
+                                          bed_->engine().accumulated_steps(), pivot_m_, pose.drum_centre_m,
+                                          axial_scale_, bed_->engine().total_mass_kg());
+    rig_->set_bed_load(last_load_);
+    const std::size_t before = rig_out.size();
+    rig_->advance_to(static_cast<double>(k + 1) * dtc, rig_out);
+    for (std::size_t i = before; i < rig_out.size(); ++i) {
+      TruthSample t = truth;
+      t.time_s = rig_out[i].time_s;
+      t.wall_moment_about_pivot_Nm = last_load_.moment_about_pivot_Nm;
+      t.wall_torque_about_drum_axis_Nm = last_load_.torque_about_drum_axis_Nm;
+      t.drum_omega_rad_s = rig_out[i].drum_omega_rad_s;
+      truth_out.push_back(t);
+    }
+  }
+}
+
+}  // namespace vgdr::coupling

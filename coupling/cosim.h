@@ -1,0 +1,75 @@
+// The bed <-> rig co-simulation: a conventional serial staggered scheme with one exchange per
+// coupling interval (docs/coupling.md).
+//   1. rig -> bed: the drum pose at t0 is extrapolated at constant rates over [t0, t0 + dt_c] and
+//      sets the drum walls before each DEM step;
+//   2. the DEM takes n = dt_c / dt_dem steps, accumulating the wall loads;
+//   3. bed -> rig: their mean over the interval, converted to moments about the pivot and the drum
+//      axis and scaled from the slice to the real drum, is held (zero-order hold) while CVODE
+//      integrates the rig over [t0, t0 + dt_c], producing the load-cell samples.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "particles/bed.h"
+#include "rig/rig_model.h"
+
+namespace vgdr::coupling {
+
+struct CouplingParams {
+  // Coupling interval dt_c [s]: a whole number of DEM steps, and the sample interval 1/fs a whole
+  // number of coupling intervals. Default: the 2000 Hz sample interval (see docs/coupling.md for
+  // the convergence study that chose it).
+  double interval_s = 5.0e-4;
+};
+// Throws std::invalid_argument naming coupling.interval_s when it is not a positive whole multiple
+// of dem_timestep_s, or does not divide the sample interval 1/sample_rate_hz.
+void validate(const CouplingParams& params, double dem_timestep_s, double sample_rate_hz);
+
+// The channels only a simulation knows, one per load-cell sample (at the sample's time: the bed
+// state at the start of the coupling interval that contains it). Masses and moments are scaled to
+// the real drum length like the wrench the rig receives.
+struct TruthSample {
+  double time_s = 0.0;
+  double com_x_m = 0.0;                  // bed centre of mass relative to the drum centre, world x
+  double com_z_m = 0.0;                  // ... world z
+  double weight_moment_about_pivot_Nm = 0.0;  // y-moment of the bed's weight about the pivot
+  double wall_moment_about_pivot_Nm = 0.0;    // mean wall-load moment given to the rig (this interval)
+  double wall_torque_about_drum_axis_Nm = 0.0;  // its moment about the drum axis (loads the drive)
+  double moment_of_inertia_kg_m2 = 0.0;  // particle assembly about the drum axis (paper Fig. 10)
+  double drum_omega_rad_s = 0.0;         // drum speed relative to the frame (rig)
+  double kinetic_energy_J = 0.0;         // translational + rotational, scaled
+  double cohesive_contacts = 0.0;        // pair + wall contacts inside the square well (slice)
+  double coordination_number = 0.0;
+  double max_overlap_over_diameter = 0.0;
+};
+
+class CoSimulation {
+ public:
+  // `bed` and `rig` are borrowed and must outlive this object. `drum_walls` are the wall ids of the
+  // bed that move with the drum (shell and, when rotating with the drum, the end caps); `pivot_m`
+  // the pivot axis position (world, y ignored); `axial_scale` = real drum length / slice length.
+  CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, rig::RigModel& rig,
+               const CouplingParams& params, double axial_scale);
+
+  // Advances bed and rig to t_end_s (rounded down to whole intervals), appending the rig's samples
+  // and one TruthSample per rig sample.
+  void advance_to(double t_end_s, std::vector<rig::RigSample>& rig_out, std::vector<TruthSample>& truth_out);
+
+  double time_s() const { return rig_->time_s(); }
+  std::uint64_t steps_per_interval() const { return steps_per_interval_; }
+  const rig::BedLoad& last_bed_load() const { return last_load_; }
+  // The truth channels of the current bed state (the drum speed is the rig's current one).
+  TruthSample truth_now() const;
+
+ private:
+  particles::Bed* bed_;
+  std::vector<std::uint32_t> drum_walls_;
+  rig::RigModel* rig_;
+  CouplingParams params_;
+  double axial_scale_;
+  std::uint64_t steps_per_interval_;
+  Eigen::Vector3d pivot_m_;
+  rig::BedLoad last_load_;
+};
+
+}  // namespace vgdr::coupling

@@ -1,0 +1,71 @@
+#include "coupling/exchange.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace vgdr::coupling {
+
+particles::RigidMotion drum_wall_motion(const rig::DrumPose& pose, double elapsed_s) {
+  particles::RigidMotion m;
+  const double extra_angle = pose.angular_velocity_rad_s.y() * elapsed_s;
+  m.rotation = Eigen::AngleAxisd(extra_angle, Eigen::Vector3d::UnitY()).toRotationMatrix() * pose.rotation;
+  m.translation_m = pose.drum_centre_m + pose.centre_velocity_m_s * elapsed_s;
+  m.angular_velocity_rad_s = pose.angular_velocity_rad_s;
+  m.velocity_m_s = pose.centre_velocity_m_s;
+  return m;
+}
+
+rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
+                                      const std::vector<std::uint32_t>& drum_walls, std::uint64_t steps,
+                                      const Eigen::Vector3d& pivot_m, const Eigen::Vector3d& drum_centre_m,
+                                      double axial_scale, double bed_mass_kg) {
+  Eigen::Vector3d f = Eigen::Vector3d::Zero(), m0 = Eigen::Vector3d::Zero();
+  for (const std::uint32_t w : drum_walls) {
+    if (w < accumulated.size()) {
+      f += accumulated[w].force_N;
+      m0 += accumulated[w].moment_origin_N_m;
+    }
+  }
+  const double inv = steps > 0 ? 1.0 / static_cast<double>(steps) : 0.0;
+  f *= inv;
+  m0 *= inv;
+  rig::BedLoad load;
+  load.force_N = axial_scale * f;
+  load.moment_about_pivot_Nm = axial_scale * (m0.y() - moment_y(pivot_m, f));
+  load.torque_about_drum_axis_Nm = axial_scale * (m0.y() - moment_y(drum_centre_m, f));
+  load.bed_mass_kg = axial_scale * bed_mass_kg;
+  return load;
+}
+
+BedRigMatch match_bed_to_rig(double bed_radius_m, double bed_length_m, bool periodic_slice,
+                             const rig::RigParams& rig, double radius_tolerance) {
+  BedRigMatch m;
+  m.rig_inner_radius_m = 0.5 * rig.drum.outer_diameter_m - rig.drum.wall_thickness_m;
+  m.rig_inner_length_m = rig.drum.depth_m - 2.0 * rig.drum.end_plate_thickness_m;
+  if (!(bed_radius_m > 0.0) || !(bed_length_m > 0.0)) {
+    throw std::invalid_argument("bed drum radius and length must be > 0");
+  }
+  if (std::abs(bed_radius_m - m.rig_inner_radius_m) > radius_tolerance * m.rig_inner_radius_m) {
+    throw std::invalid_argument(
+        "the bed's drum (inner radius " + std::to_string(bed_radius_m) + " m) does not fit the rig's drum (inner "
+        "radius " + std::to_string(m.rig_inner_radius_m) + " m = rig.drum.outer_diameter_m/2 - "
+        "rig.drum.wall_thickness_m): choose a rig sized for this drum (e.g. the bench-scale rig preset) or a "
+        "bed drum of the rig's size");
+  }
+  if (periodic_slice) {
+    m.axial_scale = m.rig_inner_length_m / bed_length_m;
+  } else {
+    if (std::abs(bed_length_m - m.rig_inner_length_m) > radius_tolerance * m.rig_inner_length_m) {
+      throw std::invalid_argument(
+          "the bed's closed drum is " + std::to_string(bed_length_m) + " m long but the rig's drum is " +
+          std::to_string(m.rig_inner_length_m) + " m inside (rig.drum.depth_m - 2 end plates): only a periodic "
+          "slice (bed.periodic = true) may stand for a longer drum");
+    }
+    m.axial_scale = 1.0;
+  }
+  return m;
+}
+
+}  // namespace vgdr::coupling

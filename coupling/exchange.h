@@ -1,0 +1,49 @@
+// What passes between the DEM bed and the rig each coupling interval, as pure functions:
+// the drum pose (rig -> bed) becomes a rigid motion of the drum walls; the wall loads (bed -> rig)
+// become the rig's BedLoad about the pivot and the drum axis, scaled from the simulated slice to
+// the real drum length. World frame: z up, drum axis along +y; moments are y-components.
+#pragma once
+#include <Eigen/Core>
+#include <vector>
+
+#include "particles/dem.h"
+#include "particles/wall_contact.h"
+#include "rig/params.h"
+#include "rig/types.h"
+
+namespace vgdr::coupling {
+
+// Motion of the drum walls `elapsed_s` after `pose` was taken, extrapolated at constant angular
+// rates (first-order hold of the rig's motion over one coupling interval): the drum body turns by
+// (theta' + phi') * elapsed about y, the drum centre moves with its velocity.
+particles::RigidMotion drum_wall_motion(const rig::DrumPose& pose, double elapsed_s);
+
+// y-component of (r x F) for r, F in the world frame: r_z F_x - r_x F_z.
+inline double moment_y(const Eigen::Vector3d& r, const Eigen::Vector3d& f) { return r.z() * f.x() - r.x() * f.z(); }
+
+// The rig's bed load from the engine's accumulated wall loads: the mean over `steps` of the sum over
+// `drum_walls` of force and moment about the world origin, converted to moments about the pivot
+// (at `pivot_m`) and about the drum axis (through `drum_centre_m`) by M_p = M_0 - p x F, and
+// multiplied by `axial_scale` (real drum length / simulated slice length). Preconditions:
+// steps > 0, axial_scale > 0.
+rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
+                                      const std::vector<std::uint32_t>& drum_walls, std::uint64_t steps,
+                                      const Eigen::Vector3d& pivot_m, const Eigen::Vector3d& drum_centre_m,
+                                      double axial_scale, double bed_mass_kg);
+
+// How a simulated bed maps onto a rig: the scale that multiplies its wrench.
+struct BedRigMatch {
+  double axial_scale = 1.0;     // real drum inner length / simulated length
+  double rig_inner_radius_m = 0.0;
+  double rig_inner_length_m = 0.0;
+};
+
+// Checks that a bed drum (inner radius and length; periodic slice or closed drum) fits the rig's
+// drum and returns the scale. Refuses (std::invalid_argument naming the mismatch) a bed whose
+// radius differs from the rig drum's inner radius by more than `radius_tolerance` (relative), or a
+// closed drum whose length differs from the rig drum's inner length: only a periodic slice may
+// stand for a longer drum.
+BedRigMatch match_bed_to_rig(double bed_radius_m, double bed_length_m, bool periodic_slice,
+                             const rig::RigParams& rig, double radius_tolerance = 1e-3);
+
+}  // namespace vgdr::coupling

@@ -1,0 +1,180 @@
+#include "dsp/analysis.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "dsp/normalize.h"
+
+namespace vgdr::dsp {
+namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
+  return std::string(buf, r.ptr);
+}
+
+// Runs of >= min_run identical samples equal to the signal's maximum or minimum.
+void clipping_warnings(std::span<const double> x, double fs, double t0, std::size_t min_run,
+                       std::vector<std::string>& warnings) {
+  const auto [lo_it, hi_it] = std::minmax_element(x.begin(), x.end());
+  const double lo = *lo_it, hi = *hi_it;
+  if (lo == hi) {
+    warnings.push_back("signal is constant (" + fmt(lo) + "): nothing to analyse");
+    return;
+  }
+  for (const double level : {hi, lo}) {
+    std::size_t runs = 0, longest = 0, longest_at = 0;
+    for (std::size_t i = 0; i < x.size();) {
+      if (x[i] != level) {
+        ++i;
+        continue;
+      }
+      std::size_t j = i;
+      while (j < x.size() && x[j] == level) ++j;
+      if (j - i >= min_run) {
+        ++runs;
+        if (j - i > longest) {
+          longest = j - i;
+          longest_at = i;
+        }
+      }
+      i = j;
+    }
+    if (runs > 0)
+      warnings.push_back("possible saturation/clipping: " + std::to_string(runs) + " run(s) of >= " +
+                         std::to_string(min_run) + " identical samples at the " +
+                         (level == hi ? "maximum " : "minimum ") + fmt(level) + " (longest " +
+                         std::to_string(longest) + " samples at t = " +
+                         fmt(t0 + static_cast<double>(longest_at) / fs) + " s)");
+  }
+}
+
+}  // namespace
+
+const char* to_string(FilterKind kind) {
+  return kind == FilterKind::brickwall ? "brickwall" : "butterworth";
+}
+const char* to_string(SpectrumMethod method) {
+  return method == SpectrumMethod::periodogram ? "periodogram" : "welch";
+}
+
+void validate(const AnalysisOptions& o) {
+  if (!std::isfinite(o.band_lo_hz) || o.band_lo_hz <= 0)
+    throw std::invalid_argument("band_lo_hz = " + fmt(o.band_lo_hz) + " must be finite and > 0");
+  if (!std::isfinite(o.band_hi_hz) || o.band_hi_hz <= o.band_lo_hz)
+    throw std::invalid_argument("band_hi_hz = " + fmt(o.band_hi_hz) + " must be finite and > band_lo_hz = " +
+                                fmt(o.band_lo_hz));
+  validate(o.butterworth);
+  if (o.density_kg_m3 && (!std::isfinite(*o.density_kg_m3) || *o.density_kg_m3 <= 0))
+    throw std::invalid_argument("density_kg_m3 = " + fmt(*o.density_kg_m3) + " must be finite and > 0");
+  if (o.bed_weight_N && (!std::isfinite(*o.bed_weight_N) || *o.bed_weight_N <= 0))
+    throw std::invalid_argument("bed_weight_N = " + fmt(*o.bed_weight_N) + " must be finite and > 0");
+  if (o.counts_calibration) validate(*o.counts_calibration);
+  validate(o.welch);
+  if (o.n_peaks < 1) throw std::invalid_argument("n_peaks = 0 must be >= 1");
+  validate(o.avalanche);
+  if (o.clip_run_min_samples < 2)
+    throw std::invalid_argument("clip_run_min_samples = " + std::to_string(o.clip_run_min_samples) +
+                                " must be >= 2");
+}
+
+AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o) {
+  FftPlanCache cache;
+  return analyze(rec, o, cache);
+}
+
+AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCache& cache) {
+  validate(o);
+  validate(rec);
+  const std::size_t n = rec.load.size();
+  if (n < 2) throw std::invalid_argument("recording.load has " + std::to_string(n) + " samples; need >= 2");
+  AnalysisResult r;
+  r.source = rec.source;
+  r.speed_rpm = rec.speed_rpm;
+  r.sample_rate_hz = rec.sample_rate_hz;
+  r.n_samples = n;
+  r.duration_s = static_cast<double>(n) / rec.sample_rate_hz;
+  r.start_time_s = rec.start_time_s;
+  r.filter = o.filter;
+  const double fs = rec.sample_rate_hz;
+  const double nyquist = fs / 2;
+
+  if (o.band_lo_hz >= nyquist)
+    throw std::invalid_argument("band_lo_hz = " + fmt(o.band_lo_hz) + " Hz is not below the Nyquist frequency " +
+                                fmt(nyquist) + " Hz of the recording");
+  r.band_lo_hz = o.band_lo_hz;
+  r.band_hi_hz = o.band_hi_hz;
+  if (o.band_hi_hz >= nyquist) {
+    if (o.filter == FilterKind::butterworth)
+      throw std::invalid_argument("band_hi_hz = " + fmt(o.band_hi_hz) + " Hz must be below the Nyquist frequency " +
+                                  fmt(nyquist) + " Hz for the butterworth filter");
+    if (o.band_hi_hz > nyquist) {
+      r.band_hi_hz = nyquist;
+      r.warnings.push_back("band_hi_hz = " + fmt(o.band_hi_hz) + " Hz is above the Nyquist frequency " +
+                           fmt(nyquist) + " Hz; band clipped to Nyquist");
+    }
+  }
+  const double period = 1.0 / o.band_lo_hz;
+  if (r.duration_s < period)
+    throw std::invalid_argument("record of " + fmt(r.duration_s) + " s is shorter than one period (" + fmt(period) +
+                                " s) of band_lo_hz = " + fmt(o.band_lo_hz) + " Hz");
+  if (r.duration_s < 10 * period)
+    r.warnings.push_back("record of " + fmt(r.duration_s) + " s is shorter than 10 periods (" + fmt(10 * period) +
+                         " s) of band_lo_hz = " + fmt(o.band_lo_hz) + " Hz: the low band edge is poorly resolved");
+
+  clipping_warnings(rec.load, fs, rec.start_time_s, o.clip_run_min_samples, r.warnings);
+
+  std::vector<double> signal = to_newtons(rec, o.counts_calibration);
+  if (o.density_kg_m3) signal = weight_to_volume_m3(signal, *o.density_kg_m3, kStandardGravity_m_s2);
+  r.signal_unit = std::string(o.density_kg_m3 ? "m3" : "N");
+  r.raw_mean = mean(signal);
+  r.raw_sd = standard_deviation(signal);
+
+  r.filtered = o.filter == FilterKind::brickwall
+                   ? brickwall_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, cache)
+                   : butterworth_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, o.butterworth);
+  r.mean = mean(r.filtered);
+  r.variance = variance(r.filtered);
+  r.sd = std::sqrt(r.variance);
+
+  if (o.bed_weight_N) {
+    r.rsd_reference = RsdReference::bed_weight;
+    r.rsd_reference_value =
+        o.density_kg_m3 ? *o.bed_weight_N / (*o.density_kg_m3 * kStandardGravity_m_s2) : *o.bed_weight_N;
+  } else {
+    r.rsd_reference = RsdReference::raw_mean;
+    r.rsd_reference_value = r.raw_mean;
+    r.warnings.push_back(
+        "no bed weight given (bed_weight_N / --bed-mass-kg): RSD is relative to the mean of the raw signal (" +
+        fmt(r.raw_mean) + " " + r.signal_unit + "), which includes the drum and frame dead weight");
+  }
+  if (r.rsd_reference_value != 0.0 && std::isfinite(r.rsd_reference_value)) {
+    r.rsd_percent = rsd_percent(r.sd, r.rsd_reference_value);
+  } else {
+    r.rsd_percent = std::numeric_limits<double>::quiet_NaN();
+    r.warnings.push_back("RSD reference is zero: rsd_percent is undefined (NaN)");
+  }
+
+  r.spectrum_method = o.spectrum_method;
+  r.spectrum = o.spectrum_method == SpectrumMethod::periodogram ? periodogram(signal, fs, cache)
+                                                                : welch(signal, fs, o.welch, cache);
+  PeakOptions all;
+  all.max_peaks = o.n_peaks;
+  all.min_separation_bins = o.peak_min_separation_bins;
+  all.f_min_hz = 0.0;
+  all.f_max_hz = nyquist;
+  r.peaks = find_peaks(r.spectrum, all);
+  PeakOptions band = all;
+  band.f_min_hz = r.band_lo_hz;
+  band.f_max_hz = r.band_hi_hz;
+  r.peaks_in_band = find_peaks(r.spectrum, band);
+
+  r.avalanches = detect_avalanches(r.filtered, fs, rec.start_time_s, o.avalanche);
+  return r;
+}
+
+}  // namespace vgdr::dsp

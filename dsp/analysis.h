@@ -1,0 +1,84 @@
+// End-to-end GDR analysis of one recording: units -> (density normalisation) -> band-pass ->
+// statistics, RSD, spectrum, peaks, avalanches, warnings. See docs/dsp.md.
+#pragma once
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dsp/avalanche.h"
+#include "dsp/bandpass.h"
+#include "dsp/fft.h"
+#include "dsp/recording.h"
+#include "dsp/spectrum.h"
+#include "dsp/statistics.h"
+
+namespace vgdr::dsp {
+
+enum class FilterKind { brickwall, butterworth };
+enum class SpectrumMethod { periodogram, welch };
+const char* to_string(FilterKind kind);
+const char* to_string(SpectrumMethod method);
+
+struct AnalysisOptions {
+  double band_lo_hz = 0.1;  // low band edge [Hz], > 0
+  double band_hi_hz = 5.0;  // high band edge [Hz], > band_lo_hz; clipped to Nyquist with a warning
+  FilterKind filter = FilterKind::brickwall;
+  ButterworthOptions butterworth;  // used when filter == butterworth
+  // Bulk density [kg/m^3]; when set, the signal is divided by density * g and analysed as a
+  // "volume" [m^3] (Faqih et al. 2006). RSD does not depend on it.
+  std::optional<double> density_kg_m3;
+  // Mean weight of the powder bed [N] (> 0): the RSD reference. When absent, the mean of the raw
+  // signal is used instead and a warning says so.
+  std::optional<double> bed_weight_N;
+  std::optional<CountsCalibration> counts_calibration;  // required for recordings in counts
+  SpectrumMethod spectrum_method = SpectrumMethod::periodogram;
+  WelchOptions welch;
+  std::size_t n_peaks = 10;             // peaks listed over the whole spectrum and inside the band
+  std::size_t peak_min_separation_bins = 5;
+  AvalancheOptions avalanche;
+  // Saturation warning: a run of at least this many identical samples at the signal's max or min.
+  std::size_t clip_run_min_samples = 20;
+};
+// Throws std::invalid_argument naming the option (band_lo_hz, band_hi_hz, butterworth.order,
+// density_kg_m3, bed_weight_N, welch.segment_samples, n_peaks, clip_run_min_samples, ...).
+void validate(const AnalysisOptions& options);
+
+struct AnalysisResult {
+  std::string source;
+  std::optional<double> speed_rpm;
+  double sample_rate_hz = 0.0;
+  std::size_t n_samples = 0;
+  double duration_s = 0.0;      // n_samples / sample_rate_hz
+  double start_time_s = 0.0;
+  double band_lo_hz = 0.0;      // band actually used (band_hi_hz may be clipped to Nyquist)
+  double band_hi_hz = 0.0;
+  FilterKind filter = FilterKind::brickwall;
+  std::string signal_unit;      // "N", or "m3" with density normalisation
+
+  double raw_mean = 0.0;        // mean of the (normalised) raw signal, signal_unit
+  double raw_sd = 0.0;          // population SD of the raw signal
+  double mean = 0.0;            // mean of the filtered signal (~0)
+  double variance = 0.0;        // population variance of the filtered signal, signal_unit^2
+  double sd = 0.0;              // its square root
+  double rsd_percent = 0.0;     // 100 * sd / rsd_reference_value
+  RsdReference rsd_reference = RsdReference::bed_weight;
+  double rsd_reference_value = 0.0;  // in signal_unit (bed weight, or bed volume with density)
+
+  std::vector<double> filtered;      // the band-passed signal, signal_unit, same length as input
+  SpectrumMethod spectrum_method = SpectrumMethod::periodogram;
+  Spectrum spectrum;                 // PSD of the mean-removed raw signal, signal_unit^2/Hz
+  std::vector<Peak> peaks;           // strongest peaks over (0, Nyquist]
+  std::vector<Peak> peaks_in_band;   // strongest peaks in [band_lo_hz, band_hi_hz]
+  AvalancheStats avalanches;         // of the filtered signal
+  std::vector<std::string> warnings;
+};
+
+// Analyses one recording. Throws std::invalid_argument on bad options (validate) or when the
+// record cannot support the band (f_lo at or above Nyquist, shorter than one period of f_lo,
+// no FFT bin in the band). Reuses FFT plans from `cache` (pass one cache to many calls).
+AnalysisResult analyze(const Recording& recording, const AnalysisOptions& options, FftPlanCache& cache);
+// Convenience overload with a private plan cache (plans are not reused across calls).
+AnalysisResult analyze(const Recording& recording, const AnalysisOptions& options = {});
+
+}  // namespace vgdr::dsp

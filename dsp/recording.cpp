@@ -1,0 +1,362 @@
+#include "dsp/recording.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string_view>
+#include <system_error>
+
+namespace vgdr::dsp {
+namespace {
+
+std::string fmt(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+// Parses the whole of `s` as a double; false when it is not a number.
+bool parse_double(std::string_view s, double& out) {
+  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
+  if (s.empty()) return false;
+  auto r = std::from_chars(s.data(), s.data() + s.size(), out);
+  return r.ec == std::errc() && r.ptr == s.data() + s.size();
+}
+
+// Splits `line` at commas into `fields` (trimmed); reuses the vector's storage.
+void split(std::string_view line, std::vector<std::string_view>& fields) {
+  fields.clear();
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    if (comma == std::string_view::npos) {
+      fields.push_back(trim(line.substr(start)));
+      return;
+    }
+    fields.push_back(trim(line.substr(start, comma - start)));
+    start = comma + 1;
+  }
+}
+
+std::optional<LoadUnit> unit_from_column(std::string_view name) {
+  if (name == "load_N") return LoadUnit::newton;
+  if (name == "load_kg") return LoadUnit::kilogram;
+  if (name == "load_lbf") return LoadUnit::pound_force;
+  if (name == "load_counts") return LoadUnit::counts;
+  return std::nullopt;
+}
+
+class Failer {
+ public:
+  explicit Failer(const std::filesystem::path& path) : path_(path.string()) {}
+  [[noreturn]] void at(std::size_t line, const std::string& what) const {
+    throw std::runtime_error(path_ + ":" + std::to_string(line) + ": " + what);
+  }
+  [[noreturn]] void file(const std::string& what) const {
+    throw std::runtime_error(path_ + ": " + what);
+  }
+
+ private:
+  std::string path_;
+};
+
+}  // namespace
+
+const char* unit_suffix(LoadUnit unit) {
+  switch (unit) {
+    case LoadUnit::newton: return "N";
+    case LoadUnit::kilogram: return "kg";
+    case LoadUnit::pound_force: return "lbf";
+    case LoadUnit::counts: return "counts";
+  }
+  return "?";
+}
+
+void validate(const CountsCalibration& c) {
+  if (!std::isfinite(c.newtons_per_count) || c.newtons_per_count == 0.0)
+    throw std::invalid_argument("counts_calibration.newtons_per_count = " + fmt(c.newtons_per_count) +
+                                " must be finite and != 0");
+  if (!std::isfinite(c.offset_counts))
+    throw std::invalid_argument("counts_calibration.offset_counts = " + fmt(c.offset_counts) +
+                                " must be finite");
+}
+
+std::vector<double> to_newtons(const Recording& recording,
+                               const std::optional<CountsCalibration>& calibration) {
+  std::vector<double> out(recording.load.size());
+  double scale = 1.0;
+  double offset = 0.0;
+  switch (recording.unit) {
+    case LoadUnit::newton: break;
+    case LoadUnit::kilogram: scale = kStandardGravity_m_s2; break;
+    case LoadUnit::pound_force: scale = kNewtonsPerPoundForce; break;
+    case LoadUnit::counts:
+      if (!calibration)
+        throw std::invalid_argument(
+            "counts_calibration is required to convert a recording in counts (column '" +
+            recording.load_column_name + "') to newtons");
+      validate(*calibration);
+      scale = calibration->newtons_per_count;
+      offset = calibration->offset_counts;
+      break;
+  }
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = (recording.load[i] - offset) * scale;
+  return out;
+}
+
+void validate(const Recording& r) {
+  if (!std::isfinite(r.sample_rate_hz) || r.sample_rate_hz <= 0)
+    throw std::invalid_argument("recording.sample_rate_hz = " + fmt(r.sample_rate_hz) +
+                                " must be finite and > 0");
+  if (!std::isfinite(r.start_time_s))
+    throw std::invalid_argument("recording.start_time_s must be finite");
+  for (std::size_t i = 0; i < r.load.size(); ++i)
+    if (!std::isfinite(r.load[i]))
+      throw std::invalid_argument("recording.load[" + std::to_string(i) + "] is not finite");
+  for (const auto& [name, values] : r.extra_channels) {
+    if (values.size() != r.load.size())
+      throw std::invalid_argument("recording.extra_channels['" + name + "'] has " +
+                                  std::to_string(values.size()) + " samples, load has " +
+                                  std::to_string(r.load.size()));
+    if (name.empty() || name.find_first_of(",\n\r#") != std::string::npos)
+      throw std::invalid_argument("recording.extra_channels name '" + name +
+                                  "' must be non-empty without ',', '#' or line breaks");
+  }
+}
+
+void validate(const LoadOptions& o) {
+  if (o.sample_rate_hz && (!std::isfinite(*o.sample_rate_hz) || *o.sample_rate_hz <= 0))
+    throw std::invalid_argument("sample_rate_hz = " + fmt(*o.sample_rate_hz) +
+                                " must be finite and > 0");
+  if (!std::isfinite(o.min_duration_s) || o.min_duration_s < 0)
+    throw std::invalid_argument("min_duration_s = " + fmt(o.min_duration_s) + " must be >= 0");
+  if (!std::isfinite(o.max_time_jitter) || o.max_time_jitter <= 0 || o.max_time_jitter >= 1)
+    throw std::invalid_argument("max_time_jitter = " + fmt(o.max_time_jitter) +
+                                " must be in (0, 1)");
+}
+
+Recording load_recording(const std::filesystem::path& path, const LoadOptions& options) {
+  validate(options);
+  const Failer fail(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail.file("cannot open file");
+  std::string text;
+  in.seekg(0, std::ios::end);
+  const auto size = in.tellg();
+  if (size < 0) fail.file("cannot read file");
+  text.resize(static_cast<std::size_t>(size));
+  in.seekg(0);
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (!in) fail.file("cannot read file");
+
+  Recording rec;
+  rec.source = path.string();
+  std::vector<std::string_view> fields;
+  std::vector<std::string> names;  // column names (header) or synthesised (headerless)
+  int time_col = -1;
+  int load_col = -1;
+  std::vector<int> extra_cols;
+  bool layout_known = false;
+  std::size_t expected_fields = 0;
+  std::vector<double> time;
+  std::vector<std::uint32_t> line_of_sample;  // for time-step errors
+  std::size_t line_no = 0;
+  std::size_t pos = 0;
+  const std::string_view all(text);
+
+  while (pos < all.size()) {
+    std::size_t eol = all.find('\n', pos);
+    if (eol == std::string_view::npos) eol = all.size();
+    const std::string_view line = trim(all.substr(pos, eol - pos));
+    pos = eol + 1;
+    ++line_no;
+    if (line.empty()) continue;
+    if (line.front() == '#') {
+      const std::string_view body = trim(line.substr(1));
+      const std::size_t eq = body.find('=');
+      if (eq != std::string_view::npos && trim(body.substr(0, eq)) == "speed_rpm") {
+        double v = 0;
+        const std::string_view value = trim(body.substr(eq + 1));
+        if (!parse_double(value, v) || !std::isfinite(v))
+          fail.at(line_no, "speed_rpm comment value is not a finite number: '" + std::string(value) + "'");
+        rec.speed_rpm = v;
+      }
+      continue;
+    }
+    split(line, fields);
+    if (!layout_known) {
+      layout_known = true;
+      double probe = 0;
+      if (!parse_double(fields[0], probe)) {
+        // Header row.
+        for (std::size_t c = 0; c < fields.size(); ++c) {
+          const std::string name(fields[c]);
+          if (name.empty()) fail.at(line_no, "header column " + std::to_string(c + 1) + " has no name");
+          for (const auto& prev : names)
+            if (prev == name) fail.at(line_no, "duplicate header column '" + name + "'");
+          names.push_back(name);
+        }
+        std::vector<int> load_candidates;
+        for (std::size_t c = 0; c < names.size(); ++c) {
+          if (names[c] == "time_s") time_col = static_cast<int>(c);
+          else if (options.load_column.empty() ? names[c].rfind("load_", 0) == 0
+                                               : names[c] == options.load_column)
+            load_candidates.push_back(static_cast<int>(c));
+        }
+        if (load_candidates.empty())
+          fail.at(line_no, options.load_column.empty()
+                               ? "header has no load column (expected one of load_N, load_kg, load_lbf, load_counts)"
+                               : "header has no column named '" + options.load_column + "' (load_column)");
+        if (load_candidates.size() > 1) {
+          std::string list;
+          for (int c : load_candidates) list += (list.empty() ? "" : ", ") + names[c];
+          fail.at(line_no, "header has several load columns (" + list + "); choose one with load_column");
+        }
+        load_col = load_candidates[0];
+        auto unit = unit_from_column(names[load_col]);
+        if (!unit && !options.load_column.empty()) unit = options.default_unit;
+        if (!unit)
+          fail.at(line_no, "cannot tell the unit of load column '" + names[load_col] +
+                               "' (name it load_N, load_kg, load_lbf or load_counts)");
+        rec.unit = *unit;
+        rec.load_column_name = names[load_col];
+        for (std::size_t c = 0; c < names.size(); ++c)
+          if (static_cast<int>(c) != time_col && static_cast<int>(c) != load_col) {
+            extra_cols.push_back(static_cast<int>(c));
+            rec.extra_channels.emplace_back(names[c], std::vector<double>{});
+          }
+        expected_fields = names.size();
+        continue;
+      }
+      // Headerless: (time_s, load) or (load).
+      if (fields.size() > 2)
+        fail.at(line_no, "a file without header must have 1 (load) or 2 (time_s, load) columns, found " +
+                             std::to_string(fields.size()));
+      rec.unit = options.default_unit;
+      rec.load_column_name = std::string("load_") + unit_suffix(rec.unit);
+      if (fields.size() == 2) {
+        time_col = 0;
+        load_col = 1;
+        names = {"time_s", rec.load_column_name};
+      } else {
+        load_col = 0;
+        names = {rec.load_column_name};
+      }
+      expected_fields = fields.size();
+    }
+    if (fields.size() != expected_fields)
+      fail.at(line_no, "expected " + std::to_string(expected_fields) + " fields, found " +
+                           std::to_string(fields.size()));
+    for (std::size_t c = 0; c < fields.size(); ++c) {
+      double v = 0;
+      if (!parse_double(fields[c], v))
+        fail.at(line_no, "field " + std::to_string(c + 1) + " (" + names[c] + ") is not a number: '" +
+                             std::string(fields[c]) + "'");
+      if (!std::isfinite(v))
+        fail.at(line_no, "field " + std::to_string(c + 1) + " (" + names[c] + ") is not finite: '" +
+                             std::string(fields[c]) + "'");
+      if (static_cast<int>(c) == time_col) {
+        if (!time.empty() && !(v > time.back()))
+          fail.at(line_no, "time_s is not increasing: " + fmt(v) + " after " + fmt(time.back()));
+        time.push_back(v);
+        line_of_sample.push_back(static_cast<std::uint32_t>(line_no));
+      } else if (static_cast<int>(c) == load_col) {
+        rec.load.push_back(v);
+      }
+    }
+    for (std::size_t e = 0; e < extra_cols.size(); ++e) {
+      double v = 0;
+      parse_double(fields[extra_cols[e]], v);  // already checked above
+      rec.extra_channels[e].second.push_back(v);
+    }
+  }
+
+  const std::size_t n = rec.load.size();
+  if (n == 0) fail.file("no data rows");
+  if (time_col >= 0) {
+    rec.start_time_s = time.front();
+    if (n >= 2) {
+      // Reference step: the median, so that one dropped sample is reported at its own line.
+      std::vector<double> steps(n - 1);
+      for (std::size_t i = 1; i < n; ++i) steps[i - 1] = time[i] - time[i - 1];
+      auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+      std::nth_element(steps.begin(), mid, steps.end());
+      const double ref_step = *mid;
+      for (std::size_t i = 1; i < n; ++i) {
+        const double step = time[i] - time[i - 1];
+        const double dev = std::abs(step - ref_step) / ref_step;
+        if (dev > options.max_time_jitter)
+          fail.at(line_of_sample[i], "irregular time step " + fmt(step) + " s (median step " + fmt(ref_step) +
+                                         " s, relative deviation " + fmt(dev) +
+                                         " > max_time_jitter = " + fmt(options.max_time_jitter) + ")");
+      }
+      rec.sample_rate_hz = static_cast<double>(n - 1) / (time.back() - time.front());
+      if (options.sample_rate_hz &&
+          std::abs(*options.sample_rate_hz - rec.sample_rate_hz) > 1e-6 * rec.sample_rate_hz)
+        fail.file("sample rate from time_s (" + fmt(rec.sample_rate_hz) +
+                  " Hz) disagrees with sample_rate_hz = " + fmt(*options.sample_rate_hz) + " Hz");
+    } else if (options.sample_rate_hz) {
+      rec.sample_rate_hz = *options.sample_rate_hz;
+    } else {
+      fail.file("a single sample gives no sample rate");
+    }
+  } else {
+    if (!options.sample_rate_hz)
+      fail.file("file has no time_s column: a sample rate is required (sample_rate_hz / --sample-rate)");
+    rec.sample_rate_hz = *options.sample_rate_hz;
+  }
+  const double duration = static_cast<double>(n) / rec.sample_rate_hz;
+  if (duration < options.min_duration_s)
+    fail.file("record too short: " + std::to_string(n) + " samples at " + fmt(rec.sample_rate_hz) +
+              " Hz = " + fmt(duration) + " s < min_duration_s = " + fmt(options.min_duration_s) + " s");
+  return rec;
+}
+
+void write_recording_csv(const std::filesystem::path& path, const Recording& r) {
+  validate(r);
+  for (const auto& ch : r.extra_channels)
+    if (ch.first == "time_s" || ch.first.rfind("load_", 0) == 0)
+      throw std::invalid_argument("recording.extra_channels name '" + ch.first +
+                                  "' cannot be written: time_s and load_* are reserved column names");
+  std::string out;
+  out.reserve(r.load.size() * (24 * (2 + r.extra_channels.size())) + 256);
+  out += "# vgdr recording\n";
+  if (!r.source.empty() && r.source.find_first_of("\n\r") == std::string::npos)
+    out += "# source = " + r.source + "\n";
+  if (r.speed_rpm) out += "# speed_rpm = " + fmt(*r.speed_rpm) + "\n";
+  out += "time_s,";
+  out += std::string("load_") + unit_suffix(r.unit);
+  for (const auto& ch : r.extra_channels) out += "," + ch.first;
+  out += '\n';
+  char buf[32];
+  auto put = [&](double v) {
+    auto res = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, res.ptr);
+  };
+  for (std::size_t i = 0; i < r.load.size(); ++i) {
+    put(r.start_time_s + static_cast<double>(i) / r.sample_rate_hz);
+    out += ',';
+    put(r.load[i]);
+    for (const auto& ch : r.extra_channels) {
+      out += ',';
+      put(ch.second[i]);
+    }
+    out += '\n';
+  }
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  if (!f) throw std::runtime_error(path.string() + ": cannot open for writing");
+  f.write(out.data(), static_cast<std::streamsize>(out.size()));
+  if (!f) throw std::runtime_error(path.string() + ": write failed");
+}
+
+}  // namespace vgdr::dsp

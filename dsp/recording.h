@@ -1,0 +1,82 @@
+// A load-cell record: a uniformly sampled load signal plus metadata. One type serves both a real
+// load-cell file and a simulated record (whose truth channels go in extra_channels).
+#pragma once
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace vgdr::dsp {
+
+// Standard gravity [m/s^2] (CGPM 1901), used for kilogram-force readings and weight <-> mass.
+inline constexpr double kStandardGravity_m_s2 = 9.80665;
+// One pound-force in newtons (exact by definition: 0.45359237 kg * 9.80665 m/s^2).
+inline constexpr double kNewtonsPerPoundForce = 4.4482216152605;
+
+// Unit of Recording::load. `kilogram` means the instrument reports a mass-equivalent reading
+// (kilogram-force: N = kg * g0); `counts` are raw ADC counts and need a CountsCalibration.
+enum class LoadUnit { newton, kilogram, pound_force, counts };
+
+// "N", "kg", "lbf", "counts": the suffix used in the CSV column name load_<suffix>.
+const char* unit_suffix(LoadUnit unit);
+
+struct Recording {
+  double sample_rate_hz = 0.0;  // > 0, uniform sampling
+  double start_time_s = 0.0;    // time of load[0]
+  std::vector<double> load;     // the load-cell signal, in `unit`
+  LoadUnit unit = LoadUnit::newton;
+  std::string load_column_name = "load_N";  // column name in the file it came from / goes to
+  std::optional<double> speed_rpm;          // drum speed, when known
+  // Further channels (e.g. simulation truth: bed centre of mass), each the same length as load.
+  std::vector<std::pair<std::string, std::vector<double>>> extra_channels;
+  std::string source;  // provenance: a file path or a description of the simulation
+
+  double duration_s() const { return sample_rate_hz > 0 ? load.size() / sample_rate_hz : 0.0; }
+};
+
+// Linear calibration of raw counts: load_N = (counts - offset_counts) * newtons_per_count.
+struct CountsCalibration {
+  double newtons_per_count = 0.0;  // [N/count], finite and != 0
+  double offset_counts = 0.0;      // [counts] reading at zero load, finite
+};
+void validate(const CountsCalibration& calibration);
+
+// The load signal in newtons. Throws std::invalid_argument when unit == counts and no calibration
+// is given (message names `counts_calibration`).
+std::vector<double> to_newtons(const Recording& recording,
+                               const std::optional<CountsCalibration>& calibration = std::nullopt);
+
+// Checks a Recording's invariants (rate > 0 and finite, extra channels as long as load, all values
+// finite); throws std::invalid_argument naming the field.
+void validate(const Recording& recording);
+
+struct LoadOptions {
+  // [Hz] Required for one-column files and for header files without a time_s column; if the file
+  // has a time column as well, both must agree to 1e-6 relative.
+  std::optional<double> sample_rate_hz;
+  // [s] Minimum record length n / fs; default: one period of the default low band edge 0.1 Hz.
+  double min_duration_s = 10.0;
+  // Allowed deviation of each time step from the median step, relative to the median step.
+  double max_time_jitter = 1e-3;
+  // Which column is the load when a header has several load_* columns; empty: the only one.
+  std::string load_column;
+  // Unit of the load column when its name does not tell it: headerless files, or a load_column
+  // not named load_N / load_kg / load_lbf / load_counts.
+  LoadUnit default_unit = LoadUnit::newton;
+};
+void validate(const LoadOptions& options);
+
+// Loads a CSV recording (format: docs/dsp.md). Throws std::runtime_error whose message starts
+// with "<path>:<line>: " for errors tied to a line, "<path>: " otherwise.
+Recording load_recording(const std::filesystem::path& path, const LoadOptions& options = {});
+
+// Writes `recording` as a CSV with header (time_s, load_<unit suffix>, extra channels) and a
+// "# speed_rpm = ..." comment when the speed is set. Values are written in shortest round-trip
+// form, so load_recording(path) gives back identical samples. Throws std::runtime_error on I/O
+// failure and std::invalid_argument when validate(recording) fails or an extra channel is named
+// time_s or load_* (reserved column names).
+void write_recording_csv(const std::filesystem::path& path, const Recording& recording);
+
+}  // namespace vgdr::dsp

@@ -1,0 +1,79 @@
+#include "dsp/statistics.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <stdexcept>
+
+#include "dsp/normalize.h"
+
+namespace vgdr::dsp {
+namespace {
+std::string fmt(double v) {
+  char buf[32];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+}  // namespace
+
+double variance(std::span<const double> x) {
+  if (x.empty()) throw std::invalid_argument("variance: empty signal");
+  const double m = mean(x);
+  double s = 0.0;
+  for (double v : x) s += (v - m) * (v - m);
+  return s / static_cast<double>(x.size());
+}
+
+double standard_deviation(std::span<const double> x) { return std::sqrt(variance(x)); }
+
+const char* to_string(RsdReference reference) {
+  switch (reference) {
+    case RsdReference::bed_weight: return "bed_weight";
+    case RsdReference::raw_mean: return "raw_mean";
+  }
+  return "?";
+}
+
+double rsd_percent(double sd, double reference) {
+  if (!std::isfinite(reference) || reference == 0.0)
+    throw std::invalid_argument("rsd reference = " + fmt(reference) + " must be finite and != 0");
+  return 100.0 * sd / std::abs(reference);
+}
+
+FlowIndex flow_index(std::span<const SpeedRsd> measurements) {
+  FlowIndex out;
+  std::vector<double> missing;
+  for (double speed : kFlowIndexSpeeds_rpm) {
+    const SpeedRsd* found = nullptr;
+    for (const SpeedRsd& m : measurements) {
+      if (std::abs(m.speed_rpm - speed) > kFlowIndexSpeedTolerance_rpm) continue;
+      if (found != nullptr)
+        throw std::invalid_argument("flow index: speed " + fmt(speed) + " rpm given more than once");
+      found = &m;
+    }
+    if (found == nullptr) {
+      missing.push_back(speed);
+      continue;
+    }
+    if (!std::isfinite(found->rsd_percent))
+      throw std::invalid_argument("flow index: RSD at " + fmt(speed) + " rpm is not finite");
+    out.used.push_back(*found);
+  }
+  if (!missing.empty()) {
+    std::string list;
+    for (double s : missing) list += (list.empty() ? "" : ", ") + fmt(s);
+    throw std::invalid_argument("flow index: missing RSD for " + list +
+                                " rpm (needs 5, 10, 15 and 20 rpm)");
+  }
+  for (const SpeedRsd& m : measurements) {
+    const bool used = std::any_of(std::begin(kFlowIndexSpeeds_rpm), std::end(kFlowIndexSpeeds_rpm),
+                                  [&](double s) { return std::abs(m.speed_rpm - s) <= kFlowIndexSpeedTolerance_rpm; });
+    if (!used) out.ignored_speeds.push_back(m.speed_rpm);
+  }
+  double sum = 0.0;
+  for (const SpeedRsd& m : out.used) sum += m.rsd_percent;
+  out.value = sum / 4.0;
+  return out;
+}
+
+}  // namespace vgdr::dsp

@@ -1,0 +1,48 @@
+// Summary statistics of a (filtered) signal, the relative standard deviation and the flow index.
+#pragma once
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace vgdr::dsp {
+
+// Population variance (1/N normalisation, as in Parseval's theorem): sum (x - mean)^2 / N.
+// Precondition: x not empty.
+double variance(std::span<const double> x);
+double standard_deviation(std::span<const double> x);
+
+// What the RSD is relative to.
+enum class RsdReference {
+  bed_weight,  // the caller-supplied mean weight of the powder bed (the definition)
+  raw_mean,    // fallback: the mean of the raw load signal (includes drum and frame dead weight)
+};
+const char* to_string(RsdReference reference);
+
+// RSD [%] = 100 * sd / reference. Precondition: reference != 0 and finite (throws
+// std::invalid_argument naming `rsd reference`).
+double rsd_percent(double sd, double reference);
+
+// One measurement for the flow index.
+struct SpeedRsd {
+  double speed_rpm = 0.0;
+  double rsd_percent = 0.0;
+};
+
+struct FlowIndex {
+  double value = 0.0;                  // mean RSD [%] over 5, 10, 15, 20 rpm
+  std::vector<SpeedRsd> used;          // the four measurements used, in speed order
+  std::vector<double> ignored_speeds;  // other speeds present in the input [rpm]
+};
+
+// Speeds [rpm] the flow index averages over (Faqih et al. 2006: "the low (5-20) rpm range").
+inline constexpr double kFlowIndexSpeeds_rpm[4] = {5.0, 10.0, 15.0, 20.0};
+// Speeds match when they differ by at most this [rpm].
+inline constexpr double kFlowIndexSpeedTolerance_rpm = 0.05;
+
+// Flow index = mean RSD of the 5, 10, 15 and 20 rpm records. Throws std::invalid_argument listing
+// the missing speeds ("flow index: missing RSD for 10, 20 rpm ..."), or naming a speed given twice
+// or a non-finite RSD.
+FlowIndex flow_index(std::span<const SpeedRsd> measurements);
+
+}  // namespace vgdr::dsp

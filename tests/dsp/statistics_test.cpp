@@ -1,0 +1,80 @@
+#include "dsp/statistics.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dsp/normalize.h"
+
+namespace vgdr::dsp {
+namespace {
+using ::testing::HasSubstr;
+
+TEST(Statistics, PopulationVarianceAndSd) {
+  const std::vector<double> x = {2, 4, 4, 4, 5, 5, 7, 9};  // mean 5, population variance 4
+  EXPECT_DOUBLE_EQ(mean(x), 5.0);
+  EXPECT_DOUBLE_EQ(variance(x), 4.0);
+  EXPECT_DOUBLE_EQ(standard_deviation(x), 2.0);
+  EXPECT_THROW(variance(std::vector<double>{}), std::invalid_argument);
+}
+
+TEST(Statistics, VarianceIsExactUnderLargeOffset) {
+  std::vector<double> x(200000);
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = 1e4 + (i % 2 ? 1e-3 : -1e-3);
+  EXPECT_NEAR(variance(x), 1e-6, 1e-12);
+}
+
+TEST(Normalize, RemoveMeanAndDensityNormalisation) {
+  const std::vector<double> x = {1, 2, 3, 6};
+  const auto y = remove_mean(x);
+  EXPECT_DOUBLE_EQ(y[0], -2.0);
+  EXPECT_DOUBLE_EQ(y[3], 3.0);
+  // 9.80665 N of powder at 500 kg/m^3 -> 1 kg -> 2e-3 m^3.
+  const std::vector<double> w = {9.80665, 2 * 9.80665};
+  const auto v = weight_to_volume_m3(w, 500.0);
+  EXPECT_NEAR(v[0], 2e-3, 1e-18);
+  EXPECT_NEAR(v[1], 4e-3, 1e-18);
+  try {
+    weight_to_volume_m3(w, -1.0);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("density_kg_m3"));
+  }
+}
+
+TEST(Rsd, IsSdOverReferenceInPercent) {
+  EXPECT_DOUBLE_EQ(rsd_percent(0.5, 20.0), 2.5);
+  EXPECT_THROW(rsd_percent(0.5, 0.0), std::invalid_argument);
+}
+
+TEST(FlowIndex, MeanOfTheFourSpeeds) {
+  const std::vector<SpeedRsd> m = {{20, 4.0}, {5, 1.0}, {15, 3.0}, {10, 2.0}, {30, 9.0}};
+  const FlowIndex fi = flow_index(m);
+  EXPECT_DOUBLE_EQ(fi.value, 2.5);
+  ASSERT_EQ(fi.used.size(), 4u);
+  EXPECT_DOUBLE_EQ(fi.used[0].speed_rpm, 5.0);
+  EXPECT_DOUBLE_EQ(fi.used[3].speed_rpm, 20.0);
+  ASSERT_EQ(fi.ignored_speeds.size(), 1u);
+  EXPECT_DOUBLE_EQ(fi.ignored_speeds[0], 30.0);
+}
+
+TEST(FlowIndex, ReportsMissingSpeeds) {
+  const std::vector<SpeedRsd> m = {{5, 1.0}, {15.01, 3.0}};
+  try {
+    flow_index(m);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("missing RSD for 10, 20 rpm"));
+  }
+  const std::vector<SpeedRsd> dup = {{5, 1.0}, {5, 1.1}, {10, 1}, {15, 1}, {20, 1}};
+  try {
+    flow_index(dup);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("5 rpm given more than once"));
+  }
+}
+
+}  // namespace
+}  // namespace vgdr::dsp
