@@ -18,16 +18,24 @@ void validate(const CouplingParams& p, double dem_timestep_s, double sample_rate
                                 " must be a whole number of DEM steps (dem.timestep_s = " +
                                 std::to_string(dem_timestep_s) + ")");
   }
-  if (!whole((1.0 / sample_rate_hz) / p.interval_s)) {
+  if (!whole((1.0 / sample_rate_hz) / p.interval_s) && !whole(p.interval_s * sample_rate_hz)) {
     throw std::invalid_argument("coupling.interval_s = " + std::to_string(p.interval_s) +
                                 " must divide the sample interval 1/sample_rate_hz = " +
-                                std::to_string(1.0 / sample_rate_hz) + " s into whole intervals");
+                                std::to_string(1.0 / sample_rate_hz) + " s, or be a whole number of them");
   }
 }
 
-CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, rig::RigModel& rig,
-                           const CouplingParams& params, double axial_scale)
-    : bed_(&bed), drum_walls_(std::move(drum_walls)), rig_(&rig), params_(params), axial_scale_(axial_scale) {
+CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls,
+                           std::vector<std::uint32_t> frame_walls, rig::RigModel& rig, const CouplingParams& params,
+                           double axial_scale)
+    : bed_(&bed),
+      drum_walls_(std::move(drum_walls)),
+      frame_walls_(std::move(frame_walls)),
+      rig_(&rig),
+      params_(params),
+      axial_scale_(axial_scale) {
+  load_walls_ = drum_walls_;
+  load_walls_.insert(load_walls_.end(), frame_walls_.begin(), frame_walls_.end());
   validate(params_, bed.engine().params().timestep_s, rig.params().adc.sample_rate_hz);
   if (!(axial_scale > 0.0)) throw std::invalid_argument("axial scale must be > 0");
   steps_per_interval_ =
@@ -71,12 +79,17 @@ void CoSimulation::advance_to(double t_end_s, std::vector<rig::RigSample>& rig_o
     const rig::DrumPose pose = rig_->drum_pose();
     bed_->engine().reset_wall_load_accumulators();
     for (std::uint64_t s = 1; s <= steps_per_interval_; ++s) {
-      const particles::RigidMotion m = drum_wall_motion(pose, static_cast<double>(s) * dt);
+      const double elapsed = static_cast<double>(s) * dt;
+      const particles::RigidMotion m = drum_wall_motion(pose, elapsed);
       for (const std::uint32_t w : drum_walls_) bed_->walls().set_motion(w, m);
+      if (!frame_walls_.empty()) {
+        const particles::RigidMotion mf = frame_wall_motion(pose, elapsed);
+        for (const std::uint32_t w : frame_walls_) bed_->walls().set_motion(w, mf);
+      }
       bed_->step();
     }
     // bed -> rig: the mean wall load over the interval, held while the rig integrates it.
-    last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), drum_walls_,
+    last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), load_walls_,
                                           bed_->engine().accumulated_steps(), pivot_m_, pose.drum_centre_m,
                                           axial_scale_, bed_->engine().total_mass_kg());
     rig_->set_bed_load(last_load_);

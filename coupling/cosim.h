@@ -16,13 +16,13 @@
 namespace vgdr::coupling {
 
 struct CouplingParams {
-  // Coupling interval dt_c [s]: a whole number of DEM steps, and the sample interval 1/fs a whole
-  // number of coupling intervals. Default: the 2000 Hz sample interval (see docs/coupling.md for
+  // Coupling interval dt_c [s]: a whole number of DEM steps, and either a divisor or a whole
+  // multiple of the sample interval 1/fs (larger intervals are for the convergence study). Default: the 2000 Hz sample interval (see docs/coupling.md for
   // the convergence study that chose it).
   double interval_s = 5.0e-4;
 };
 // Throws std::invalid_argument naming coupling.interval_s when it is not a positive whole multiple
-// of dem_timestep_s, or does not divide the sample interval 1/sample_rate_hz.
+// of dem_timestep_s, or neither divides nor is a whole multiple of the sample interval.
 void validate(const CouplingParams& params, double dem_timestep_s, double sample_rate_hz);
 
 // The channels only a simulation knows, one per load-cell sample (at the sample's time: the bed
@@ -46,10 +46,11 @@ struct TruthSample {
 class CoSimulation {
  public:
   // `bed` and `rig` are borrowed and must outlive this object. `drum_walls` are the wall ids of the
-  // bed that move with the drum (shell and, when rotating with the drum, the end caps); `pivot_m`
-  // the pivot axis position (world, y ignored); `axial_scale` = real drum length / slice length.
-  CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, rig::RigModel& rig,
-               const CouplingParams& params, double axial_scale);
+  // bed that turn with the drum (the shell and, unless fixed, the end caps); `frame_walls` those fixed
+  // to the frame (non-rotating end caps). The loads on both go to the rig. The pivot position comes
+  // from the rig; `axial_scale` = real drum length / simulated slice length.
+  CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, std::vector<std::uint32_t> frame_walls,
+               rig::RigModel& rig, const CouplingParams& params, double axial_scale);
 
   // Advances bed and rig to t_end_s (rounded down to whole intervals), appending the rig's samples
   // and one TruthSample per rig sample.
@@ -64,6 +65,8 @@ class CoSimulation {
  private:
   particles::Bed* bed_;
   std::vector<std::uint32_t> drum_walls_;
+  std::vector<std::uint32_t> frame_walls_;
+  std::vector<std::uint32_t> load_walls_;  // drum_walls_ + frame_walls_
   rig::RigModel* rig_;
   CouplingParams params_;
   double axial_scale_;

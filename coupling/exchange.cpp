@@ -17,6 +17,16 @@ particles::RigidMotion drum_wall_motion(const rig::DrumPose& pose, double elapse
   return m;
 }
 
+particles::RigidMotion frame_wall_motion(const rig::DrumPose& pose, double elapsed_s) {
+  particles::RigidMotion m;
+  const double angle = pose.frame_angle_rad + pose.frame_omega_rad_s * elapsed_s;
+  m.rotation = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  m.translation_m = pose.drum_centre_m + pose.centre_velocity_m_s * elapsed_s;
+  m.angular_velocity_rad_s = Eigen::Vector3d(0.0, pose.frame_omega_rad_s, 0.0);
+  m.velocity_m_s = pose.centre_velocity_m_s;
+  return m;
+}
+
 rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
                                       const std::vector<std::uint32_t>& drum_walls, std::uint64_t steps,
                                       const Eigen::Vector3d& pivot_m, const Eigen::Vector3d& drum_centre_m,

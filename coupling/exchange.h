@@ -18,6 +18,10 @@ namespace vgdr::coupling {
 // (theta' + phi') * elapsed about y, the drum centre moves with its velocity.
 particles::RigidMotion drum_wall_motion(const rig::DrumPose& pose, double elapsed_s);
 
+// Motion of walls fixed to the frame (e.g. non-rotating end walls): they follow the frame's rotation
+// about the pivot but not the drum's spin.
+particles::RigidMotion frame_wall_motion(const rig::DrumPose& pose, double elapsed_s);
+
 // y-component of (r x F) for r, F in the world frame: r_z F_x - r_x F_z.
 inline double moment_y(const Eigen::Vector3d& r, const Eigen::Vector3d& f) { return r.z() * f.x() - r.x() * f.z(); }
 

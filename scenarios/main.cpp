@@ -10,6 +10,7 @@
 #include "scenarios/commands.h"
 #include "scenarios/run_command.h"
 #include "scenarios/scenario.h"
+#include "scenarios/sweep.h"
 #include "scenarios/version.h"
 
 namespace {
@@ -93,10 +94,28 @@ int main(int argc, char** argv) {
   std::string run_file, run_out;
   RunOptions run_opts;
   auto* run = app.add_subcommand("run", "run a scenario (default: the built-in default virtual GDR experiment)");
-  run->add_option("scenario", run_file, "scenario file (TOML); see docs/scenario-reference.md")
+  run->add_option("scenario", run_file, "scenario file (TOML; default: scenarios/default.toml); see docs/scenario-reference.md")
       ->check(CLI::ExistingFile);
   run->add_option("--out", run_out, "results folder (default: results/<scenario name>)");
   run->add_flag("--quiet", run_opts.quiet, "no progress line on stderr");
+  ScenarioOverrides run_over;
+  run->add_option("--rpm", run_over.speed_rpm, "override run.speed_rpm");
+  run->add_option("--seed", run_over.seed, "override run.seed");
+  run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/");
+
+  std::string sweep_file, sweep_out;
+  SweepOptions sweep_opts;
+  auto* sweep = app.add_subcommand("sweep", "run a scenario at several speeds (seeds, materials): RSD per speed, "
+                                            "flow index with its uncertainty, SD-vs-rpm plot");
+  sweep->add_option("scenario", sweep_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--rpm", sweep_opts.speeds_rpm, "drum speeds")->delimiter(',')->capture_default_str();
+  sweep->add_option("--seeds", sweep_opts.seeds, "seeds per speed (scenario seed, +1, ...)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
+      ->delimiter(',');
+  sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")->capture_default_str();
+  sweep->add_option("--out", sweep_out, "results folder (default: results/sweep-<scenario name>)");
+  sweep->add_flag("--quiet", sweep_opts.quiet, "no progress lines");
 
   std::string ref_out;
   auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
@@ -120,11 +139,17 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) {
-      const Scenario sc = run_file.empty() ? default_scenario() : read_scenario(run_file);
+      if (run_file.empty()) run_file = default_scenario_file().string();
+      Scenario sc = read_scenario(run_file);
+      apply_overrides(sc, run_over);
       if (run_out.empty()) {
-        run_out = "results/" + (run_file.empty() ? std::string("default") : std::filesystem::path(run_file).stem().string());
+        run_out = "results/" + std::filesystem::path(run_file).stem().string();
       }
       return run_scenario(sc, run_out, run_opts);
+    }
+    if (*sweep) {
+      if (sweep_out.empty()) sweep_out = "results/sweep-" + std::filesystem::path(sweep_file).stem().string();
+      return run_sweep(sweep_file, sweep_opts, sweep_out, std::filesystem::read_symlink("/proc/self/exe"));
     }
     if (*ref) {
       const std::string md = scenario_reference_markdown();

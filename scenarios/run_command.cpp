@@ -7,10 +7,16 @@
 #include <iostream>
 #include <numbers>
 
+#include "coupling/bed_metrics.h"
+#include "coupling/cosim.h"
+#include "coupling/exchange.h"
+#include "particles/bed_preparation.h"
 #include "rig/rig_model.h"
 #include "rig/statics.h"
 #include "scenarios/analysis_report.h"
+#include "scenarios/plot.h"
 #include "scenarios/results_dir.h"
+#include "scenarios/vtk.h"
 #include "scenarios/version.h"
 
 namespace vgdr::scenarios {
@@ -98,11 +104,219 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   return 0;
 }
 
+// Formats seconds as "1h02m", "3m05s" or "12s".
+std::string eta_text(double s) {
+  char buf[32];
+  if (!(s >= 0.0) || !std::isfinite(s)) return "?";
+  if (s >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+  else if (s >= 60) std::snprintf(buf, sizeof buf, "%dm%02ds", int(s / 60), int(s) % 60);
+  else std::snprintf(buf, sizeof buf, "%.0fs", s);
+  return buf;
+}
+
+std::vector<double> column(const std::vector<coupling::TruthSample>& t, double coupling::TruthSample::*field) {
+  std::vector<double> v;
+  v.reserve(t.size());
+  for (const auto& s : t) v.push_back(s.*field);
+  return v;
+}
+
+int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& options) {
+  ResultsDir out(out_dir);
+  const auto wall_start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count(); };
+  const auto seed = static_cast<std::uint64_t>(sc.run.seed);
+
+  // 1. The bed: insert, settle without cohesion (unless asked), switch cohesion on.
+  particles::BedPreparationParams prep = bed_preparation_params(sc.bed, sc.drum, seed);
+  particles::BedPreparationReport prep_report;
+  if (!options.quiet) std::cerr << "vgdr: filling and settling the bed ...\n";
+  particles::Bed bed = particles::prepare_bed(prep, sc.material.dem, dem_params(sc.dem), &prep_report);
+  const auto& e0 = bed.engine();
+  const double bed_mass_kg = e0.total_mass_kg();
+  const auto& p0 = e0.particles();
+  double mean_d = 0.0;
+  for (double r : p0.radius) mean_d += 2.0 * r;
+  mean_d /= static_cast<double>(std::max<std::size_t>(1, p0.size()));
+  const double area_settled = coupling::occupied_area_m2(p0.x, p0.z, mean_d);
+
+  // 2. Which walls turn with the drum; the match between bed and rig.
+  std::vector<std::uint32_t> drum_walls{0}, frame_walls;
+  for (std::uint32_t w = 1; w < bed.walls().wall_count(); ++w) {
+    (sc.drum.end_walls == "fixed" ? frame_walls : drum_walls).push_back(w);
+  }
+  const coupling::BedRigMatch match =
+      coupling::match_bed_to_rig(0.5 * sc.drum.diameter_m, sc.drum.length_m, sc.drum.periodic, sc.rig);
+
+  // 3. The rig, starting in static equilibrium with the settled bed.
+  rig::RigParams rig_params = sc.rig;
+  rig_params.drive.speed_rpm = sc.run.speed_rpm;
+  const Eigen::Vector3d com = e0.center_of_mass_m();
+  if (sc.run.counterweight_preload_fraction) {
+    rig_params.counterweight.body.mass_kg = rig::choose_counterweight(
+        rig_params, match.axial_scale * bed_mass_kg, com, *sc.run.counterweight_preload_fraction);
+  }
+  const rig::BedLoad initial = rig::static_bed_load(rig_params, match.axial_scale * bed_mass_kg, com);
+  rig::RigModel rig_model(rig_params, seed ^ 0x9e3779b97f4a7c15ULL, initial);
+  coupling::CoSimulation cosim(bed, drum_walls, frame_walls, rig_model, sc.coupling, match.axial_scale);
+
+  // 4. Condition, then record, with a progress line and optional VTK snapshots.
+  const double conditioning_s = sc.run.conditioning_revolutions * 60.0 / sc.run.speed_rpm;
+  const double total_s = conditioning_s + sc.run.record_duration_s;
+  const double fs_hz = rig_params.adc.sample_rate_hz;
+  std::vector<rig::RigSample> samples;
+  std::vector<coupling::TruthSample> truth;
+  samples.reserve(static_cast<std::size_t>(total_s * fs_hz) + 16);
+  truth.reserve(samples.capacity());
+  fs::path vtk_dir;
+  if (sc.output.vtk_interval_s > 0.0) {
+    vtk_dir = out.path("vtk");
+    fs::create_directories(vtk_dir);
+  }
+  const double chunk_s = std::max(sc.coupling.interval_s, std::min(0.05, total_s / 200.0));
+  const std::uint64_t particle_count = p0.size();
+  double t = 0.0, next_vtk = 0.0, last_report = -1.0, dilation_sum = 0.0, peak_overlap = 0.0;
+  int vtk_index = 0, dilation_n = 0;
+  double next_dilation = conditioning_s;
+  const auto sim_start = std::chrono::steady_clock::now();
+  while (t < total_s - 1e-12) {
+    if (!vtk_dir.empty() && t >= next_vtk - 1e-12) {
+      write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
+      next_vtk += sc.output.vtk_interval_s;
+    }
+    const double t_next = std::min(total_s, t + chunk_s);
+    cosim.advance_to(t_next, samples, truth);
+    t = cosim.time_s();
+    peak_overlap = std::max(peak_overlap, bed.engine().contact_diagnostics().max_overlap_over_diameter);
+    if (t >= next_dilation) {  // the paper analyses snapshots every 0.3 s
+      const auto& p = bed.engine().particles();
+      dilation_sum += coupling::occupied_area_m2(p.x, p.z, mean_d) / area_settled - 1.0;
+      ++dilation_n;
+      next_dilation += 0.3;
+    }
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+    if (!options.quiet && (wall - last_report > 2.0 || t >= total_s - 1e-12)) {
+      last_report = wall;
+      const double steps = t / sc.dem.timestep_s;
+      std::fprintf(stderr, "\rvgdr: t = %.2f / %.2f s (%s)  %.3g steps/s  %.3g particle-steps/s  ETA %s   ", t,
+                   total_s, t < conditioning_s ? "conditioning" : "recording", steps / wall,
+                   steps * static_cast<double>(particle_count) / wall, eta_text(wall / t * (total_s - t)).c_str());
+      std::fflush(stderr);
+    }
+  }
+  if (!options.quiet) std::fprintf(stderr, "\n");
+  if (!vtk_dir.empty()) write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
+  const double sim_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+
+  // 5. The record: what a DAQ would give plus the truth channels, from the end of conditioning.
+  const auto first = static_cast<std::size_t>(std::llround(conditioning_s * fs_hz));
+  dsp::Recording rec = recording_from_rig_samples(samples, first, fs_hz, sc.run.speed_rpm,
+                                                  "vgdr run " + sc.file + " (" + sc.run.name + ")");
+  std::vector<coupling::TruthSample> tr(truth.begin() + static_cast<std::ptrdiff_t>(std::min(first, truth.size())),
+                                        truth.end());
+  using TS = coupling::TruthSample;
+  rec.extra_channels.push_back({"truth_com_x_m", column(tr, &TS::com_x_m)});
+  rec.extra_channels.push_back({"truth_com_z_m", column(tr, &TS::com_z_m)});
+  rec.extra_channels.push_back({"truth_weight_moment_about_pivot_Nm", column(tr, &TS::weight_moment_about_pivot_Nm)});
+  rec.extra_channels.push_back({"truth_wall_moment_about_pivot_Nm", column(tr, &TS::wall_moment_about_pivot_Nm)});
+  rec.extra_channels.push_back({"truth_wall_torque_about_drum_axis_Nm", column(tr, &TS::wall_torque_about_drum_axis_Nm)});
+  rec.extra_channels.push_back({"truth_moment_of_inertia_kg_m2", column(tr, &TS::moment_of_inertia_kg_m2)});
+  rec.extra_channels.push_back({"truth_kinetic_energy_J", column(tr, &TS::kinetic_energy_J)});
+  rec.extra_channels.push_back({"truth_cohesive_contacts", column(tr, &TS::cohesive_contacts)});
+  dsp::write_recording_csv(out.path("record.csv"), rec);
+
+  // 6. Exactly the pipeline a real recording goes through.
+  dsp::AnalysisOptions aopt = analysis_options(sc.analysis);
+  if (!aopt.density_kg_m3) aopt.density_kg_m3 = std::nullopt;
+  const double bed_weight_N = match.axial_scale * bed_mass_kg * rig_params.gravity_m_s2;
+  aopt.bed_weight_N = bed_weight_N;
+  dsp::FftPlanCache cache;
+  const dsp::AnalysisResult result = dsp::analyze(rec, aopt, cache);
+  std::size_t saturated = 0;
+  for (std::size_t i = first; i < samples.size(); ++i) saturated += samples[i].saturated ? 1 : 0;
+
+  json summary = analysis_summary_json(result, aopt);
+  summary["scenario"] = {{"file", sc.file}, {"kind", sc.run.kind}, {"name", sc.run.name}, {"seed", sc.run.seed},
+                         {"speed_rpm", sc.run.speed_rpm}, {"conditioning_s", conditioning_s},
+                         {"record_duration_s", sc.run.record_duration_s}};
+  summary["material"] = {{"name", sc.material.name}, {"description", sc.material.description},
+                         {"bond_number", sc.material.dem.bond_number}, {"mu_s_pp", sc.material.dem.mu_s_pp},
+                         {"mu_d_pp", sc.material.dem.mu_d_pp}, {"mu_s_pw", sc.material.dem.mu_s_pw},
+                         {"mu_d_pw", sc.material.dem.mu_d_pw}, {"restitution", sc.material.dem.restitution},
+                         {"K1_N_m", sc.material.dem.K1_N_m}};
+  // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
+  const double dilation_percent = dilation_n > 0 ? 100.0 * dilation_sum / dilation_n : 0.0;
+  summary["bed"] = {{"particles", particle_count},
+                    {"mass_kg", bed_mass_kg},
+                    {"mass_full_drum_equivalent_kg", match.axial_scale * bed_mass_kg},
+                    {"settle_time_s", prep_report.settle_time_s},
+                    {"nominal_fill_fraction", prep_report.nominal_fill_fraction},
+                    {"max_overlap_over_diameter", peak_overlap},
+                    {"dilation_percent", dilation_percent},
+                    {"dilation_method", "pixel count of particle centres projected on the x-z plane, cell = mean "
+                                        "diameter; mean over snapshots every 0.3 s of the record vs the settled bed"}};
+  summary["coupling"] = {{"interval_s", sc.coupling.interval_s},
+                         {"dem_steps_per_interval", cosim.steps_per_interval()},
+                         {"axial_scale", match.axial_scale},
+                         {"periodic_slice", sc.drum.periodic}};
+  summary["rig"] = {{"mode_frequency_hz", rig::mode_frequency_hz(rig_params, initial)},
+                    {"static_load_N", rig::static_load_N(rig_params, initial)},
+                    {"counterweight_mass_kg", rig_params.counterweight.body.mass_kg},
+                    {"saturated_samples", saturated}};
+  summary["timing"] = {{"wall_time_s", elapsed()},
+                       {"simulation_wall_time_s", sim_wall_s},
+                       {"dem_steps", static_cast<double>(bed.engine().step_count())},
+                       {"particle_steps_per_s", total_s / sc.dem.timestep_s * particle_count / sim_wall_s}};
+  if (peak_overlap > 0.01) {
+    summary["warnings"].push_back("maximum overlap reached " + std::to_string(100 * peak_overlap) +
+                                  " % of the diameter: consider a stiffer K1");
+  }
+  if (saturated > 0) summary["warnings"].push_back(std::to_string(saturated) + " load-cell samples saturated");
+  std::vector<std::string> warnings;
+  write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings);
+
+  // Ground truth vs the filtered load cell on one time axis.
+  {
+    PlotSpec spec;
+    spec.title = "Filtered load cell vs ground truth (bed weight moment about the pivot)";
+    spec.x_label = "time [s]";
+    spec.y_label = "filtered load-cell signal [" + result.signal_unit + "]";
+    spec.y2_label = "bed weight moment about pivot, mean removed [N m]";
+    std::vector<double> tt(result.filtered.size());
+    for (std::size_t i = 0; i < tt.size(); ++i) tt[i] = result.start_time_s + static_cast<double>(i) / fs_hz;
+    std::vector<double> m = column(tr, &TS::weight_moment_about_pivot_Nm);
+    double mean_m = 0.0;
+    for (double v : m) mean_m += v;
+    mean_m /= static_cast<double>(std::max<std::size_t>(1, m.size()));
+    for (double& v : m) v -= mean_m;
+    PlotSeries a;
+    a.title = "filtered load cell";
+    a.color = "#d62728";
+    decimate_envelope(tt, result.filtered, static_cast<std::size_t>(sc.output.plot_max_points), a.x, a.y);
+    PlotSeries b;
+    b.title = "truth: bed weight moment";
+    b.color = "#1f4e9c";
+    b.second_y_axis = true;
+    decimate_envelope(tt, m, static_cast<std::size_t>(sc.output.plot_max_points), b.x, b.y);
+    spec.series = {std::move(a), std::move(b)};
+    if (auto w = write_plot(out.staging_dir(), "truth_vs_filtered", spec); !w.empty()) warnings.push_back(w);
+  }
+  out.commit();
+  for (const auto& w : result.warnings) std::cerr << "vgdr: warning: " << w << '\n';
+  for (const auto& w : warnings) std::cerr << "vgdr: warning: " << w << '\n';
+  std::printf("%s at %g rpm: %zu particles, RSD %.4g %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches, dilation %.3g %%\n"
+              "results in %s (%.0f s)\n",
+              sc.material.name.c_str(), sc.run.speed_rpm, static_cast<std::size_t>(particle_count), result.rsd_percent,
+              result.sd, result.signal_unit.c_str(), result.band_lo_hz, result.band_hi_hz,
+              result.avalanches.events.size(), dilation_percent, out.final_dir().string().c_str(), elapsed());
+  return 0;
+}
+
 }  // namespace
 
 int run_scenario(const Scenario& sc, const fs::path& out_dir, const RunOptions& options) {
   if (sc.run.kind == "empty_cylinder") return run_empty_cylinder(sc, out_dir, options);
-  throw ScenarioError(sc.file + ": run.kind = \"" + sc.run.kind + "\" is not available in this build yet");
+  return run_gdr(sc, out_dir, options);
 }
 
 }  // namespace vgdr::scenarios

@@ -1,8 +1,11 @@
 #include "scenarios/scenario.h"
 
+#include <numbers>
 #include <regex>
 #include <sstream>
 
+#include "coupling/exchange.h"
+#include "particles/timestep.h"
 #include "scenarios/rig_schema.h"
 
 namespace vgdr::scenarios {
@@ -18,6 +21,9 @@ void bind_run(TableReader t, RunSection& r) {
   t.number("conditioning_revolutions", r.conditioning_revolutions, Range::non_negative(), "rev",
            "drum revolutions run before recording starts (the paper waits 5 min)");
   t.number("record_duration_s", r.record_duration_s, Range::positive(), "s", "recorded length (paper: 100 s)");
+  t.optional_number("counterweight_preload_fraction", r.counterweight_preload_fraction, Range::open(0.0, 1.0), "",
+                    "gdr: choose the counterweight mass after filling so the static preload is this fraction "
+                    "of the load-cell range");
   t.finish();
 }
 
@@ -49,6 +55,11 @@ void bind_all(TableReader& root, Scenario& s) {
   bind_analysis(root.table("analysis"), s.analysis);
   bind_rig(root.table("rig"), s.rig);
   bind_output(root.table("output"), s.output);
+  bind_material(root.table("material"), s.material);
+  bind_drum(root.table("drum"), s.drum);
+  bind_bed(root.table("bed"), s.bed);
+  bind_dem(root.table("dem"), s.dem);
+  bind_coupling(root.table("coupling"), s.coupling);
   root.finish();
 }
 
@@ -75,6 +86,48 @@ void validate_analysis(const AnalysisSection& a, const toml::value& root, const 
                         format_number(a.band_lo_hz));
   }
 }
+// The DEM sections, checked by the particles module and the coupling (mapped back to key lines).
+void validate_bed_sections(const Scenario& s, const toml::value& root, const std::string& file) {
+  try {
+    particles::validate(s.material.dem);
+  } catch (const std::invalid_argument& e) {
+    rethrow_located(e, root, file, "material");
+  }
+  try {
+    particles::validate(bed_preparation_params(s.bed, s.drum, static_cast<std::uint64_t>(s.run.seed)));
+  } catch (const std::invalid_argument& e) {
+    rethrow_located(e, root, file, "bed");
+  }
+  try {
+    particles::validate(dem_params(s.dem));
+  } catch (const std::invalid_argument& e) {
+    rethrow_located(e, root, file, "dem");
+  }
+  {  // The time step against the critical step of the lightest particle (the engine checks it again).
+    const auto prep = bed_preparation_params(s.bed, s.drum, 1);
+    const double d_min = particles::min_diameter(prep.sizes);
+    const double m_min = s.material.dem.density_kg_m3 * std::numbers::pi / 6.0 * d_min * d_min * d_min;
+    const double K2 = particles::unloading_stiffness(s.material.dem.K1_N_m, s.material.dem.restitution);
+    const double safe = s.dem.timestep_safety_fraction * particles::critical_timestep(s.material.dem.K1_N_m, K2, m_min);
+    if (s.dem.timestep_s > safe && !s.dem.allow_unsafe_timestep) {
+      throw ScenarioError(locate_key(root, file, "dem.timestep_s") + ": key 'dem.timestep_s': value " +
+                          format_number(s.dem.timestep_s) + " s exceeds the safe step " + format_number(safe) +
+                          " s (timestep_safety_fraction x critical step for the lightest particle, " +
+                          format_number(m_min) + " kg, K1 = " + format_number(s.material.dem.K1_N_m) +
+                          " N/m); lower it or set dem.allow_unsafe_timestep = true");
+    }
+  }
+  try {
+    coupling::validate(s.coupling, s.dem.timestep_s, s.rig.adc.sample_rate_hz);
+  } catch (const std::invalid_argument& e) {
+    rethrow_located(e, root, file, "coupling");
+  }
+  try {
+    coupling::match_bed_to_rig(0.5 * s.drum.diameter_m, s.drum.length_m, s.drum.periodic, s.rig);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(locate_key(root, file, "drum") + ": [drum] vs [rig.drum]: " + e.what());
+  }
+}
 }  // namespace
 
 dsp::AnalysisOptions analysis_options(const AnalysisSection& a) {
@@ -95,9 +148,14 @@ Scenario default_scenario() {
   return s;
 }
 
+std::filesystem::path default_scenario_file() {
+  return std::filesystem::path(VGDR_SOURCE_DIR) / "scenarios" / "default.toml";
+}
+
 Scenario read_scenario(const std::filesystem::path& path) {
   const std::string file = path.string();
-  const toml::value root = parse_toml_file(file);
+  toml::value root = parse_toml_file(file);
+  expand_presets(root, path);
   Scenario s = default_scenario();
   s.file = file;
   TableReader reader(root, file, "");
@@ -112,6 +170,7 @@ Scenario read_scenario(const std::filesystem::path& path) {
     }
     rethrow_located(e, root, file, "rig");
   }
+  if (s.run.kind == "gdr") validate_bed_sections(s, root, file);
   try {
     dsp::validate(analysis_options(s.analysis));
   } catch (const std::invalid_argument& e) {

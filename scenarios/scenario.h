@@ -10,6 +10,8 @@
 
 #include "dsp/analysis.h"
 #include "rig/params.h"
+#include "coupling/cosim.h"
+#include "scenarios/bed_schema.h"
 #include "scenarios/schema.h"
 
 namespace vgdr::scenarios {
@@ -21,6 +23,9 @@ struct RunSection {
   double speed_rpm = 15.0;    // drum speed set point
   double conditioning_revolutions = 1.0;  // drum revolutions before recording starts
   double record_duration_s = 100.0;       // recorded length (paper: 100 s)
+  // If set (kind gdr): after filling, the counterweight mass is chosen so the static load-cell
+  // preload with the bed is this fraction of the load-cell range (rig::choose_counterweight).
+  std::optional<double> counterweight_preload_fraction;
 };
 
 struct AnalysisSection {
@@ -45,6 +50,12 @@ struct Scenario {
   AnalysisSection analysis;
   rig::RigParams rig;
   OutputSection output;
+  // The DEM bed (kind = "gdr").
+  MaterialSpec material;
+  DrumSpec drum;
+  BedSpec bed;
+  DemSpec dem;
+  coupling::CouplingParams coupling;
 };
 
 // Reads and validates a scenario file. Throws ScenarioError naming file, line, key, value and the
@@ -52,8 +63,12 @@ struct Scenario {
 // cross-field checks of each module's validate(), mapped back to the key's line).
 Scenario read_scenario(const std::filesystem::path& file);
 
-// The built-in default scenario (what `vgdr run` does without a file).
+// The code defaults of every section (what an empty scenario file gives).
 Scenario default_scenario();
+
+// The default virtual GDR experiment that `vgdr run` runs without a scenario: scenarios/default.toml
+// of the source tree.
+std::filesystem::path default_scenario_file();
 
 // dsp options from the [analysis] section (already validated).
 dsp::AnalysisOptions analysis_options(const AnalysisSection& a);

@@ -55,7 +55,12 @@ std::string TableReader::where(std::string_view key) const {
   std::string loc = file_;
   if (!documenting() && table_ != nullptr && table_->is_table()) {
     auto it = table_->as_table().find(std::string(key));
-    if (it != table_->as_table().end()) loc += ":" + std::to_string(it->second.location().line());
+    if (it != table_->as_table().end()) {
+      // A value merged in from a preset file keeps that file's name and line.
+      const auto where = it->second.location();
+      if (where.file_name() != "unknown file" && !where.file_name().empty()) loc = where.file_name();
+      loc += ":" + std::to_string(where.line());
+    }
   }
   return loc + ": key '" + full_key(key) + "'";
 }

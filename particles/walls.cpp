@@ -1,0 +1,429 @@
+#include "particles/walls.h"
+
+#include <BulletCollision/CollisionShapes/btBvhTriangleMeshShape.h>
+#include <BulletCollision/CollisionShapes/btOptimizedBvh.h>
+#include <BulletCollision/CollisionShapes/btTriangleIndexVertexArray.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+static_assert(sizeof(btScalar) == sizeof(double), "vgdr requires Bullet built with BT_USE_DOUBLE_PRECISION");
+
+namespace vgdr::particles {
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& allowed) {
+  throw std::invalid_argument(field + " = " + value + " is invalid; allowed: " + allowed);
+}
+
+// Triangle in the wall body frame with its precomputed unit normal.
+struct Tri {
+  Eigen::Vector3d a, b, c, n;
+};
+
+// One penetrating-or-near closest point before reduction (body frame).
+struct Candidate {
+  double overlap_m;
+  std::uint32_t triangle;
+  TriangleRegion region;
+  Eigen::Vector3d point_b;
+  Eigen::Vector3d normal_b;
+};
+
+struct CollectCallback final : btNodeOverlapCallback {
+  std::vector<std::uint32_t>* out = nullptr;
+  void processNode(int /*subPart*/, int triangleIndex) override {
+    out->push_back(static_cast<std::uint32_t>(triangleIndex));
+  }
+};
+
+// Closest point with the face region computed by plane projection (more accurate than barycentric
+// reconstruction for long sliver facets).
+ClosestPointOnTriangle closest_point(const Eigen::Vector3d& p, const Tri& t) {
+  ClosestPointOnTriangle r = closest_point_on_triangle(p, t.a, t.b, t.c);
+  if (r.region == TriangleRegion::kFace) r.point_m = p - t.n * (p - t.a).dot(t.n);
+  return r;
+}
+
+}  // namespace
+
+ClosestPointOnTriangle closest_point_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                 const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5 (regions tested in order A, B, AB, C, AC, BC, face).
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return {a, TriangleRegion::kVertexA};
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0.0 && d4 <= d3) return {b, TriangleRegion::kVertexB};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) return {a + (d1 / (d1 - d3)) * ab, TriangleRegion::kEdgeAB};
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0.0 && d5 <= d6) return {c, TriangleRegion::kVertexC};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) return {a + (d2 / (d2 - d6)) * ac, TriangleRegion::kEdgeCA};
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    return {b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b), TriangleRegion::kEdgeBC};
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  return {a + ab * (vb * denom) + ac * (vc * denom), TriangleRegion::kFace};
+}
+
+void validate(const WallOptions& o) {
+  if (!(std::isfinite(o.merge_angle_deg) && o.merge_angle_deg >= 0.0 && o.merge_angle_deg <= 90.0)) {
+    bad("merge_angle_deg", num(o.merge_angle_deg), "[0, 90]");
+  }
+}
+
+void validate(const WallSetParams& p) {
+  if (!(std::isfinite(p.skin_m) && p.skin_m >= 0.0)) bad("skin_m", num(p.skin_m), "finite and >= 0");
+  if (p.chunk_particles == 0) bad("chunk_particles", "0", "> 0");
+}
+
+namespace {
+
+struct Wall {
+  std::string name;
+  TriangleMesh mesh;
+  WallOptions options;
+  double cos_merge = 0.0;
+  RigidMotion motion;
+  std::vector<Tri> tris;
+  // Per triangle: vertex ids after merging bit-identical positions (defines shared edges/vertices
+  // even for unwelded triangle soups).
+  std::vector<std::array<std::uint32_t, 3>> canon;
+  // Bullet views our copies of the mesh; these buffers must not move after the shape is built.
+  std::vector<int> bt_indices;
+  std::vector<btScalar> bt_vertices;
+  std::unique_ptr<btTriangleIndexVertexArray> bt_array;
+  std::unique_ptr<btBvhTriangleMeshShape> bt_shape;
+  const btOptimizedBvh* bvh = nullptr;
+
+  void query(const Eigen::Vector3d& p_b, double half_extent, std::vector<std::uint32_t>& out) const {
+    out.clear();
+    CollectCallback cb;
+    cb.out = &out;
+    const btVector3 lo(p_b.x() - half_extent, p_b.y() - half_extent, p_b.z() - half_extent);
+    const btVector3 hi(p_b.x() + half_extent, p_b.y() + half_extent, p_b.z() + half_extent);
+    bvh->reportAabbOverlappingNodex(&cb, lo, hi);
+    std::sort(out.begin(), out.end());
+  }
+};
+
+struct CacheEntry {
+  Eigen::Vector3d p_ref_b = Eigen::Vector3d::Zero();  // body-frame centre at the last query
+  double query_half_extent_m = -1.0;                  // < 0: invalid
+  std::vector<std::uint32_t> candidates;              // triangle ids, ascending
+};
+
+struct ChunkScratch {
+  std::vector<Candidate> candidates;
+  std::vector<Candidate> accepted;
+  std::vector<std::uint32_t> query;
+};
+
+// Exact tests over `tris`, then the contact-set reduction; appends reduced contacts to `out`.
+void evaluate(const Wall& w, std::uint32_t wall_id, std::uint32_t particle, const Eigen::Vector3d& p_b,
+              double radius, double range, const std::uint32_t* tri_ids, std::size_t n_tris, ChunkScratch& s,
+              std::vector<WallContact>& out, std::uint64_t& tests) {
+  const double reach = radius + range;
+  const double reach2 = reach * reach;
+  s.candidates.clear();
+  tests += n_tris;
+  for (std::size_t k = 0; k < n_tris; ++k) {
+    const Tri& t = w.tris[tri_ids[k]];
+    const ClosestPointOnTriangle cp = closest_point(p_b, t);
+    const Eigen::Vector3d d = p_b - cp.point_m;
+    const double dist2 = d.squaredNorm();
+    if (dist2 > reach2) continue;
+    const double dist = std::sqrt(dist2);
+    const double side = d.dot(t.n);
+    Candidate c{0.0, tri_ids[k], cp.region, cp.point_m, t.n};
+    if (side >= 0.0 || w.options.two_sided) {
+      c.overlap_m = radius - dist;
+      if (dist > 0.0) c.normal_b = d / dist;
+    } else {
+      // One-sided wall, centre behind the face plane: only the closed face prism counts (closest
+      // point = plane projection), reported as a deep contact pushing back along the face normal.
+      if (-side < dist * (1.0 - 1e-12)) continue;
+      c.overlap_m = radius + dist;
+    }
+    if (c.overlap_m >= -range) s.candidates.push_back(c);
+  }
+  if (s.candidates.empty()) return;
+  std::sort(s.candidates.begin(), s.candidates.end(), [](const Candidate& l, const Candidate& r) {
+    if (l.overlap_m != r.overlap_m) return l.overlap_m > r.overlap_m;
+    return l.triangle < r.triangle;
+  });
+  // Reduction (docs/walls.md), in order of decreasing overlap:
+  // 1. A candidate whose closest point is on an edge or vertex is dropped if an earlier candidate's
+  //    triangle also contains that edge/vertex: that triangle's closest point is at least as close,
+  //    so this point is either the same point found twice or not a local minimum of the distance.
+  // 2. A survivor whose normal is within merge_angle_deg of an accepted contact is the same contact
+  //    (facets of one tessellated smooth surface) and is dropped.
+  s.accepted.clear();
+  for (std::size_t k = 0; k < s.candidates.size(); ++k) {
+    const Candidate& c = s.candidates[k];
+    if (c.region != TriangleRegion::kFace) {
+      const auto& cv = w.canon[c.triangle];
+      std::uint32_t f0 = 0, f1 = 0;
+      bool edge = true;
+      switch (c.region) {
+        case TriangleRegion::kEdgeAB: f0 = cv[0], f1 = cv[1]; break;
+        case TriangleRegion::kEdgeBC: f0 = cv[1], f1 = cv[2]; break;
+        case TriangleRegion::kEdgeCA: f0 = cv[2], f1 = cv[0]; break;
+        case TriangleRegion::kVertexA: f0 = f1 = cv[0], edge = false; break;
+        case TriangleRegion::kVertexB: f0 = f1 = cv[1], edge = false; break;
+        default: f0 = f1 = cv[2], edge = false; break;
+      }
+      bool shadowed = false;
+      for (std::size_t j = 0; j < k && !shadowed; ++j) {
+        const auto& tv = w.canon[s.candidates[j].triangle];
+        const auto has = [&](std::uint32_t v) { return tv[0] == v || tv[1] == v || tv[2] == v; };
+        shadowed = has(f0) && (!edge || has(f1));
+      }
+      if (shadowed) continue;
+    }
+    bool merged = false;
+    for (const Candidate& a : s.accepted) {
+      if (c.normal_b.dot(a.normal_b) > w.cos_merge) {
+        merged = true;
+        break;
+      }
+    }
+    if (!merged) s.accepted.push_back(c);
+  }
+  const Eigen::Matrix3d& rot = w.motion.rotation;
+  for (const Candidate& a : s.accepted) {
+    WallContact wc;
+    wc.particle = particle;
+    wc.wall = wall_id;
+    wc.overlap_m = a.overlap_m;
+    wc.normal = rot * a.normal_b;
+    wc.point_m = rot * a.point_b + w.motion.translation_m;
+    wc.wall_velocity_m_s = w.motion.velocity_at(wc.point_m);
+    out.push_back(wc);
+  }
+}
+
+Eigen::Vector3d to_body(const Wall& w, const Eigen::Vector3d& p) {
+  return w.motion.rotation.transpose() * (p - w.motion.translation_m);
+}
+
+}  // namespace
+
+struct WallSet::Impl {
+  WallSetParams params;
+  std::vector<std::unique_ptr<Wall>> walls;
+  std::vector<CacheEntry> cache;  // [particle * wall_count + wall]
+  std::size_t cache_particles = 0;
+  WallStats stats;
+  std::vector<std::vector<WallContact>> chunk_out;
+  std::vector<WallStats> chunk_stats;
+
+  const Wall& wall(std::uint32_t id) const {
+    if (id >= walls.size()) {
+      bad("wall", std::to_string(id), "an id < wall_count() = " + std::to_string(walls.size()));
+    }
+    return *walls[id];
+  }
+};
+
+WallSet::WallSet(const WallSetParams& params) : impl_(std::make_unique<Impl>()) {
+  validate(params);
+  impl_->params = params;
+}
+WallSet::~WallSet() = default;
+WallSet::WallSet(WallSet&&) noexcept = default;
+WallSet& WallSet::operator=(WallSet&&) noexcept = default;
+
+std::uint32_t WallSet::add_wall(std::string name, TriangleMesh body_mesh, const WallOptions& options) {
+  validate(options);
+  validate(body_mesh, "body_mesh");
+  auto w = std::make_unique<Wall>();
+  w->name = std::move(name);
+  w->mesh = std::move(body_mesh);
+  w->options = options;
+  w->cos_merge = std::cos(options.merge_angle_deg * std::numbers::pi / 180.0);
+  const TriangleMesh& m = w->mesh;
+  w->tris.reserve(m.triangles.size());
+  for (std::size_t t = 0; t < m.triangles.size(); ++t) {
+    const auto& tri = m.triangles[t];
+    w->tris.push_back({m.vertices_m[tri[0]], m.vertices_m[tri[1]], m.vertices_m[tri[2]], m.triangle_normal(t)});
+  }
+  {
+    std::map<std::array<double, 3>, std::uint32_t> ids;
+    std::vector<std::uint32_t> canon_of(m.vertices_m.size());
+    for (std::size_t v = 0; v < m.vertices_m.size(); ++v) {
+      const auto& p = m.vertices_m[v];
+      canon_of[v] = ids.emplace(std::array<double, 3>{p.x(), p.y(), p.z()}, static_cast<std::uint32_t>(ids.size()))
+                        .first->second;
+    }
+    w->canon.reserve(m.triangles.size());
+    for (const auto& tri : m.triangles) w->canon.push_back({canon_of[tri[0]], canon_of[tri[1]], canon_of[tri[2]]});
+  }
+  w->bt_vertices.reserve(3 * m.vertices_m.size());
+  for (const auto& v : m.vertices_m) w->bt_vertices.insert(w->bt_vertices.end(), {v.x(), v.y(), v.z()});
+  w->bt_indices.reserve(3 * m.triangles.size());
+  for (const auto& tri : m.triangles) {
+    for (auto idx : tri) w->bt_indices.push_back(static_cast<int>(idx));
+  }
+  w->bt_array = std::make_unique<btTriangleIndexVertexArray>(
+      static_cast<int>(m.triangles.size()), w->bt_indices.data(), static_cast<int>(3 * sizeof(int)),
+      static_cast<int>(m.vertices_m.size()), w->bt_vertices.data(), static_cast<int>(3 * sizeof(btScalar)));
+  w->bt_shape = std::make_unique<btBvhTriangleMeshShape>(w->bt_array.get(), /*useQuantizedAabbCompression=*/true,
+                                                         /*buildBvh=*/true);
+  // The margin is never used by our queries (we read the BVH directly and do exact tests), but set
+  // it to zero so nothing derived from the shape can inflate contacts.
+  w->bt_shape->setMargin(0.0);
+  btOptimizedBvh* bvh = w->bt_shape->getOptimizedBvh();
+  if (bvh == nullptr) throw std::runtime_error("Bullet did not build a BVH for wall '" + w->name + "'");
+  // The stackless walkers update a global iteration statistic (a data race under OpenMP); the
+  // recursive walker touches only its arguments.
+  bvh->setTraversalMode(btQuantizedBvh::TRAVERSAL_RECURSIVE);
+  w->bvh = bvh;
+  impl_->walls.push_back(std::move(w));
+  invalidate_cache();
+  return static_cast<std::uint32_t>(impl_->walls.size() - 1);
+}
+
+void WallSet::set_motion(std::uint32_t wall, const RigidMotion& motion) {
+  impl_->wall(wall);
+  const Eigen::Matrix3d& r = motion.rotation;
+  if (!r.allFinite() || !((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() <= 1e-9) ||
+      !(std::abs(r.determinant() - 1.0) <= 1e-9)) {
+    bad("motion.rotation", "not a rotation", "orthonormal with det +1 (tolerance 1e-9)");
+  }
+  if (!motion.translation_m.allFinite()) bad("motion.translation_m", "non-finite", "finite");
+  if (!motion.angular_velocity_rad_s.allFinite()) bad("motion.angular_velocity_rad_s", "non-finite", "finite");
+  if (!motion.velocity_m_s.allFinite()) bad("motion.velocity_m_s", "non-finite", "finite");
+  impl_->walls[wall]->motion = motion;
+}
+
+void WallSet::find_contacts(const double* x, const double* y, const double* z, const double* radius,
+                            std::size_t n, double cohesion_range_m, std::vector<WallContact>& out) {
+  if (!(std::isfinite(cohesion_range_m) && cohesion_range_m >= 0.0)) {
+    bad("cohesion_range_m", num(cohesion_range_m), "finite and >= 0");
+  }
+  out.clear();
+  Impl& im = *impl_;
+  const std::size_t nw = im.walls.size();
+  if (n == 0 || nw == 0) return;
+  const double skin = im.params.skin_m;
+  if (im.cache_particles != n) {
+    im.cache.resize(n * nw);
+    for (std::size_t i = std::min(im.cache_particles, n) * nw; i < n * nw; ++i) im.cache[i].query_half_extent_m = -1.0;
+    im.cache_particles = n;
+  }
+  const std::size_t chunk = im.params.chunk_particles;
+  const std::size_t n_chunks = (n + chunk - 1) / chunk;
+  im.chunk_out.resize(std::max(im.chunk_out.size(), n_chunks));
+  im.chunk_stats.assign(n_chunks, WallStats{});
+
+#pragma omp parallel if (n_chunks > 1)
+  {
+    ChunkScratch s;
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t ch = 0; ch < n_chunks; ++ch) {
+      std::vector<WallContact>& co = im.chunk_out[ch];
+      co.clear();
+      WallStats& st = im.chunk_stats[ch];
+      const std::size_t end = std::min(n, (ch + 1) * chunk);
+      for (std::size_t i = ch * chunk; i < end; ++i) {
+        const Eigen::Vector3d p(x[i], y[i], z[i]);
+        const double reach = radius[i] + cohesion_range_m;
+        for (std::size_t wi = 0; wi < nw; ++wi) {
+          const Wall& w = *im.walls[wi];
+          const Eigen::Vector3d p_b = to_body(w, p);
+          CacheEntry& e = im.cache[i * nw + wi];
+          // Valid iff the ball B(p_b, reach) lies inside the cube queried last time.
+          if (skin > 0.0 && e.query_half_extent_m >= 0.0 &&
+              (p_b - e.p_ref_b).cwiseAbs().maxCoeff() + reach <= e.query_half_extent_m) {
+            ++st.cache_hits;
+          } else {
+            e.p_ref_b = p_b;
+            e.query_half_extent_m = reach + skin;
+            w.query(p_b, e.query_half_extent_m, e.candidates);
+            ++st.bvh_queries;
+          }
+          if (e.candidates.empty()) continue;
+          const std::size_t before = co.size();
+          evaluate(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, radius[i],
+                   cohesion_range_m, e.candidates.data(), e.candidates.size(), s, co, st.triangle_tests);
+          st.contacts += co.size() - before;
+        }
+      }
+    }
+  }
+  std::size_t total = 0;
+  for (std::size_t ch = 0; ch < n_chunks; ++ch) total += im.chunk_out[ch].size();
+  out.reserve(total);
+  for (std::size_t ch = 0; ch < n_chunks; ++ch) {
+    out.insert(out.end(), im.chunk_out[ch].begin(), im.chunk_out[ch].end());
+    im.stats.bvh_queries += im.chunk_stats[ch].bvh_queries;
+    im.stats.cache_hits += im.chunk_stats[ch].cache_hits;
+    im.stats.triangle_tests += im.chunk_stats[ch].triangle_tests;
+    im.stats.contacts += im.chunk_stats[ch].contacts;
+  }
+}
+
+void WallSet::find_contacts_uncached(const double* x, const double* y, const double* z, const double* radius,
+                                     std::size_t n, double cohesion_range_m, std::vector<WallContact>& out) const {
+  if (!(std::isfinite(cohesion_range_m) && cohesion_range_m >= 0.0)) {
+    bad("cohesion_range_m", num(cohesion_range_m), "finite and >= 0");
+  }
+  out.clear();
+  const Impl& im = *impl_;
+  ChunkScratch s;
+  std::uint64_t tests = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d p(x[i], y[i], z[i]);
+    for (std::size_t wi = 0; wi < im.walls.size(); ++wi) {
+      const Wall& w = *im.walls[wi];
+      const Eigen::Vector3d p_b = to_body(w, p);
+      w.query(p_b, radius[i] + cohesion_range_m, s.query);
+      evaluate(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, radius[i], cohesion_range_m,
+               s.query.data(), s.query.size(), s, out, tests);
+    }
+  }
+}
+
+std::size_t WallSet::wall_count() const { return impl_->walls.size(); }
+const std::string& WallSet::name(std::uint32_t wall) const { return impl_->wall(wall).name; }
+const WallOptions& WallSet::options(std::uint32_t wall) const { return impl_->wall(wall).options; }
+const RigidMotion& WallSet::motion(std::uint32_t wall) const { return impl_->wall(wall).motion; }
+const TriangleMesh& WallSet::body_mesh(std::uint32_t wall) const { return impl_->wall(wall).mesh; }
+
+std::vector<Eigen::Vector3d> WallSet::world_vertices(std::uint32_t wall) const {
+  const Wall& w = impl_->wall(wall);
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(w.mesh.vertices_m.size());
+  for (const auto& v : w.mesh.vertices_m) out.push_back(w.motion.rotation * v + w.motion.translation_m);
+  return out;
+}
+
+const WallSetParams& WallSet::params() const { return impl_->params; }
+const WallStats& WallSet::stats() const { return impl_->stats; }
+void WallSet::reset_stats() { impl_->stats = WallStats{}; }
+
+void WallSet::invalidate_cache() {
+  impl_->cache.clear();
+  impl_->cache_particles = 0;
+}
+
+}  // namespace vgdr::particles

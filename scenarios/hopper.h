@@ -1,0 +1,142 @@
+// Hopper discharge DEM runs (`vgdr hopper`, `vgdr hopper-matrix`): a conical hopper (optionally with
+// a cylindrical bin above it) filled with a settled bed of one material, a gate under the orifice
+// removed at t = 0, discharged particles counted, and the flow classified as mass flow, funnel flow,
+// intermittent flow or no flow (the four behaviours of Faqih et al. 2006, Sec. 5.5 / Table 4).
+// Geometry is in particle diameters (coarse-grained DEM; docs/hopper.md "Scaling"). SI units,
+// world frame z up, cone axis = z, orifice plane z = 0, apex down.
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "particles/dem.h"
+#include "scenarios/bed_schema.h"
+#include "scenarios/schema.h"
+
+namespace vgdr::scenarios {
+
+// The [hopper] section.
+struct HopperSpec {
+  double wall_angle_deg = 60.0;        // wall angle from the HORIZONTAL (paper: 35..75 deg); the
+                                       // Jenike half-angle from the vertical is 90 - this
+  double particle_diameter_m = 3e-3;   // monodisperse DEM particle diameter d, m (coarse-grained)
+  double orifice_over_d = 6.0;         // orifice diameter D / d
+  double top_diameter_over_d = 14.0;   // cone top (and bin) diameter / d, > orifice_over_d
+  double bin_height_over_d = 0.0;      // height of the cylindrical bin above the cone / d (0: none)
+  int max_particles = 0;               // cap on inserted particles (lowest lattice sites first); 0: fill
+  double particle_diameters_per_inch = 8.0;  // hopper-matrix rule: D/d = orifice_in * this
+  double vibration_amplitude_m = 0.0;  // steady vertical vibration of the hopper walls, m (0: none)
+  double vibration_frequency_Hz = 0.0; // its frequency, Hz (> 0 when the amplitude is > 0)
+  double removal_depth_over_d = 4.0;   // particles below z = -this * d are removed and counted
+  double discharge_time_s = 2.0;       // longest discharge simulated after the gate opens, s
+  double sample_interval_s = 0.01;     // discharge record interval, s
+  double arch_window_s = 0.15;         // no discharge for this long while not empty = a stoppage, s
+  double stall_stop_s = 0.4;           // end the run after no discharge for this long, s (>= arch_window_s)
+  double empty_fraction = 0.05;        // hopper counts as empty below this fraction of the initial mass
+  double stagnant_speed_fraction = 0.01;  // |v| < this * sqrt(g D) counts as stagnant
+  double mass_flow_velocity_ratio = 0.3;  // wall/core mean speed above this (and few stagnant) = mass flow
+  double mass_flow_max_stagnant_fraction = 0.1;  // stagnant fraction allowed in mass flow
+  double settle_ke_per_particle_J = 1e-9;  // fill counts as settled below this KE per particle, J
+  double max_settle_time_s = 1.5;      // give up settling after this, s
+  double vtk_interval_s = 0.0;         // VTK snapshot interval during discharge, s (0: none)
+  std::int64_t seed = 1;               // lattice jitter seed
+};
+
+// Binds [hopper] (checks types and ranges, rejects unknown keys). Cross-field checks: validate().
+void bind_hopper(TableReader t, HopperSpec& h);
+// Throws std::invalid_argument naming the field ("hopper.top_diameter_over_d", ...), value and range.
+void validate(const HopperSpec& h);
+
+// A hopper scenario: [hopper], [material] (preset allowed), [dem].
+struct HopperScenario {
+  std::filesystem::path file;
+  HopperSpec hopper;
+  MaterialSpec material;
+  DemSpec dem;
+};
+// Parses and validates; ScenarioError names file, line, key, value and range.
+HopperScenario load_hopper_scenario(const std::filesystem::path& file);
+
+// ---- Geometry helpers (pure) ---------------------------------------------------------------------
+// Height of the cone from orifice to top, m: (D_top - D)/2 * tan(wall angle from horizontal).
+double hopper_cone_height_m(const HopperSpec& h);
+// Perpendicular distance, m, from a point at radius rho_m and height z_m (z = 0: orifice plane)
+// inside the vessel to the nearest side wall (cone generator below the cone top, bin cylinder above).
+// Negative outside.
+double hopper_wall_distance_m(const HopperSpec& h, double rho_m, double z_m);
+
+// ---- Measurements and classification (pure) ----------------------------------------------------
+enum class HopperRegime { mass_flow, funnel_flow, intermittent, no_flow };
+const char* regime_code(HopperRegime r);  // "MF", "FF", "IF", "NF"
+const char* regime_name(HopperRegime r);  // "mass flow", ...
+
+// Velocity statistics of one sample of the particles still in the vessel (z > 0).
+struct FlowSample {
+  double time_s = 0.0;                 // since the gate opened
+  double discharged_mass_kg = 0.0;     // cumulative
+  double wall_mean_speed_m_s = 0.0;    // mean |v| of particles within one d of a side wall (NaN: none)
+  double core_mean_speed_m_s = 0.0;    // mean |v| of particles with rho < 0.3 R(z) (NaN: none)
+  double stagnant_fraction = 0.0;      // particles in the vessel slower than the stagnant speed
+};
+
+struct ClassificationRule {
+  double initial_mass_kg = 0.0;        // mass in the hopper when the gate opened, > 0
+  double arch_window_s = 0.15;         // no discharge over >= this while not empty: a stoppage
+  double empty_fraction = 0.05;        // remaining / initial below this: empty
+  double mass_flow_velocity_ratio = 0.3;
+  double mass_flow_max_stagnant_fraction = 0.1;
+};
+
+struct FlowStatistics {
+  HopperRegime regime = HopperRegime::no_flow;
+  double discharged_fraction = 0.0;    // final discharged / initial mass
+  double steady_rate_kg_s = 0.0;       // least-squares slope of m(t) between 20 % and 80 % of the final mass
+  int stoppages = 0;                   // gaps >= arch_window while not empty (including a final one)
+  int restarts = 0;                    // stoppages followed by further discharge
+  bool arched_at_end = false;          // last gap >= arch_window and not empty
+  double first_discharge_time_s = -1.0;  // -1: none
+  double wall_to_core_speed_ratio = 0.0;  // mean over the steady window samples (NaN if undefined)
+  double stagnant_fraction = 0.0;         // mean over the steady window samples
+};
+
+// The rule (docs/hopper.md): arched at the end (no discharge at all, or flow stopped for good with
+// material left) -> no flow; else any restart after a stoppage -> intermittent; else wall/core speed
+// ratio > mass_flow_velocity_ratio and stagnant fraction <= mass_flow_max_stagnant_fraction -> mass
+// flow; else funnel flow. Samples must be in time order; the last sample's time is the end of the run.
+FlowStatistics classify_hopper_flow(const std::vector<FlowSample>& samples, const ClassificationRule& rule);
+
+// Beverloo et al. (1961): W = C rho_b sqrt(g) (D - k d)^{5/2}, kg/s (0 if D <= k d).
+double beverloo_rate_kg_s(double bulk_density_kg_m3, double orifice_m, double particle_diameter_m,
+                          double C = 0.58, double k = 1.5, double g_m_s2 = 9.81);
+// Rose & Tanaka (1959) hopper factor (tan theta tan phi_d)^-0.35 for theta < 90 - phi_d, else 1;
+// theta = half-angle from the vertical, phi_d = stagnant-zone boundary angle from the horizontal.
+double rose_tanaka_factor(double half_angle_from_vertical_deg, double phi_d_deg = 45.0);
+
+// ---- Runs ---------------------------------------------------------------------------------------
+struct HopperRunResult {
+  FlowStatistics stats;
+  std::vector<FlowSample> samples;
+  std::size_t initial_particles = 0;
+  double initial_mass_kg = 0.0;
+  double settle_time_s = 0.0;
+  double wall_time_s = 0.0;
+  double beverloo_rate_kg_s = 0.0;     // with the bulk density measured from the settled fill
+  double bulk_density_kg_m3 = 0.0;     // particle mass / vessel volume below the settled free surface
+  // Velocity map: mean |v| on an r-z grid over the flowing samples (NaN where empty).
+  int map_nr = 0, map_nz = 0;
+  double map_dr_m = 0.0, map_dz_m = 0.0;
+  std::vector<double> map_mean_speed;  // row-major [iz * nr + ir]
+};
+
+// Runs one hopper; `vtk_dir` empty: no snapshots. Throws std::runtime_error / invalid_argument.
+HopperRunResult simulate_hopper(const HopperScenario& s, const std::filesystem::path& vtk_dir = {},
+                                bool quiet = true);
+
+// CLI entry points; return the process exit code (0 ok, 1 run failure, 2 bad input).
+int run_hopper(const std::filesystem::path& scenario_file, const std::filesystem::path& out_dir, bool quiet);
+int run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
+                      const std::vector<double>& orifices_in, const std::filesystem::path& base_scenario,
+                      const std::filesystem::path& out_dir, bool quiet);
+
+}  // namespace vgdr::scenarios

@@ -1,0 +1,109 @@
+// The bed <-> rig exchange as pure functions, against hand-computed values.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+
+#include "coupling/bed_metrics.h"
+#include "coupling/cosim.h"
+#include "coupling/exchange.h"
+
+namespace vgdr::coupling {
+namespace {
+
+TEST(Exchange, MomentYIsTheYComponentOfTheCrossProduct) {
+  const Eigen::Vector3d r(0.3, -0.2, 0.1), f(2.0, 5.0, -7.0);
+  EXPECT_DOUBLE_EQ(moment_y(r, f), r.cross(f).y());
+  // A weight at +x about the origin: M_y = +m g x.
+  EXPECT_DOUBLE_EQ(moment_y({0.1, 0, 0}, {0, 0, -9.81}), 0.981);
+}
+
+TEST(Exchange, BedLoadMovesMomentsToPivotAndAxisAndScales) {
+  std::vector<particles::WallLoad> acc(3);
+  // Over 4 steps: wall 0 carries F = (1, 0, -8) N with M0 = (0, 0.4, 0) per step; wall 2 adds
+  // F = (0, 0, -2) N, M0 = (0, 0.1, 0). Wall 1 is not a drum wall and must be ignored.
+  acc[0].force_N = 4.0 * Eigen::Vector3d(1, 0, -8);
+  acc[0].moment_origin_N_m = 4.0 * Eigen::Vector3d(0, 0.4, 0);
+  acc[1].force_N = Eigen::Vector3d(100, 100, 100);
+  acc[2].force_N = 4.0 * Eigen::Vector3d(0, 0, -2);
+  acc[2].moment_origin_N_m = 4.0 * Eigen::Vector3d(0, 0.1, 0);
+  const Eigen::Vector3d pivot(-0.15, 0, -0.14), centre(0.001, 0, 0.0);
+  const double scale = 25.4;
+  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 2}, 4, pivot, centre, scale, 0.5);
+  const Eigen::Vector3d f(1, 0, -10);
+  const double m0 = 0.5;
+  EXPECT_NEAR(b.force_N.x(), scale * 1.0, 1e-12);
+  EXPECT_NEAR(b.force_N.z(), scale * -10.0, 1e-12);
+  EXPECT_NEAR(b.moment_about_pivot_Nm, scale * (m0 - pivot.cross(f).y()), 1e-12);
+  EXPECT_NEAR(b.torque_about_drum_axis_Nm, scale * (m0 - centre.cross(f).y()), 1e-12);
+  EXPECT_NEAR(b.bed_mass_kg, scale * 0.5, 1e-12);
+}
+
+TEST(Exchange, DrumWallMotionExtrapolatesAtConstantRates) {
+  rig::DrumPose pose;
+  pose.frame_angle_rad = 1e-4;
+  pose.drum_angle_rad = 0.3;
+  pose.rotation = Eigen::AngleAxisd(0.3 + 1e-4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  pose.angular_velocity_rad_s = Eigen::Vector3d(0, 1.5, 0);
+  pose.drum_centre_m = Eigen::Vector3d(1e-5, 0, -2e-5);
+  pose.centre_velocity_m_s = Eigen::Vector3d(1e-3, 0, 2e-3);
+  const auto m = drum_wall_motion(pose, 0.01);
+  const Eigen::Matrix3d expected = Eigen::AngleAxisd(0.3 + 1e-4 + 0.015, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_LT((m.rotation - expected).norm(), 1e-14);
+  EXPECT_LT((m.translation_m - Eigen::Vector3d(2e-5, 0, 0)).norm(), 1e-15);
+  // Wall velocity at a point on the shell: v_c + w x (p - c).
+  const Eigen::Vector3d p = m.translation_m + Eigen::Vector3d(0.045, 0, 0);
+  EXPECT_LT((m.velocity_at(p) - (pose.centre_velocity_m_s + Eigen::Vector3d(0, 1.5, 0).cross(p - m.translation_m))).norm(),
+            1e-15);
+  // Frame-fixed walls turn with the frame only.
+  pose.frame_omega_rad_s = 0.02;
+  const auto mf = frame_wall_motion(pose, 0.01);
+  const Eigen::Matrix3d ef = Eigen::AngleAxisd(1e-4 + 2e-4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  EXPECT_LT((mf.rotation - ef).norm(), 1e-15);
+}
+
+TEST(Exchange, BedMustFitTheRig) {
+  rig::RigParams rig;  // the paper's rig: 8 in. outer diameter, 1/4 in. wall, 10 in. depth
+  const double r_in = 0.5 * rig.drum.outer_diameter_m - rig.drum.wall_thickness_m;
+  const double l_in = rig.drum.depth_m - 2 * rig.drum.end_plate_thickness_m;
+  // The paper's 9 cm DEM drum does not fit the 8 in. rig: refused, naming the radii.
+  try {
+    match_bed_to_rig(0.045, 0.01, false, rig);
+    FAIL() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("does not fit"), std::string::npos) << e.what();
+  }
+  // A closed drum of the rig's radius but another length: refused.
+  EXPECT_THROW(match_bed_to_rig(r_in, 0.01, false, rig), std::invalid_argument);
+  // A periodic 1 cm slice of the rig's drum: scaled by the length ratio.
+  const auto m = match_bed_to_rig(r_in, 0.01, true, rig);
+  EXPECT_NEAR(m.axial_scale, l_in / 0.01, 1e-12);
+  // A closed drum of exactly the rig's size: no scaling.
+  EXPECT_NEAR(match_bed_to_rig(r_in, l_in, false, rig).axial_scale, 1.0, 0.0);
+}
+
+TEST(Exchange, CouplingIntervalMustBeWholeDemStepsAndMatchTheSampleGrid) {
+  EXPECT_NO_THROW(validate(CouplingParams{5e-4}, 1e-5, 2000.0));
+  EXPECT_NO_THROW(validate(CouplingParams{2.5e-4}, 1.25e-5, 2000.0));
+  EXPECT_NO_THROW(validate(CouplingParams{2e-3}, 1e-5, 2000.0));  // 4 samples per interval
+  EXPECT_THROW(validate(CouplingParams{5.5e-4}, 1e-4, 2000.0), std::invalid_argument);
+  EXPECT_THROW(validate(CouplingParams{3e-4}, 1e-5, 2000.0), std::invalid_argument);
+  try {
+    validate(CouplingParams{-1.0}, 1e-5, 2000.0);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("coupling.interval_s"), std::string::npos);
+  }
+}
+
+TEST(BedMetrics, OccupiedAreaCountsCells) {
+  // Four points in two distinct 1 mm cells, and one far away: 3 cells.
+  const std::vector<double> x{0.0001, 0.0002, 0.0015, 0.0101, 0.0001};
+  const std::vector<double> z{0.0001, 0.0003, 0.0001, 0.0101, 0.0004};
+  EXPECT_NEAR(occupied_area_m2(x, z, 1e-3), 3e-6, 1e-18);
+  EXPECT_THROW(occupied_area_m2(x, z, 0.0), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vgdr::coupling

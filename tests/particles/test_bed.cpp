@@ -1,0 +1,123 @@
+// Bed preparation in a real (Bullet-backed) drum, its rotation and wall loads, bad fills.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "particles/bed.h"
+#include "particles/bed_preparation.h"
+
+namespace vgdr::particles {
+namespace {
+
+using ::testing::HasSubstr;
+
+BedPreparationParams small_drum() {
+  BedPreparationParams p;
+  p.drum.radius_m = 0.015;
+  p.drum.length_m = 0.008;  // three insertion layers of 2 mm spheres
+  p.drum.max_chord_error_m = 5e-6;
+  p.seed = 99;
+  return p;
+}
+
+Material glass() {
+  Material m;  // defaults: 2 mm glass-like, K1 = 2000 N/m, e = 0.9
+  m.mu_s_pp = 0.5;
+  m.mu_d_pp = 0.4;
+  m.bond_number = 30.0;
+  return m;
+}
+
+TEST(BedPreparation, ParticleCountFollowsFillAndPacking) {
+  const BedPreparationParams p = small_drum();
+  const double v_drum = std::numbers::pi * 0.015 * 0.015 * 0.008;
+  const double v_p = 4.0 / 3.0 * std::numbers::pi * 1e-9;
+  EXPECT_EQ(particle_count_for_fill(p), static_cast<std::size_t>(std::ceil(0.4 * 0.6 * v_drum / v_p)));
+}
+
+TEST(BedPreparation, SettledBedFillsFortyPercentAndCohesionIsSwitchedOn) {
+  const BedPreparationParams p = small_drum();
+  BedPreparationReport rep;
+  Bed bed = prepare_bed(p, glass(), DemParams{}, &rep);
+  const DemEngine& e = bed.engine();
+  EXPECT_EQ(rep.particle_count, particle_count_for_fill(p));
+  EXPECT_LT(rep.ke_per_particle_J, p.settle_ke_per_particle_J);
+  EXPECT_EQ(e.material().bond_number, 30.0);  // switched on after the (cohesionless) fill
+  EXPECT_NEAR(rep.nominal_fill_fraction, 0.4, 0.005);
+  // Every particle inside the drum (shell facets are inscribed: depth error <= sagitta).
+  const auto& q = e.particles();
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    EXPECT_LT(std::hypot(q.x[i], q.z[i]) + q.radius[i], 0.015 + 1e-5);
+    EXPECT_LT(std::abs(q.y[i]) + q.radius[i], 0.004 + 1e-5);
+  }
+  // Bulk fill from the free surface: the circular segment below z_s over the disc area. Loose random
+  // packing of a few hundred 2 mm spheres in a 30 mm drum is 0.5-0.6, so the bulk fill is 0.35-0.5.
+  const double R = 0.015, zs = rep.free_surface_height_m - 1e-3;  // surface through the top centres
+  const double seg = R * R * std::acos(-zs / R) + zs * std::sqrt(R * R - zs * zs);
+  EXPECT_GT(seg / (std::numbers::pi * R * R), 0.33);
+  EXPECT_LT(seg / (std::numbers::pi * R * R), 0.55);
+  // Peak overlap during the fill: impacts at ~0.5 m/s on K1 = 2000 N/m give alpha ~ 2 % of d.
+  EXPECT_LT(e.peak_overlap_over_diameter(), 0.03);
+}
+
+TEST(BedPreparation, RotatingDrumCarriesTheBedWeightAndIsDeterministic) {
+  const BedPreparationParams p = small_drum();
+  auto run = [&](std::uint64_t& hash) {
+    Bed bed = prepare_bed(p, glass(), DemParams{});
+    const std::vector<std::uint32_t> walls = {0, 1, 2};
+    double angle = 0.0;
+    const double omega = 15.0 * 2.0 * std::numbers::pi / 60.0;
+    bed.run_rotating(3000, walls, omega, angle);  // spin up the flow
+    bed.engine().reset_wall_load_accumulators();
+    bed.run_rotating(3000, walls, omega, angle);
+    Eigen::Vector3d F = Eigen::Vector3d::Zero();
+    for (std::uint32_t w : walls) F += bed.engine().accumulated_wall_loads()[w].force_N;
+    F /= double(bed.engine().accumulated_steps());
+    hash = bed.engine().state_hash();
+    return Eigen::Vector3d(F / (bed.engine().total_mass_kg() * 9.81));
+  };
+  std::uint64_t h1 = 0, h2 = 0;
+  const Eigen::Vector3d f = run(h1);
+  // Mean load on the walls = the bed weight (the bed's momentum changes little over 30 ms).
+  EXPECT_NEAR(f.z(), -1.0, 0.03);
+  EXPECT_NEAR(f.x(), 0.0, 0.03);
+  run(h2);
+  EXPECT_EQ(h1, h2);
+}
+
+TEST(BedPreparation, RejectsFillsThatCannotFit) {
+  BedPreparationParams p = small_drum();
+  p.sizes.diameter_m = 0.031;  // larger than the 30 mm drum
+  EXPECT_THAT([&] { validate(p); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("larger than the drum")));
+  p = small_drum();
+  p.fill_fraction = 1.2;
+  EXPECT_THAT([&] { validate(p); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("bed.fill_fraction")));
+  p = small_drum();
+  p.fill_fraction = 0.95;
+  p.packing_fraction = 0.7;  // needs 67 % of the drum as solid: no lattice holds it
+  EXPECT_THAT([&] { insert_particles(p, glass()); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("cannot fit")));
+  p = small_drum();
+  p.jitter_fraction = 0.2;  // > gap / 2 would allow overlaps
+  EXPECT_THAT([&] { validate(p); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("bed.jitter_fraction")));
+}
+
+TEST(BedPreparation, InsertionHasNoOverlapsAndIsSeeded) {
+  BedPreparationParams p = small_drum();
+  p.sizes.kind = SizeDistributionKind::uniform;
+  p.sizes.min_diameter_m = 1.6e-3;
+  p.sizes.max_diameter_m = 2.4e-3;
+  p.fill_fraction = 0.3;
+  const ParticleState a = insert_particles(p, glass());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = i + 1; j < a.size(); ++j)
+      EXPECT_GT((a.position(i) - a.position(j)).norm(), a.radius[i] + a.radius[j]);
+  EXPECT_EQ(a.x, insert_particles(p, glass()).x);
+  p.seed = 100;
+  EXPECT_NE(a.x, insert_particles(p, glass()).x);
+}
+
+}  // namespace
+}  // namespace vgdr::particles

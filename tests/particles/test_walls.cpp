@@ -1,0 +1,476 @@
+// WallSet (particles/walls.h): exact closest points, contact reduction, motion, caching.
+#include "particles/walls.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+namespace vgdr::particles {
+namespace {
+
+using ::testing::HasSubstr;
+constexpr double kPi = std::numbers::pi;
+
+struct Spheres {
+  std::vector<double> x, y, z, r;
+  void add(const Eigen::Vector3d& p, double radius) {
+    x.push_back(p.x());
+    y.push_back(p.y());
+    z.push_back(p.z());
+    r.push_back(radius);
+  }
+  std::size_t size() const { return x.size(); }
+};
+
+std::vector<WallContact> contacts(WallSet& ws, const Spheres& s, double range = 0.0) {
+  std::vector<WallContact> out;
+  ws.find_contacts(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, out);
+  return out;
+}
+
+template <class F>
+void expect_throws_with(F f, const std::string& needle) {
+  try {
+    f();
+    ADD_FAILURE() << "expected std::invalid_argument mentioning '" << needle << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr(needle));
+  }
+}
+
+// ---- closest point on a triangle ----------------------------------------------------------------
+
+TEST(ClosestPointOnTriangle, EveryVoronoiRegionMatchesHandComputedPoint) {
+  const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  struct Case {
+    Eigen::Vector3d p, expected;
+    TriangleRegion region;
+  };
+  const Case cases[] = {
+      {{0.25, 0.25, 2.0}, {0.25, 0.25, 0.0}, TriangleRegion::kFace},
+      {{0.1, 0.2, -0.5}, {0.1, 0.2, 0.0}, TriangleRegion::kFace},
+      {{-1.0, -1.0, 1.0}, a, TriangleRegion::kVertexA},
+      {{2.0, -0.5, 0.3}, b, TriangleRegion::kVertexB},
+      {{-0.5, 2.0, -1.0}, c, TriangleRegion::kVertexC},
+      {{0.5, -1.0, 0.7}, {0.5, 0.0, 0.0}, TriangleRegion::kEdgeAB},
+      {{1.0, 1.0, 0.5}, {0.5, 0.5, 0.0}, TriangleRegion::kEdgeBC},
+      {{-1.0, 0.5, 0.2}, {0.0, 0.5, 0.0}, TriangleRegion::kEdgeCA},
+  };
+  for (const Case& k : cases) {
+    const ClosestPointOnTriangle r = closest_point_on_triangle(k.p, a, b, c);
+    EXPECT_NEAR((r.point_m - k.expected).norm(), 0.0, 1e-15) << k.p.transpose();
+    EXPECT_EQ(r.region, k.region) << k.p.transpose();
+  }
+}
+
+// Independent reference: the minimum over the in-plane projection (if inside) and the three edges.
+Eigen::Vector3d brute_closest(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                              const Eigen::Vector3d& c) {
+  auto seg = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+    const double t = std::clamp((p - u).dot(v - u) / (v - u).squaredNorm(), 0.0, 1.0);
+    return Eigen::Vector3d(u + t * (v - u));
+  };
+  Eigen::Vector3d best = seg(a, b);
+  for (const Eigen::Vector3d& q : {seg(b, c), seg(c, a)}) {
+    if ((q - p).norm() < (best - p).norm()) best = q;
+  }
+  const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
+  const Eigen::Vector3d q = p - n * (p - a).dot(n);
+  const auto inside = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) { return (v - u).cross(q - u).dot(n) >= 0.0; };
+  if (inside(a, b) && inside(b, c) && inside(c, a)) best = q;
+  return best;
+}
+
+TEST(ClosestPointOnTriangle, RandomPointsMatchBruteForce) {
+  std::mt19937_64 rng(12345);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Eigen::Vector3d a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng)), c(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d p = 2.0 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d q = closest_point_on_triangle(p, a, b, c).point_m;
+    EXPECT_NEAR((q - p).norm(), (brute_closest(p, a, b, c) - p).norm(), 1e-12);
+  }
+}
+
+// ---- curved drum shell vs the analytic cylinder -------------------------------------------------
+
+class DrumShellContact : public ::testing::TestWithParam<double> {};
+
+TEST_P(DrumShellContact, DepthAndNormalMatchCylinderAndCountOnce) {
+  const double R = GetParam();
+  const double r = 1e-3;            // 2 mm particles
+  const double range = 2e-4;        // cohesion range
+  DrumShellSpec spec;
+  spec.radius_m = R;
+  spec.y_min_m = -0.01;
+  spec.y_max_m = 0.01;
+  const std::uint32_t n = drum_shell_segments(spec);
+  const double sagitta = polygon_sagitta_m(R, n);
+  ASSERT_LE(sagitta, 1e-3 * 2.0 * r);
+  WallSet ws;
+  ws.add_wall("shell", make_drum_shell(spec));
+
+  Spheres s;
+  std::vector<double> phis, deltas = {-1.5e-4, 0.0, 1e-6, 5e-5, 2e-4};
+  for (std::uint32_t k = 0; k < 40; ++k) {
+    const std::uint32_t facet = (k * 37) % n;
+    const double th = 2.0 * kPi * facet / n;
+    phis.push_back(th);                                  // exactly over a shared edge (facet vertex line)
+    phis.push_back(th + kPi / n);                        // over the middle of a facet
+    phis.push_back(th + 0.3 * 2.0 * kPi / n);            // generic
+  }
+  const std::vector<double> ys = {0.0, 0.004, spec.y_max_m};  // y_max: over the rim vertices
+  for (double phi : phis)
+    for (double delta : deltas)
+      for (double y : ys) {
+        const double rho = R - r + delta;  // analytic overlap = delta
+        s.add(Eigen::Vector3d(rho * std::cos(phi), y, rho * std::sin(phi)), r);
+      }
+  const auto out = contacts(ws, s, range);
+  ASSERT_EQ(out.size(), s.size()) << "exactly one contact per particle on the smooth shell";
+  std::size_t idx = 0;
+  for (double phi : phis)
+    for (double delta : deltas)
+      for (double y : ys) {
+        const WallContact& c = out[idx];
+        ASSERT_EQ(c.particle, idx);
+        const Eigen::Vector3d er(std::cos(phi), 0.0, std::sin(phi));
+        // Facet depth exceeds the true depth by at most the sagitta (2 um = 1e-3 d).
+        EXPECT_GE(c.overlap_m, delta - 1e-15);
+        EXPECT_LE(c.overlap_m, delta + sagitta + 1e-15) << "phi=" << phi << " delta=" << delta;
+        // Normal within the facet half-angle pi/n of the radial direction.
+        EXPECT_LE((c.normal + er).norm(), 2.0 * std::sin(0.5 * kPi / n) + 1e-12);
+        EXPECT_NEAR(c.point_m.y(), y, 1e-15);
+        EXPECT_NEAR(std::hypot(c.point_m.x(), c.point_m.z()), R, sagitta + 1e-15);
+        ++idx;
+      }
+}
+
+INSTANTIATE_TEST_SUITE_P(DefaultAndSmallDrum, DrumShellContact, ::testing::Values(0.1016, 0.045));
+
+TEST(DrumShellContact, ShellAndEndCapAreSeparateContactsInTheCorner) {
+  const double R = 0.045, r = 1e-3;
+  WallSet ws;
+  ws.add_wall("shell", make_drum_shell(R, 0.01));
+  DiscSpec cap;
+  cap.radius_m = R;
+  cap.y_m = 0.005;
+  cap.normal_sign = -1;
+  ws.add_wall("cap_front", make_disc(cap));
+  Spheres s;
+  s.add(Eigen::Vector3d(0.0, 0.005 - r + 1e-4, -(R - r + 2e-4)), r);
+  const auto out = contacts(ws, s);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].wall, 0u);
+  EXPECT_EQ(out[1].wall, 1u);
+  EXPECT_NEAR(out[0].overlap_m, 2e-4, polygon_sagitta_m(R, 334) + 1e-15);
+  EXPECT_NEAR(out[1].overlap_m, 1e-4, 1e-15);
+  EXPECT_NEAR((out[1].normal - Eigen::Vector3d(0, -1, 0)).norm(), 0.0, 1e-15);
+}
+
+TEST(DiscContact, SpheresOverSharedVerticesAndEdgesCountOnce) {
+  DiscSpec cap;
+  cap.radius_m = 0.045;
+  cap.y_m = 0.0;
+  cap.normal_sign = +1;
+  const TriangleMesh mesh = make_disc(cap);
+  WallSet ws;
+  ws.add_wall("cap", mesh);
+  Spheres s;
+  const double r = 1e-3, delta = 3e-5;
+  for (std::size_t v = 0; v < mesh.vertices_m.size(); v += 7) {  // vertices, rim included
+    s.add(mesh.vertices_m[v] + Eigen::Vector3d(0.0, r - delta, 0.0), r);
+  }
+  for (std::size_t t = 0; t < mesh.triangles.size(); t += 11) {  // edge midpoints
+    const auto& tri = mesh.triangles[t];
+    const Eigen::Vector3d mid = 0.5 * (mesh.vertices_m[tri[0]] + mesh.vertices_m[tri[1]]);
+    s.add(mid + Eigen::Vector3d(0.0, r - delta, 0.0), r);
+  }
+  const auto out = contacts(ws, s);
+  ASSERT_EQ(out.size(), s.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].particle, i);
+    EXPECT_NEAR(out[i].overlap_m, delta, 1e-15);
+    EXPECT_NEAR((out[i].normal - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
+  }
+}
+
+// ---- flat plates: zero margin, sides, cohesion range ---------------------------------------------
+
+TEST(PlateContact, ZeroMarginTouchingSphereHasZeroOverlap) {
+  WallSet ws;
+  ws.add_wall("plate", make_plate(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.05, 0.05));
+  Spheres s;
+  s.add(Eigen::Vector3d(0.01, -0.02, 1e-3), 1e-3);        // touching
+  s.add(Eigen::Vector3d(0.0, 0.0, 1e-3 + 5e-5), 1e-3);    // gap 50 um, inside range
+  s.add(Eigen::Vector3d(0.0, 0.0, 1e-3 + 2e-4), 1e-3);    // gap 200 um, outside range
+  s.add(Eigen::Vector3d(0.0, 0.0, 0.04), 1e-3);           // where a 0.04 m margin would bite
+  const auto out = contacts(ws, s, 1e-4);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].particle, 0u);
+  EXPECT_LT(std::abs(out[0].overlap_m), 1e-12);
+  EXPECT_NEAR((out[0].point_m - Eigen::Vector3d(0.01, -0.02, 0.0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((out[0].normal - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
+  EXPECT_EQ(out[1].particle, 1u);
+  EXPECT_NEAR(out[1].overlap_m, -5e-5, 1e-15);
+}
+
+TEST(PlateContact, OneSidedPushesBackTwoSidedDoesNot) {
+  Spheres s;
+  s.add(Eigen::Vector3d(0.0, 0.0, -5e-4), 1e-3);  // centre 0.5 mm behind the plate
+  s.add(Eigen::Vector3d(0.0505, 0.0, -5e-4), 1e-3);  // behind and beyond the edge: not in the face prism
+  WallSet one;
+  one.add_wall("plate", make_plate(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.05, 0.05));
+  auto out = contacts(one, s);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].overlap_m, 1.5e-3, 1e-15);
+  EXPECT_NEAR((out[0].normal - Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
+  WallSet two;
+  WallOptions o;
+  o.two_sided = true;
+  two.add_wall("plate", make_plate(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.05, 0.05), o);
+  out = contacts(two, s);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_NEAR(out[0].overlap_m, 0.5e-3, 1e-15);
+  EXPECT_NEAR((out[0].normal + Eigen::Vector3d::UnitZ()).norm(), 0.0, 1e-15);
+  // Edge contact of the second sphere: closest point on the plate edge x = 0.05.
+  EXPECT_NEAR(out[1].overlap_m, 1e-3 - std::hypot(5e-4, 5e-4), 1e-15);
+  EXPECT_NEAR(out[1].point_m.x(), 0.05, 1e-15);
+}
+
+// ---- box corner and cone --------------------------------------------------------------------------
+
+TEST(BoxContact, CornerGivesThreeEdgeTwoFaceOne) {
+  WallSet ws;
+  ws.add_wall("box", make_box_inward(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(0.05)));
+  const double r = 1e-3, g = 0.05 - r + 1e-4;  // each touching face: overlap 1e-4
+  Spheres s;
+  s.add(Eigen::Vector3d(g, g, g), r);
+  s.add(Eigen::Vector3d(-g, 0.01, -g), r);
+  s.add(Eigen::Vector3d(0.0, -g, 0.02), r);
+  const auto out = contacts(ws, s);
+  ASSERT_EQ(out.size(), 6u);
+  std::vector<Eigen::Vector3d> corner_normals;
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(out[k].particle, 0u);
+    EXPECT_NEAR(out[k].overlap_m, 1e-4, 1e-15);
+    corner_normals.push_back(out[k].normal);
+  }
+  for (const Eigen::Vector3d& e : {Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0, 0, -1)}) {
+    int hits = 0;
+    for (const auto& nrm : corner_normals) hits += (nrm - e).norm() < 1e-15;
+    EXPECT_EQ(hits, 1) << e.transpose();
+  }
+  EXPECT_EQ(out[3].particle, 1u);
+  EXPECT_EQ(out[4].particle, 1u);
+  EXPECT_EQ(out[5].particle, 2u);
+  EXPECT_NEAR((out[5].normal - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-15);
+}
+
+TEST(ConeContact, NormalFromHalfAngle) {
+  ConeHopperSpec spec;
+  spec.wall_angle_from_horizontal_deg = 60.0;
+  spec.orifice_diameter_m = 0.01;
+  spec.height_m = 0.05;
+  const TriangleMesh mesh = make_cone_hopper(spec);
+  const auto n = static_cast<std::uint32_t>(mesh.triangles.size() / 2);
+  const double half_angle = cone_half_angle_from_vertical_deg(spec) * kPi / 180.0;  // 30 deg
+  WallSet ws;
+  ws.add_wall("cone", mesh);
+  const double r = 1e-3, delta = 1e-4;
+  Spheres s;
+  std::vector<Eigen::Vector3d> normals, points;
+  for (int k = 0; k < 24; ++k) {
+    const double phi = 2.0 * kPi * k / 24.0 + 0.01;
+    const double zw = 0.01 + 0.0015 * k;
+    const Eigen::Vector3d er(std::cos(phi), std::sin(phi), 0.0);
+    const Eigen::Vector3d wall_point = (0.005 + zw * std::tan(half_angle)) * er + Eigen::Vector3d(0, 0, zw);
+    const Eigen::Vector3d nrm = -std::cos(half_angle) * er + Eigen::Vector3d(0, 0, std::sin(half_angle));
+    s.add(wall_point + (r - delta) * nrm, r);
+    normals.push_back(nrm);
+    points.push_back(wall_point);
+  }
+  const auto out = contacts(ws, s);
+  ASSERT_EQ(out.size(), s.size());
+  const double top_radius = 0.5 * cone_top_diameter_m(spec);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    EXPECT_EQ(out[i].particle, i);
+    EXPECT_LE((out[i].normal - normals[i]).norm(), 2.0 * std::sin(0.5 * kPi / n) + 1e-12);
+    EXPECT_NEAR(out[i].overlap_m, delta + 0.5 * polygon_sagitta_m(top_radius, n), 0.5 * polygon_sagitta_m(top_radius, n) + 1e-15);
+  }
+}
+
+// ---- rigid motion -------------------------------------------------------------------------------
+
+TEST(MovingWall, RotationAboutOffCentreAxisGivesAnalyticPointAndVelocity) {
+  WallSet ws;
+  const auto id = ws.add_wall("plate", make_plate(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 0.05, 0.05));
+  const Eigen::Vector3d q(0.2, -0.1, 0.1);      // a point on the rotation axis (not the mesh centroid)
+  const Eigen::Vector3d axis = Eigen::Vector3d(0.3, 1.0, -0.2).normalized();
+  const double theta = 0.7, omega = 1.5708;      // rad, rad/s
+  RigidMotion m;
+  m.rotation = Eigen::AngleAxisd(theta, axis).toRotationMatrix();
+  m.translation_m = q - m.rotation * q;
+  m.angular_velocity_rad_s = omega * axis;
+  m.velocity_m_s = m.angular_velocity_rad_s.cross(m.translation_m - q);
+  ws.set_motion(id, m);
+  const Eigen::Vector3d u = m.rotation * Eigen::Vector3d::UnitX(), v = m.rotation * Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d nw = m.rotation * Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d expected_point = m.translation_m + 0.01 * u - 0.02 * v;
+  const double r = 1e-3;
+  Spheres s;
+  s.add(expected_point + (r - 3e-5) * nw, r);
+  const auto out = contacts(ws, s);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].overlap_m, 3e-5, 1e-15);
+  EXPECT_NEAR((out[0].normal - nw).norm(), 0.0, 1e-14);
+  EXPECT_NEAR((out[0].point_m - expected_point).norm(), 0.0, 1e-15);
+  const Eigen::Vector3d expected_velocity = (omega * axis).cross(expected_point - q);
+  EXPECT_NEAR((out[0].wall_velocity_m_s - expected_velocity).norm(), 0.0, 1e-15);
+  const auto wv = ws.world_vertices(id);
+  EXPECT_NEAR((wv[0] - (m.rotation * ws.body_mesh(id).vertices_m[0] + m.translation_m)).norm(), 0.0, 1e-15);
+}
+
+// ---- caching ------------------------------------------------------------------------------------
+
+void expect_bit_identical(const std::vector<WallContact>& a, const std::vector<WallContact>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].particle, b[k].particle);
+    EXPECT_EQ(a[k].wall, b[k].wall);
+    EXPECT_EQ(a[k].overlap_m, b[k].overlap_m);
+    EXPECT_TRUE(a[k].normal == b[k].normal);
+    EXPECT_TRUE(a[k].point_m == b[k].point_m);
+    EXPECT_TRUE(a[k].wall_velocity_m_s == b[k].wall_velocity_m_s);
+  }
+}
+
+TEST(Caching, BitIdenticalToFreshQueriesAndFewRequeries) {
+  const double R = 0.045, r = 1e-3, range = 1e-4;
+  WallSetParams params;
+  params.skin_m = 0.5e-3;
+  params.chunk_particles = 16;
+  WallSet ws(params);
+  ws.add_wall("shell", make_drum_shell(R, 0.014));
+  ws.add_wall("box", make_box_inward(Eigen::Vector3d(0.0, 0.0, -0.02), Eigen::Vector3d(0.03, 0.006, 0.02)));
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Spheres s;
+  for (int i = 0; i < 300; ++i) {
+    const double phi = -0.5 * kPi + 1.2 * u(rng), rho = R - r - 0.004 * (0.5 + 0.5 * u(rng));
+    s.add(Eigen::Vector3d(rho * std::cos(phi), 0.005 * u(rng), rho * std::sin(phi)), r * (1.0 + 0.2 * u(rng)));
+  }
+  const Eigen::Vector3d axis_point(0.0, 0.0, 0.01);  // rotation axis parallel to y, off the centroids
+  const double omega = 1.5708, dt = 1e-3;
+  std::vector<WallContact> cached, fresh;
+  std::uint64_t evaluations = 0;
+  for (int step = 0; step < 120; ++step) {
+    RigidMotion m;
+    m.rotation = Eigen::AngleAxisd(omega * dt * step, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    m.translation_m = axis_point - m.rotation * axis_point;
+    m.angular_velocity_rad_s = Eigen::Vector3d(0.0, omega, 0.0);
+    m.velocity_m_s = m.angular_velocity_rad_s.cross(m.translation_m - axis_point);
+    ws.set_motion(0, m);
+    ws.set_motion(1, m);
+    for (std::size_t i = 0; i < s.size(); ++i) {  // small random moves (2 um rms per axis)
+      s.x[i] += 2e-6 * u(rng);
+      s.y[i] += 2e-6 * u(rng);
+      s.z[i] += 2e-6 * u(rng);
+    }
+    ws.find_contacts(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, cached);
+    ws.find_contacts_uncached(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, fresh);
+    evaluations += 2 * s.size();
+    ASSERT_NO_FATAL_FAILURE(expect_bit_identical(cached, fresh)) << "step " << step;
+    if (step == 0) {
+      EXPECT_GT(cached.size(), 50u);
+    }
+  }
+  const WallStats& st = ws.stats();
+  EXPECT_EQ(st.bvh_queries + st.cache_hits, evaluations);
+  // The walls turn 0.19 rad (~8 mm at the particles, 66 um per step): a particle re-queries about
+  // every 0.5 mm / 66 um ~ 8 steps per wall, i.e. ~13 % of evaluations, far below one query per step.
+  EXPECT_LT(st.bvh_queries, evaluations / 5);
+  EXPECT_GE(st.bvh_queries, 2 * s.size());
+
+  // Barely moving particles and a still wall: no re-queries at all.
+  ws.reset_stats();
+  for (int step = 0; step < 10; ++step) {
+    for (std::size_t i = 0; i < s.size(); ++i) s.z[i] += 1e-7;
+    ws.find_contacts(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, cached);
+  }
+  EXPECT_EQ(ws.stats().bvh_queries, 0u);
+  EXPECT_EQ(ws.stats().cache_hits, 10u * 2u * s.size());
+}
+
+TEST(Caching, OutputIndependentOfThreadCountAndParticleOrder) {
+  WallSetParams params;
+  params.chunk_particles = 8;
+  WallSet ws(params);
+  ws.add_wall("shell", make_drum_shell(0.045, 0.014));
+  std::mt19937_64 rng(99);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Spheres s;
+  for (int i = 0; i < 200; ++i) {
+    const double phi = 2.0 * kPi * (0.5 + 0.5 * u(rng)), rho = 0.045 - 1e-3 + 2e-4 * u(rng);
+    s.add(Eigen::Vector3d(rho * std::cos(phi), 0.005 * u(rng), rho * std::sin(phi)), 1e-3);
+  }
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const auto one = contacts(ws, s, 1e-4);
+  ws.invalidate_cache();
+  omp_set_num_threads(2);
+  const auto two = contacts(ws, s, 1e-4);
+  omp_set_num_threads(threads_before);
+  expect_bit_identical(one, two);
+  // Reverse the particle order without invalidating: cache validity is geometric, results identical.
+  Spheres rev;
+  for (std::size_t i = s.size(); i-- > 0;) rev.add(Eigen::Vector3d(s.x[i], s.y[i], s.z[i]), s.r[i]);
+  auto reversed = contacts(ws, rev, 1e-4);
+  std::vector<WallContact> fresh;
+  ws.find_contacts_uncached(rev.x.data(), rev.y.data(), rev.z.data(), rev.r.data(), rev.size(), 1e-4, fresh);
+  expect_bit_identical(reversed, fresh);
+  EXPECT_EQ(reversed.size(), one.size());
+}
+
+// ---- bad inputs ---------------------------------------------------------------------------------
+
+TEST(WallSetValidation, BadInputsNameTheField) {
+  WallSetParams p;
+  p.skin_m = -1e-3;
+  expect_throws_with([&] { WallSet ws(p); }, "skin_m = -0.001");
+  p = {};
+  p.chunk_particles = 0;
+  expect_throws_with([&] { WallSet ws(p); }, "chunk_particles");
+  WallSet ws;
+  WallOptions o;
+  o.merge_angle_deg = 120.0;
+  expect_throws_with([&] { ws.add_wall("x", make_box_inward(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()), o); },
+                     "merge_angle_deg = 120");
+  TriangleMesh broken;
+  broken.vertices_m = {Eigen::Vector3d::Zero()};
+  broken.triangles = {{0, 0, 0}};
+  expect_throws_with([&] { ws.add_wall("x", broken); }, "body_mesh.triangles[0]");
+  const auto id = ws.add_wall("box", make_box_inward(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones()));
+  EXPECT_EQ(ws.wall_count(), 1u);
+  EXPECT_EQ(ws.name(id), "box");
+  RigidMotion m;
+  m.rotation(0, 0) = 2.0;
+  expect_throws_with([&] { ws.set_motion(id, m); }, "motion.rotation");
+  m = {};
+  m.rotation = -Eigen::Matrix3d::Identity();  // orthogonal but a reflection
+  expect_throws_with([&] { ws.set_motion(id, m); }, "motion.rotation");
+  expect_throws_with([&] { ws.set_motion(5, RigidMotion{}); }, "wall = 5");
+  expect_throws_with([&] { ws.name(1); }, "wall = 1");
+  Spheres s;
+  s.add(Eigen::Vector3d::Zero(), 1e-3);
+  expect_throws_with([&] { contacts(ws, s, -1.0); }, "cohesion_range_m = -1");
+}
+
+}  // namespace
+}  // namespace vgdr::particles
