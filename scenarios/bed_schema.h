@@ -24,9 +24,11 @@ struct MaterialSpec {
 
 // The simulated drum and how its end walls behave.
 struct DrumSpec {
-  double diameter_m = 0.09;          // inner diameter (paper DEM drum: 9 cm)
-  double length_m = 0.01;            // inner length, or the slice length when periodic (paper: 1 cm)
-  bool periodic = false;             // periodic axial slice (no end walls) standing for a longer drum
+  // Defaults: a 1 cm periodic slice of the paper's 8 in. drum, matching the default (paper) rig. The
+  // paper's DEM drum is 9 cm x 1 cm, closed (scenarios/paper_drum.toml, on the bench-scale rig).
+  double diameter_m = 0.1905;        // inner diameter: 8 in. minus two 1/4 in. walls
+  double length_m = 0.01;            // inner length, or the slice length when periodic
+  bool periodic = true;              // periodic axial slice (no end walls) standing for a longer drum
   std::string end_walls = "frictionless";  // "frictionless" (paper) | "rotating" (friction, turn with
                                            // the drum) | "fixed" (friction, do not turn)
   double max_chord_error_m = 2e-6;   // tessellation sagitta bound

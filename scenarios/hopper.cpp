@@ -218,10 +218,10 @@ FlowStatistics classify_hopper_flow(const std::vector<FlowSample>& samples, cons
   st.wall_to_core_speed_ratio = ratio_n > 0 ? ratio_sum / ratio_n : kNaN;
   st.stagnant_fraction = stag_n > 0 ? stag_sum / stag_n : kNaN;
 
-  if (st.arched_at_end || m_final <= 0.0) {
+  if (st.restarts > 0) {
+    st.regime = HopperRegime::intermittent;  // even if the record ends inside a pause
+  } else if (st.arched_at_end || m_final <= 0.0) {
     st.regime = HopperRegime::no_flow;
-  } else if (st.restarts > 0) {
-    st.regime = HopperRegime::intermittent;
   } else if (std::isfinite(st.wall_to_core_speed_ratio) && st.wall_to_core_speed_ratio > rule.mass_flow_velocity_ratio &&
              st.stagnant_fraction <= rule.mass_flow_max_stagnant_fraction) {
     st.regime = HopperRegime::mass_flow;
@@ -313,7 +313,7 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   cone.max_chord_error_m = std::min(particles::kDefaultMaxChordErrorM * 5.0, 0.01 * v.d);
   std::vector<std::uint32_t> vessel_walls;
   vessel_walls.push_back(walls.add_wall("cone", particles::make_cone_hopper(cone)));
-  particles::RigidMotion bin_base;
+  particles::RigidMotion bin_base;  // bin pose at rest (identity if no bin)
   if (v.hb > 0.0) {
     particles::DrumShellSpec shell;
     shell.radius_m = v.R_top;
@@ -322,17 +322,19 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
     shell.max_chord_error_m = cone.max_chord_error_m;
     vessel_walls.push_back(walls.add_wall("bin", particles::make_drum_shell(shell)));
     // Body y -> world z (rotation +90 deg about x), raised to the cone top.
-    bin_base.rotation = Eigen::Matrix3d();
     bin_base.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;
     bin_base.translation_m = Eigen::Vector3d(0, 0, v.hc);
     walls.set_motion(vessel_walls.back(), bin_base);
   }
+  // Lid over the top rim, moving with the vessel, so vibration cannot throw particles out.
+  vessel_walls.push_back(walls.add_wall(
+      "lid", particles::make_plate(Eigen::Vector3d(0, 0, v.top_z), -Eigen::Vector3d::UnitZ(), v.R_top + v.d, v.R_top + v.d)));
+  const std::uint32_t lid = vessel_walls.back();
   const std::uint32_t gate = walls.add_wall(
       "gate", particles::make_plate(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), v.R0 + 2 * v.d, v.R0 + 2 * v.d));
 
   particles::ParticleState ps = insert_hopper_particles(h, mat.density_kg_m3);
   if (ps.size() == 0) throw std::invalid_argument("hopper: no particle fits the vessel (hopper.top_diameter_over_d too small)");
-  const std::size_t n0 = ps.size();
 
   particles::DemParams dem = dem_params(s.dem);
   const double removal_z = -h.removal_depth_over_d * v.d;
@@ -364,7 +366,6 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   eng.set_material(mat);
   res.initial_particles = eng.particles().size();
   res.initial_mass_kg = eng.total_mass_kg();
-  (void)n0;
   {  // bulk density: mass / vessel volume below the highest particle top
     double zmax = 0.0;
     for (std::size_t i = 0; i < eng.particles().size(); ++i) zmax = std::max(zmax, eng.particles().z[i] + v.r);
@@ -408,7 +409,7 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
       const double dz = h.vibration_amplitude_m * std::sin(omega * t_new);
       const double vz = h.vibration_amplitude_m * omega * std::cos(omega * t_new);
       for (std::uint32_t w : vessel_walls) {
-        particles::RigidMotion m = (w == 0) ? particles::RigidMotion{} : bin_base;
+        particles::RigidMotion m = (w == 0 || w == lid) ? particles::RigidMotion{} : bin_base;
         m.translation_m.z() += dz;
         m.velocity_m_s = Eigen::Vector3d(0, 0, vz);
         bed.walls().set_motion(w, m);
@@ -447,8 +448,12 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
         if (speed < v_stag) ++stag;
         const double wd = hopper_wall_distance_m(h, rho, p.z[i]);
         const double Rz = p.z[i] >= v.hc ? v.R_top : v.R0 + p.z[i] / std::tan(deg2rad(h.wall_angle_deg));
-        if (wd < v.d) { ws += speed; ++wn; }
-        if (rho < 0.3 * Rz) { cs += speed; ++cn; }
+        // Wall and core speeds are compared in the converging section (where funnel-flow stagnant
+        // zones form); a bin above it only feeds it.
+        if (p.z[i] < v.hc) {
+          if (wd < v.d) { ws += speed; ++wn; }
+          if (rho < 0.3 * Rz) { cs += speed; ++cn; }
+        }
         if (flowing) {
           const int ir = std::min(map.nr - 1, static_cast<int>(rho / map.dr));
           const int iz = std::min(map.nz - 1, static_cast<int>(p.z[i] / map.dz));
@@ -495,7 +500,7 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
 // ---- Output ------------------------------------------------------------------------------------
 namespace {
 
-double num_or_null_guard(double x) { return std::isfinite(x) ? x : -1.0; }
+json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 json summary_json(const HopperScenario& s, const HopperRunResult& r) {
   const HopperSpec& h = s.hopper;
@@ -527,8 +532,8 @@ json summary_json(const HopperScenario& s, const HopperRunResult& r) {
   j["restarts"] = st.restarts;
   j["arched_at_end"] = st.arched_at_end;
   j["first_discharge_time_s"] = st.first_discharge_time_s;
-  j["wall_to_core_speed_ratio"] = num_or_null_guard(st.wall_to_core_speed_ratio);
-  j["stagnant_fraction"] = num_or_null_guard(st.stagnant_fraction);
+  j["wall_to_core_speed_ratio"] = num_or_null(st.wall_to_core_speed_ratio);
+  j["stagnant_fraction"] = num_or_null(st.stagnant_fraction);
   j["settle_time_s"] = r.settle_time_s;
   j["discharge_end_time_s"] = r.samples.empty() ? 0.0 : r.samples.back().time_s;
   j["wall_time_s"] = r.wall_time_s;

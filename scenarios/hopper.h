@@ -75,7 +75,8 @@ const char* regime_name(HopperRegime r);  // "mass flow", ...
 struct FlowSample {
   double time_s = 0.0;                 // since the gate opened
   double discharged_mass_kg = 0.0;     // cumulative
-  double wall_mean_speed_m_s = 0.0;    // mean |v| of particles within one d of a side wall (NaN: none)
+  // Both in the cone (0 < z < cone height) only:
+  double wall_mean_speed_m_s = 0.0;    // mean |v| of particles within one d of the cone wall (NaN: none)
   double core_mean_speed_m_s = 0.0;    // mean |v| of particles with rho < 0.3 R(z) (NaN: none)
   double stagnant_fraction = 0.0;      // particles in the vessel slower than the stagnant speed
 };
@@ -100,8 +101,9 @@ struct FlowStatistics {
   double stagnant_fraction = 0.0;         // mean over the steady window samples
 };
 
-// The rule (docs/hopper.md): arched at the end (no discharge at all, or flow stopped for good with
-// material left) -> no flow; else any restart after a stoppage -> intermittent; else wall/core speed
+// The rule (docs/hopper.md): any restart after a stoppage -> intermittent (even if the record ends
+// inside a pause); else arched at the end (no discharge at all, or flow stopped for good with
+// material left) or nothing discharged -> no flow; else wall/core speed
 // ratio > mass_flow_velocity_ratio and stagnant fraction <= mass_flow_max_stagnant_fraction -> mass
 // flow; else funnel flow. Samples must be in time order; the last sample's time is the end of the run.
 FlowStatistics classify_hopper_flow(const std::vector<FlowSample>& samples, const ClassificationRule& rule);

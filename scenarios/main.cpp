@@ -10,6 +10,8 @@
 #include "scenarios/commands.h"
 #include "scenarios/run_command.h"
 #include "scenarios/scenario.h"
+#include "scenarios/filter_study_command.h"
+#include "scenarios/hopper.h"
 #include "scenarios/sweep.h"
 #include "scenarios/version.h"
 
@@ -102,6 +104,44 @@ int main(int argc, char** argv) {
   run->add_option("--rpm", run_over.speed_rpm, "override run.speed_rpm");
   run->add_option("--seed", run_over.seed, "override run.seed");
   run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/");
+  run->add_option("--kind", run_over.kind, "override run.kind (gdr, empty_cylinder)");
+
+  std::string hop_file, hop_out;
+  bool hop_quiet = false;
+  auto* hopper = app.add_subcommand("hopper", "discharge one conical hopper (DEM) and classify the flow "
+                                              "(mass, funnel, intermittent, no flow)");
+  hopper->add_option("scenario", hop_file, "hopper scenario file (TOML, see scenarios/hopper_flow.toml)")
+      ->required()->check(CLI::ExistingFile);
+  hopper->add_option("--out", hop_out, "results folder (default: results/hopper-<scenario name>)");
+  hopper->add_flag("--quiet", hop_quiet, "no progress line");
+
+  std::vector<std::string> hm_materials{"fast_flo_lactose", "avicel_ph102", "avicel_ph101", "regular_lactose"};
+  std::vector<double> hm_angles{35, 45, 55, 65, 75}, hm_orifices{0.5, 0.75, 1.0};
+  std::string hm_base = (std::filesystem::path(VGDR_SOURCE_DIR) / "scenarios" / "hopper_flow.toml").string();
+  std::string hm_out = "results/hopper-matrix";
+  bool hm_quiet = false;
+  auto* hmatrix = app.add_subcommand("hopper-matrix", "the paper's Table 4 grid: materials x cone angles x orifices");
+  hmatrix->add_option("--materials", hm_materials, "material presets")->delimiter(',')->capture_default_str();
+  hmatrix->add_option("--angles", hm_angles, "cone wall angles from the horizontal [deg]")->delimiter(',')
+      ->capture_default_str();
+  hmatrix->add_option("--orifices-in", hm_orifices, "orifice diameters [in.] (mapped to DEM scale, docs/hopper.md)")
+      ->delimiter(',')->capture_default_str();
+  hmatrix->add_option("--scenario", hm_base, "base hopper scenario")->check(CLI::ExistingFile)->capture_default_str();
+  hmatrix->add_option("--out", hm_out, "results folder")->capture_default_str();
+  hmatrix->add_flag("--quiet", hm_quiet, "no progress lines");
+
+  std::string fs_file, fs_out;
+  FilterStudyCliOptions fs_opts;
+  auto* fstudy = app.add_subcommand("filter-study",
+                                    "is 0.1-5 Hz the right band? runs the scenario (materials x speeds + empty drum and "
+                                    "glass-bead controls) and scores a grid of bands against the ground truth");
+  fstudy->add_option("scenario", fs_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
+  fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
+  fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
+  fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)");
+  fstudy->add_option("--out", fs_out, "results folder (default: results/filter-study-<scenario name>)");
+  fstudy->add_flag("--quiet", fs_opts.quiet, "no progress lines");
 
   std::string sweep_file, sweep_out;
   SweepOptions sweep_opts;
@@ -146,6 +186,15 @@ int main(int argc, char** argv) {
         run_out = "results/" + std::filesystem::path(run_file).stem().string();
       }
       return run_scenario(sc, run_out, run_opts);
+    }
+    if (*hopper) {
+      if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
+      return run_hopper(hop_file, hop_out, hop_quiet);
+    }
+    if (*hmatrix) return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet);
+    if (*fstudy) {
+      if (fs_out.empty()) fs_out = "results/filter-study-" + std::filesystem::path(fs_file).stem().string();
+      return run_filter_study_command(fs_file, fs_opts, fs_out, std::filesystem::read_symlink("/proc/self/exe"));
     }
     if (*sweep) {
       if (sweep_out.empty()) sweep_out = "results/sweep-" + std::filesystem::path(sweep_file).stem().string();

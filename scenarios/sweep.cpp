@@ -38,6 +38,12 @@ void apply_overrides(Scenario& s, const ScenarioOverrides& o) {
     if (*o.seed < 0) throw std::invalid_argument("--seed must be >= 0");
     s.run.seed = *o.seed;
   }
+  if (o.kind) {
+    if (*o.kind != "gdr" && *o.kind != "empty_cylinder") {
+      throw std::invalid_argument("--kind \"" + *o.kind + "\": allowed values are gdr, empty_cylinder");
+    }
+    s.run.kind = *o.kind;
+  }
   if (o.material) {
     try {
       s.material = load_material_preset(*o.material);
@@ -79,6 +85,40 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log, int omp_t
 }
 }  // namespace
 
+int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::string>>& args,
+                      const std::vector<fs::path>& logs, int parallel, bool quiet) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  parallel = std::max(1, parallel);
+  const int omp = std::max(1, cores / parallel);
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0, done = 0;
+  int failures = 0;
+  while (done < args.size()) {
+    while (next < args.size() && static_cast<int>(running.size()) < parallel) {
+      std::vector<std::string> full{exe.string()};
+      full.insert(full.end(), args[next].begin(), args[next].end());
+      running[spawn(full, logs[next], omp)] = next;
+      if (!quiet) std::cerr << "vgdr: started " << logs[next].stem().string() << '\n';
+      ++next;
+    }
+    int status = 0;
+    const pid_t pid = ::wait(&status);
+    if (pid < 0) break;
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (!ok) {
+      ++failures;
+      std::cerr << "vgdr: run " << logs[it->second].stem().string() << " failed; see " << logs[it->second].string() << '\n';
+    } else if (!quiet) {
+      std::cerr << "vgdr: finished " << logs[it->second].stem().string() << " (" << done + 1 << "/" << args.size() << ")\n";
+    }
+    running.erase(it);
+    ++done;
+  }
+  return failures;
+}
+
 int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::path& out_dir, const fs::path& exe) {
   Scenario base = read_scenario(scenario_file);
   if (o.speeds_rpm.empty()) throw std::invalid_argument("--rpm: give at least one speed");
@@ -87,7 +127,10 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   for (const auto& m : materials) {  // validate every override before any run starts
     for (double rpm : o.speeds_rpm) {
       Scenario s = base;
-      apply_overrides(s, {rpm, std::nullopt, m.empty() ? std::nullopt : std::optional<std::string>(m)});
+      ScenarioOverrides ov;
+      ov.speed_rpm = rpm;
+      if (!m.empty()) ov.material = m;
+      apply_overrides(s, ov);
     }
   }
   ResultsDir out(out_dir);
@@ -103,36 +146,16 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   }
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const int parallel = o.jobs > 0 ? o.jobs : std::max(1, cores / 2);
-  const int omp = std::max(1, cores / parallel);
-  std::map<pid_t, std::size_t> running;
-  std::size_t next = 0, done = 0;
-  int failures = 0;
-  while (done < jobs.size()) {
-    while (next < jobs.size() && static_cast<int>(running.size()) < parallel) {
-      const Job& j = jobs[next];
-      std::vector<std::string> args{exe.string(), "run", fs::absolute(scenario_file).string(), "--out", j.dir.string(),
-                                    "--quiet", "--rpm", format_number(j.rpm), "--seed", std::to_string(j.seed)};
-      if (!j.material.empty()) args.insert(args.end(), {"--material", j.material});
-      running[spawn(args, j.dir.string() + ".log", omp)] = next;
-      if (!o.quiet) std::cerr << "vgdr sweep: started " << j.dir.filename().string() << '\n';
-      ++next;
-    }
-    int status = 0;
-    const pid_t pid = ::wait(&status);
-    if (pid < 0) break;
-    auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const Job& j = jobs[it->second];
-    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    if (!ok) {
-      ++failures;
-      std::cerr << "vgdr sweep: run " << j.dir.filename().string() << " failed; see " << j.dir.string() << ".log\n";
-    } else if (!o.quiet) {
-      std::cerr << "vgdr sweep: finished " << j.dir.filename().string() << " (" << done + 1 << "/" << jobs.size() << ")\n";
-    }
-    running.erase(it);
-    ++done;
+  std::vector<std::vector<std::string>> args;
+  std::vector<fs::path> logs;
+  for (const Job& j : jobs) {
+    std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", j.dir.string(), "--quiet",
+                               "--rpm", format_number(j.rpm), "--seed", std::to_string(j.seed)};
+    if (!j.material.empty()) a.insert(a.end(), {"--material", j.material});
+    args.push_back(std::move(a));
+    logs.push_back(j.dir.string() + ".log");
   }
+  const int failures = run_vgdr_children(exe, args, logs, parallel, o.quiet);
   if (failures > 0) throw std::runtime_error(std::to_string(failures) + " sweep runs failed (logs kept in " +
                                              out.staging_dir().string() + " until this error; rerun to retry)");
 

@@ -15,6 +15,7 @@ struct ScenarioOverrides {
   std::optional<double> speed_rpm;
   std::optional<std::int64_t> seed;
   std::optional<std::string> material;  // a preset name from scenarios/materials/
+  std::optional<std::string> kind;      // "gdr" | "empty_cylinder"
 };
 // Applies and re-validates; errors name the flag.
 void apply_overrides(Scenario& s, const ScenarioOverrides& o);
@@ -26,6 +27,12 @@ struct SweepOptions {
   int jobs = 0;                        // parallel runs; 0: cores / 2, at least 1
   bool quiet = false;
 };
+
+// Runs `vgdr` child processes (one argument list each, without the executable), up to `parallel` at
+// a time, each with OMP_NUM_THREADS = cores / parallel and its output in the matching log file.
+// Returns the number of children that failed.
+int run_vgdr_children(const std::filesystem::path& vgdr_executable, const std::vector<std::vector<std::string>>& args,
+                      const std::vector<std::filesystem::path>& logs, int parallel, bool quiet);
 
 int run_sweep(const std::filesystem::path& scenario_file, const SweepOptions& options,
               const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);

@@ -106,3 +106,30 @@ TEST(CoSimulation, RotatingBedLoadsTheDriveAndKeepsTheMeanBalance) {
 
 }  // namespace
 }  // namespace vgdr::coupling
+
+namespace vgdr::coupling {
+namespace {
+
+// The load-cell record converges as the coupling interval shrinks (rotating cohesive bed, 0.15 s,
+// against dt_c = 1e-4 s). The errors are printed for docs/coupling.md.
+TEST(CoSimulation, LoadCellRecordConvergesAsTheCouplingIntervalShrinks) {
+  const double duration = 0.15;
+  const CoupledRun ref = run_coupled(true, duration, 1e-4, 20.0);
+  std::vector<double> errors;
+  for (double dtc : {2e-3, 1e-3, 5e-4}) {
+    const CoupledRun r = run_coupled(true, duration, dtc, 20.0);
+    ASSERT_EQ(r.samples.size(), ref.samples.size());
+    double se = 0.0;
+    for (std::size_t i = 0; i < r.samples.size(); ++i) {
+      const double d = r.samples[i].load_true_N - ref.samples[i].load_true_N;
+      se += d * d;
+    }
+    errors.push_back(std::sqrt(se / static_cast<double>(r.samples.size())));
+    std::printf("coupling interval %.1e s: RMS load difference vs 1e-4 s: %.3e N\n", dtc, errors.back());
+  }
+  EXPECT_LT(errors[1], errors[0]);
+  EXPECT_LT(errors[2], errors[1]);
+}
+
+}  // namespace
+}  // namespace vgdr::coupling

@@ -140,5 +140,33 @@ TEST(FilterStudyReport, WritesCsvMarkdownAndHeatmaps) {
   }
 }
 
+// Without controls there is no separation ratio (no heat map for it); with controls only there is
+// nothing to rank, and the report says so.
+TEST(FilterStudyReport, StudiesWithoutControlsOrWithoutCohesiveRuns) {
+  dsp::FilterStudyOptions o;
+  o.grid.lo_count = 2;
+  o.grid.hi_count = 2;
+  o.filters = {dsp::FilterKind::brickwall};
+  dsp::FftPlanCache cache;
+  TempDir tmp;
+
+  const std::vector<dsp::StudyRun> cohesive{run("lactose", false, 0.3, 1)};
+  const dsp::StudyResult a = dsp::run_filter_study(cohesive, o, cache);
+  EXPECT_TRUE(std::isnan(a.aggregate_at(0, a.grid.paper_index).separation_ratio));
+  EXPECT_TRUE(a.aggregate_at(0, a.grid.paper_index).eligible);  // separation not required
+  scenarios::write_filter_study(tmp / "a", a);
+  EXPECT_TRUE(fs::exists(tmp / "a" / "heatmap_brickwall_score.dat"));
+  EXPECT_FALSE(fs::exists(tmp / "a" / "heatmap_brickwall_separation.dat"));
+  EXPECT_EQ(lines_of(tmp / "a" / "bands.csv").size(), 1 + a.grid.bands.size());
+
+  const std::vector<dsp::StudyRun> controls{run("glass_beads", true, 0.01, 3)};
+  const dsp::StudyResult b = dsp::run_filter_study(controls, o, cache);
+  EXPECT_TRUE(b.ranking[0].empty());
+  EXPECT_EQ(b.paper_rank(0), 0u);
+  scenarios::write_filter_study(tmp / "b", b);
+  EXPECT_THAT(read_text(tmp / "b" / "report.md"), HasSubstr("nothing to rank"));
+  EXPECT_THAT(read_text(tmp / "b" / "report.md"), HasSubstr("No cohesive run with a truth channel was assessed"));
+}
+
 }  // namespace
 }  // namespace vgdr::testing

@@ -89,6 +89,18 @@ TEST(HopperClassification, IntermittentWhenFlowStopsAndRestarts) {
   EXPECT_FALSE(st.arched_at_end);
 }
 
+TEST(HopperClassification, RestartThenFinalPauseIsStillIntermittent) {
+  std::vector<double> m = ramp(10, 0.02);
+  for (int i = 0; i < 15; ++i) m.push_back(m.back());
+  for (int i = 1; i <= 10; ++i) m.push_back(m.back() + 0.02);
+  for (int i = 0; i < 30; ++i) m.push_back(m.back());  // ends in a pause with ~60 % left
+  const auto st = classify_hopper_flow(series(m, 0.05, 0.1, 0.0), rule());
+  EXPECT_EQ(st.regime, HopperRegime::intermittent);
+  EXPECT_EQ(st.stoppages, 2);
+  EXPECT_EQ(st.restarts, 1);
+  EXPECT_TRUE(st.arched_at_end);
+}
+
 TEST(HopperClassification, ShortPauseIsNotAStoppage) {
   std::vector<double> m = ramp(20, 0.02);
   for (int i = 0; i < 5; ++i) m.push_back(m.back());  // 50 ms < window
@@ -193,6 +205,130 @@ TEST(HopperScenarioFile, ExampleScenarioLoads) {
   const HopperScenario s = load_hopper_scenario(fs::path(VGDR_SOURCE_DIR) / "scenarios" / "hopper_flow.toml");
   EXPECT_EQ(s.material.name, "glass_beads");
   EXPECT_DOUBLE_EQ(s.hopper.orifice_over_d, 6.0);
+}
+
+}  // namespace
+}  // namespace vgdr::scenarios
+
+namespace vgdr::scenarios {
+namespace {
+
+fs::path small_scenario_file(const fs::path& dir, const std::string& extra) {
+  fs::create_directories(dir);
+  const fs::path f = dir / "small.toml";
+  std::ofstream(f) << "[hopper]\nwall_angle_deg = 60.0\nparticle_diameter_m = 3e-3\norifice_over_d = 6.0\n"
+                      "top_diameter_over_d = 11.0\nbin_height_over_d = 4.0\ndischarge_time_s = 1.0\n"
+                      "stall_stop_s = 0.2\n" << extra << "\n[material]\npreset = \"glass_beads\"\n[dem]\nthreads = 1\n";
+  return f;
+}
+
+TEST(HopperCommand, RunHopperWritesTheResultsFolder) {
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() / ("vgdr-hopper-run-" + std::to_string(rd()));
+  const fs::path f = small_scenario_file(dir, "vtk_interval_s = 0.1");
+  ASSERT_EQ(run_hopper(f, dir / "out", true), 0);
+  std::ifstream csv(dir / "out" / "discharge.csv");
+  std::string line;
+  int rows = -1;
+  double last_mass = 0.0;
+  while (std::getline(csv, line)) {
+    if (rows >= 0) last_mass = std::stod(line.substr(line.find(',') + 1));
+    ++rows;
+  }
+  EXPECT_GT(rows, 10);
+  std::ifstream js(dir / "out" / "summary.json");
+  const std::string text((std::istreambuf_iterator<char>(js)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"regime\""), std::string::npos);
+  EXPECT_EQ(text.find("\"regime\": \"NF\""), std::string::npos) << text;
+  EXPECT_GT(last_mass, 0.0);
+  EXPECT_TRUE(fs::exists(dir / "out" / "vtk" / "particles_000000.vtk"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "discharge.dat"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "velocity_map.dat"));
+  // A bad scenario is exit code 2 and leaves no folder.
+  const fs::path bad = small_scenario_file(dir / "bad", "removal_depth_over_d = 0.5");
+  EXPECT_EQ(run_hopper(bad, dir / "bad_out", true), 2);
+  EXPECT_FALSE(fs::exists(dir / "bad_out"));
+  fs::remove_all(dir);
+}
+
+TEST(HopperCommand, MatrixCohesionlessFlowsWhereCohesiveArches) {
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() / ("vgdr-hopper-matrix-" + std::to_string(rd()));
+  const fs::path f = small_scenario_file(dir, "max_particles = 250");
+  // 0.5 in -> D/d = 4 (particle_diameters_per_inch = 8). Glass beads (K = 0) flow through it;
+  // Avicel PH101 (K = 60) arches: the paper's trend of Table 4 at one hopper.
+  ASSERT_EQ(run_hopper_matrix({"glass_beads", "avicel_ph101"}, {60.0}, {0.5}, f, dir / "m", true), 0);
+  std::ifstream csv(dir / "m" / "regimes.csv");
+  std::string header, r0, r1, extra;
+  std::getline(csv, header);
+  std::getline(csv, r0);
+  std::getline(csv, r1);
+  EXPECT_FALSE(std::getline(csv, extra));
+  EXPECT_NE(r0.find("glass_beads,60,0.5,4,"), std::string::npos) << r0;
+  EXPECT_EQ(r0.find(",NF,"), std::string::npos) << r0;
+  EXPECT_NE(r1.find("avicel_ph101,60,0.5,4,NF,"), std::string::npos) << r1;
+  std::ifstream md(dir / "m" / "regimes.md");
+  const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("| avicel_ph101 |  | NF |"), std::string::npos) << text;
+  EXPECT_NE(text.find("60 deg / 0.5 in"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(dir / "m" / "regimes.dat"));
+  EXPECT_TRUE(fs::exists(dir / "m" / "run_0" / "summary.json"));
+  std::printf("%s\n%s\n", r0.c_str(), r1.c_str());
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace vgdr::scenarios
+
+namespace vgdr::scenarios {
+namespace {
+
+// Validation run of the example scenario against Beverloo x Rose-Tanaka (not part of the fast
+// suite; run with --gtest_also_run_disabled_tests --gtest_filter='*ExampleBeverloo*').
+TEST(HopperValidation, DISABLED_ExampleBeverloo) {
+  HopperScenario s = load_hopper_scenario(fs::path(VGDR_SOURCE_DIR) / "scenarios" / "hopper_flow.toml");
+  const HopperRunResult r = simulate_hopper(s, {}, false);
+  std::printf("example: N = %zu, bulk density %.1f kg/m^3, steady rate %.4g kg/s, Beverloo x Rose-Tanaka %.4g kg/s "
+              "(ratio %.3f), regime %s, wall/core %.3f, stagnant %.3f, wall time %.1f s\n",
+              r.initial_particles, r.bulk_density_kg_m3, r.stats.steady_rate_kg_s, r.beverloo_rate_kg_s,
+              r.stats.steady_rate_kg_s / r.beverloo_rate_kg_s, regime_code(r.stats.regime),
+              r.stats.wall_to_core_speed_ratio, r.stats.stagnant_fraction, r.wall_time_s);
+  EXPECT_GT(r.stats.steady_rate_kg_s, 0.0);
+}
+
+}  // namespace
+}  // namespace vgdr::scenarios
+
+namespace vgdr::scenarios {
+namespace {
+
+// Demonstration grid (not part of the fast suite): two materials x two angles x two orifices into
+// $TMPDIR/vgdr-hopper-demo; run with --gtest_also_run_disabled_tests --gtest_filter='*DemoGrid*'.
+TEST(HopperValidation, DISABLED_DemoGrid) {
+  const fs::path dir = fs::temp_directory_path() / "vgdr-hopper-demo";
+  const fs::path f = small_scenario_file(dir / "in", "");
+  EXPECT_EQ(run_hopper_matrix({"glass_beads", "avicel_ph102"}, {35.0, 75.0}, {0.5, 0.75}, f, dir / "grid", false), 0);
+}
+
+}  // namespace
+}  // namespace vgdr::scenarios
+
+namespace vgdr::scenarios {
+namespace {
+
+// Exploration (not part of the fast suite): a cohesive bed that arches at rest, with the hopper
+// vibrated. --gtest_also_run_disabled_tests --gtest_filter='*VibratedCohesive*'
+TEST(HopperValidation, DISABLED_VibratedCohesive) {
+  for (double amplitude_m : {0.0, 0.2e-3, 0.5e-3}) {
+    HopperScenario s = small_hopper("avicel_ph102", 6.0);
+    s.hopper.vibration_amplitude_m = amplitude_m;
+    s.hopper.vibration_frequency_Hz = 50.0;
+    s.hopper.discharge_time_s = 1.5;
+    const HopperRunResult r = simulate_hopper(s);
+    std::printf("vibrated avicel_ph102, A = %.2g m, 50 Hz: regime %s, discharged %.3f, stoppages %d, restarts %d\n",
+                amplitude_m, regime_code(r.stats.regime), r.stats.discharged_fraction, r.stats.stoppages,
+                r.stats.restarts);
+  }
 }
 
 }  // namespace

@@ -33,6 +33,7 @@ std::string error_of(const std::string& toml) {
 TEST(ScenarioFile, ShippedScenariosAreValid) {
   for (const auto& e : fs::directory_iterator(fs::path(VGDR_SOURCE_DIR) / "scenarios")) {
     if (e.path().extension() != ".toml") continue;
+    if (e.path().stem().string().starts_with("hopper")) continue;  // hopper scenarios: tests/scenarios/test_hopper.cpp
     EXPECT_NO_THROW(read_scenario(e.path())) << e.path();
   }
 }

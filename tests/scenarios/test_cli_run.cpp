@@ -1,0 +1,97 @@
+// End-to-end: `vgdr run` on the empty cylinder (rig only) and on a tiny coupled bed + rig scenario.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "cli_test_util.h"
+#include "dsp/recording.h"
+
+namespace vgdr::testing {
+namespace {
+namespace fs = std::filesystem;
+
+dsp::LoadOptions short_record_options(double min_duration_s) {
+  dsp::LoadOptions o;
+  o.min_duration_s = min_duration_s;
+  return o;
+}
+
+TEST(RunCli, EmptyCylinderShowsOnlyStructuralPeaks) {
+  TempDir tmp;
+  write_text(tmp / "empty.toml",
+             "[run]\nkind = \"empty_cylinder\"\nspeed_rpm = 15\nconditioning_revolutions = 0.1\n"
+             "record_duration_s = 20\n");
+  const auto r = run_vgdr("run " + (tmp / "empty.toml").string() + " --quiet --out " + (tmp / "res").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = read_json(tmp / "res" / "summary.json");
+  bool wobble = false, mode = false, vibration = false;
+  for (const auto& p : s["peaks"]) {
+    const double f = p["frequency_hz"].get<double>();
+    wobble = wobble || std::abs(f - 0.5) < 0.06;  // 2 cycles per revolution at 15 rpm
+    mode = mode || (f > 17 && f < 23);
+    vibration = vibration || std::abs(f - 180) < 0.2;
+  }
+  EXPECT_TRUE(wobble && mode && vibration) << s["peaks"].dump();
+  EXPECT_TRUE(fs::exists(tmp / "res" / "record.csv"));
+}
+
+TEST(RunCli, TinyCoupledRunWritesRecordTruthSummaryPlotsAndVtk) {
+  TempDir tmp;
+  const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
+  const auto r = run_vgdr("run " + scen.string() + " --quiet --out " + (tmp / "res").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path res = tmp / "res";
+  for (const char* f : {"record.csv", "summary.json", "spectrum.png", "signal.png", "truth_vs_filtered.png",
+                        "filtered.csv", "spectrum.csv"}) {
+    EXPECT_TRUE(fs::exists(res / f)) << f;
+  }
+  EXPECT_TRUE(fs::exists(res / "vtk" / "particles_000000.vtk"));
+  EXPECT_TRUE(fs::exists(res / "vtk" / "walls_000000.vtk"));
+  const auto s = read_json(res / "summary.json");
+  EXPECT_GT(s["bed"]["particles"].get<int>(), 100);
+  EXPECT_LT(s["bed"]["max_overlap_over_diameter"].get<double>(), 0.05);
+  EXPECT_EQ(s["rsd_reference"]["kind"], "bed_weight");
+  EXPECT_GT(s["rsd_percent"].get<double>(), 0.0);
+  EXPECT_NEAR(s["coupling"]["axial_scale"].get<double>(), 1.0, 1e-9);
+  // The record is a recording like a real one, with the truth channels beside it.
+  const dsp::Recording rec = dsp::load_recording(res / "record.csv", short_record_options(1.0));
+  EXPECT_NEAR(rec.duration_s(), 1.2, 1e-9);
+  bool has_com = false, has_moi = false;
+  for (const auto& [name, v] : rec.extra_channels) {
+    has_com = has_com || name == "truth_com_x_m";
+    has_moi = has_moi || name == "truth_moment_of_inertia_kg_m2";
+  }
+  EXPECT_TRUE(has_com && has_moi);
+  // Re-analysing the written record gives the same SD as the run's own summary.
+  const auto a = run_vgdr("analyze " + (res / "record.csv").string() + " --band 1:5 --bed-mass-kg " +
+                          std::to_string(s["bed"]["mass_kg"].get<double>()) + " --out " + (tmp / "re").string());
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto s2 = read_json(tmp / "re" / "summary.json");
+  EXPECT_NEAR(s2["filtered"]["sd"].get<double>(), s["filtered"]["sd"].get<double>(),
+              1e-9 * s["filtered"]["sd"].get<double>());
+}
+
+TEST(RunCli, SameSeedSameResult) {
+  TempDir tmp;
+  const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
+  ASSERT_EQ(run_vgdr("run " + scen.string() + " --quiet --out " + (tmp / "a").string()).exit_code, 0);
+  ASSERT_EQ(run_vgdr("run " + scen.string() + " --quiet --out " + (tmp / "b").string()).exit_code, 0);
+  std::ifstream fa(tmp / "a" / "record.csv"), fb(tmp / "b" / "record.csv");
+  std::stringstream a, b;
+  a << fa.rdbuf();
+  b << fb.rdbuf();
+  EXPECT_EQ(a.str(), b.str());
+}
+
+TEST(RunCli, MismatchedBedAndRigIsRefused) {
+  TempDir tmp;
+  write_text(tmp / "bad.toml", "[run]\nkind = \"gdr\"\n[rig]\npreset = \"paper_gdr\"\n[drum]\ndiameter_m = 0.09\n");
+  const auto r = run_vgdr("check " + (tmp / "bad.toml").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("does not fit"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace vgdr::testing
