@@ -59,6 +59,8 @@ class CoSimulation {
   double time_s() const { return rig_->time_s(); }
   std::uint64_t steps_per_interval() const { return steps_per_interval_; }
   const rig::BedLoad& last_bed_load() const { return last_load_; }
+  // After restoring the rig from a checkpoint: the load it holds (RigModel::state().bed).
+  void set_last_bed_load(const rig::BedLoad& load) { last_load_ = load; }
   // The truth channels of the current bed state (the drum speed is the rig's current one).
   TruthSample truth_now() const;
 

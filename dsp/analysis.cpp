@@ -1,3 +1,4 @@
+#include "dsp/format.h"
 #include "dsp/analysis.h"
 
 #include <algorithm>
@@ -11,11 +12,7 @@
 namespace vgdr::dsp {
 namespace {
 
-std::string fmt(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 6);
-  return std::string(buf, r.ptr);
-}
+std::string fmt(double v) { return detail::fmt(v, 6); }
 
 // Runs of >= min_run identical samples equal to the signal's maximum or minimum.
 void clipping_warnings(std::span<const double> x, double fs, double t0, std::size_t min_run,

@@ -1,3 +1,4 @@
+#include "dsp/format.h"
 #include "dsp/bandpass.h"
 
 #include <algorithm>
@@ -10,11 +11,7 @@
 namespace vgdr::dsp {
 namespace {
 
-std::string fmt(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+using detail::fmt;
 
 using cd = std::complex<double>;
 

@@ -1,3 +1,4 @@
+#include "dsp/format.h"
 #include "dsp/filter_study.h"
 
 #include <algorithm>
@@ -19,11 +20,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string fmt(double v, int precision = 6) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision);
-  return std::string(buf, r.ptr);
-}
+std::string fmt(double v, int precision = 6) { return detail::fmt(v, precision); }
 
 bool positive_finite(double v) { return std::isfinite(v) && v > 0; }
 

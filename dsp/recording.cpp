@@ -1,3 +1,4 @@
+#include "dsp/format.h"
 #include "dsp/recording.h"
 
 #include <algorithm>
@@ -13,11 +14,7 @@
 namespace vgdr::dsp {
 namespace {
 
-std::string fmt(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+using detail::fmt;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);

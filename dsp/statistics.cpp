@@ -1,3 +1,4 @@
+#include "dsp/format.h"
 #include "dsp/statistics.h"
 
 #include <algorithm>
@@ -9,11 +10,7 @@
 
 namespace vgdr::dsp {
 namespace {
-std::string fmt(double v) {
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+using detail::fmt;
 }  // namespace
 
 double variance(std::span<const double> x) {

@@ -32,7 +32,7 @@ std::string vec_str(const Eigen::Vector3d& v) {
 }
 
 constexpr char kMagic[8] = {'V', 'G', 'D', 'R', 'D', 'E', 'M', '\0'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: contact diagnostics of the last step saved
 
 template <class T>
 void put(std::ostream& o, const T& v) {
@@ -918,6 +918,7 @@ void DemEngine::save(std::ostream& o) const {
   put(o, step_);
   put(o, time_s_);
   put(o, static_cast<std::uint64_t>(builds_));
+  put(o, diag_);  // so diagnostics read right after load() equal those of the uninterrupted run
   if (!o) throw std::runtime_error("DemEngine::save: write failed");
 }
 
@@ -985,6 +986,7 @@ DemEngine DemEngine::load(std::istream& in) {
   std::uint64_t builds = 0;
   get(in, builds);
   e.builds_ = builds;
+  get(in, e.diag_);
   e.chunks_ = std::max(1, p.num_threads);
   const std::size_t n = e.p_.size();
   for (const auto* a : e.p_.double_arrays())

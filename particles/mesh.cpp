@@ -1,3 +1,4 @@
+#include "particles/field_error.h"
 #include "particles/mesh.h"
 
 #include <Eigen/Geometry>
@@ -14,16 +15,8 @@
 namespace vgdr::particles {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
-[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& allowed) {
-  throw std::invalid_argument(field + " = " + value + " is invalid; allowed: " + allowed);
-}
+using detail::bad;
+using detail::num;
 
 void require_positive(const std::string& field, double v) {
   if (!(std::isfinite(v) && v > 0.0)) bad(field, num(v), "finite and > 0");

@@ -1,3 +1,4 @@
+#include "particles/field_error.h"
 #include "particles/walls.h"
 
 #include <BulletCollision/CollisionShapes/btBvhTriangleMeshShape.h>
@@ -18,16 +19,8 @@ static_assert(sizeof(btScalar) == sizeof(double), "vgdr requires Bullet built wi
 namespace vgdr::particles {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
-
-[[noreturn]] void bad(const std::string& field, const std::string& value, const std::string& allowed) {
-  throw std::invalid_argument(field + " = " + value + " is invalid; allowed: " + allowed);
-}
+using detail::bad;
+using detail::num;
 
 // Triangle in the wall body frame with its precomputed unit normal.
 struct Tri {

@@ -1,4 +1,5 @@
 #include "scenarios/heatmap.h"
+#include "scenarios/plot.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,14 +14,7 @@ namespace vgdr::scenarios {
 namespace fs = std::filesystem;
 
 namespace {
-std::string quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
+std::string quote(const std::string& s) { return gnuplot_quote(s); }
 
 std::string format_value(const std::string& format, double v) {
   if (std::isnan(v)) return "n/a";

@@ -3,6 +3,8 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <iostream>
 
 #include "scenarios/results_dir.h"
@@ -105,6 +107,10 @@ int main(int argc, char** argv) {
   run->add_option("--seed", run_over.seed, "override run.seed");
   run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/");
   run->add_option("--kind", run_over.kind, "override run.kind (gdr, empty_cylinder)");
+  std::string resume_dir;
+  run->add_option("--resume", resume_dir,
+                  "continue the interrupted run whose results folder is DIR, from DIR.checkpoint/ (bit-identical)");
+  run->add_option("--stop-at-s", run_opts.stop_at_s, "write a checkpoint at this simulated time and stop (exit 3)");
 
   std::string hop_file, hop_out;
   bool hop_quiet = false;
@@ -179,9 +185,28 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*run) {
+      if (!resume_dir.empty()) {
+        std::ifstream in(checkpoint_folder(resume_dir) / "run.json");
+        if (!in) throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(resume_dir).string());
+        const auto id = nlohmann::json::parse(in)["scenario"];
+        run_file = id["file"].get<std::string>();
+        if (id.contains("rpm")) run_over.speed_rpm = id["rpm"].get<double>();
+        if (id.contains("seed")) run_over.seed = id["seed"].get<std::int64_t>();
+        if (id.contains("material")) run_over.material = id["material"].get<std::string>();
+        if (id.contains("kind")) run_over.kind = id["kind"].get<std::string>();
+        run_out = resume_dir;
+        run_opts.resume = true;
+      }
       if (run_file.empty()) run_file = default_scenario_file().string();
+      run_file = std::filesystem::absolute(run_file).lexically_normal().string();
       Scenario sc = read_scenario(run_file);
       apply_overrides(sc, run_over);
+      auto& id = run_opts.checkpoint_identity;
+      id["file"] = std::filesystem::absolute(run_file).string();
+      if (run_over.speed_rpm) id["rpm"] = *run_over.speed_rpm;
+      if (run_over.seed) id["seed"] = *run_over.seed;
+      if (run_over.material) id["material"] = *run_over.material;
+      if (run_over.kind) id["kind"] = *run_over.kind;
       if (run_out.empty()) {
         run_out = "results/" + std::filesystem::path(run_file).stem().string();
       }

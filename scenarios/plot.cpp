@@ -10,8 +10,7 @@
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
 
-namespace {
-std::string quote(const std::string& s) {
+std::string gnuplot_quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
     if (c == '"' || c == '\\') out += '\\';
@@ -19,6 +18,9 @@ std::string quote(const std::string& s) {
   }
   return out + "\"";
 }
+
+namespace {
+std::string quote(const std::string& s) { return gnuplot_quote(s); }
 }  // namespace
 
 std::string write_plot(const fs::path& folder, const std::string& stem, const PlotSpec& spec) {

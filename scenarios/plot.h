@@ -44,6 +44,9 @@ struct PlotSpec {
   int height_px = 700;
 };
 
+// A gnuplot string literal: "text" with quotes and backslashes escaped.
+std::string gnuplot_quote(const std::string& text);
+
 // Writes <stem>.dat, <stem>.gp and renders <stem>.png in `folder`. Returns an empty string on
 // success, else a warning (gnuplot missing or failed) — the data and script are written anyway.
 std::string write_plot(const std::filesystem::path& folder, const std::string& stem, const PlotSpec& spec);

@@ -1,11 +1,14 @@
 #include "scenarios/run_command.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <numbers>
+#include <optional>
+#include <type_traits>
 
 #include "coupling/bed_metrics.h"
 #include "coupling/cosim.h"
@@ -22,6 +25,12 @@
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
 using nlohmann::json;
+
+fs::path checkpoint_folder(const fs::path& out_dir) {
+  fs::path p = out_dir;
+  if (p.filename().empty()) p = p.parent_path();
+  return p.parent_path() / (p.filename().string() + ".checkpoint");
+}
 
 dsp::Recording recording_from_rig_samples(const std::vector<rig::RigSample>& samples, std::size_t first,
                                           double sample_rate_hz, double speed_rpm, const std::string& source) {
@@ -104,6 +113,26 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   return 0;
 }
 
+template <class T>
+void write_pod_vector(const fs::path& file, const std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  std::ofstream o(file, std::ios::binary);
+  const std::uint64_t n = v.size();
+  o.write(reinterpret_cast<const char*>(&n), sizeof n);
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!o) throw std::runtime_error("cannot write checkpoint file " + file.string());
+}
+
+template <class T>
+void read_pod_vector(const fs::path& file, std::vector<T>& v) {
+  std::ifstream in(file, std::ios::binary);
+  std::uint64_t n = 0;
+  in.read(reinterpret_cast<char*>(&n), sizeof n);
+  v.resize(n);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  if (!in) throw std::runtime_error("truncated checkpoint file " + file.string());
+}
+
 // Formats seconds as "1h02m", "3m05s" or "12s".
 std::string eta_text(double s) {
   char buf[32];
@@ -127,18 +156,40 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count(); };
   const auto seed = static_cast<std::uint64_t>(sc.run.seed);
 
-  // 1. The bed: insert, settle without cohesion (unless asked), switch cohesion on.
+  // 1. The bed: insert, settle without cohesion (unless asked), switch cohesion on -- or, when
+  // resuming, the engine state of the checkpoint.
+  const fs::path ckpt_dir = checkpoint_folder(out_dir);
+  json ck;  // the checkpoint's run state (empty when starting fresh)
+  if (options.resume) {
+    std::ifstream in(ckpt_dir / "run.json");
+    if (!in) throw std::runtime_error("--resume: no checkpoint in " + ckpt_dir.string());
+    ck = json::parse(in);
+  }
   particles::BedPreparationParams prep = bed_preparation_params(sc.bed, sc.drum, seed);
   particles::BedPreparationReport prep_report;
-  if (!options.quiet) std::cerr << "vgdr: filling and settling the bed ...\n";
-  particles::Bed bed = particles::prepare_bed(prep, sc.material.dem, dem_params(sc.dem), &prep_report);
+  std::optional<particles::Bed> bed_holder;
+  if (options.resume) {
+    particles::WallSet walls;
+    particles::DrumGeometry drum = prep.drum;
+    if (prep.periodic_y) drum.end_caps = false;
+    particles::add_drum_walls(walls, drum);
+    std::ifstream in(ckpt_dir / "engine.bin", std::ios::binary);
+    bed_holder.emplace(std::move(walls), particles::DemEngine::load(in));
+    prep_report.settle_time_s = ck["settle_time_s"].get<double>();
+    prep_report.nominal_fill_fraction = ck["nominal_fill_fraction"].get<double>();
+  } else {
+    if (!options.quiet) std::cerr << "vgdr: filling and settling the bed ...\n";
+    bed_holder.emplace(particles::prepare_bed(prep, sc.material.dem, dem_params(sc.dem), &prep_report));
+  }
+  particles::Bed& bed = *bed_holder;
   const auto& e0 = bed.engine();
   const double bed_mass_kg = e0.total_mass_kg();
   const auto& p0 = e0.particles();
   double mean_d = 0.0;
   for (double r : p0.radius) mean_d += 2.0 * r;
   mean_d /= static_cast<double>(std::max<std::size_t>(1, p0.size()));
-  const double area_settled = coupling::occupied_area_m2(p0.x, p0.z, mean_d);
+  const double area_settled =
+      options.resume ? ck["area_settled_m2"].get<double>() : coupling::occupied_area_m2(p0.x, p0.z, mean_d);
 
   // 2. Which walls turn with the drum; the match between bed and rig.
   std::vector<std::uint32_t> drum_walls{0}, frame_walls;
@@ -151,14 +202,22 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   // 3. The rig, starting in static equilibrium with the settled bed.
   rig::RigParams rig_params = sc.rig;
   rig_params.drive.speed_rpm = sc.run.speed_rpm;
-  const Eigen::Vector3d com = e0.center_of_mass_m();
+  const Eigen::Vector3d com =
+      options.resume ? Eigen::Vector3d(ck["initial_com_m"][0].get<double>(), ck["initial_com_m"][1].get<double>(),
+                                       ck["initial_com_m"][2].get<double>())
+                     : e0.center_of_mass_m();
   if (sc.run.counterweight_preload_fraction) {
     rig_params.counterweight.body.mass_kg = rig::choose_counterweight(
         rig_params, match.axial_scale * bed_mass_kg, com, *sc.run.counterweight_preload_fraction);
   }
   const rig::BedLoad initial = rig::static_bed_load(rig_params, match.axial_scale * bed_mass_kg, com);
   rig::RigModel rig_model(rig_params, seed ^ 0x9e3779b97f4a7c15ULL, initial);
+  if (options.resume) {
+    std::ifstream in(ckpt_dir / "rig.txt");
+    rig_model.load(in);
+  }
   coupling::CoSimulation cosim(bed, drum_walls, frame_walls, rig_model, sc.coupling, match.axial_scale);
+  if (options.resume) cosim.set_last_bed_load(rig_model.state().bed);
 
   // 4. Condition, then record, with a progress line and optional VTK snapshots.
   const double conditioning_s = sc.run.conditioning_revolutions * 60.0 / sc.run.speed_rpm;
@@ -178,13 +237,70 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   double t = 0.0, next_vtk = 0.0, last_report = -1.0, dilation_sum = 0.0, peak_overlap = 0.0;
   int vtk_index = 0, dilation_n = 0;
   double next_dilation = conditioning_s;
+  double next_checkpoint = sc.output.checkpoint_interval_s > 0 ? sc.output.checkpoint_interval_s : total_s * 2;
+  if (options.resume) {
+    t = cosim.time_s();
+    next_vtk = ck["next_vtk_s"].get<double>();
+    vtk_index = ck["vtk_index"].get<int>();
+    dilation_sum = ck["dilation_sum"].get<double>();
+    dilation_n = ck["dilation_n"].get<int>();
+    next_dilation = ck["next_dilation_s"].get<double>();
+    peak_overlap = ck["peak_overlap"].get<double>();
+    next_checkpoint = ck["next_checkpoint_s"].get<double>();
+    read_pod_vector(ckpt_dir / "samples.bin", samples);
+    read_pod_vector(ckpt_dir / "truth.bin", truth);
+    if (!options.quiet) std::cerr << "vgdr: resuming at t = " << t << " s from " << ckpt_dir.string() << "\n";
+  }
+  auto write_checkpoint = [&] {
+    json j;
+    j["time_s"] = t;
+    j["next_vtk_s"] = next_vtk;
+    j["vtk_index"] = vtk_index;
+    j["dilation_sum"] = dilation_sum;
+    j["dilation_n"] = dilation_n;
+    j["next_dilation_s"] = next_dilation;
+    j["peak_overlap"] = peak_overlap;
+    j["next_checkpoint_s"] = next_checkpoint;
+    j["area_settled_m2"] = area_settled;
+    j["initial_com_m"] = {com.x(), com.y(), com.z()};
+    j["settle_time_s"] = prep_report.settle_time_s;
+    j["nominal_fill_fraction"] = prep_report.nominal_fill_fraction;
+    j["scenario"] = options.checkpoint_identity;
+    const fs::path tmp = fs::path(ckpt_dir.string() + ".tmp");
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+    {
+      std::ofstream o(tmp / "engine.bin", std::ios::binary);
+      bed.engine().save(o);
+    }
+    {
+      std::ofstream o(tmp / "rig.txt");
+      rig_model.save(o);
+    }
+    write_pod_vector(tmp / "samples.bin", samples);
+    write_pod_vector(tmp / "truth.bin", truth);
+    std::ofstream(tmp / "run.json") << j.dump(2) << "\n";
+    fs::remove_all(ckpt_dir);
+    fs::rename(tmp, ckpt_dir);
+  };
   const auto sim_start = std::chrono::steady_clock::now();
   while (t < total_s - 1e-12) {
+    if (options.stop_at_s && t >= *options.stop_at_s - 1e-12) {
+      write_checkpoint();
+      std::printf("stopped at t = %g s; checkpoint in %s (continue with: vgdr run --resume %s)\n", t,
+                  ckpt_dir.string().c_str(), out_dir.string().c_str());
+      return 3;
+    }
+    if (t >= next_checkpoint - 1e-12) {
+      write_checkpoint();
+      next_checkpoint += sc.output.checkpoint_interval_s;
+    }
     if (!vtk_dir.empty() && t >= next_vtk - 1e-12) {
       write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
       next_vtk += sc.output.vtk_interval_s;
     }
-    const double t_next = std::min(total_s, t + chunk_s);
+    double t_next = std::min({total_s, t + chunk_s, next_checkpoint});
+    if (options.stop_at_s && *options.stop_at_s > t) t_next = std::min(t_next, *options.stop_at_s);
     cosim.advance_to(t_next, samples, truth);
     t = cosim.time_s();
     peak_overlap = std::max(peak_overlap, bed.engine().contact_diagnostics().max_overlap_over_diameter);
@@ -302,6 +418,10 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     if (auto w = write_plot(out.staging_dir(), "truth_vs_filtered", spec); !w.empty()) warnings.push_back(w);
   }
   out.commit();
+  {
+    std::error_code ec;
+    fs::remove_all(ckpt_dir, ec);  // the run is complete: its checkpoint is no longer needed
+  }
   for (const auto& w : result.warnings) std::cerr << "vgdr: warning: " << w << '\n';
   for (const auto& w : warnings) std::cerr << "vgdr: warning: " << w << '\n';
   std::printf("%s at %g rpm: %zu particles, RSD %.4g %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches, dilation %.3g %%\n"

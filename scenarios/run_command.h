@@ -1,6 +1,8 @@
 // `vgdr run`: executes a scenario and writes its results folder (records, summary, plots).
 #pragma once
 #include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
 
 #include "dsp/recording.h"
 #include "rig/types.h"
@@ -10,7 +12,16 @@ namespace vgdr::scenarios {
 
 struct RunOptions {
   bool quiet = false;  // no progress line on stderr
+  // Checkpoint/restart (kind gdr): `resume` continues from <out>.checkpoint/ bit-identically;
+  // `stop_at_s` writes a checkpoint at that simulated time and returns exit code 3 (for tests and
+  // for splitting long runs). Checkpoints are also written every output.checkpoint_interval_s.
+  bool resume = false;
+  std::optional<double> stop_at_s;
+  nlohmann::json checkpoint_identity;  // scenario path and overrides, stored with the checkpoint
 };
+
+// The checkpoint folder of a run: <out_dir>.checkpoint beside the results folder.
+std::filesystem::path checkpoint_folder(const std::filesystem::path& out_dir);
 
 // Runs `scenario` and writes the results into `out_dir` atomically. Returns the exit code.
 int run_scenario(const Scenario& scenario, const std::filesystem::path& out_dir, const RunOptions& options);

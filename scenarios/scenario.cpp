@@ -1,7 +1,7 @@
 #include "scenarios/scenario.h"
 
 #include <numbers>
-#include <regex>
+#include <cctype>
 #include <sstream>
 
 #include "coupling/exchange.h"
@@ -68,11 +68,26 @@ void bind_all(TableReader& root, Scenario& s) {
 [[noreturn]] void rethrow_located(const std::invalid_argument& e, const toml::value& root, const std::string& file,
                                   const std::string& section) {
   const std::string msg = e.what();
-  static const std::regex field(R"(([a-z_]+(?:\.[a-zA-Z0-9_]+)+|[a-z]+_[a-zA-Z0-9_]+))");
-  std::smatch m;
-  std::string where = file;
-  if (std::regex_search(msg, m, field)) {
-    where = locate_key(root, file, section + "." + m[1].str());
+  // The first word that looks like a field name ("load_cell.stiffness_N_m", "timestep_s").
+  std::string field;
+  std::string word;
+  for (std::size_t i = 0; i <= msg.size() && field.empty(); ++i) {
+    const char c = i < msg.size() ? msg[i] : ' ';
+    if (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.') {
+      word += c;
+      continue;
+    }
+    while (!word.empty() && word.back() == '.') word.pop_back();
+    if (!word.empty() && std::islower(static_cast<unsigned char>(word[0])) &&
+        word.find_first_of("._") != std::string::npos) {
+      field = word;
+    }
+    word.clear();
+  }
+  if (!field.empty()) {
+    // Field names may or may not repeat the section ("material.restitution" under [material]).
+    std::string where = locate_key(root, file, section + "." + field);
+    if (where == file) where = locate_key(root, file, field);
     if (where == file) where = locate_key(root, file, section);
     throw ScenarioError(where + ": [" + section + "] " + msg);
   }

@@ -95,3 +95,27 @@ TEST(RunCli, MismatchedBedAndRigIsRefused) {
 
 }  // namespace
 }  // namespace vgdr::testing
+
+namespace vgdr::testing {
+namespace {
+
+TEST(RunCli, CheckpointResumeIsBitIdenticalToAnUninterruptedRun) {
+  TempDir tmp;
+  const std::string scen = (std::filesystem::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml").string();
+  ASSERT_EQ(run_vgdr("run " + scen + " --quiet --out " + (tmp / "whole").string()).exit_code, 0);
+  const auto stop = run_vgdr("run " + scen + " --quiet --out " + (tmp / "split").string() + " --stop-at-s 0.5");
+  ASSERT_EQ(stop.exit_code, 3) << stop.output;
+  EXPECT_TRUE(std::filesystem::exists(tmp / "split.checkpoint" / "engine.bin"));
+  EXPECT_FALSE(std::filesystem::exists(tmp / "split")) << "an interrupted run leaves no results folder";
+  const auto resumed = run_vgdr("run --quiet --resume " + (tmp / "split").string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  std::ifstream fa(tmp / "whole" / "record.csv"), fb(tmp / "split" / "record.csv");
+  std::stringstream a, b;
+  a << fa.rdbuf();
+  b << fb.rdbuf();
+  EXPECT_EQ(a.str(), b.str());
+  EXPECT_FALSE(std::filesystem::exists(tmp / "split.checkpoint")) << "a completed run removes its checkpoint";
+}
+
+}  // namespace
+}  // namespace vgdr::testing
