@@ -11,6 +11,7 @@
 #include <type_traits>
 
 #include "coupling/bed_metrics.h"
+#include "dsp/normalize.h"
 #include "coupling/cosim.h"
 #include "coupling/exchange.h"
 #include "particles/bed_preparation.h"
@@ -400,11 +401,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     spec.y2_label = "bed weight moment about pivot, mean removed [N m]";
     std::vector<double> tt(result.filtered.size());
     for (std::size_t i = 0; i < tt.size(); ++i) tt[i] = result.start_time_s + static_cast<double>(i) / fs_hz;
-    std::vector<double> m = column(tr, &TS::weight_moment_about_pivot_Nm);
-    double mean_m = 0.0;
-    for (double v : m) mean_m += v;
-    mean_m /= static_cast<double>(std::max<std::size_t>(1, m.size()));
-    for (double& v : m) v -= mean_m;
+    const std::vector<double> m = dsp::remove_mean(column(tr, &TS::weight_moment_about_pivot_Nm));
     PlotSeries a;
     a.title = "filtered load cell";
     a.color = "#d62728";

@@ -61,6 +61,15 @@ struct Job {
   fs::path dir;
 };
 
+// Mean and sample standard deviation (0 for a single value) of a non-empty list.
+std::pair<double, double> mean_sd(const std::vector<double>& v) {
+  double mu = 0.0, var = 0.0;
+  for (double x : v) mu += x;
+  mu /= static_cast<double>(v.size());
+  for (double x : v) var += (x - mu) * (x - mu);
+  return {mu, v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0};
+}
+
 std::string rpm_tag(double rpm) {
   char b[32];
   std::snprintf(b, sizeof b, "rpm%04.1f", rpm);
@@ -182,13 +191,6 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
         unit = s["signal_unit"].get<std::string>();
         per_seed[j.seed].push_back({rpm, rsd.back()});
       }
-      auto mean_sd = [](const std::vector<double>& v) {
-        double mu = 0.0, var = 0.0;
-        for (double x : v) mu += x;
-        mu /= static_cast<double>(v.size());
-        for (double x : v) var += (x - mu) * (x - mu);
-        return std::pair{mu, v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0};
-      };
       const auto [r_mu, r_sd] = mean_sd(rsd);
       const auto [s_mu, s_sd] = mean_sd(sd);
       curve.push_back({rpm, r_mu, r_sd, s_mu, s_sd, unit});
@@ -210,11 +212,7 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
       }
     }
     if (!fis.empty()) {
-      double mu = 0.0, var = 0.0;
-      for (double x : fis) mu += x;
-      mu /= static_cast<double>(fis.size());
-      for (double x : fis) var += (x - mu) * (x - mu);
-      const double sd = fis.size() > 1 ? std::sqrt(var / static_cast<double>(fis.size() - 1)) : 0.0;
+      const auto [mu, sd] = mean_sd(fis);
       result["materials"][name]["flow_index"] = mu;
       result["materials"][name]["flow_index_sd"] = sd;
       std::printf("%s: flow index %.4g +- %.2g (%zu seeds)\n", name.c_str(), mu, sd, fis.size());
