@@ -4,7 +4,12 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <numbers>
 #include <vector>
+
+#include "dsp/avalanche.h"
+#include "dsp/normalize.h"
+#include "dsp/statistics.h"
 
 namespace vgdr::coupling {
 
@@ -25,6 +30,34 @@ double occupied_area_m2(std::span<const double> x_m, std::span<const double> z_m
   std::size_t count = 0;
   for (const auto o : occupied) count += o;
   return static_cast<double>(count) * cell_m * cell_m;
+}
+
+double bed_com_angle_deg(double com_x_m, double com_z_m) {
+  return std::abs(std::atan2(com_x_m, -com_z_m)) * 180.0 / std::numbers::pi;
+}
+
+TruthStatistics truth_statistics(std::span<const double> com_x_m, std::span<const double> com_z_m,
+                                 std::span<const double> moment_of_inertia_kg_m2, double sample_rate_hz,
+                                 const TruthStatisticsOptions& options) {
+  if (com_x_m.empty() || com_x_m.size() != com_z_m.size() || com_x_m.size() != moment_of_inertia_kg_m2.size())
+    throw std::invalid_argument("truth_statistics: the channels must be non-empty and of equal length");
+  if (!(sample_rate_hz > 0.0)) throw std::invalid_argument("truth_statistics: sample_rate_hz must be > 0");
+  if (!(options.avalanche_drop_deg > 0.0))
+    throw std::invalid_argument("truth_statistics: avalanche_drop_deg must be > 0");
+  std::vector<double> angle(com_x_m.size());
+  for (std::size_t i = 0; i < angle.size(); ++i) angle[i] = bed_com_angle_deg(com_x_m[i], com_z_m[i]);
+  TruthStatistics t;
+  t.com_angle_mean_deg = dsp::mean(angle);
+  t.com_angle_sd_deg = dsp::standard_deviation(angle);
+  t.moment_of_inertia_mean_kg_m2 = dsp::mean(moment_of_inertia_kg_m2);
+  t.moment_of_inertia_sd_kg_m2 = dsp::standard_deviation(moment_of_inertia_kg_m2);
+  dsp::AvalancheOptions av;
+  av.threshold_absolute = options.avalanche_drop_deg;
+  const dsp::AvalancheStats st = dsp::detect_avalanches(angle, sample_rate_hz, 0.0, av);
+  t.avalanches = st.events.size();
+  t.avalanche_mean_drop_deg = st.mean_amplitude;
+  t.avalanche_rate_hz = st.rate_hz;
+  return t;
 }
 
 }  // namespace vgdr::coupling

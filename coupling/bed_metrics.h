@@ -1,5 +1,6 @@
 // Bed measures computed from particle positions (pure functions).
 #pragma once
+#include <cstddef>
 #include <span>
 
 namespace vgdr::coupling {
@@ -9,5 +10,31 @@ namespace vgdr::coupling {
 // grid of `cell_m` (use the mean particle diameter); the area is (occupied cells) * cell_m^2.
 // Dilation (the paper's Table 3) = area / area_settled - 1. Preconditions: cell_m > 0, equal spans.
 double occupied_area_m2(std::span<const double> x_m, std::span<const double> z_m, double cell_m);
+
+// Angle of the bed's centre of mass about the drum axis, deg: the angle between the downward
+// vertical and the line from the drum centre to the centre of mass, in the x-z plane (0: COM straight
+// below the axis; its magnitude grows as the drum carries the bed up). com_* relative to the drum
+// centre, m. Returns |atan2(com_x, -com_z)|, so it does not depend on the sense of rotation.
+double bed_com_angle_deg(double com_x_m, double com_z_m);
+
+// Ground-truth statistics of a recorded bed (the quantities only a simulation knows).
+struct TruthStatisticsOptions {
+  double avalanche_drop_deg = 1.0;  // an avalanche = a drop of the bed's COM angle by at least this, deg,
+                                    // between a maximum and the next minimum (hysteresis detector of
+                                    // dsp/avalanche.h with this fixed threshold); > 0
+};
+struct TruthStatistics {
+  double com_angle_mean_deg = 0.0;              // mean COM angle (rises with the dynamic angle of repose)
+  double com_angle_sd_deg = 0.0;                // its population SD
+  double moment_of_inertia_mean_kg_m2 = 0.0;    // particle assembly about the drum axis (paper Fig. 10)
+  double moment_of_inertia_sd_kg_m2 = 0.0;      // its population SD (the quantity of Fig. 10)
+  std::size_t avalanches = 0;                   // COM-angle drops >= avalanche_drop_deg
+  double avalanche_mean_drop_deg = 0.0;         // mean size of those drops (0 when none)
+  double avalanche_rate_hz = 0.0;               // avalanches / record duration
+};
+// Preconditions: equal, non-empty spans; sample_rate_hz > 0; options.avalanche_drop_deg > 0.
+TruthStatistics truth_statistics(std::span<const double> com_x_m, std::span<const double> com_z_m,
+                                 std::span<const double> moment_of_inertia_kg_m2, double sample_rate_hz,
+                                 const TruthStatisticsOptions& options = {});
 
 }  // namespace vgdr::coupling

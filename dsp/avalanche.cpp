@@ -13,6 +13,9 @@ void validate(const AvalancheOptions& o) {
   if (!std::isfinite(o.threshold_sd_factor) || o.threshold_sd_factor <= 0)
     throw std::invalid_argument("avalanche.threshold_sd_factor = " + std::to_string(o.threshold_sd_factor) +
                                 " must be finite and > 0");
+  if (!std::isfinite(o.threshold_absolute) || o.threshold_absolute < 0)
+    throw std::invalid_argument("avalanche.threshold_absolute = " + std::to_string(o.threshold_absolute) +
+                                " must be finite and >= 0");
   if (o.histogram_bins < 1)
     throw std::invalid_argument("avalanche.histogram_bins = 0 must be >= 1");
 }
@@ -24,7 +27,8 @@ AvalancheStats detect_avalanches(std::span<const double> x, double fs, double t0
   if (!(fs > 0)) throw std::invalid_argument("detect_avalanches: sample_rate_hz must be > 0");
   const double sign = options.polarity == AvalanchePolarity::drops ? 1.0 : -1.0;
   AvalancheStats st;
-  st.threshold = options.threshold_sd_factor * standard_deviation(x);
+  st.threshold = options.threshold_absolute > 0 ? options.threshold_absolute
+                                                : options.threshold_sd_factor * standard_deviation(x);
   const double h = st.threshold;
   auto time = [&](std::size_t i) { return t0 + static_cast<double>(i) / fs; };
 

@@ -1,6 +1,7 @@
 // Avalanche detection in a band-passed load signal.
 //
-// Detector (hysteresis peak-trough, "peakdet"): with threshold h = threshold_sd_factor * SD(x),
+// Detector (hysteresis peak-trough, "peakdet"): with threshold h = threshold_sd_factor * SD(x)
+// (or a fixed h = threshold_absolute in the signal's unit, when that is > 0),
 // the signal alternates between two states. Seeking a maximum, it tracks the running maximum M;
 // once x drops below M - h an avalanche has started at M. Seeking a minimum, it tracks the running
 // minimum m; once x rises above m + h the avalanche is complete: one event from M (onset) to m
@@ -19,6 +20,8 @@ enum class AvalanchePolarity { drops, rises };
 
 struct AvalancheOptions {
   double threshold_sd_factor = 0.5;  // h = factor * SD of the signal; > 0
+  double threshold_absolute = 0.0;   // > 0: h = this, in the signal's unit (the SD factor is ignored);
+                                     // for a physical criterion, e.g. a 1 deg drop of the bed's angle
   AvalanchePolarity polarity = AvalanchePolarity::drops;
   std::size_t histogram_bins = 20;   // amplitude histogram over [0, max amplitude]; >= 1
 };

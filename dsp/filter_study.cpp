@@ -37,12 +37,6 @@ std::vector<double> insert_edge(std::vector<double> edges, double extra) {
   return edges;
 }
 
-double sum_sq_dev(std::span<const double> x, double m) {
-  double s = 0.0;
-  for (double v : x) s += (v - m) * (v - m);
-  return s;
-}
-
 double max_ignoring_nan(double a, double b) {
   if (std::isnan(a)) return b;
   if (std::isnan(b)) return a;
@@ -222,21 +216,6 @@ double power_ratio_db(double numerator, double denominator) {
   if (denominator == 0.0) return kInf;
   if (numerator == 0.0) return -kInf;
   return 10.0 * std::log10(numerator / denominator);
-}
-
-LinearFit fit_line(std::span<const double> x, std::span<const double> y) {
-  if (x.size() != y.size() || x.size() < 2)
-    throw std::invalid_argument("fit_line: need two equally long signals of >= 2 samples");
-  const double mx = mean(x), my = mean(y);
-  double sxy = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i) sxy += (x[i] - mx) * (y[i] - my);
-  const double sxx = sum_sq_dev(x, mx);
-  if (sxx == 0.0) throw std::invalid_argument("fit_line: x is constant");
-  LinearFit f;
-  f.slope = sxy / sxx;
-  f.intercept = my - f.slope * mx;
-  f.correlation = pearson_correlation(x, y);
-  return f;
 }
 
 double window_power(const Spectrum& s, double centre_hz, double half_width_hz) {
@@ -435,9 +414,8 @@ StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOp
     if (info.has_truth) {
       const double truth_sd = standard_deviation(run.truth);
       if (truth_sd > 0) {
-        const LinearFit fit = fit_line(run.truth, run.load_N);
-        info.regression_slope = fit.slope;
-        info.regression_correlation = fit.correlation;
+        info.regression_slope = linear_fit(run.truth, run.load_N).slope;  // dsp/statistics.h
+        info.regression_correlation = pearson_correlation(run.truth, run.load_N);
       }
       info.truth_to_load_factor = run.truth_to_load_factor ? *run.truth_to_load_factor : info.regression_slope;
       if (!std::isfinite(info.truth_to_load_factor)) info.truth_to_load_factor = 0.0;  // constant truth

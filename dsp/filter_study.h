@@ -238,13 +238,6 @@ double pearson_correlation(std::span<const double> x, std::span<const double> y)
 // 10 log10(numerator / denominator): +inf for 0 denominator, -inf for 0 numerator, NaN for 0/0.
 double power_ratio_db(double numerator, double denominator);
 
-struct LinearFit {
-  double slope = 0.0;        // d y / d x
-  double intercept = 0.0;
-  double correlation = 0.0;  // Pearson(x, y)
-};
-// Least-squares y = intercept + slope x. Precondition: equal length >= 2, x not constant.
-LinearFit fit_line(std::span<const double> x, std::span<const double> y);
 
 // Sum of psd over bins with |f - centre_hz| <= half_width_hz (bin 0 excluded).
 double window_power(const Spectrum& spectrum, double centre_hz, double half_width_hz);

@@ -73,4 +73,34 @@ FlowIndex flow_index(std::span<const SpeedRsd> measurements) {
   return out;
 }
 
+LinearFit linear_fit(std::span<const double> x, std::span<const double> y) {
+  if (x.size() != y.size() || x.size() < 2)
+    throw std::invalid_argument("linear_fit: needs at least 2 points and equal sizes");
+  const double n = static_cast<double>(x.size());
+  double mx = 0.0, my = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    mx += x[i];
+    my += y[i];
+  }
+  mx /= n;
+  my /= n;
+  double sxx = 0.0, sxy = 0.0, syy = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sxx += (x[i] - mx) * (x[i] - mx);
+    sxy += (x[i] - mx) * (y[i] - my);
+    syy += (y[i] - my) * (y[i] - my);
+  }
+  if (!(sxx > 0.0)) throw std::invalid_argument("linear_fit: the x values are all equal");
+  LinearFit f;
+  f.slope = sxy / sxx;
+  f.intercept = my - f.slope * mx;
+  double ss_res = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double r = y[i] - (f.slope * x[i] + f.intercept);
+    ss_res += r * r;
+  }
+  f.r_squared = syy > 0.0 ? 1.0 - ss_res / syy : 1.0;
+  return f;
+}
+
 }  // namespace vgdr::dsp

@@ -12,6 +12,17 @@ namespace vgdr::dsp {
 double variance(std::span<const double> x);
 double standard_deviation(std::span<const double> x);
 
+// Least-squares straight line y = slope x + intercept and its coefficient of determination
+// R^2 = 1 - SS_res / SS_tot (1 for collinear points; 0 when y is constant and the fit is exact is
+// reported as 1). Preconditions: equal sizes, at least 2 points, x not all equal (throws
+// std::invalid_argument).
+struct LinearFit {
+  double slope = 0.0;
+  double intercept = 0.0;
+  double r_squared = 0.0;
+};
+LinearFit linear_fit(std::span<const double> x, std::span<const double> y);
+
 // What the RSD is relative to.
 enum class RsdReference {
   bed_weight,  // the caller-supplied mean weight of the powder bed (the definition)

@@ -217,6 +217,49 @@ TriangleMesh make_disc(const DiscSpec& s) {
   return mesh;
 }
 
+void validate(const AnnulusSpec& s) {
+  require_positive("inner_radius_m", s.inner_radius_m);
+  require_finite("outer_radius_m", s.outer_radius_m);
+  if (!(s.outer_radius_m > s.inner_radius_m)) {
+    bad("outer_radius_m", num(s.outer_radius_m), "> inner_radius_m = " + num(s.inner_radius_m));
+  }
+  require_finite("z_m", s.z_m);
+  if (s.normal_sign != 1 && s.normal_sign != -1) bad("normal_sign", std::to_string(s.normal_sign), "+1 or -1");
+  check_segments("segments", s.segments);
+  if (s.segments == 0) {
+    require_positive("max_chord_error_m", s.max_chord_error_m);
+    if (!(s.max_chord_error_m < s.inner_radius_m)) {
+      bad("max_chord_error_m", num(s.max_chord_error_m), "< inner_radius_m = " + num(s.inner_radius_m));
+    }
+  }
+}
+
+TriangleMesh make_annulus(const AnnulusSpec& s) {
+  validate(s);
+  const std::uint32_t n =
+      s.segments != 0 ? s.segments : segments_for_chord_error(s.outer_radius_m, s.max_chord_error_m);
+  // Geometric ring radii from the inner to the outer rim; the last step is stretched to end exactly
+  // on the outer rim.
+  const double growth = 1.0 + 2.0 * std::numbers::pi / n;
+  const auto steps = static_cast<std::uint32_t>(
+      std::max(1.0, std::round(std::log(s.outer_radius_m / s.inner_radius_m) / std::log(growth))));
+  TriangleMesh mesh;
+  std::uint32_t prev = 0;
+  for (std::uint32_t j = 0; j <= steps; ++j) {
+    const double r = s.inner_radius_m * std::pow(s.outer_radius_m / s.inner_radius_m, static_cast<double>(j) / steps);
+    const auto first = static_cast<std::uint32_t>(mesh.vertices_m.size());
+    for (std::uint32_t k = 0; k < n; ++k) {
+      const double theta = 2.0 * std::numbers::pi * k / n;
+      mesh.vertices_m.emplace_back(r * std::cos(theta), r * std::sin(theta), s.z_m);
+    }
+    if (j > 0) stitch_rings(mesh, first, n, prev, n);
+    prev = first;
+  }
+  const Eigen::Vector3d up(0.0, 0.0, static_cast<double>(s.normal_sign));
+  orient(mesh, [&](const Eigen::Vector3d&) { return up; });
+  return mesh;
+}
+
 void validate(const ConeHopperSpec& s) {
   const double a = s.wall_angle_from_horizontal_deg;
   if (!(std::isfinite(a) && a > 0.0 && a < 90.0)) bad("wall_angle_from_horizontal_deg", num(a), "(0, 90)");

@@ -72,6 +72,23 @@ struct DiscSpec {
 void validate(const DiscSpec& spec);
 TriangleMesh make_disc(const DiscSpec& spec);
 
+// Flat annulus (ring plate) in the body plane z = z_m, centred on the z-axis, between inner_radius_m
+// (a circular hole: the orifice of a flat-bottomed silo) and outer_radius_m (hopper frame as
+// make_cone_hopper: axis along body z). Both rims are regular n-gons at angles 2 pi k / n with n from
+// the sagitta bound at the OUTER radius (the inner rim is then within the bound too); the rings in
+// between are spaced geometrically, r_{j+1} = r_j (1 + 2 pi / n), so each quad's radial and
+// tangential sides are about equal. normal_sign = +1: normals along +z, -1: along -z.
+struct AnnulusSpec {
+  double inner_radius_m = 0.01;        // hole radius, m (> 0)
+  double outer_radius_m = 0.05;        // outer rim radius, m (> inner_radius_m)
+  double z_m = 0.0;                    // plane position along body z, m
+  int normal_sign = +1;                // +1 or -1
+  double max_chord_error_m = kDefaultMaxChordErrorM;  // rim sagitta bound, m (0 < e < inner_radius_m)
+  std::uint32_t segments = 0;          // segments around; 0 = from max_chord_error_m, else >= 3
+};
+void validate(const AnnulusSpec& spec);
+TriangleMesh make_annulus(const AnnulusSpec& spec);
+
 // Conical hopper wall, axis along body +z, apex down, open at the orifice (z = 0, diameter
 // orifice_diameter_m) and at the top (z = height_m). wall_angle_from_horizontal_deg is the angle
 // between the wall and the horizontal; the usual hopper half-angle from the vertical is

@@ -228,6 +228,42 @@ double mode_frequency_hz(const RigParams& params, const BedLoad& bed) {
   return std::sqrt(K / frame_inertia_about_pivot(params)) / kTwoPi;
 }
 
+double load_cell_stiffness_for_mode_hz(const RigParams& params, double target_mode_hz, const BedLoad& bed,
+                                       double added_inertia_kg_m2) {
+  if (!(std::isfinite(target_mode_hz) && target_mode_hz > 0.0)) {
+    std::ostringstream msg;
+    msg << "target_mode_hz = " << target_mode_hz << " must be finite and > 0";
+    throw std::invalid_argument(msg.str());
+  }
+  if (!(std::isfinite(added_inertia_kg_m2) && added_inertia_kg_m2 >= 0.0)) {
+    std::ostringstream msg;
+    msg << "added_inertia_kg_m2 = " << added_inertia_kg_m2 << " must be finite and >= 0";
+    throw std::invalid_argument(msg.str());
+  }
+  const FrameMassProperties mp = frame_mass_properties(params);
+  const double omega = kTwoPi * target_mode_hz;
+  const double target_K = (mp.locked_inertia_kg_m2 + added_inertia_kg_m2) * omega * omega;
+  const double xc = contact_from_pivot(params).x();
+  // K(k) = k arm^2 + (terms from gravity, the load and the drive): Newton on k with slope arm^2.
+  double k = target_K / (xc * xc);
+  for (int it = 0; it < 60; ++it) {
+    const Solved eq = solve_equilibrium(params, mp, k, bed);
+    const double K = -eq.moments.derivative_Nm_rad;
+    const double arm = load_cell_kinematics(contact_from_pivot(params), eq.theta, 0.0).arm_x_m;
+    const double step = (target_K - K) / (arm * arm);
+    k += step;
+    if (!(k > 0.0) || !std::isfinite(k)) break;
+    if (std::abs(step) <= 1e-14 * k) break;
+  }
+  if (!(k > 0.0) || !std::isfinite(k)) {
+    std::ostringstream msg;
+    msg << "no positive load-cell stiffness puts the frame mode at " << target_mode_hz
+        << " Hz (the rig's gravitational stiffness alone is above the target)";
+    throw std::invalid_argument(msg.str());
+  }
+  return k;
+}
+
 BedLoad static_bed_load(const RigParams& params, double bed_mass_kg,
                         const Eigen::Vector3d& bed_com_position_m) {
   const double weight = bed_mass_kg * params.gravity_m_s2;

@@ -71,6 +71,16 @@ double steady_shaft_torque_Nm(const RigParams& params, const BedLoad& bed,
 // Undamped frame-mode frequency sqrt(K / I_locked) / 2pi at the static equilibrium, Hz.
 double mode_frequency_hz(const RigParams& params, const BedLoad& bed = {});
 
+// Load-cell stiffness [N/m] that puts the loaded frame mode at target_mode_hz: the k for which
+// sqrt(K(k) / (I_locked + added_inertia_kg_m2)) / 2pi = target_mode_hz, with K = -dM/dtheta at the
+// static equilibrium with `bed` (for added_inertia_kg_m2 = 0 this is exactly what mode_frequency_hz
+// reports for the rig with that stiffness). added_inertia_kg_m2: e.g. the bed's moment of inertia
+// about the pivot [kg m^2], >= 0. params.load_cell.stiffness_N_m / target_mode_frequency_hz are ignored.
+// Throws std::invalid_argument when target_mode_hz is not finite and > 0, added_inertia_kg_m2 < 0, or
+// no positive stiffness reaches the target (gravity alone already stiffer than the target).
+double load_cell_stiffness_for_mode_hz(const RigParams& params, double target_mode_hz, const BedLoad& bed = {},
+                                       double added_inertia_kg_m2 = 0.0);
+
 // Counterweight mass (kg, at counterweight.body.position_m) that puts the static load with a bed
 // of bed_mass_kg whose centre of mass is at bed_com_position_m (world; y ignored) at
 // target_fraction_of_range * load_cell.range_N. Throws std::invalid_argument if that would need a

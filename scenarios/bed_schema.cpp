@@ -1,6 +1,7 @@
 #include "scenarios/bed_schema.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -14,6 +15,12 @@ void bind_material(TableReader t, MaterialSpec& m) {
   t.number("density_kg_m3", d.density_kg_m3, Range::positive(), "kg/m^3", "solid density of the grains");
   t.number("bulk_density_kg_m3", m.bulk_density_kg_m3, Range::positive(), "kg/m^3",
            "bulk density (for the 'volume' normalisation of the signal)");
+  t.number("paper_flow_index", m.paper_flow_index, Range::closed(-1.0, 1000.0), "%",
+           "the real powder's measured GDR flow index (paper Table 3; -1: not measured); reported, not simulated");
+  t.number("paper_bond_number", m.paper_bond_number, Range::closed(-1.0, 1000.0), "",
+           "the Bond number the paper's DEM matched this powder with (-1: none); reported, not used");
+  t.number("bond_number_reference_diameter_m", m.bond_number_reference_diameter_m, Range::non_negative(), "m",
+           "grain diameter at which bond_number holds; other sizes use K * d_ref / d (0: K at any size)");
   t.number("K1_N_m", d.K1_N_m, Range::positive(), "N/m", "Walton-Braun loading stiffness K1");
   t.number("restitution", d.restitution, Range::open_closed(0.0, 1.0), "", "coefficient of restitution e = sqrt(K1/K2)");
   t.number("tangential_stiffness_ratio", d.tangential_stiffness_ratio, Range::open_closed(0.0, 1.0), "",
@@ -27,6 +34,14 @@ void bind_material(TableReader t, MaterialSpec& m) {
   t.number("cohesion_range_m", d.cohesion_range_m, Range::non_negative(), "m",
            "square-well width as a surface gap (0: in contact only; at most the particle radius)");
   t.finish();
+}
+
+particles::Material dem_material_for(const MaterialSpec& m, double mean_diameter_m) {
+  if (!(mean_diameter_m > 0.0)) throw std::invalid_argument("dem_material_for: mean_diameter_m must be > 0");
+  particles::Material out = m.dem;
+  if (m.bond_number_reference_diameter_m > 0.0)
+    out.bond_number = m.dem.bond_number * m.bond_number_reference_diameter_m / mean_diameter_m;
+  return out;
 }
 
 void bind_drum(TableReader t, DrumSpec& d) {
@@ -155,6 +170,11 @@ MaterialSpec load_material_preset(const std::string& name) {
   reader.finish();
   particles::validate(m.dem);
   return m;
+}
+
+double nominal_diameter_m(const BedSpec& b) {
+  if (b.size_kind == "uniform") return 0.5 * (b.min_diameter_m + b.max_diameter_m);
+  return b.diameter_m;  // monodisperse: the diameter; lognormal: the median
 }
 
 particles::BedPreparationParams bed_preparation_params(const BedSpec& b, const DrumSpec& d, std::uint64_t seed) {

@@ -20,7 +20,19 @@ struct MaterialSpec {
   std::string description;                 // what it stands for and where the values came from
   particles::Material dem;                 // contact law parameters
   double bulk_density_kg_m3 = 1500.0;      // of the settled bed (analysis "volume" normalisation)
+  double paper_flow_index = -1.0;          // measured GDR flow index (RSD %, Faqih et al. 2006 Table 3);
+                                           // -1: not measured
+  double paper_bond_number = -1.0;         // the K the paper's DEM matched this powder with (reported
+                                           // only; -1: none)
+  double bond_number_reference_diameter_m = 0.0;  // > 0: dem.bond_number holds for grains of this
+                                           // diameter, m, and a bed of mean diameter d uses
+                                           // K * d_ref / d (cohesive length K d kept); 0: K as given
 };
+
+// The contact-law parameters for grains of mean diameter `mean_diameter_m` (> 0): the material's
+// `dem` with the Bond number rescaled to that size when bond_number_reference_diameter_m > 0
+// (docs/dem-model.md "Coarse graining of the Bond number").
+particles::Material dem_material_for(const MaterialSpec& m, double mean_diameter_m);
 
 // The simulated drum and how its end walls behave.
 struct DrumSpec {
@@ -75,6 +87,8 @@ void expand_presets(toml::value& root, const std::filesystem::path& scenario_fil
 MaterialSpec load_material_preset(const std::string& name);
 
 // Conversions to the particles module (validated there).
+// The bed's nominal grain diameter, m: monodisperse diameter, uniform (min+max)/2, lognormal median.
+double nominal_diameter_m(const BedSpec& b);
 particles::BedPreparationParams bed_preparation_params(const BedSpec& b, const DrumSpec& d, std::uint64_t seed);
 particles::DemParams dem_params(const DemSpec& d);
 

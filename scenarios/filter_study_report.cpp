@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -160,6 +161,48 @@ constexpr const char* kAggregateHeader =
     "min SNR [dB] | truth in band | separation | frame leak [dB] | vibration leak [dB] | why not |\n"
     "|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
 
+
+// One line per paper-band assessment (run x filter): the verdict, the RSDs and the reasons.
+std::string adequacy_list(const StudyResult& s) {
+  std::ostringstream md;
+  if (s.paper_band_assessments.empty()) md << "No cohesive run with a truth channel was assessed.\n";
+  for (const auto& a : s.paper_band_assessments) {
+    const BandMetrics& m =
+        s.metrics_at(a.run_index,
+                     static_cast<std::size_t>(std::find(s.options.filters.begin(), s.options.filters.end(), a.filter) -
+                                              s.options.filters.begin()),
+                     a.band_index);
+    md << "- " << s.runs[a.run_index].label << ", " << dsp::to_string(a.filter) << ": "
+       << (a.adequate ? "**adequate**" : "**inadequate**") << " (RSD " << fixed(m.rsd_load_percent, 3)
+       << " % vs truth " << fixed(m.rsd_truth_band_percent, 3) << " % band-limited, "
+       << fixed(m.rsd_truth_broadband_percent, 3) << " % broadband; r(F, T) = " << fixed(m.corr_filtered_truth, 4)
+       << ")";
+    if (a.reasons.empty()) {
+      md << "\n";
+      continue;
+    }
+    md << ":\n";
+    for (const auto& why : a.reasons) md << "  - " << why << "\n";
+  }
+  return md.str();
+}
+
+// Per run, each filter's metrics on the paper band.
+std::string filter_comparison_table(const StudyResult& s) {
+  std::ostringstream md;
+  md << "| run | filter | RSD [%] | RSD error band | r(F, T) | r(F, e) | SNR [dB] | frame leak [dB] |\n"
+        "|---|---|---:|---:|---:|---:|---:|---:|\n";
+  for (std::size_t r = 0; r < s.runs.size(); ++r) {
+    for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+      const BandMetrics& m = s.metrics_at(r, f, s.grid.paper_index);
+      md << "| " << s.runs[r].label << " | " << dsp::to_string(m.filter) << " | " << fixed(m.rsd_load_percent, 3)
+         << " | " << pct(m.rsd_error_band) << " | " << fixed(m.corr_filtered_truth, 4) << " | "
+         << fixed(m.corr_broadband_truth, 4) << " | " << fixed(m.snr_db, 1) << " | " << fixed(m.frame_leakage_db, 1)
+         << " |\n";
+    }
+  }
+  return md.str();
+}
 }  // namespace
 
 const std::vector<std::string>& filter_study_band_columns() {
@@ -238,39 +281,8 @@ std::string filter_study_report_markdown(const StudyResult& s) {
   }
 
   md << "## Is " << band_name(s.grid.bands[s.grid.paper_index]) << " adequate for each run?\n\n";
-  if (s.paper_band_assessments.empty()) md << "No cohesive run with a truth channel was assessed.\n";
-  for (const auto& a : s.paper_band_assessments) {
-    const BandMetrics& m =
-        s.metrics_at(a.run_index,
-                     static_cast<std::size_t>(std::find(s.options.filters.begin(), s.options.filters.end(), a.filter) -
-                                              s.options.filters.begin()),
-                     a.band_index);
-    md << "- " << s.runs[a.run_index].label << ", " << dsp::to_string(a.filter) << ": "
-       << (a.adequate ? "**adequate**" : "**inadequate**") << " (RSD " << fixed(m.rsd_load_percent, 3)
-       << " % vs truth " << fixed(m.rsd_truth_band_percent, 3) << " % band-limited, "
-       << fixed(m.rsd_truth_broadband_percent, 3) << " % broadband; r(F, T) = " << fixed(m.corr_filtered_truth, 4)
-       << ")";
-    if (a.reasons.empty()) {
-      md << "\n";
-      continue;
-    }
-    md << ":\n";
-    for (const auto& why : a.reasons) md << "  - " << why << "\n";
-  }
-
-  if (s.options.filters.size() > 1) {
-    md << "\n## Brick-wall vs Butterworth on the paper band\n\n| run | filter | RSD [%] | RSD error band | r(F, T) | "
-          "r(F, e) | SNR [dB] | frame leak [dB] |\n|---|---|---:|---:|---:|---:|---:|---:|\n";
-    for (std::size_t r = 0; r < s.runs.size(); ++r) {
-      for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
-        const BandMetrics& m = s.metrics_at(r, f, s.grid.paper_index);
-        md << "| " << s.runs[r].label << " | " << dsp::to_string(m.filter) << " | " << fixed(m.rsd_load_percent, 3)
-           << " | " << pct(m.rsd_error_band) << " | " << fixed(m.corr_filtered_truth, 4) << " | "
-           << fixed(m.corr_broadband_truth, 4) << " | " << fixed(m.snr_db, 1) << " | " << fixed(m.frame_leakage_db, 1)
-           << " |\n";
-      }
-    }
-  }
+  md << adequacy_list(s);
+  if (s.options.filters.size() > 1) md << "\n## Brick-wall vs Butterworth on the paper band\n\n" << filter_comparison_table(s);
 
   md << "\n## Files\n\n- `bands.csv`: every run × filter × band; `aggregates.csv`: per filter × band, with rank; "
         "`runs.csv`: per run.\n- `bands.md`: the best bands.\n- Heat maps (x = low edge, y = high edge, paper band "
@@ -403,6 +415,151 @@ std::vector<std::string> write_filter_study(const fs::path& folder, const StudyR
     }
   }
   return warnings;
+}
+
+}  // namespace vgdr::scenarios
+
+namespace vgdr::scenarios {
+
+std::vector<VariantSummaryRow> filter_study_variant_summary(const std::vector<FilterStudyVariantResult>& variants) {
+  std::vector<VariantSummaryRow> rows;
+  for (const auto& v : variants) {
+    const StudyResult& s = v.study;
+    double fmin = std::numeric_limits<double>::infinity(), fmax = -fmin;
+    for (const auto& r : s.runs) {
+      fmin = std::min(fmin, r.structure.frame_mode_hz);
+      fmax = std::max(fmax, r.structure.frame_mode_hz);
+    }
+    for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+      VariantSummaryRow row;
+      row.variant = v.name;
+      row.filter = dsp::to_string(s.options.filters[f]);
+      row.frame_mode_min_hz = fmin;
+      row.frame_mode_max_hz = fmax;
+      const BandAggregate& paper = s.aggregate_at(f, s.grid.paper_index);
+      row.paper_rank = paper.rank;
+      row.paper_eligible = paper.eligible;
+      row.paper_score = paper.mean_corr_broadband;
+      row.paper_min_corr_filtered = paper.min_corr_filtered;
+      row.paper_max_abs_rsd_error = paper.max_abs_rsd_error_band;
+      for (const auto& a : s.paper_band_assessments) {
+        if (a.filter != s.options.filters[f]) continue;
+        ++row.assessed_runs;
+        row.paper_adequate_runs += a.adequate ? 1 : 0;
+      }
+      if (const BandAggregate* best = best_of(s, f)) {
+        row.best_band = best->band;
+        row.best_eligible = best->eligible;
+        row.best_score = best->mean_corr_broadband;
+        row.best_max_abs_rsd_error = best->max_abs_rsd_error_band;
+        for (const auto& a : s.paper_band_assessments) {
+          if (a.filter != s.options.filters[f]) continue;
+          row.best_adequate_runs += dsp::assess_band(s, a.run_index, f, best->band_index, s.options.adequacy).adequate;
+        }
+      } else {
+        row.best_band = {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+      }
+      rows.push_back(row);
+    }
+  }
+  return rows;
+}
+
+namespace {
+std::string verdict(std::size_t adequate, std::size_t assessed) {
+  if (assessed == 0) return "not assessed";
+  if (adequate == assessed) return "adequate (" + std::to_string(adequate) + "/" + std::to_string(assessed) + ")";
+  return "**inadequate** (" + std::to_string(adequate) + "/" + std::to_string(assessed) + " adequate)";
+}
+std::string hz_range(double lo, double hi) {
+  return std::abs(hi - lo) <= 0.005 * std::abs(hi) ? sig(lo, 3) + " Hz" : sig(lo, 3) + "–" + sig(hi, 3) + " Hz";
+}
+}  // namespace
+
+std::string filter_study_variants_markdown(const std::vector<FilterStudyVariantResult>& variants) {
+  std::ostringstream md;
+  const auto rows = filter_study_variant_summary(variants);
+  md << "\n# Robustness variants\n\n"
+        "Each variant repeats the runs on a changed rig or at another speed and is evaluated as a study of its "
+        "own (its files in `variants/<name>/`; the baseline's are this folder's). Paper band adequate = "
+        "`assess_band` passes for every cohesive run (docs/filter-study.md); n/N counts the runs.\n\n"
+        "| variant | filter | frame mode | best band | best score | best band adequate | paper rank | paper "
+        "eligible | paper band verdict | paper r(F, e) | paper min r(F, T) | paper max \\|RSD err\\| |\n"
+        "|---|---|---|---|---:|---|---:|---|---|---:|---:|---:|\n";
+  for (const auto& r : rows) {
+    md << "| " << r.variant << " | " << r.filter << " | " << hz_range(r.frame_mode_min_hz, r.frame_mode_max_hz)
+       << " | " << (std::isnan(r.best_band.lo_hz) ? std::string("–") : band_name(r.best_band))
+       << (r.best_eligible ? "" : " (none eligible)") << " | " << fixed(r.best_score, 4) << " | "
+       << (r.assessed_runs ? std::to_string(r.best_adequate_runs) + "/" + std::to_string(r.assessed_runs) : "–")
+       << " | " << (r.paper_rank ? std::to_string(r.paper_rank) : "–") << " | " << (r.paper_eligible ? "yes" : "no")
+       << " | " << verdict(r.paper_adequate_runs, r.assessed_runs) << " | " << fixed(r.paper_score, 4) << " | "
+       << fixed(r.paper_min_corr_filtered, 4) << " | " << pct(r.paper_max_abs_rsd_error) << " |\n";
+  }
+  for (const auto& v : variants) {
+    const StudyResult& s = v.study;
+    const std::string paper_name = band_name(s.grid.bands[s.grid.paper_index]);
+    md << "\n## Variant " << v.name << "\n\n" << v.description << "\n\n";
+    for (const auto& r : s.runs) md << run_line(r);
+    md << "\n";
+    for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+      const char* name = dsp::to_string(s.options.filters[f]);
+      const BandAggregate* best = best_of(s, f);
+      const BandAggregate& paper = s.aggregate_at(f, s.grid.paper_index);
+      std::size_t adequate = 0, assessed = 0;
+      for (const auto& a : s.paper_band_assessments) {
+        if (a.filter != s.options.filters[f]) continue;
+        ++assessed;
+        adequate += a.adequate ? 1 : 0;
+      }
+      md << "- **" << name << "**: " << paper_name << " is " << verdict(adequate, assessed) << ", rank "
+         << paper.rank << " of " << s.ranking[f].size()
+         << (paper.eligible ? " (eligible)" : " (not eligible: " + paper.ineligible_reason + ")") << ", score "
+         << fixed(paper.mean_corr_broadband, 4) << ", max |RSD error| " << pct(paper.max_abs_rsd_error_band)
+         << ", separation " << fixed(paper.separation_ratio, 2) << ", frame leakage "
+         << fixed(paper.max_frame_leakage_db, 1) << " dB.";
+      if (best) {
+        md << " Best band **" << band_name(best->band) << "**" << (best->eligible ? "" : " (no band is eligible)")
+           << ": score " << fixed(best->mean_corr_broadband, 4) << ", max |RSD error| "
+           << pct(best->max_abs_rsd_error_band) << ", " << pct(best->mean_truth_fraction, 0)
+           << " of the truth variance in band.";
+        if (best->band_index != s.grid.paper_index && adequate < assessed) {
+          std::size_t best_ok = 0;
+          for (const auto& a : s.paper_band_assessments) {
+            if (a.filter != s.options.filters[f]) continue;
+            best_ok += dsp::assess_band(s, a.run_index, f, best->band_index, s.options.adequacy).adequate;
+          }
+          md << " The best band is adequate for " << best_ok << " of " << assessed << " cohesive runs"
+             << (best_ok == assessed ? ": use it here." : ": no grid band is adequate for every run.");
+        }
+      }
+      md << "\n";
+    }
+    md << "\nPaper band per run:\n\n" << adequacy_list(s);
+    if (s.options.filters.size() > 1) {
+      md << "\nBrick-wall vs Butterworth on the paper band:\n\n" << filter_comparison_table(s);
+    }
+  }
+  return md.str();
+}
+
+void write_filter_study_variants(const fs::path& folder, const std::vector<FilterStudyVariantResult>& variants) {
+  if (variants.empty()) throw std::invalid_argument("write_filter_study_variants: no variants");
+  std::ostringstream csv;
+  csv << "variant,filter,frame_mode_min_hz,frame_mode_max_hz,best_lo_hz,best_hi_hz,best_eligible,best_score,"
+         "best_max_abs_rsd_error_band,best_adequate_runs,paper_rank,paper_eligible,paper_adequate_runs,"
+         "assessed_runs,paper_score,paper_min_corr_filtered,paper_max_abs_rsd_error_band\n";
+  for (const auto& r : filter_study_variant_summary(variants)) {
+    csv << csv_field(r.variant) << ',' << r.filter << ',' << num(r.frame_mode_min_hz) << ','
+        << num(r.frame_mode_max_hz) << ',' << num(r.best_band.lo_hz) << ',' << num(r.best_band.hi_hz) << ','
+        << (r.best_eligible ? 1 : 0) << ',' << num(r.best_score) << ',' << num(r.best_max_abs_rsd_error) << ','
+        << r.best_adequate_runs << ',' << r.paper_rank << ',' << (r.paper_eligible ? 1 : 0) << ','
+        << r.paper_adequate_runs << ',' << r.assessed_runs << ',' << num(r.paper_score) << ','
+        << num(r.paper_min_corr_filtered) << ',' << num(r.paper_max_abs_rsd_error) << "\n";
+  }
+  fs::create_directories(folder);
+  write_text(folder / "variants.csv", csv.str());
+  write_text(folder / "report.md",
+             filter_study_report_markdown(variants.front().study) + filter_study_variants_markdown(variants));
 }
 
 }  // namespace vgdr::scenarios

@@ -42,8 +42,10 @@ double deg2rad(double deg) { return deg * kPi / 180.0; }
 }  // namespace
 
 void bind_hopper(TableReader t, HopperSpec& h) {
+  t.choice("vessel", h.vessel, {"cone", "flat_bottom"},
+           "cone: conical hopper (+ optional bin); flat_bottom: bin on a flat plate with the orifice (needs bin_height_over_d > 0)");
   t.number("wall_angle_deg", h.wall_angle_deg, Range::closed(15.0, 85.0), "deg",
-           "hopper wall angle from the horizontal (paper: 35..75); half-angle from vertical = 90 - this");
+           "hopper wall angle from the horizontal (paper: 35..75); half-angle from vertical = 90 - this; unused for vessel = flat_bottom");
   t.number("particle_diameter_m", h.particle_diameter_m, Range::positive(), "m", "DEM particle diameter d");
   t.number("orifice_over_d", h.orifice_over_d, Range::closed(1.0, 50.0), "", "orifice diameter / d");
   t.number("top_diameter_over_d", h.top_diameter_over_d, Range::closed(2.0, 200.0), "",
@@ -51,6 +53,10 @@ void bind_hopper(TableReader t, HopperSpec& h) {
   t.number("bin_height_over_d", h.bin_height_over_d, Range::closed(0.0, 500.0), "",
            "height of the cylindrical bin above the cone / d (0: none)");
   t.integer("max_particles", h.max_particles, 0, 10000000, "cap on inserted particles (0: fill the vessel)");
+  t.choice("fill", h.fill, {"lattice", "random"},
+           "insertion: lattice (ordered, settles crystalline) or random (random sequential insertion, settles random)");
+  t.number("random_fill_solid_fraction", h.random_fill_solid_fraction, Range::closed(0.05, 0.35), "",
+           "target solid fraction of the random insertion (fill = random)");
   t.number("particle_diameters_per_inch", h.particle_diameters_per_inch, Range::positive(), "1/in",
            "hopper-matrix scaling: orifice D/d = orifice in inches * this");
   t.number("vibration_amplitude_m", h.vibration_amplitude_m, Range::non_negative(), "m",
@@ -72,6 +78,8 @@ void bind_hopper(TableReader t, HopperSpec& h) {
            "mass flow needs wall/core mean speed above this");
   t.number("mass_flow_max_stagnant_fraction", h.mass_flow_max_stagnant_fraction, Range::closed(0.0, 1.0), "",
            "mass flow allows at most this stagnant fraction");
+  t.number("effective_friction_angle_deg", h.effective_friction_angle_deg, Range::closed(20.0, 70.0), "deg",
+           "Jenike effective angle of internal friction of the material, for the mass-flow boundary in summary.json");
   t.number("settle_ke_per_particle_J", h.settle_ke_per_particle_J, Range::positive(), "J",
            "fill counts as settled below this kinetic energy per particle");
   t.number("max_settle_time_s", h.max_settle_time_s, Range::positive(), "s", "give up settling after this");
@@ -81,6 +89,16 @@ void bind_hopper(TableReader t, HopperSpec& h) {
 }
 
 void validate(const HopperSpec& h) {
+  if (h.vessel != "cone" && h.vessel != "flat_bottom")
+    throw std::invalid_argument("hopper.vessel = \"" + h.vessel + "\" is not one of \"cone\", \"flat_bottom\"");
+  if (is_flat_bottom(h) && !(h.bin_height_over_d > 0.0))
+    bad("bin_height_over_d", h.bin_height_over_d, "(0, 500] when vessel = \"flat_bottom\"");
+  if (h.fill != "lattice" && h.fill != "random")
+    throw std::invalid_argument("hopper.fill = \"" + h.fill + "\" is not one of \"lattice\", \"random\"");
+  if (!(h.random_fill_solid_fraction >= 0.05 && h.random_fill_solid_fraction <= 0.35))
+    bad("random_fill_solid_fraction", h.random_fill_solid_fraction, "[0.05, 0.35]");
+  if (!(h.effective_friction_angle_deg >= 20.0 && h.effective_friction_angle_deg <= 70.0))
+    bad("effective_friction_angle_deg", h.effective_friction_angle_deg, "[20, 70]");
   if (!(h.wall_angle_deg >= 15.0 && h.wall_angle_deg <= 85.0)) bad("wall_angle_deg", h.wall_angle_deg, "[15, 85]");
   if (!(h.particle_diameter_m > 0.0)) bad("particle_diameter_m", h.particle_diameter_m, "(0, inf)");
   if (!(h.orifice_over_d >= 1.0 && h.orifice_over_d <= 50.0)) bad("orifice_over_d", h.orifice_over_d, "[1, 50]");
@@ -132,7 +150,19 @@ HopperScenario load_hopper_scenario(const fs::path& file) {
   return s;
 }
 
+bool is_flat_bottom(const HopperSpec& h) { return h.vessel == "flat_bottom"; }
+
+double hopper_half_angle_from_vertical_deg(const HopperSpec& h) {
+  return is_flat_bottom(h) ? 90.0 : 90.0 - h.wall_angle_deg;
+}
+
+double hopper_measurement_section_top_m(const HopperSpec& h) {
+  if (!is_flat_bottom(h)) return hopper_cone_height_m(h);
+  return 0.5 * (h.top_diameter_over_d - h.orifice_over_d) * h.particle_diameter_m;
+}
+
 double hopper_cone_height_m(const HopperSpec& h) {
+  if (is_flat_bottom(h)) return 0.0;
   return 0.5 * (h.top_diameter_over_d - h.orifice_over_d) * h.particle_diameter_m *
          std::tan(deg2rad(h.wall_angle_deg));
 }
@@ -198,8 +228,8 @@ FlowStatistics classify_hopper_flow(const std::vector<FlowSample>& samples, cons
 
   // Steady window: samples with the discharged mass between 20 % and 80 % of the final mass.
   double sw = 0, st_ = 0, sm = 0, stt = 0, stm = 0;
-  double ratio_sum = 0.0, stag_sum = 0.0;
-  int ratio_n = 0, stag_n = 0;
+  double ratio_sum = 0.0, stag_sum = 0.0, sec_sum = 0.0;
+  int ratio_n = 0, stag_n = 0, sec_n = 0;
   for (const FlowSample& s : samples) {
     if (m_final <= 0.0) break;
     const double f = s.discharged_mass_kg / m_final;
@@ -212,11 +242,13 @@ FlowStatistics classify_hopper_flow(const std::vector<FlowSample>& samples, cons
     }
     stag_sum += s.stagnant_fraction;
     ++stag_n;
+    if (std::isfinite(s.section_stagnant_fraction)) { sec_sum += s.section_stagnant_fraction; ++sec_n; }
   }
   const double den = sw * stt - st_ * st_;
   st.steady_rate_kg_s = (sw >= 2 && den > 0.0) ? (sw * stm - st_ * sm) / den : 0.0;
   st.wall_to_core_speed_ratio = ratio_n > 0 ? ratio_sum / ratio_n : kNaN;
   st.stagnant_fraction = stag_n > 0 ? stag_sum / stag_n : kNaN;
+  st.section_stagnant_fraction = sec_n > 0 ? sec_sum / sec_n : kNaN;
 
   if (st.restarts > 0) {
     st.regime = HopperRegime::intermittent;  // even if the record ends inside a pause
@@ -229,6 +261,35 @@ FlowStatistics classify_hopper_flow(const std::vector<FlowSample>& samples, cons
     st.regime = HopperRegime::funnel_flow;
   }
   return st;
+}
+
+double jenike_conical_mass_flow_half_angle_deg(double delta_deg, double phi_w_deg) {
+  const double delta_min = std::asin(1.0 / 3.0) * 180.0 / kPi;
+  if (!(delta_deg >= delta_min && delta_deg < 90.0)) {
+    std::ostringstream os;
+    os << "jenike_conical_mass_flow_half_angle_deg: effective_friction_angle_deg = " << format_number(delta_deg)
+       << " is outside the allowed range [19.47, 90)";
+    throw std::invalid_argument(os.str());
+  }
+  if (!(phi_w_deg >= 0.0 && phi_w_deg < 90.0)) {
+    std::ostringstream os;
+    os << "jenike_conical_mass_flow_half_angle_deg: wall_friction_angle_deg = " << format_number(phi_w_deg)
+       << " is outside the allowed range [0, 90)";
+    throw std::invalid_argument(os.str());
+  }
+  const double sd = std::sin(deg2rad(delta_deg));
+  const double arg = std::min(1.0, (1.0 - sd) / (2.0 * sd));
+  return 90.0 - 0.5 * std::acos(arg) * 180.0 / kPi - phi_w_deg;
+}
+
+JenikeExpectation jenike_expectation(const HopperSpec& h, const particles::Material& m) {
+  JenikeExpectation j;
+  j.effective_friction_angle_deg = h.effective_friction_angle_deg;
+  j.wall_friction_angle_deg = std::atan(m.mu_d_pw) * 180.0 / kPi;
+  j.mass_flow_half_angle_deg = jenike_conical_mass_flow_half_angle_deg(j.effective_friction_angle_deg, j.wall_friction_angle_deg);
+  j.half_angle_from_vertical_deg = hopper_half_angle_from_vertical_deg(h);
+  j.mass_flow = !is_flat_bottom(h) && j.half_angle_from_vertical_deg < j.mass_flow_half_angle_deg;
+  return j;
 }
 
 double beverloo_rate_kg_s(double bulk_density_kg_m3, double orifice_m, double particle_diameter_m, double C,
@@ -287,6 +348,51 @@ particles::ParticleState insert_hopper_particles(const HopperSpec& h, double den
   return p;
 }
 
+// Random sequential insertion: uniform candidate centres in the vessel's bounding cylinder, kept if
+// the sphere lies inside the vessel (margin as the lattice) and overlaps no kept sphere (cell grid of
+// size d), until the kept volume reaches random_fill_solid_fraction of the vessel volume or
+// 200 x the target count of candidates was tried. Sorted bottom up (so max_particles keeps the
+// lowest).
+particles::ParticleState insert_random_particles(const HopperSpec& h, double density) {
+  const Vessel v = vessel_of(h);
+  const double margin = 0.05 * v.d;
+  particles::Rng rng(static_cast<std::uint64_t>(h.seed));
+  double vessel_vol = kPi * v.R_top * v.R_top * v.hb;
+  if (v.hc > 0.0) vessel_vol += kPi * v.hc / 3.0 * (v.R0 * v.R0 + v.R0 * v.R_top + v.R_top * v.R_top);
+  const double vp = kPi / 6.0 * v.d * v.d * v.d;
+  const auto target = static_cast<std::size_t>(h.random_fill_solid_fraction * vessel_vol / vp);
+  const int nc = static_cast<int>(std::ceil(2.0 * v.R_top / v.d)) + 1;
+  const int nzc = static_cast<int>(std::ceil(v.top_z / v.d)) + 1;
+  std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(nc * nc * nzc));
+  auto cell_of = [&](double c, int n, double lo) { return std::clamp(static_cast<int>((c - lo) / v.d), 0, n - 1); };
+  std::vector<Eigen::Vector3d> kept;
+  const std::size_t max_tries = 200 * std::max<std::size_t>(target, 1);
+  for (std::size_t tries = 0; tries < max_tries && kept.size() < target; ++tries) {
+    const Eigen::Vector3d c(rng.uniform(-v.R_top, v.R_top), rng.uniform(-v.R_top, v.R_top), rng.uniform(0.0, v.top_z));
+    const double rho = std::hypot(c.x(), c.y());
+    if (c.z() < v.r + margin || c.z() > v.top_z - v.r - margin) continue;
+    if (hopper_wall_distance_m(h, rho, c.z()) < v.r + margin) continue;
+    if (hopper_wall_distance_m(h, rho, std::min(c.z(), v.hc)) < v.r + margin) continue;
+    const int ix = cell_of(c.x(), nc, -v.R_top), iy = cell_of(c.y(), nc, -v.R_top), iz = cell_of(c.z(), nzc, 0.0);
+    bool overlap = false;
+    for (int a = std::max(0, ix - 1); a <= std::min(nc - 1, ix + 1) && !overlap; ++a)
+      for (int b = std::max(0, iy - 1); b <= std::min(nc - 1, iy + 1) && !overlap; ++b)
+        for (int e = std::max(0, iz - 1); e <= std::min(nzc - 1, iz + 1) && !overlap; ++e)
+          for (std::uint32_t k : cells[static_cast<std::size_t>((e * nc + b) * nc + a)])
+            if ((kept[k] - c).squaredNorm() < (v.d + margin) * (v.d + margin)) { overlap = true; break; }
+    if (overlap) continue;
+    cells[static_cast<std::size_t>((iz * nc + iy) * nc + ix)].push_back(static_cast<std::uint32_t>(kept.size()));
+    kept.push_back(c);
+  }
+  std::sort(kept.begin(), kept.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.z() < b.z(); });
+  particles::ParticleState p;
+  for (const auto& c : kept) {
+    p.add(c, v.r, density);
+    if (h.max_particles > 0 && p.size() >= static_cast<std::size_t>(h.max_particles)) break;
+  }
+  return p;
+}
+
 struct MapAccumulator {
   int nr = 0, nz = 0;
   double dr = 0, dz = 0;
@@ -301,25 +407,37 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   validate(h);
   const auto wall_t0 = std::chrono::steady_clock::now();
   const Vessel v = vessel_of(h);
-  particles::Material mat = s.material.dem;
+  particles::Material mat = dem_material_for(s.material, s.hopper.particle_diameter_m);  // K rescaled to d
   particles::validate(mat);
 
-  // Walls: cone (id 0), bin (optional), gate plate under the orifice.
+  // Walls: cone or flat bottom plate (id 0), bin (optional for a cone), lid, gate plate under the
+  // orifice.
   particles::WallSet walls;
-  particles::ConeHopperSpec cone;
-  cone.wall_angle_from_horizontal_deg = h.wall_angle_deg;
-  cone.orifice_diameter_m = 2.0 * v.R0;
-  cone.height_m = v.hc;
-  cone.max_chord_error_m = std::min(particles::kDefaultMaxChordErrorM * 5.0, 0.01 * v.d);
+  const double chord_error_m = std::min(particles::kDefaultMaxChordErrorM * 5.0, 0.01 * v.d);
   std::vector<std::uint32_t> vessel_walls;
-  vessel_walls.push_back(walls.add_wall("cone", particles::make_cone_hopper(cone)));
+  if (is_flat_bottom(h)) {
+    particles::AnnulusSpec bottom;
+    bottom.inner_radius_m = v.R0;
+    bottom.outer_radius_m = v.R_top;
+    bottom.z_m = 0.0;
+    bottom.normal_sign = +1;
+    bottom.max_chord_error_m = chord_error_m;
+    vessel_walls.push_back(walls.add_wall("bottom", particles::make_annulus(bottom)));
+  } else {
+    particles::ConeHopperSpec cone;
+    cone.wall_angle_from_horizontal_deg = h.wall_angle_deg;
+    cone.orifice_diameter_m = 2.0 * v.R0;
+    cone.height_m = v.hc;
+    cone.max_chord_error_m = chord_error_m;
+    vessel_walls.push_back(walls.add_wall("cone", particles::make_cone_hopper(cone)));
+  }
   particles::RigidMotion bin_base;  // bin pose at rest (identity if no bin)
   if (v.hb > 0.0) {
     particles::DrumShellSpec shell;
     shell.radius_m = v.R_top;
     shell.y_min_m = 0.0;
     shell.y_max_m = v.hb;
-    shell.max_chord_error_m = cone.max_chord_error_m;
+    shell.max_chord_error_m = chord_error_m;
     vessel_walls.push_back(walls.add_wall("bin", particles::make_drum_shell(shell)));
     // Body y -> world z (rotation +90 deg about x), raised to the cone top.
     bin_base.rotation << 1, 0, 0, 0, 0, -1, 0, 1, 0;
@@ -333,7 +451,8 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   const std::uint32_t gate = walls.add_wall(
       "gate", particles::make_plate(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), v.R0 + 2 * v.d, v.R0 + 2 * v.d));
 
-  particles::ParticleState ps = insert_hopper_particles(h, mat.density_kg_m3);
+  particles::ParticleState ps =
+      h.fill == "random" ? insert_random_particles(h, mat.density_kg_m3) : insert_hopper_particles(h, mat.density_kg_m3);
   if (ps.size() == 0) throw std::invalid_argument("hopper: no particle fits the vessel (hopper.top_diameter_over_d too small)");
 
   particles::DemParams dem = dem_params(s.dem);
@@ -366,17 +485,41 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   eng.set_material(mat);
   res.initial_particles = eng.particles().size();
   res.initial_mass_kg = eng.total_mass_kg();
-  {  // bulk density: mass / vessel volume below the highest particle top
+  {  // bulk densities (HopperRunResult): whole fill, and the interior away from walls and surface
+    const auto& p = eng.particles();
     double zmax = 0.0;
-    for (std::size_t i = 0; i < eng.particles().size(); ++i) zmax = std::max(zmax, eng.particles().z[i] + v.r);
+    for (std::size_t i = 0; i < p.size(); ++i) zmax = std::max(zmax, p.z[i] + v.r);
+    res.fill_height_m = zmax;
     const double zc = std::min(zmax, v.hc);
-    const double Rz = v.R0 + zc / std::tan(deg2rad(h.wall_angle_deg));
-    double vol = kPi * zc / 3.0 * (v.R0 * v.R0 + v.R0 * Rz + Rz * Rz);
+    double vol = 0.0;
+    if (zc > 0.0) {
+      const double Rz = v.R0 + zc / std::tan(deg2rad(h.wall_angle_deg));
+      vol = kPi * zc / 3.0 * (v.R0 * v.R0 + v.R0 * Rz + Rz * Rz);
+    }
     if (zmax > v.hc) vol += kPi * v.R_top * v.R_top * (zmax - v.hc);
     res.bulk_density_kg_m3 = res.initial_mass_kg / vol;
+    const double z_lo = is_flat_bottom(h) ? 2.0 * v.d : 0.0, z_hi = zmax - 3.0 * v.d;
+    auto interior = [&](double rho, double z) {
+      return z > z_lo && z < z_hi && hopper_wall_distance_m(h, rho, z) > 2.0 * v.d;
+    };
+    double m_in = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (interior(std::hypot(p.x[i], p.y[i]), p.z[i])) m_in += p.mass[i];
+    double vol_in = 0.0;  // midpoint quadrature of 2 pi rho over the region
+    if (z_hi > z_lo) {
+      const int n = 400;
+      const double dr = v.R_top / n, dz = (z_hi - z_lo) / n;
+      for (int iz = 0; iz < n; ++iz)
+        for (int ir = 0; ir < n; ++ir) {
+          const double rho = (ir + 0.5) * dr, z = z_lo + (iz + 0.5) * dz;
+          if (interior(rho, z)) vol_in += 2.0 * kPi * rho * dr * dz;
+        }
+    }
+    res.interior_bulk_density_kg_m3 = (vol_in > 0.0 && m_in > 0.0) ? m_in / vol_in : res.bulk_density_kg_m3;
   }
-  res.beverloo_rate_kg_s = beverloo_rate_kg_s(res.bulk_density_kg_m3, 2.0 * v.R0, v.d) *
-                           rose_tanaka_factor(90.0 - h.wall_angle_deg);
+  res.beverloo_flat_rate_kg_s = beverloo_rate_kg_s(res.interior_bulk_density_kg_m3, 2.0 * v.R0, v.d);
+  res.beverloo_rate_kg_s = res.beverloo_flat_rate_kg_s * rose_tanaka_factor(hopper_half_angle_from_vertical_deg(h));
+  res.jenike = jenike_expectation(h, mat);
 
   // Open the gate: move it far below the domain.
   const double t_open = eng.time_s();
@@ -392,6 +535,7 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   map.sum.assign(static_cast<std::size_t>(map.nr * map.nz), 0.0);
   map.count.assign(map.sum.size(), 0.0);
 
+  const double section_top = hopper_measurement_section_top_m(h);
   const double v_stag = h.stagnant_speed_fraction * std::sqrt(kG * 2.0 * v.R0);
   const std::size_t steps_per_sample = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(h.sample_interval_s / dt)));
   const std::size_t removal_every = std::max<std::size_t>(1, std::min<std::size_t>(steps_per_sample, static_cast<std::size_t>(std::lround(1e-3 / dt))));
@@ -401,7 +545,7 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   int vtk_index = 0;
   double next_vtk = 0.0;
   if (!vtk_dir.empty() && h.vtk_interval_s > 0.0) fs::create_directories(vtk_dir);
-  res.samples.push_back({0.0, 0.0, kNaN, kNaN, 0.0});
+  res.samples.push_back({0.0, 0.0, kNaN, kNaN, 0.0, kNaN});
   std::uint64_t k = 0;
   for (;;) {
     const double t_new = eng.time_s() + dt - t_open;
@@ -436,9 +580,9 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
     }
     if (k % steps_per_sample == 0) {
       const auto& p = eng.particles();
-      FlowSample fs_{t, discharged, 0.0, 0.0, 0.0};
+      FlowSample fs_{t, discharged, 0.0, 0.0, 0.0, 0.0};
       double ws = 0, cs = 0;
-      int wn = 0, cn = 0, inside = 0, stag = 0;
+      int wn = 0, cn = 0, inside = 0, stag = 0, sec_in = 0, sec_stag = 0;
       const bool flowing = res.samples.back().discharged_mass_kg < discharged;
       for (std::size_t i = 0; i < p.size(); ++i) {
         if (p.z[i] <= 0.0) continue;
@@ -449,8 +593,11 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
         const double wd = hopper_wall_distance_m(h, rho, p.z[i]);
         const double Rz = p.z[i] >= v.hc ? v.R_top : v.R0 + p.z[i] / std::tan(deg2rad(h.wall_angle_deg));
         // Wall and core speeds are compared in the converging section (where funnel-flow stagnant
-        // zones form); a bin above it only feeds it.
-        if (p.z[i] < v.hc) {
+        // zones form; for a flat bottom the corner region, hopper_measurement_section_top_m); a
+        // bin above it only feeds it.
+        if (p.z[i] < section_top) {
+          ++sec_in;
+          if (speed < v_stag) ++sec_stag;
           if (wd < v.d) { ws += speed; ++wn; }
           if (rho < 0.3 * Rz) { cs += speed; ++cn; }
         }
@@ -464,6 +611,7 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
       fs_.wall_mean_speed_m_s = wn ? ws / wn : kNaN;
       fs_.core_mean_speed_m_s = cn ? cs / cn : kNaN;
       fs_.stagnant_fraction = inside ? static_cast<double>(stag) / inside : 0.0;
+      fs_.section_stagnant_fraction = sec_in ? static_cast<double>(sec_stag) / sec_in : kNaN;
       res.samples.push_back(fs_);
       const bool empty = (res.initial_mass_kg - discharged) < h.empty_fraction * res.initial_mass_kg;
       if (!quiet && res.samples.size() % 20 == 0)
@@ -506,8 +654,9 @@ json summary_json(const HopperScenario& s, const HopperRunResult& r) {
   const HopperSpec& h = s.hopper;
   json j;
   j["scenario"] = s.file.string();
-  j["geometry"] = {{"wall_angle_from_horizontal_deg", h.wall_angle_deg},
-                   {"half_angle_from_vertical_deg", 90.0 - h.wall_angle_deg},
+  j["geometry"] = {{"vessel", h.vessel},
+                   {"wall_angle_from_horizontal_deg", is_flat_bottom(h) ? 0.0 : h.wall_angle_deg},
+                   {"half_angle_from_vertical_deg", hopper_half_angle_from_vertical_deg(h)},
                    {"particle_diameter_m", h.particle_diameter_m},
                    {"orifice_over_d", h.orifice_over_d},
                    {"orifice_diameter_m", h.orifice_over_d * h.particle_diameter_m},
@@ -525,15 +674,26 @@ json summary_json(const HopperScenario& s, const HopperRunResult& r) {
   j["particles"] = r.initial_particles;
   j["initial_mass_kg"] = r.initial_mass_kg;
   j["bulk_density_kg_m3"] = r.bulk_density_kg_m3;
+  j["interior_bulk_density_kg_m3"] = r.interior_bulk_density_kg_m3;
+  j["fill_height_m"] = r.fill_height_m;
   j["discharged_fraction"] = st.discharged_fraction;
   j["steady_rate_kg_s"] = st.steady_rate_kg_s;
   j["beverloo_rose_tanaka_rate_kg_s"] = r.beverloo_rate_kg_s;
+  j["beverloo_flat_bottom_rate_kg_s"] = r.beverloo_flat_rate_kg_s;
+  j["beverloo_density"] = "interior_bulk_density_kg_m3";
+  j["rate_over_beverloo_rose_tanaka"] = r.beverloo_rate_kg_s > 0.0 ? json(st.steady_rate_kg_s / r.beverloo_rate_kg_s) : json(nullptr);
+  j["jenike"] = {{"effective_friction_angle_deg", r.jenike.effective_friction_angle_deg},
+                 {"wall_friction_angle_deg", r.jenike.wall_friction_angle_deg},
+                 {"mass_flow_half_angle_deg", r.jenike.mass_flow_half_angle_deg},
+                 {"half_angle_from_vertical_deg", r.jenike.half_angle_from_vertical_deg},
+                 {"expected", r.jenike.mass_flow ? "MF" : "FF"}};
   j["stoppages"] = st.stoppages;
   j["restarts"] = st.restarts;
   j["arched_at_end"] = st.arched_at_end;
   j["first_discharge_time_s"] = st.first_discharge_time_s;
   j["wall_to_core_speed_ratio"] = num_or_null(st.wall_to_core_speed_ratio);
   j["stagnant_fraction"] = num_or_null(st.stagnant_fraction);
+  j["section_stagnant_fraction"] = num_or_null(st.section_stagnant_fraction);
   j["settle_time_s"] = r.settle_time_s;
   j["discharge_end_time_s"] = r.samples.empty() ? 0.0 : r.samples.back().time_s;
   j["wall_time_s"] = r.wall_time_s;
@@ -543,14 +703,15 @@ json summary_json(const HopperScenario& s, const HopperRunResult& r) {
 void write_outputs(const HopperScenario& s, const HopperRunResult& r, const fs::path& folder, bool quiet) {
   {
     std::ofstream out(folder / "discharge.csv");
-    out << "time_s,discharged_mass_kg,flow_rate_kg_s,wall_mean_speed_m_s,core_mean_speed_m_s,stagnant_fraction\n";
+    out << "time_s,discharged_mass_kg,flow_rate_kg_s,wall_mean_speed_m_s,core_mean_speed_m_s,stagnant_fraction,"
+           "section_stagnant_fraction\n";
     out.precision(9);
     for (std::size_t i = 0; i < r.samples.size(); ++i) {
       const auto& a = r.samples[i];
       double rate = 0.0;
       if (i > 0) rate = (a.discharged_mass_kg - r.samples[i - 1].discharged_mass_kg) / (a.time_s - r.samples[i - 1].time_s);
       out << a.time_s << ',' << a.discharged_mass_kg << ',' << rate << ',' << a.wall_mean_speed_m_s << ','
-          << a.core_mean_speed_m_s << ',' << a.stagnant_fraction << '\n';
+          << a.core_mean_speed_m_s << ',' << a.stagnant_fraction << ',' << a.section_stagnant_fraction << '\n';
     }
   }
   {
@@ -667,17 +828,26 @@ int run_hopper_matrix(const std::vector<std::string>& materials, const std::vect
     t1.join();
     t2.join();
     std::ofstream csv(out.path("regimes.csv"));
-    csv << "run,material,wall_angle_deg,orifice_in,orifice_over_d,regime,steady_rate_kg_s,discharged_fraction,wall_to_core_speed_ratio,stagnant_fraction,error\n";
+    // The flow index is the paper's MEASURED GDR index (Faqih et al. 2006, Table 3) carried by the
+    // preset (MaterialSpec::paper_flow_index, -1 = not measured: empty cell), not a simulated one.
+    auto flow_index_text = [&](std::size_t m) {
+      return mats[m].paper_flow_index >= 0.0 ? format_number(mats[m].paper_flow_index) : std::string();
+    };
+    csv << "run,material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,regime,steady_rate_kg_s,discharged_fraction,wall_to_core_speed_ratio,stagnant_fraction,section_stagnant_fraction,error\n";
     for (std::size_t j = 0; j < jobs.size(); ++j) {
       const Job& b = jobs[j];
-      csv << j << ',' << mats[b.m].name << ',' << angles_deg[b.a] << ',' << orifices_in[b.o] << ','
+      csv << j << ',' << mats[b.m].name << ',' << flow_index_text(b.m) << ',' << angles_deg[b.a] << ',' << orifices_in[b.o] << ','
           << orifices_in[b.o] * base.hopper.particle_diameters_per_inch << ','
           << (b.error.empty() ? regime_code(b.r.stats.regime) : "ERR") << ',' << b.r.stats.steady_rate_kg_s << ','
           << b.r.stats.discharged_fraction << ',' << b.r.stats.wall_to_core_speed_ratio << ',' << b.r.stats.stagnant_fraction
-          << ",\"" << b.error << "\"\n";
+          << ',' << b.r.stats.section_stagnant_fraction << ",\"" << b.error << "\"\n";
     }
     std::ofstream md(out.path("regimes.md"));
-    md << "# Hopper regimes (MF mass flow, FF funnel flow, IF intermittent, NF no flow)\n\n| material | flow index |";
+    md << "# Hopper regimes (MF mass flow, FF funnel flow, IF intermittent, NF no flow)\n\n"
+          "DEM regimes of `vgdr hopper-matrix` (columns: cone wall angle from the horizontal / orifice; "
+          "D/d = orifice_in x " << format_number(base.hopper.particle_diameters_per_inch) << "). The flow index is the "
+          "paper's measured GDR flow index (Faqih et al. 2006, Table 3; RSD %, from the material preset's "
+          "paper_flow_index), not a simulated one; blank: not measured in the paper.\n\n| material | flow index (paper) |";
     for (double a : angles_deg)
       for (double o : orifices_in) md << ' ' << a << " deg / " << o << " in |";
     md << "\n|---|---|";
@@ -691,7 +861,7 @@ int run_hopper_matrix(const std::vector<std::string>& materials, const std::vect
     hm.log_x = hm.log_y = false;
     hm.value_range = std::make_pair(0.0, 3.0);
     for (std::size_t m = 0; m < mats.size(); ++m) {
-      md << "| " << mats[m].name << " |  |";  // the presets carry no flow index yet
+      md << "| " << mats[m].name << " | " << flow_index_text(m) << " |";
       std::size_t col = 0;
       for (std::size_t a = 0; a < angles_deg.size(); ++a)
         for (std::size_t o = 0; o < orifices_in.size(); ++o, ++col) {

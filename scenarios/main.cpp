@@ -9,6 +9,7 @@
 
 #include "scenarios/results_dir.h"
 
+#include "scenarios/bond_sweep.h"
 #include "scenarios/commands.h"
 #include "scenarios/run_command.h"
 #include "scenarios/scenario.h"
@@ -107,6 +108,10 @@ int main(int argc, char** argv) {
   run->add_option("--seed", run_over.seed, "override run.seed");
   run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/");
   run->add_option("--kind", run_over.kind, "override run.kind (gdr, empty_cylinder)");
+  run->add_option("--set", run_over.set,
+                  "override any scenario key: --set section.key=value (repeatable; value in TOML syntax, e.g. "
+                  "--set rig.load_cell.stiffness_N_m=2.5e5; keys in docs/scenario-reference.md)")
+      ->take_all()->expected(1)->allow_extra_args(false);
   std::string resume_dir;
   run->add_option("--resume", resume_dir,
                   "continue the interrupted run whose results folder is DIR, from DIR.checkpoint/ (bit-identical)");
@@ -148,6 +153,17 @@ int main(int argc, char** argv) {
   fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)");
   fstudy->add_option("--out", fs_out, "results folder (default: results/filter-study-<scenario name>)");
   fstudy->add_flag("--quiet", fs_opts.quiet, "no progress lines");
+  fstudy->add_option("--set", fs_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
+      ->take_all()->expected(1)->allow_extra_args(false);
+  fstudy->add_option("--frame-mode-hz", fs_opts.frame_modes_hz,
+                     "robustness variants: move the loaded frame mode to each frequency (load-cell stiffness per run)")
+      ->delimiter(',');
+  fstudy->add_option("--vibration-scale", fs_opts.vibration_scales,
+                     "robustness variants: multiply the base-vibration amplitude by each factor")
+      ->delimiter(',');
+  fstudy->add_option("--rpm-variants", fs_opts.variant_speeds_rpm,
+                     "robustness variants: the baseline rig at each of these speeds alone")
+      ->delimiter(',');
 
   std::string sweep_file, sweep_out;
   SweepOptions sweep_opts;
@@ -160,8 +176,23 @@ int main(int argc, char** argv) {
   sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
       ->delimiter(',');
   sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")->capture_default_str();
+  sweep->add_option("--set", sweep_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
+      ->take_all()->expected(1)->allow_extra_args(false);
   sweep->add_option("--out", sweep_out, "results folder (default: results/sweep-<scenario name>)");
   sweep->add_flag("--quiet", sweep_opts.quiet, "no progress lines");
+
+  std::string bond_file, bond_out;
+  BondSweepOptions bond_opts;
+  auto* bond = app.add_subcommand("bond-sweep", "run a scenario at several Bond numbers K: avalanche regime, RSD, SD of "
+                                                "the moment of inertia vs K with its straight-line R^2 (paper Fig. 10)");
+  bond->add_option("scenario", bond_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  bond->add_option("--bond-numbers", bond_opts.bond_numbers, "values of material.bond_number")
+      ->delimiter(',')->capture_default_str();
+  bond->add_option("--jobs", bond_opts.jobs, "parallel runs (0: cores/2)")->capture_default_str();
+  bond->add_option("--set", bond_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
+      ->take_all()->expected(1)->allow_extra_args(false);
+  bond->add_option("--out", bond_out, "results folder (default: results/bond-sweep-<scenario name>)");
+  bond->add_flag("--quiet", bond_opts.quiet, "no progress lines");
 
   std::string ref_out;
   auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
@@ -194,19 +225,20 @@ int main(int argc, char** argv) {
         if (id.contains("seed")) run_over.seed = id["seed"].get<std::int64_t>();
         if (id.contains("material")) run_over.material = id["material"].get<std::string>();
         if (id.contains("kind")) run_over.kind = id["kind"].get<std::string>();
+        if (id.contains("set")) run_over.set = id["set"].get<std::vector<std::string>>();
         run_out = resume_dir;
         run_opts.resume = true;
       }
       if (run_file.empty()) run_file = default_scenario_file().string();
       run_file = std::filesystem::absolute(run_file).lexically_normal().string();
-      Scenario sc = read_scenario(run_file);
-      apply_overrides(sc, run_over);
+      Scenario sc = read_scenario_with_overrides(run_file, run_over);
       auto& id = run_opts.checkpoint_identity;
       id["file"] = std::filesystem::absolute(run_file).string();
       if (run_over.speed_rpm) id["rpm"] = *run_over.speed_rpm;
       if (run_over.seed) id["seed"] = *run_over.seed;
       if (run_over.material) id["material"] = *run_over.material;
       if (run_over.kind) id["kind"] = *run_over.kind;
+      if (!run_over.set.empty()) id["set"] = run_over.set;
       if (run_out.empty()) {
         run_out = "results/" + std::filesystem::path(run_file).stem().string();
       }
@@ -220,6 +252,10 @@ int main(int argc, char** argv) {
     if (*fstudy) {
       if (fs_out.empty()) fs_out = "results/filter-study-" + std::filesystem::path(fs_file).stem().string();
       return run_filter_study_command(fs_file, fs_opts, fs_out, std::filesystem::read_symlink("/proc/self/exe"));
+    }
+    if (*bond) {
+      if (bond_out.empty()) bond_out = "results/bond-sweep-" + std::filesystem::path(bond_file).stem().string();
+      return run_bond_sweep(bond_file, bond_opts, bond_out, std::filesystem::read_symlink("/proc/self/exe"));
     }
     if (*sweep) {
       if (sweep_out.empty()) sweep_out = "results/sweep-" + std::filesystem::path(sweep_file).stem().string();

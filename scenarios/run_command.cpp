@@ -78,7 +78,14 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
     std::cerr << "vgdr: empty cylinder, " << sc.run.speed_rpm << " rpm, " << conditioning_s << " s conditioning + "
               << sc.run.record_duration_s << " s record at " << fs_hz << " Hz\n";
   }
-  const auto samples = rig::run_rig(sc.rig, sc.run.speed_rpm, total_s, static_cast<std::uint64_t>(sc.run.seed));
+  // The counterweight is set for the empty drum (as an operator re-balances the rig before an
+  // empty-drum run); otherwise a counterweight chosen for a bed would push the load cell out of range.
+  rig::RigParams rig_params = sc.rig;
+  if (sc.run.counterweight_preload_fraction) {
+    rig_params.counterweight.body.mass_kg = rig::choose_counterweight(
+        rig_params, 0.0, Eigen::Vector3d::Zero(), *sc.run.counterweight_preload_fraction);
+  }
+  const auto samples = rig::run_rig(rig_params, sc.run.speed_rpm, total_s, static_cast<std::uint64_t>(sc.run.seed));
   const auto first = static_cast<std::size_t>(std::llround(conditioning_s * fs_hz));
   const dsp::Recording rec = recording_from_rig_samples(samples, first, fs_hz, sc.run.speed_rpm,
                                                         "vgdr run " + sc.file + " (empty cylinder)");
@@ -94,9 +101,10 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   summary["scenario"] = {{"file", sc.file},       {"kind", sc.run.kind},     {"name", sc.run.name},
                          {"seed", sc.run.seed},   {"speed_rpm", sc.run.speed_rpm},
                          {"conditioning_s", conditioning_s}, {"record_duration_s", sc.run.record_duration_s}};
-  summary["rig"] = {{"frame_inertia_about_pivot_kg_m2", rig::frame_inertia_about_pivot(sc.rig)},
-                    {"mode_frequency_hz", rig::mode_frequency_hz(sc.rig)},
-                    {"static_load_N", rig::static_load_N(sc.rig)},
+  summary["rig"] = {{"frame_inertia_about_pivot_kg_m2", rig::frame_inertia_about_pivot(rig_params)},
+                    {"mode_frequency_hz", rig::mode_frequency_hz(rig_params)},
+                    {"static_load_N", rig::static_load_N(rig_params)},
+                    {"counterweight_mass_kg", rig_params.counterweight.body.mass_kg},
                     {"saturated_samples", saturated}};
   if (saturated > 0) {
     summary["warnings"].push_back(std::to_string(saturated) + " load-cell samples saturated (beyond range)");
@@ -180,7 +188,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     prep_report.nominal_fill_fraction = ck["nominal_fill_fraction"].get<double>();
   } else {
     if (!options.quiet) std::cerr << "vgdr: filling and settling the bed ...\n";
-    bed_holder.emplace(particles::prepare_bed(prep, sc.material.dem, dem_params(sc.dem), &prep_report));
+    bed_holder.emplace(particles::prepare_bed(prep, dem_material_for(sc.material, nominal_diameter_m(sc.bed)), dem_params(sc.dem), &prep_report));
   }
   particles::Bed& bed = *bed_holder;
   const auto& e0 = bed.engine();
@@ -357,10 +365,30 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                          {"speed_rpm", sc.run.speed_rpm}, {"conditioning_s", conditioning_s},
                          {"record_duration_s", sc.run.record_duration_s}};
   summary["material"] = {{"name", sc.material.name}, {"description", sc.material.description},
-                         {"bond_number", sc.material.dem.bond_number}, {"mu_s_pp", sc.material.dem.mu_s_pp},
+                         {"bond_number", sc.material.dem.bond_number},
+                         {"bond_number_reference_diameter_m", sc.material.bond_number_reference_diameter_m},
+                         {"bond_number_used", dem_material_for(sc.material, nominal_diameter_m(sc.bed)).bond_number},
+                         {"paper_bond_number", sc.material.paper_bond_number},
+                         {"paper_flow_index", sc.material.paper_flow_index},
+                         {"mu_s_pp", sc.material.dem.mu_s_pp},
                          {"mu_d_pp", sc.material.dem.mu_d_pp}, {"mu_s_pw", sc.material.dem.mu_s_pw},
                          {"mu_d_pw", sc.material.dem.mu_d_pw}, {"restitution", sc.material.dem.restitution},
                          {"K1_N_m", sc.material.dem.K1_N_m}};
+  // Ground truth: COM angle, its avalanches (drops >= 1 deg), moment of inertia (paper Fig. 10).
+  const coupling::TruthStatistics truth_stats = coupling::truth_statistics(
+      column(tr, &TS::com_x_m), column(tr, &TS::com_z_m), column(tr, &TS::moment_of_inertia_kg_m2), fs_hz);
+  summary["truth"] = {{"com_angle_mean_deg", truth_stats.com_angle_mean_deg},
+                      {"com_angle_sd_deg", truth_stats.com_angle_sd_deg},
+                      {"moment_of_inertia_mean_kg_m2", truth_stats.moment_of_inertia_mean_kg_m2},
+                      {"moment_of_inertia_sd_kg_m2", truth_stats.moment_of_inertia_sd_kg_m2},
+                      {"moment_of_inertia_rsd_percent",
+                       100.0 * truth_stats.moment_of_inertia_sd_kg_m2 / truth_stats.moment_of_inertia_mean_kg_m2},
+                      {"avalanches", truth_stats.avalanches},
+                      {"avalanche_mean_drop_deg", truth_stats.avalanche_mean_drop_deg},
+                      {"avalanche_rate_hz", truth_stats.avalanche_rate_hz},
+                      {"avalanche_drop_deg", coupling::TruthStatisticsOptions{}.avalanche_drop_deg},
+                      {"avalanche_definition", "a drop of the bed's centre-of-mass angle about the drum axis by at "
+                                               "least avalanche_drop_deg (coupling/bed_metrics.h)"}};
   // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
   const double dilation_percent = dilation_n > 0 ? 100.0 * dilation_sum / dilation_n : 0.0;
   summary["bed"] = {{"particles", particle_count},
@@ -421,11 +449,13 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   for (const auto& w : result.warnings) std::cerr << "vgdr: warning: " << w << '\n';
   for (const auto& w : warnings) std::cerr << "vgdr: warning: " << w << '\n';
-  std::printf("%s at %g rpm: %zu particles, RSD %.4g %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches, dilation %.3g %%\n"
+  std::printf("%s at %g rpm: %zu particles, RSD %.4g %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches in the signal, "
+              "%zu in the bed (COM angle drops >= 1 deg), dilation %.3g %%\n"
               "results in %s (%.0f s)\n",
               sc.material.name.c_str(), sc.run.speed_rpm, static_cast<std::size_t>(particle_count), result.rsd_percent,
               result.sd, result.signal_unit.c_str(), result.band_lo_hz, result.band_hi_hz,
-              result.avalanches.events.size(), dilation_percent, out.final_dir().string().c_str(), elapsed());
+              result.avalanches.events.size(), truth_stats.avalanches, dilation_percent,
+              out.final_dir().string().c_str(), elapsed());
   return 0;
 }
 

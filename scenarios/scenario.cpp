@@ -1,11 +1,13 @@
 #include "scenarios/scenario.h"
 
-#include <numbers>
+#include <algorithm>
 #include <cctype>
+#include <numbers>
 #include <sstream>
 
 #include "coupling/exchange.h"
 #include "particles/timestep.h"
+#include "scenarios/hopper.h"
 #include "scenarios/rig_schema.h"
 
 namespace vgdr::scenarios {
@@ -23,7 +25,7 @@ void bind_run(TableReader t, RunSection& r) {
   t.number("record_duration_s", r.record_duration_s, Range::positive(), "s", "recorded length (paper: 100 s)");
   t.optional_number("counterweight_preload_fraction", r.counterweight_preload_fraction, Range::open(0.0, 1.0), "",
                     "gdr: choose the counterweight mass after filling so the static preload is this fraction "
-                    "of the load-cell range");
+                    "of the load-cell range (empty_cylinder: the same for the empty drum)");
   t.finish();
 }
 
@@ -63,6 +65,25 @@ void bind_all(TableReader& root, Scenario& s) {
   root.finish();
 }
 
+// "file:line" of a dotted key, or the value's own origin when it was merged in from a preset file
+// ("preset.toml:line") or set on the command line ("--set key=value", no line).
+std::string locate(const toml::value& root, const std::string& file, const std::string& dotted_key) {
+  const std::string where = locate_key(root, file, dotted_key);
+  const toml::value* cur = &root;
+  std::string rest = dotted_key;
+  while (!rest.empty()) {
+    const auto dot = rest.find('.');
+    const std::string part = rest.substr(0, dot);
+    rest = dot == std::string::npos ? "" : rest.substr(dot + 1);
+    if (!cur->is_table() || !cur->as_table().count(part)) return where;
+    cur = &cur->as_table().at(part);
+  }
+  const std::string origin = cur->location().file_name();
+  if (origin.rfind("--set ", 0) == 0) return origin;
+  if (origin.empty() || origin == "unknown file" || origin == file) return where;
+  return origin + ":" + std::to_string(cur->location().line());
+}
+
 // Maps a module's validation message (which names a field like "load_cell.stiffness_N_m") back to
 // the file and line of that key under `section`.
 [[noreturn]] void rethrow_located(const std::invalid_argument& e, const toml::value& root, const std::string& file,
@@ -86,9 +107,9 @@ void bind_all(TableReader& root, Scenario& s) {
   }
   if (!field.empty()) {
     // Field names may or may not repeat the section ("material.restitution" under [material]).
-    std::string where = locate_key(root, file, section + "." + field);
-    if (where == file) where = locate_key(root, file, field);
-    if (where == file) where = locate_key(root, file, section);
+    std::string where = locate(root, file, section + "." + field);
+    if (where == file) where = locate(root, file, field);
+    if (where == file) where = locate(root, file, section);
     throw ScenarioError(where + ": [" + section + "] " + msg);
   }
   throw ScenarioError(file + ": [" + section + "] " + msg);
@@ -96,7 +117,7 @@ void bind_all(TableReader& root, Scenario& s) {
 
 void validate_analysis(const AnalysisSection& a, const toml::value& root, const std::string& file) {
   if (!(a.band_hi_hz > a.band_lo_hz)) {
-    throw ScenarioError(locate_key(root, file, "analysis.band_hi_hz") + ": key 'analysis.band_hi_hz': value " +
+    throw ScenarioError(locate(root, file, "analysis.band_hi_hz") + ": key 'analysis.band_hi_hz': value " +
                         format_number(a.band_hi_hz) + " must be greater than analysis.band_lo_hz = " +
                         format_number(a.band_lo_hz));
   }
@@ -125,7 +146,7 @@ void validate_bed_sections(const Scenario& s, const toml::value& root, const std
     const double K2 = particles::unloading_stiffness(s.material.dem.K1_N_m, s.material.dem.restitution);
     const double safe = s.dem.timestep_safety_fraction * particles::critical_timestep(s.material.dem.K1_N_m, K2, m_min);
     if (s.dem.timestep_s > safe && !s.dem.allow_unsafe_timestep) {
-      throw ScenarioError(locate_key(root, file, "dem.timestep_s") + ": key 'dem.timestep_s': value " +
+      throw ScenarioError(locate(root, file, "dem.timestep_s") + ": key 'dem.timestep_s': value " +
                           format_number(s.dem.timestep_s) + " s exceeds the safe step " + format_number(safe) +
                           " s (timestep_safety_fraction x critical step for the lightest particle, " +
                           format_number(m_min) + " kg, K1 = " + format_number(s.material.dem.K1_N_m) +
@@ -140,7 +161,7 @@ void validate_bed_sections(const Scenario& s, const toml::value& root, const std
   try {
     coupling::match_bed_to_rig(0.5 * s.drum.diameter_m, s.drum.length_m, s.drum.periodic, s.rig);
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError(locate_key(root, file, "drum") + ": [drum] vs [rig.drum]: " + e.what());
+    throw ScenarioError(locate(root, file, "drum") + ": [drum] vs [rig.drum]: " + e.what());
   }
 }
 }  // namespace
@@ -167,21 +188,147 @@ std::filesystem::path default_scenario_file() {
   return std::filesystem::path(VGDR_SOURCE_DIR) / "scenarios" / "default.toml";
 }
 
-Scenario read_scenario(const std::filesystem::path& path) {
+Scenario read_scenario(const std::filesystem::path& path) { return read_scenario(path, {}); }
+
+namespace {
+bool is_bare_key_part(const std::string& part) {
+  if (part.empty()) return false;
+  for (char c : part) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  }
+  return true;
+}
+
+std::vector<std::string> split_dotted(const std::string& key) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+// Keys of which exactly one may be set: a --set of one removes the other from the file's tree.
+constexpr std::pair<const char*, const char*> kExclusiveKeys[] = {
+    {"rig.load_cell.stiffness_N_m", "rig.load_cell.target_mode_frequency_hz"},
+};
+
+void erase_dotted(toml::value& root, const std::vector<std::string>& parts) {
+  toml::value* cur = &root;
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    if (!cur->is_table() || !cur->as_table().count(parts[i])) return;
+    cur = &cur->as_table().at(parts[i]);
+  }
+  if (cur->is_table()) cur->as_table().erase(parts.back());
+}
+
+// The name under which a --set value is located ("--set key=value").
+std::string set_origin(const std::string& item) { return "--set " + item; }
+
+Scenario read_scenario_tree(const std::filesystem::path& path, const std::vector<std::string>* set_overrides);
+}  // namespace
+
+void apply_set_overrides(toml::value& root, const std::vector<std::string>& sets) {
+  std::vector<std::string> keys;
+  for (const std::string& item : sets) {
+    const std::string flag = set_origin(item);
+    const auto eq = item.find('=');
+    if (eq == std::string::npos) {
+      throw ScenarioError(flag + ": expected section.key=value, e.g. --set rig.load_cell.stiffness_N_m=2.5e5");
+    }
+    std::string key = item.substr(0, eq);
+    while (!key.empty() && std::isspace(static_cast<unsigned char>(key.back()))) key.pop_back();
+    while (!key.empty() && std::isspace(static_cast<unsigned char>(key.front()))) key.erase(key.begin());
+    if (item.find_first_of("\n\r") != std::string::npos) {
+      throw ScenarioError(flag + ": one key=value per --set (no line breaks)");
+    }
+    const std::vector<std::string> parts = split_dotted(key);
+    for (const auto& part : parts) {
+      if (!is_bare_key_part(part)) {
+        throw ScenarioError(flag + ": '" + key + "' is not a dotted scenario key (letters, digits, _ and - between "
+                            "dots; see docs/scenario-reference.md)");
+      }
+    }
+    if (parts.back() == "preset") {
+      throw ScenarioError(flag + ": presets cannot be changed with --set (they are expanded first); use --material "
+                          "NAME or edit the scenario file");
+    }
+    // Parse "key = value" as a TOML document: the value and the tables on its path carry the flag
+    // as their file name.
+    toml::value doc;
+    try {
+      std::istringstream in(key + " = " + item.substr(eq + 1) + "\n");
+      doc = toml::parse(in, flag);
+    } catch (const std::exception& e) {
+      throw ScenarioError(flag + ": '" + item.substr(eq + 1) + "' is not a TOML value (numbers 2.5e5, booleans "
+                          "true, strings in quotes \"butterworth\", lists [1, 2]):\n" + e.what());
+    }
+    toml::value* cur = &root;
+    const toml::value* src = &doc;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+      const toml::value& next = src->as_table().at(parts[i]);
+      auto& table = cur->as_table();
+      const bool last = i + 1 == parts.size();
+      if (!last && table.count(parts[i]) && table.at(parts[i]).is_table()) {
+        cur = &table.at(parts[i]);
+        src = &next;
+        continue;
+      }
+      table[parts[i]] = next;  // the value, or the rest of the path as new tables
+      break;
+    }
+    keys.push_back(key);
+  }
+  for (const auto& [a, b] : kExclusiveKeys) {
+    const bool has_a = std::find(keys.begin(), keys.end(), a) != keys.end();
+    const bool has_b = std::find(keys.begin(), keys.end(), b) != keys.end();
+    if (has_a && !has_b) erase_dotted(root, split_dotted(b));
+    if (has_b && !has_a) erase_dotted(root, split_dotted(a));
+  }
+}
+
+Scenario read_scenario(const std::filesystem::path& path, const std::vector<std::string>& set_overrides) {
+  try {
+    return read_scenario_tree(path, &set_overrides);
+  } catch (const ScenarioError& e) {
+    // TableReader locates a value as "origin:line"; a --set value has no line worth showing.
+    std::string msg = e.what();
+    for (const auto& item : set_overrides) {
+      const std::string with_line = set_origin(item) + ":1:";
+      for (auto pos = msg.find(with_line); pos != std::string::npos; pos = msg.find(with_line, pos)) {
+        msg.replace(pos, with_line.size(), set_origin(item) + ":");
+      }
+    }
+    throw ScenarioError(msg);
+  }
+}
+
+namespace {
+Scenario read_scenario_tree(const std::filesystem::path& path, const std::vector<std::string>* set_overrides) {
   const std::string file = path.string();
   toml::value root = parse_toml_file(file);
   expand_presets(root, path);
+  if (set_overrides) apply_set_overrides(root, *set_overrides);
   Scenario s = default_scenario();
   s.file = file;
   TableReader reader(root, file, "");
   bind_all(reader, s);
   s.rig.drive.speed_rpm = s.run.speed_rpm;
   validate_analysis(s.analysis, root, file);
+  // The analysis needs at least one period of the low band edge: refuse before simulating, not after.
+  if (s.run.record_duration_s * s.analysis.band_lo_hz < 1.0) {
+    throw ScenarioError(locate(root, file, "run.record_duration_s") + ": key 'run.record_duration_s': value " +
+                        format_number(s.run.record_duration_s) + " s is shorter than one period (" +
+                        format_number(1.0 / s.analysis.band_lo_hz) + " s) of analysis.band_lo_hz = " +
+                        format_number(s.analysis.band_lo_hz) + " Hz; allowed: >= 1 / band_lo_hz");
+  }
   try {
     rig::validate(s.rig);
   } catch (const std::invalid_argument& e) {
     if (std::string(e.what()).find("speed_rpm") != std::string::npos) {
-      throw ScenarioError(locate_key(root, file, "run.speed_rpm") + ": key 'run.speed_rpm': " + e.what());
+      throw ScenarioError(locate(root, file, "run.speed_rpm") + ": key 'run.speed_rpm': " + e.what());
     }
     rethrow_located(e, root, file, "rig");
   }
@@ -193,12 +340,20 @@ Scenario read_scenario(const std::filesystem::path& path) {
   }
   return s;
 }
+}  // namespace
 
 std::string scenario_reference_markdown() {
   std::vector<FieldDoc> docs;
   Scenario s = default_scenario();
   TableReader reader(&docs, "");
   bind_all(reader, s);
+  {
+    // Hopper scenarios (`vgdr hopper`) read [hopper] beside [material] and [dem].
+    TableReader hopper_reader(&docs, "");
+    HopperSpec h;
+    bind_hopper(hopper_reader.table("hopper"), h);
+    hopper_reader.finish();
+  }
   std::ostringstream md;
   md << "# Scenario file reference\n\n"
         "Generated by `vgdr scenario-reference` from the code that reads scenario files; a test checks\n"

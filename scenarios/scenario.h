@@ -63,6 +63,22 @@ struct Scenario {
 // cross-field checks of each module's validate(), mapped back to the key's line).
 Scenario read_scenario(const std::filesystem::path& file);
 
+// The same with command-line overrides `--set section.key=value` (apply_set_overrides) applied to the
+// file's TOML tree before binding and validation, so a bad override gets the same key/range error as
+// in a file, located at "--set section.key=value" instead of a file line.
+Scenario read_scenario(const std::filesystem::path& file, const std::vector<std::string>& set_overrides);
+
+// Applies `--set` items to a parsed scenario tree whose presets are already expanded. Each item is
+// "dotted.key=value": the key as in docs/scenario-reference.md (bare TOML key parts, e.g.
+// rig.load_cell.stiffness_N_m), the value a TOML value (2.5e5, true, "butterworth", [0.1, 0.2]; strings
+// need their quotes). The value replaces the one at the key (missing tables are created) and carries
+// "--set ITEM" as its file name, so later errors name the flag. Setting one of
+// rig.load_cell.stiffness_N_m / rig.load_cell.target_mode_frequency_hz removes the other from the tree
+// (exactly one may be set) unless both are set. Throws ScenarioError naming the flag for a malformed
+// item: no '=', an empty or non-bare key part, a value that is not a TOML value, or a `preset` key
+// (presets are expanded before overrides apply; use --material).
+void apply_set_overrides(toml::value& root, const std::vector<std::string>& set_overrides);
+
 // The code defaults of every section (what an empty scenario file gives).
 Scenario default_scenario();
 

@@ -45,12 +45,34 @@ void apply_overrides(Scenario& s, const ScenarioOverrides& o) {
     s.run.kind = *o.kind;
   }
   if (o.material) {
+    for (const auto& item : o.set) {
+      if (item.rfind("material.", 0) == 0) {
+        throw std::invalid_argument("--set " + item + " cannot be combined with --material " + *o.material +
+                                    " (the preset replaces the whole [material] section)");
+      }
+    }
     try {
       s.material = load_material_preset(*o.material);
     } catch (const std::exception& e) {
       throw std::invalid_argument(std::string("--material: ") + e.what());
     }
   }
+}
+
+Scenario read_scenario_with_overrides(const fs::path& file, const ScenarioOverrides& o) {
+  Scenario s = read_scenario(file, o.set);
+  apply_overrides(s, o);
+  return s;
+}
+
+std::vector<std::string> override_args(const ScenarioOverrides& o) {
+  std::vector<std::string> a;
+  if (o.speed_rpm) a.insert(a.end(), {"--rpm", format_number(*o.speed_rpm)});
+  if (o.seed) a.insert(a.end(), {"--seed", std::to_string(*o.seed)});
+  if (o.material) a.insert(a.end(), {"--material", *o.material});
+  if (o.kind) a.insert(a.end(), {"--kind", *o.kind});
+  for (const auto& item : o.set) a.insert(a.end(), {"--set", item});
+  return a;
 }
 
 namespace {
@@ -129,7 +151,7 @@ int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::st
 }
 
 int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::path& out_dir, const fs::path& exe) {
-  Scenario base = read_scenario(scenario_file);
+  Scenario base = read_scenario(scenario_file, o.set);
   if (o.speeds_rpm.empty()) throw std::invalid_argument("--rpm: give at least one speed");
   if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
   std::vector<std::string> materials = o.materials.empty() ? std::vector<std::string>{""} : o.materials;
@@ -138,6 +160,7 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
       Scenario s = base;
       ScenarioOverrides ov;
       ov.speed_rpm = rpm;
+      ov.set = o.set;
       if (!m.empty()) ov.material = m;
       apply_overrides(s, ov);
     }
@@ -158,9 +181,14 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   std::vector<std::vector<std::string>> args;
   std::vector<fs::path> logs;
   for (const Job& j : jobs) {
-    std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", j.dir.string(), "--quiet",
-                               "--rpm", format_number(j.rpm), "--seed", std::to_string(j.seed)};
-    if (!j.material.empty()) a.insert(a.end(), {"--material", j.material});
+    ScenarioOverrides ov;
+    ov.speed_rpm = j.rpm;
+    ov.seed = j.seed;
+    if (!j.material.empty()) ov.material = j.material;
+    ov.set = o.set;
+    std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", j.dir.string(), "--quiet"};
+    const std::vector<std::string> flags = override_args(ov);
+    a.insert(a.end(), flags.begin(), flags.end());
     args.push_back(std::move(a));
     logs.push_back(j.dir.string() + ".log");
   }

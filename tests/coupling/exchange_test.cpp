@@ -105,5 +105,41 @@ TEST(BedMetrics, OccupiedAreaCountsCells) {
   EXPECT_THROW(occupied_area_m2(x, z, 0.0), std::invalid_argument);
 }
 
+TEST(BedMetrics, ComAngleIsMeasuredFromTheDownwardVertical) {
+  EXPECT_NEAR(bed_com_angle_deg(0.0, -0.02), 0.0, 1e-12);
+  EXPECT_NEAR(bed_com_angle_deg(0.02, -0.02), 45.0, 1e-12);
+  EXPECT_NEAR(bed_com_angle_deg(-0.02, -0.02), 45.0, 1e-12);  // either sense of rotation
+  EXPECT_NEAR(bed_com_angle_deg(0.02, 0.0), 90.0, 1e-12);
+}
+
+TEST(BedMetrics, TruthStatisticsCountAvalanchesAsComAngleDrops) {
+  // The COM at radius 2 cm swings between 30 deg and 34 deg (drops of 4 deg) twice per second for
+  // 10 s, plus a 0.5 deg ripple at 7 Hz that must not count; the moment of inertia alternates
+  // between 1 and 3 (SD 1).
+  const double fs = 2000.0, r = 0.02;
+  const std::size_t n = 20000;
+  std::vector<double> x(n), z(n), inertia(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) / fs;
+    const double phase = std::fmod(2.0 * t + 0.5, 1.0);  // 20 complete cycles
+    const double saw = phase < 0.9 ? phase / 0.9 : (1.0 - phase) / 0.1;
+    const double deg = 30.0 + 4.0 * saw + 0.25 * std::sin(2.0 * std::numbers::pi * 7.0 * t);
+    x[i] = r * std::sin(deg * std::numbers::pi / 180.0);
+    z[i] = -r * std::cos(deg * std::numbers::pi / 180.0);
+    inertia[i] = i % 2 == 0 ? 1.0 : 3.0;
+  }
+  const TruthStatistics t = truth_statistics(x, z, inertia, fs);
+  EXPECT_EQ(t.avalanches, 20u);
+  EXPECT_NEAR(t.avalanche_mean_drop_deg, 4.0, 0.6);
+  EXPECT_NEAR(t.avalanche_rate_hz, 2.0, 1e-9);
+  EXPECT_NEAR(t.com_angle_mean_deg, 32.0, 0.05);
+  EXPECT_NEAR(t.moment_of_inertia_mean_kg_m2, 2.0, 1e-12);
+  EXPECT_NEAR(t.moment_of_inertia_sd_kg_m2, 1.0, 1e-12);
+  TruthStatisticsOptions big;
+  big.avalanche_drop_deg = 5.0;  // larger than every drop
+  EXPECT_EQ(truth_statistics(x, z, inertia, fs, big).avalanches, 0u);
+  EXPECT_THROW(truth_statistics(x, z, std::vector<double>(3), fs), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vgdr::coupling

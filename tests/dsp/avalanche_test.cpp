@@ -78,6 +78,28 @@ TEST(Avalanches, RisesPolarityDetectsInvertedSignal) {
   EXPECT_GT(st.mean_amplitude, 0.99);
 }
 
+TEST(Avalanches, AbsoluteThresholdCountsOnlyDropsAboveIt) {
+  // Continuous rise-and-drop cycles of 1 s whose height alternates 2, 0.5, 2, ... (phase 0.5 at
+  // t = 0, so 100 complete drops lie in the record): a fixed h = 1 counts only the 50 big drops,
+  // whatever the signal's SD; h = 0.25 counts all 100.
+  std::vector<double> x(kN);
+  for (std::size_t j = 0; j < kN; ++j) {
+    const double u = j / kFs_hz + 0.5;
+    const auto cycle = static_cast<long>(std::floor(u));
+    const double phase = u - static_cast<double>(cycle);
+    const double height = cycle % 2 == 0 ? 2.0 : 0.5;
+    x[j] = (phase < 0.9 ? phase / 0.9 : (1.0 - phase) / 0.1) * height;
+  }
+  AvalancheOptions o;
+  o.threshold_absolute = 1.0;
+  const AvalancheStats st = detect_avalanches(x, kFs_hz, 0.0, o);
+  EXPECT_EQ(st.threshold, 1.0);
+  EXPECT_EQ(st.events.size(), 50u);
+  EXPECT_NEAR(st.mean_amplitude, 2.0, 0.01);
+  o.threshold_absolute = 0.25;
+  EXPECT_EQ(detect_avalanches(x, kFs_hz, 0.0, o).events.size(), 100u);
+}
+
 TEST(Avalanches, ConstantSignalHasNoEventsAndBadOptionsThrow) {
   const std::vector<double> x(1000, 3.0);
   const AvalancheStats st = detect_avalanches(x, kFs_hz, 0.0);
@@ -86,6 +108,9 @@ TEST(Avalanches, ConstantSignalHasNoEventsAndBadOptionsThrow) {
   AvalancheOptions bad;
   bad.threshold_sd_factor = 0;
   EXPECT_THROW(detect_avalanches(x, kFs_hz, 0.0, bad), std::invalid_argument);
+  AvalancheOptions negative;
+  negative.threshold_absolute = -1.0;
+  EXPECT_THROW(detect_avalanches(x, kFs_hz, 0.0, negative), std::invalid_argument);
 }
 
 }  // namespace

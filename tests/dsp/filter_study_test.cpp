@@ -402,9 +402,6 @@ TEST(FilterStudyMetrics, HelperFunctions) {
   EXPECT_DOUBLE_EQ(pearson_correlation(x, y), 1.0);
   EXPECT_DOUBLE_EQ(pearson_correlation(x, z), -1.0);
   EXPECT_TRUE(std::isnan(pearson_correlation(x, c)));
-  const LinearFit f = fit_line(x, y);
-  EXPECT_DOUBLE_EQ(f.slope, 2.0);
-  EXPECT_NEAR(f.intercept, 0.0, 1e-12);
   EXPECT_DOUBLE_EQ(power_ratio_db(10.0, 1.0), 10.0);
   EXPECT_EQ(power_ratio_db(0.0, 1.0), -std::numeric_limits<double>::infinity());
   EXPECT_EQ(power_ratio_db(1.0, 0.0), std::numeric_limits<double>::infinity());

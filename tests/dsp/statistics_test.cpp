@@ -76,5 +76,21 @@ TEST(FlowIndex, ReportsMissingSpeeds) {
   }
 }
 
+TEST(LinearFit, ExactLineAndHandComputedScatter) {
+  const std::vector<double> x{0, 15, 30, 45};
+  const std::vector<double> y{1, 4, 7, 10};  // y = 0.2 x + 1
+  const LinearFit f = linear_fit(x, y);
+  EXPECT_NEAR(f.slope, 0.2, 1e-14);
+  EXPECT_NEAR(f.intercept, 1.0, 1e-13);
+  EXPECT_NEAR(f.r_squared, 1.0, 1e-14);
+  // x = 0,1,2, y = 0,2,1: slope 0.5, intercept 0.5, residuals -0.5, 1, -0.5 -> SS_res 1.5, SS_tot 2.
+  const LinearFit g = linear_fit(std::vector<double>{0, 1, 2}, std::vector<double>{0, 2, 1});
+  EXPECT_NEAR(g.slope, 0.5, 1e-14);
+  EXPECT_NEAR(g.intercept, 0.5, 1e-14);
+  EXPECT_NEAR(g.r_squared, 0.25, 1e-14);
+  EXPECT_THROW(linear_fit(std::vector<double>{1, 1}, std::vector<double>{0, 1}), std::invalid_argument);
+  EXPECT_THROW(linear_fit(std::vector<double>{1}, std::vector<double>{0}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vgdr::dsp

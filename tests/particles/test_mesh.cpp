@@ -104,6 +104,48 @@ TEST(Disc, RimMatchesShellGradedInteriorNormalsAndArea) {
   }
 }
 
+TEST(Annulus, AreaNormalsRimsAndErrors) {
+  for (int sign : {+1, -1}) {
+    AnnulusSpec s;
+    s.inner_radius_m = 0.009;
+    s.outer_radius_m = 0.042;
+    s.z_m = 0.003;
+    s.normal_sign = sign;
+    s.max_chord_error_m = 3e-5;
+    const TriangleMesh m = make_annulus(s);
+    EXPECT_NO_THROW(validate(m));
+    const std::uint32_t n = segments_for_chord_error(s.outer_radius_m, s.max_chord_error_m);
+    // Area between the two inscribed regular n-gons.
+    EXPECT_NEAR(total_area(m),
+                0.5 * n * (s.outer_radius_m * s.outer_radius_m - s.inner_radius_m * s.inner_radius_m) * std::sin(2.0 * kPi / n),
+                1e-12);
+    for (std::size_t t = 0; t < m.triangles.size(); ++t) EXPECT_NEAR(m.triangle_normal(t).z(), double(sign), 1e-12);
+    // Every vertex lies in the plane, within [inner, outer]; both rims are n-gons at 2 pi k / n.
+    int inner = 0, outer = 0;
+    for (const auto& v : m.vertices_m) {
+      EXPECT_NEAR(v.z(), s.z_m, 1e-15);
+      const double r = std::hypot(v.x(), v.y());
+      EXPECT_GE(r, s.inner_radius_m - 1e-15);
+      EXPECT_LE(r, s.outer_radius_m + 1e-15);
+      inner += std::abs(r - s.inner_radius_m) < 1e-12;
+      outer += std::abs(r - s.outer_radius_m) < 1e-12;
+    }
+    EXPECT_EQ(inner, static_cast<int>(n));
+    EXPECT_EQ(outer, static_cast<int>(n));
+    // Quads about as long radially as tangentially: the triangle count stays ~ 2 n ln(Ro/Ri) n / (2 pi).
+    EXPECT_LT(m.triangles.size(), static_cast<std::size_t>(2.5 * n * n * std::log(s.outer_radius_m / s.inner_radius_m) / (2 * kPi)));
+  }
+  AnnulusSpec bad;
+  bad.outer_radius_m = bad.inner_radius_m;
+  expect_throws_with([&] { make_annulus(bad); }, "outer_radius_m = 0.01");
+  bad = {};
+  bad.normal_sign = 0;
+  expect_throws_with([&] { make_annulus(bad); }, "normal_sign = 0");
+  bad = {};
+  bad.inner_radius_m = 0.0;
+  expect_throws_with([&] { make_annulus(bad); }, "inner_radius_m = 0");
+}
+
 TEST(ConeHopper, GeometryAndInwardUpwardNormals) {
   ConeHopperSpec s;
   s.wall_angle_from_horizontal_deg = 60.0;

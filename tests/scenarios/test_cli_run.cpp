@@ -37,6 +37,20 @@ TEST(RunCli, EmptyCylinderShowsOnlyStructuralPeaks) {
   EXPECT_TRUE(fs::exists(tmp / "res" / "record.csv"));
 }
 
+TEST(RunCli, EmptyDrumControlOfABedScenarioIsRebalancedNotSaturated) {
+  // The default scenario chooses its counterweight for the bed; its empty-drum control
+  // (--kind empty_cylinder, as filter-study runs it) must re-balance for the empty drum.
+  TempDir tmp;
+  const std::string src = VGDR_SOURCE_DIR;
+  const auto r = run_vgdr("run " + src + "/scenarios/default.toml --kind empty_cylinder --quiet --out " +
+                          (tmp / "res").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = read_json(tmp / "res" / "summary.json");
+  EXPECT_EQ(s["rig"]["saturated_samples"].get<double>(), 0.0);
+  EXPECT_GT(s["filtered"]["sd"].get<double>(), 0.0);
+  EXPECT_GT(s["rig"]["counterweight_mass_kg"].get<double>(), 0.0);
+}
+
 TEST(RunCli, TinyCoupledRunWritesRecordTruthSummaryPlotsAndVtk) {
   TempDir tmp;
   const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";

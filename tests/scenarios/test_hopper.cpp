@@ -44,7 +44,7 @@ TEST(HopperBeverloo, AnalyticValuesAndRoseTanaka) {
 // Constructed time series: uniform sampling at 10 ms, mass M = 1 kg.
 std::vector<FlowSample> series(const std::vector<double>& mass, double wall, double core, double stagnant) {
   std::vector<FlowSample> s;
-  for (std::size_t i = 0; i < mass.size(); ++i) s.push_back({0.01 * double(i), mass[i], wall, core, stagnant});
+  for (std::size_t i = 0; i < mass.size(); ++i) s.push_back({0.01 * double(i), mass[i], wall, core, stagnant, stagnant});
   return s;
 }
 std::vector<double> ramp(int n, double rate_kg_per_sample, double start = 0.0) {
@@ -58,6 +58,8 @@ ClassificationRule rule() {
   r.initial_mass_kg = 1.0;
   r.arch_window_s = 0.1;
   r.empty_fraction = 0.05;
+  r.mass_flow_velocity_ratio = 0.3;  // stated: these series test the rule, not the default threshold
+  r.mass_flow_max_stagnant_fraction = 0.1;
   return r;
 }
 
@@ -256,7 +258,7 @@ TEST(HopperCommand, MatrixCohesionlessFlowsWhereCohesiveArches) {
   const fs::path dir = fs::temp_directory_path() / ("vgdr-hopper-matrix-" + std::to_string(rd()));
   const fs::path f = small_scenario_file(dir, "max_particles = 250");
   // 0.5 in -> D/d = 4 (particle_diameters_per_inch = 8). Glass beads (K = 0) flow through it;
-  // Avicel PH101 (K = 60) arches: the paper's trend of Table 4 at one hopper.
+  // Avicel PH101 (its preset K, lattice fill) arches: the paper's trend of Table 4 at one hopper.
   ASSERT_EQ(run_hopper_matrix({"glass_beads", "avicel_ph101"}, {60.0}, {0.5}, f, dir / "m", true), 0);
   std::ifstream csv(dir / "m" / "regimes.csv");
   std::string header, r0, r1, extra;
@@ -264,12 +266,17 @@ TEST(HopperCommand, MatrixCohesionlessFlowsWhereCohesiveArches) {
   std::getline(csv, r0);
   std::getline(csv, r1);
   EXPECT_FALSE(std::getline(csv, extra));
-  EXPECT_NE(r0.find("glass_beads,60,0.5,4,"), std::string::npos) << r0;
+  // Flow index column = the paper's measured index from the preset (glass beads: not measured, blank).
+  const std::string fi = format_number(load_material_preset("avicel_ph101").paper_flow_index);
+  ASSERT_LT(load_material_preset("glass_beads").paper_flow_index, 0.0);
+  EXPECT_NE(r0.find("glass_beads,,60,0.5,4,"), std::string::npos) << r0;
   EXPECT_EQ(r0.find(",NF,"), std::string::npos) << r0;
-  EXPECT_NE(r1.find("avicel_ph101,60,0.5,4,NF,"), std::string::npos) << r1;
+  EXPECT_NE(r1.find("avicel_ph101," + fi + ",60,0.5,4,NF,"), std::string::npos) << r1;
   std::ifstream md(dir / "m" / "regimes.md");
   const std::string text((std::istreambuf_iterator<char>(md)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("| avicel_ph101 |  | NF |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| avicel_ph101 | " + fi + " | NF |"), std::string::npos) << text;
+  EXPECT_NE(text.find("| glass_beads |  | "), std::string::npos) << text;
+  EXPECT_NE(text.find("Table 3"), std::string::npos) << text;
   EXPECT_NE(text.find("60 deg / 0.5 in"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(dir / "m" / "regimes.dat"));
   EXPECT_TRUE(fs::exists(dir / "m" / "run_0" / "summary.json"));

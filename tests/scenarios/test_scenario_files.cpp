@@ -91,6 +91,14 @@ TEST(ScenarioFile, BandEdgesMustBeOrdered) {
   EXPECT_NE(m.find("analysis.band_hi_hz"), std::string::npos) << m;
 }
 
+TEST(ScenarioFile, RecordShorterThanOnePeriodOfTheLowBandEdgeIsRefusedBeforeRunning) {
+  const auto m = error_of("[run]\nrecord_duration_s = 4\n[analysis]\nband_lo_hz = 0.1\n");
+  EXPECT_NE(m.find("s.toml:2"), std::string::npos) << m;
+  EXPECT_NE(m.find("run.record_duration_s"), std::string::npos) << m;
+  EXPECT_NE(m.find("10 s"), std::string::npos) << m;
+  EXPECT_EQ(error_of("[run]\nrecord_duration_s = 4\n[analysis]\nband_lo_hz = 0.25\n"), "");
+}
+
 TEST(ScenarioFile, SpeedBeyondTheMotorIsRejected) {
   const auto m = error_of("[run]\nkind = \"empty_cylinder\"\nspeed_rpm = 50\n[rig.drive]\ngear_ratio = 80\n");
   EXPECT_NE(m.find("speed_rpm"), std::string::npos) << m;

@@ -1,0 +1,37 @@
+// `vgdr bond-sweep`: one scenario at several Bond numbers K (the paper's Sec. 5.2 / Fig. 10 study):
+// per K the filtered load-cell RSD, the bed's avalanches from the ground truth (centre-of-mass angle
+// drops, coupling/bed_metrics.h), the SD of the moment of inertia of the particle assembly about the
+// drum axis, the dilation, and a flow regime; then the straight-line fit SD(I) vs K with its R^2.
+// Each K is a child `vgdr run --set material.bond_number=K` (parallel up to `jobs`).
+#pragma once
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace vgdr::scenarios {
+
+// Flow regime of one run from the size of its avalanches (mean COM-angle drop, deg).
+struct BondRegimeRule {
+  // Defaults from the 3 mm K sweep (docs/validation.md): non-cohesive and weakly cohesive beds slump
+  // by 3-4 deg, discrete avalanches drop the COM angle by 30-40 deg, slabs of the whole bed by >= 45.
+  double discrete_min_drop_deg = 10.0;  // mean drop below this (or no drops): continuous flow
+  double system_min_drop_deg = 45.0;    // mean drop at or above this: system-size (slab) avalanches
+};
+// "continuous" | "discrete avalanches" | "system-size avalanches". avalanches = number of drops >= the
+// detector threshold; mean_drop_deg their mean size.
+std::string bond_regime(std::size_t avalanches, double mean_drop_deg, const BondRegimeRule& rule = {});
+
+struct BondSweepOptions {
+  std::vector<double> bond_numbers{0, 15, 30, 45, 60, 75, 90};  // material.bond_number values
+  std::vector<std::string> set;  // --set items passed to every run
+  int jobs = 0;                  // parallel runs; 0: cores / 2, at least 1
+  bool quiet = false;
+};
+
+// Runs the sweep and writes bond_sweep.csv, bond_sweep.md, bond_sweep.json and the plots
+// sd_inertia_vs_K.png, rsd_vs_K.png into `out_dir` (atomically). Returns 0; throws on bad input
+// before any run starts, and std::runtime_error when a run fails.
+int run_bond_sweep(const std::filesystem::path& scenario_file, const BondSweepOptions& options,
+                   const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
+
+}  // namespace vgdr::scenarios
