@@ -69,15 +69,8 @@ void bind_all(TableReader& root, Scenario& s) {
 // ("preset.toml:line") or set on the command line ("--set key=value", no line).
 std::string locate(const toml::value& root, const std::string& file, const std::string& dotted_key) {
   const std::string where = locate_key(root, file, dotted_key);
-  const toml::value* cur = &root;
-  std::string rest = dotted_key;
-  while (!rest.empty()) {
-    const auto dot = rest.find('.');
-    const std::string part = rest.substr(0, dot);
-    rest = dot == std::string::npos ? "" : rest.substr(dot + 1);
-    if (!cur->is_table() || !cur->as_table().count(part)) return where;
-    cur = &cur->as_table().at(part);
-  }
+  const toml::value* cur = find_dotted(root, dotted_key);
+  if (!cur) return where;
   const std::string origin = cur->location().file_name();
   if (origin.rfind("--set ", 0) == 0) return origin;
   if (origin.empty() || origin == "unknown file" || origin == file) return where;

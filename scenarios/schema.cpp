@@ -258,19 +258,24 @@ toml::value parse_toml_file(const std::string& file) {
   }
 }
 
-std::string locate_key(const toml::value& root, const std::string& file, const std::string& dotted_key) {
+const toml::value* find_dotted(const toml::value& root, const std::string& dotted_key) {
   const toml::value* cur = &root;
   std::string rest = dotted_key;
   while (!rest.empty()) {
     const auto dot = rest.find('.');
     const std::string part = rest.substr(0, dot);
     rest = dot == std::string::npos ? "" : rest.substr(dot + 1);
-    if (!cur->is_table()) return file;
+    if (!cur->is_table()) return nullptr;
     auto it = cur->as_table().find(part);
-    if (it == cur->as_table().end()) return file;
+    if (it == cur->as_table().end()) return nullptr;
     cur = &it->second;
   }
-  return file + ":" + std::to_string(cur->location().line());
+  return cur;
+}
+
+std::string locate_key(const toml::value& root, const std::string& file, const std::string& dotted_key) {
+  const toml::value* v = find_dotted(root, dotted_key);
+  return v ? file + ":" + std::to_string(v->location().line()) : file;
 }
 
 }  // namespace vgdr::scenarios

@@ -113,6 +113,8 @@ toml::value parse_toml_file(const std::string& file);
 
 // Locates a dotted key (e.g. "rig.load_cell.stiffness_N_m") in a parsed file: "file:line" or "file".
 std::string locate_key(const toml::value& root, const std::string& file, const std::string& dotted_key);
+// The value at a dotted key ("rig.load_cell.stiffness_N_m") in a parsed tree, or nullptr if absent.
+const toml::value* find_dotted(const toml::value& root, const std::string& dotted_key);
 
 // Formats a number for messages and docs (shortest round-trip form).
 std::string format_number(double v);
