@@ -7,7 +7,6 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "dsp/statistics.h"
 #include "scenarios/analysis_report.h"
@@ -77,15 +76,10 @@ int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, con
   std::vector<fs::path> logs;
   for (std::size_t i = 0; i < o.bond_numbers.size(); ++i) {
     dirs.push_back(out.path(k_tag(o.bond_numbers[i])));
-    std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", dirs.back().string(), "--quiet"};
-    const std::vector<std::string> flags = override_args(overrides[i]);
-    a.insert(a.end(), flags.begin(), flags.end());
-    args.push_back(std::move(a));
+    args.push_back(child_run_args(scenario_file, dirs.back(), overrides[i]));
     logs.push_back(dirs.back().string() + ".log");
   }
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int parallel = o.jobs > 0 ? o.jobs : std::max(1, cores / 2);
-  const int failures = run_vgdr_children(exe, args, logs, parallel, o.quiet);
+  const int failures = run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet);
   if (failures > 0) throw std::runtime_error(std::to_string(failures) + " bond-sweep runs failed (see the logs in " +
                                              out.staging_dir().string() + ")");
 

@@ -7,7 +7,6 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <stdexcept>
-#include <thread>
 
 #include "coupling/exchange.h"
 #include "dsp/filter_study.h"
@@ -170,14 +169,10 @@ int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCli
   std::vector<std::vector<std::string>> args;
   std::vector<fs::path> logs;
   for (const auto& c : cases) {
-    std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", c.dir.string(), "--quiet"};
-    const auto flags = override_args(c.overrides);
-    a.insert(a.end(), flags.begin(), flags.end());
-    args.push_back(std::move(a));
+    args.push_back(child_run_args(scenario_file, c.dir, c.overrides));
     logs.push_back(c.dir.string() + ".log");
   }
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  if (run_vgdr_children(exe, args, logs, o.jobs > 0 ? o.jobs : std::max(1, cores / 2), o.quiet) > 0) {
+  if (run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet) > 0) {
     throw std::runtime_error("filter-study: some runs failed (see the .log files named above)");
   }
 

@@ -116,6 +116,19 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log, int omp_t
 }
 }  // namespace
 
+std::vector<std::string> child_run_args(const fs::path& scenario_file, const fs::path& out_dir,
+                                        const ScenarioOverrides& o) {
+  std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", out_dir.string(), "--quiet"};
+  const std::vector<std::string> flags = override_args(o);
+  a.insert(a.end(), flags.begin(), flags.end());
+  return a;
+}
+
+int parallel_runs(int jobs) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return jobs > 0 ? jobs : std::max(1, cores / 2);
+}
+
 int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::string>>& args,
                       const std::vector<fs::path>& logs, int parallel, bool quiet) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
@@ -176,8 +189,7 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
       }
     }
   }
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int parallel = o.jobs > 0 ? o.jobs : std::max(1, cores / 2);
+  const int parallel = parallel_runs(o.jobs);
   std::vector<std::vector<std::string>> args;
   std::vector<fs::path> logs;
   for (const Job& j : jobs) {
@@ -186,10 +198,7 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     ov.seed = j.seed;
     if (!j.material.empty()) ov.material = j.material;
     ov.set = o.set;
-    std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", j.dir.string(), "--quiet"};
-    const std::vector<std::string> flags = override_args(ov);
-    a.insert(a.end(), flags.begin(), flags.end());
-    args.push_back(std::move(a));
+    args.push_back(child_run_args(scenario_file, j.dir, ov));
     logs.push_back(j.dir.string() + ".log");
   }
   const int failures = run_vgdr_children(exe, args, logs, parallel, o.quiet);

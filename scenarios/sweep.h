@@ -33,6 +33,14 @@ Scenario read_scenario_with_overrides(const std::filesystem::path& file, const S
 // --set per item, in that order (absent overrides give no flag).
 std::vector<std::string> override_args(const ScenarioOverrides& o);
 
+// The argument list (without the executable) of one child `vgdr run SCENARIO --out DIR --quiet` with
+// the flags of `o` (override_args).
+std::vector<std::string> child_run_args(const std::filesystem::path& scenario_file, const std::filesystem::path& out_dir,
+                                        const ScenarioOverrides& o);
+
+// Parallel child runs for a --jobs value: `jobs` when > 0, else half the cores (at least 1).
+int parallel_runs(int jobs);
+
 struct SweepOptions {
   std::vector<double> speeds_rpm{5, 10, 15, 20};
   int seeds = 1;                       // seeds scenario.seed, +1, ... per speed
