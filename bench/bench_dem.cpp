@@ -85,6 +85,12 @@ class TimedSource final : public vp::WallContactSource {
     inner_.find_contacts(p, range, out);
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
+  void find_contacts_hinted(const vp::ParticleState& p, double range, std::vector<vp::WallContact>& out,
+                            const vp::ParticleMotionHint& hint) override {
+    const auto t0 = std::chrono::steady_clock::now();
+    inner_.find_contacts_hinted(p, range, out, hint);
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   double seconds = 0.0;
 
  private:
@@ -135,6 +141,7 @@ void BM_Drum(benchmark::State& state) {
   state.counters["tri_tests/particle_step"] = double(ws.triangle_tests) / evaluations;
   state.counters["wall_contacts/particle_step"] = double(ws.contacts) / evaluations;
   state.counters["bvh_queries/particle_step"] = double(ws.bvh_queries) / evaluations;
+  state.counters["skipped/particle_step"] = double(ws.skipped) / evaluations;
 }
 
 void BM_DrumAnalytic(benchmark::State& state) {

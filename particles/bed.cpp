@@ -11,13 +11,23 @@ namespace vgdr::particles {
 
 void WallSetContactSource::find_contacts(const ParticleState& p, double cohesion_range_m,
                                          std::vector<WallContact>& out) {
+  search(p, cohesion_range_m, out, nullptr);
+}
+
+void WallSetContactSource::find_contacts_hinted(const ParticleState& p, double cohesion_range_m,
+                                                std::vector<WallContact>& out, const ParticleMotionHint& hint) {
+  search(p, cohesion_range_m, out, &hint);
+}
+
+void WallSetContactSource::search(const ParticleState& p, double cohesion_range_m, std::vector<WallContact>& out,
+                                  const ParticleMotionHint* hint) {
   if (threads_ <= 0) {
-    walls_->find_contacts(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.size(), cohesion_range_m, out);
+    walls_->find_contacts(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.size(), cohesion_range_m, out, hint);
     return;
   }
   const int saved = omp_get_max_threads();
   omp_set_num_threads(threads_);
-  walls_->find_contacts(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.size(), cohesion_range_m, out);
+  walls_->find_contacts(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.size(), cohesion_range_m, out, hint);
   omp_set_num_threads(saved);
 }
 

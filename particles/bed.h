@@ -17,10 +17,14 @@ class WallSetContactSource final : public WallContactSource {
  public:
   explicit WallSetContactSource(WallSet& walls, int threads = 0) : walls_(&walls), threads_(threads) {}
   void find_contacts(const ParticleState& p, double cohesion_range_m, std::vector<WallContact>& out) override;
+  void find_contacts_hinted(const ParticleState& p, double cohesion_range_m, std::vector<WallContact>& out,
+                            const ParticleMotionHint& hint) override;
   void rebind(WallSet& walls) { walls_ = &walls; }
   void set_threads(int threads) { threads_ = threads; }
 
  private:
+  void search(const ParticleState& p, double cohesion_range_m, std::vector<WallContact>& out,
+              const ParticleMotionHint* hint);
   WallSet* walls_;
   int threads_;
 };

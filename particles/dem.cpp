@@ -215,6 +215,9 @@ void DemEngine::zero_velocities() {
 
 void DemEngine::remove_particles(const std::vector<std::uint8_t>& keep) {
   if (keep.size() != p_.size()) throw std::invalid_argument("remove_particles: keep has the wrong size");
+  wall_hint_continuous_ = false;  // the walls' per-particle state no longer lines up
+  wall_hint_permuted_ = false;
+  wrapped_.clear();
   std::vector<std::uint32_t> new_index(p_.size(), ~0u);
   std::uint32_t m = 0;
   for (std::size_t i = 0; i < keep.size(); ++i)
@@ -283,6 +286,19 @@ void DemEngine::rebuild_neighbor_list() {
   // 2. Spatial sort (cell order) for locality; remap wall histories to the new indices.
   const std::vector<std::uint32_t> order = cell_sort_order(p_, grid_);
   p_.permute(order);
+  if (wall_hint_permuted_) {  // compose with the permutation not yet reported to the walls
+    std::vector<std::uint32_t> composed(n);
+    for (std::size_t k = 0; k < n; ++k) composed[k] = wall_hint_order_[order[k]];
+    wall_hint_order_.swap(composed);
+  } else {
+    wall_hint_order_ = order;
+    wall_hint_permuted_ = true;
+  }
+  if (wrapped_.size() == n) {
+    std::vector<std::uint8_t> w(n);
+    for (std::size_t k = 0; k < n; ++k) w[k] = wrapped_[order[k]];
+    wrapped_.swap(w);
+  }
   std::vector<std::uint32_t> new_index(n);
   for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
   for (auto& h : wall_hist_prev_) h.particle = new_index[h.particle];
@@ -406,16 +422,13 @@ void DemEngine::match_wall_histories() {
 
 template <bool Cohesive, bool PeriodicY>
 void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
-  const double* __restrict x = p_.x.data();
-  const double* __restrict y = p_.y.data();
-  const double* __restrict z = p_.z.data();
+  const double* __restrict q = xyzr_.data();
   const double* __restrict vx = p_.vx.data();
   const double* __restrict vy = p_.vy.data();
   const double* __restrict vz = p_.vz.data();
   const double* __restrict wx = p_.wx.data();
   const double* __restrict wy = p_.wy.data();
   const double* __restrict wz = p_.wz.data();
-  const double* __restrict rad = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
   double* __restrict fx = f[0];
   double* __restrict fy = f[1];
@@ -440,19 +453,21 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const std::uint32_t rb = chunk_row_begin_[static_cast<std::size_t>(chunk)];
   const std::uint32_t re = chunk_row_begin_[static_cast<std::size_t>(chunk) + 1];
   for (std::uint32_t i = rb; i < re; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
+    const double xi = q[4 * i], yi = q[4 * i + 1], zi = q[4 * i + 2], ri = q[4 * i + 3];
     const Eigen::Vector3d vi(vx[i], vy[i], vz[i]), wi(wx[i], wy[i], wz[i]);
     Eigen::Vector3d fi = Eigen::Vector3d::Zero(), ti = Eigen::Vector3d::Zero();
     for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
       const std::uint32_t j = nbr[k];
-      double dy = yi - y[j];
+      const double* __restrict qj = q + 4 * std::size_t{j};
+      double dy = yi - qj[1];
       if constexpr (PeriodicY) {
         if (dy > half_L) dy -= L;
         else if (dy < -half_L) dy += L;
       }
-      const Eigen::Vector3d d(xi - x[j], dy, zi - z[j]);
+      const Eigen::Vector3d d(xi - qj[0], dy, zi - qj[2]);
       const double r2 = d.squaredNorm();
-      const double rsum = ri + rad[j];
+      const double rj = qj[3];
+      const double rsum = ri + rj;
       const double cut = rsum + range;
       PairHistory& h = hist[k];
       if (r2 >= cut * cut) {
@@ -481,7 +496,7 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
         const Eigen::Vector3d vj(vx[j], vy[j], vz[j]), wj(wx[j], wy[j], wz[j]);
         // Lever arms to the contact point at the middle of the overlap: a_i + a_j = dist, so the pair
         // exerts no net torque about any point (angular momentum is conserved exactly).
-        const double ai = ri - 0.5 * overlap, aj = rad[j] - 0.5 * overlap;
+        const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
         const Eigen::Vector3d vrel = (vi - vj) - (ai * wi + aj * wj).cross(n);
         const Eigen::Vector3d ds = (vrel - vrel.dot(n) * n) * dt;
         const TangentialForce tf =
@@ -568,7 +583,20 @@ void DemEngine::wall_forces(int chunk, double* f[6], ChunkStats& s, std::vector<
 
 void DemEngine::compute_forces(WallContactSource& walls) {
   const std::size_t n = p_.size();
-  walls.find_contacts(p_, material_.cohesion_range_m, wall_contacts_);
+  ParticleMotionHint hint;
+  hint.source = hint_identity_.token.get();
+  hint.call = ++wall_calls_;
+  hint.previous_call = wall_hint_continuous_ ? hint.call - 1 : 0;
+  hint.max_displacement_m = wall_hint_displacement_m_;
+  hint.order = wall_hint_permuted_ && wall_hint_order_.size() == n ? wall_hint_order_.data() : nullptr;
+  hint.jumped = params_.periodic_y && wrapped_.size() == n ? wrapped_.data() : nullptr;
+  hint.box_lo_m = params_.domain_lo_m;
+  hint.box_hi_m = params_.domain_hi_m;
+  if (wall_hint_permuted_ && wall_hint_order_.size() != n) hint.previous_call = 0;
+  walls.find_contacts_hinted(p_, material_.cohesion_range_m, wall_contacts_, hint);
+  wall_hint_continuous_ = true;
+  wall_hint_displacement_m_ = 0.0;
+  wall_hint_permuted_ = false;
   const auto by_key = [](const WallContact& a, const WallContact& b) {
     return wall_key(a.particle, a.wall) < wall_key(b.particle, b.wall);
   };
@@ -596,6 +624,13 @@ void DemEngine::compute_forces(WallContactSource& walls) {
   }
   chunk_wall_begin_[static_cast<std::size_t>(chunks_)] = static_cast<std::uint32_t>(wall_contacts_.size());
 
+  xyzr_.resize(4 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    xyzr_[4 * i] = p_.x[i];
+    xyzr_[4 * i + 1] = p_.y[i];
+    xyzr_[4 * i + 2] = p_.z[i];
+    xyzr_[4 * i + 3] = p_.radius[i];
+  }
   std::vector<ChunkStats> stats(static_cast<std::size_t>(chunks_), ChunkStats{0, 0, 0, 0, 0, 0.0});
   const bool cohesive = cohesive_kernel();
   const bool periodic = params_.periodic_y;
@@ -726,14 +761,21 @@ void drift_rows(std::size_t b, std::size_t e, const DriftConstants& k, double* _
                 double* __restrict z, const double* __restrict vx, const double* __restrict vy,
                 const double* __restrict vz, const double* __restrict wx, const double* __restrict wy,
                 const double* __restrict wz, const double* __restrict xr, const double* __restrict yr,
-                const double* __restrict zr, int& ok_out, int& rebuild_out) {
+                const double* __restrict zr, std::uint8_t* __restrict wrapped, int& ok_out, int& rebuild_out,
+                double& max_v2_out) {
   const double dt = k.dt, L = k.L, half_L = 0.5 * k.L, ylo = k.ylo, yhi = k.yhi;
   const double big = std::numeric_limits<double>::max();
   int ok = 1, rebuild = 0;
+  double max_v2 = 0.0;
   for (std::size_t i = b; i < e; ++i) {
     const double xx = x[i] + vx[i] * dt, zz = z[i] + vz[i] * dt;
     double yy = y[i] + vy[i] * dt;
-    if constexpr (Periodic) yy = yy >= yhi ? yy - L : (yy < ylo ? yy + L : yy);
+    max_v2 = std::max(max_v2, vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i]);
+    if constexpr (Periodic) {
+      const bool wrap = (yy >= yhi) | (yy < ylo);
+      wrapped[i] = wrap ? 1 : 0;
+      yy = yy >= yhi ? yy - L : (yy < ylo ? yy + L : yy);
+    }
     x[i] = xx; y[i] = yy; z[i] = zz;
     // NaN fails every comparison; a non-finite spin makes the sum non-finite.
     const bool in_y = Periodic ? ((yy >= ylo) & (yy < yhi)) : ((yy >= k.loy) & (yy <= k.hiy));
@@ -747,6 +789,7 @@ void drift_rows(std::size_t b, std::size_t e, const DriftConstants& k, double* _
   }
   ok_out &= ok;
   rebuild_out |= rebuild;
+  max_v2_out = std::max(max_v2_out, max_v2);
 }
 
 }  // namespace
@@ -766,28 +809,37 @@ void DemEngine::step(WallContactSource& walls) {
   const double skin_half2 = 0.25 * params_.skin_m * params_.skin_m;
   const bool par = use_threads();
   std::vector<int> ok_t(static_cast<std::size_t>(chunks_), 1), rebuild_t(static_cast<std::size_t>(chunks_), 0);
+  std::vector<double> max_v2_t(static_cast<std::size_t>(chunks_), 0.0);
+  if (periodic) wrapped_.resize(n);
   auto kick_drift = [&](std::size_t b, std::size_t e, int t) {
     half_kick(p_, b, e, hdt, g);
     const DriftConstants k{dt, lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z(), ylo, yhi, L, skin_half2};
     int ok = 1, rebuild = 0;
+    double max_v2 = 0.0;
     if (periodic) {
       drift_rows<true>(b, e, k, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
-                       p_.wx.data(), p_.wy.data(), p_.wz.data(), x_ref_.data(), y_ref_.data(), z_ref_.data(), ok,
-                       rebuild);
+                       p_.wx.data(), p_.wy.data(), p_.wz.data(), x_ref_.data(), y_ref_.data(), z_ref_.data(),
+                       wrapped_.data(), ok, rebuild, max_v2);
     } else {
       drift_rows<false>(b, e, k, p_.x.data(), p_.y.data(), p_.z.data(), p_.vx.data(), p_.vy.data(), p_.vz.data(),
-                        p_.wx.data(), p_.wy.data(), p_.wz.data(), x_ref_.data(), y_ref_.data(), z_ref_.data(), ok,
-                        rebuild);
+                        p_.wx.data(), p_.wy.data(), p_.wz.data(), x_ref_.data(), y_ref_.data(), z_ref_.data(),
+                        nullptr, ok, rebuild, max_v2);
     }
     ok_t[static_cast<std::size_t>(t)] &= ok;
     rebuild_t[static_cast<std::size_t>(t)] |= rebuild;
+    max_v2_t[static_cast<std::size_t>(t)] = std::max(max_v2_t[static_cast<std::size_t>(t)], max_v2);
   };
   for_ranges(par, n, kick_drift);
   int ok = 1, rebuild = 0;
+  double max_v2 = 0.0;
   for (int t = 0; t < chunks_; ++t) {
     ok &= ok_t[static_cast<std::size_t>(t)];
     rebuild |= rebuild_t[static_cast<std::size_t>(t)];
+    max_v2 = std::max(max_v2, max_v2_t[static_cast<std::size_t>(t)]);
   }
+  // |x_new - x_old| = |v| dt to rounding (a few ulp of |x| <= 1e3 m and of |v| dt); wraps are flagged.
+  // A non-finite speed leaves the bound non-finite, which the walls treat as no guarantee.
+  wall_hint_displacement_m_ += std::sqrt(max_v2) * dt * (1.0 + 1e-12) + 1e-12;
   ++step_;
   time_s_ = double(step_) * dt;
   if (!ok) report_bad_state();
@@ -901,7 +953,7 @@ std::size_t DemEngine::memory_bytes() const {
   std::size_t b = p_.memory_bytes();
   b += (list_.offsets.capacity() + list_.neighbors.capacity()) * sizeof(std::uint32_t);
   b += pair_hist_.capacity() * sizeof(PairHistory) + pair_sliding_.capacity();
-  b += (x_ref_.capacity() + y_ref_.capacity() + z_ref_.capacity()) * sizeof(double);
+  b += (x_ref_.capacity() + y_ref_.capacity() + z_ref_.capacity() + xyzr_.capacity()) * sizeof(double);
   for (const auto& buf : buffers_) b += buf.capacity() * sizeof(double);
   b += wall_contacts_.capacity() * sizeof(WallContact);
   b += (wall_hist_.capacity() + wall_hist_prev_.capacity()) * sizeof(WallHistory);

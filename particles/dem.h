@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <iosfwd>
 #include <stdexcept>
 #include <string>
@@ -28,6 +29,14 @@ class WallContactSource {
   // result by (particle, wall) if it is not already (stable, so order within a pair is kept).
   virtual void find_contacts(const ParticleState& particles, double cohesion_range_m,
                              std::vector<WallContact>& out) = 0;
+  // The same, told what the engine guarantees about the particles' motion since its previous call
+  // (ParticleMotionHint). The engine calls this one; sources that can use the hint override it, and
+  // their result must not depend on it.
+  virtual void find_contacts_hinted(const ParticleState& particles, double cohesion_range_m,
+                                    std::vector<WallContact>& out, const ParticleMotionHint& hint) {
+    (void)hint;
+    find_contacts(particles, cohesion_range_m, out);
+  }
 };
 
 // No walls at all.
@@ -173,6 +182,20 @@ class DemEngine {
     double max_overlap;
   };
 
+  // The engine's identity in ParticleMotionHint::source: moves with the engine's state, renewed on a
+  // copy (a copy's wall calls do not continue the original's).
+  struct HintIdentity {
+    std::unique_ptr<char> token = std::make_unique<char>();
+    HintIdentity() = default;
+    HintIdentity(const HintIdentity&) : token(std::make_unique<char>()) {}
+    HintIdentity& operator=(const HintIdentity&) {
+      token = std::make_unique<char>();
+      return *this;
+    }
+    HintIdentity(HintIdentity&&) noexcept = default;
+    HintIdentity& operator=(HintIdentity&&) noexcept = default;
+  };
+
   DemEngine() = default;
   void check_setup() const;
   void configure_grid();
@@ -205,6 +228,8 @@ class DemEngine {
   CellGrid grid_;
   HalfNeighborList list_;
   std::vector<PairHistory> pair_hist_;
+  std::vector<double> xyzr_;  // x, y, z, radius interleaved (4 per particle), m: gathered each force
+                              // evaluation so the pair loop reads one cache line per neighbour
   std::vector<std::uint8_t> pair_sliding_;
   std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the last list build
   bool list_valid_ = false;
@@ -212,6 +237,16 @@ class DemEngine {
   std::vector<std::uint32_t> chunk_row_begin_;  // chunks_ + 1 row boundaries
   std::vector<std::uint32_t> chunk_write_end_;  // one past the largest index a chunk writes
   std::vector<std::vector<double>> buffers_;    // per chunk >= 1: 6 * N force/torque accumulators
+
+  // Motion since the last wall-contact call (ParticleMotionHint): continuous unless particles were
+  // added or removed; the largest displacement bound, m; the permutation of the arrays since then.
+  HintIdentity hint_identity_;
+  std::uint64_t wall_calls_ = 0;
+  bool wall_hint_continuous_ = false;
+  double wall_hint_displacement_m_ = 0.0;
+  bool wall_hint_permuted_ = false;
+  std::vector<std::uint32_t> wall_hint_order_;
+  std::vector<std::uint8_t> wrapped_;  // periodic: rows wrapped in y by the last drift (current index)
 
   std::vector<WallContact> wall_contacts_;
   std::vector<WallHistory> wall_hist_, wall_hist_prev_;

@@ -33,4 +33,25 @@ struct WallContact {
   Eigen::Vector3d wall_velocity_m_s = Eigen::Vector3d::Zero();  // wall material velocity at point_m
 };
 
+// What the caller of a wall search guarantees about the particle arrays since its previous search
+// call, so that the search can skip (without reading them) particles that cannot have come within
+// reach of a wall. The guarantee is about the caller's previous call (source, call): a wall set that
+// saw a different previous call (another engine, a reset) screens every particle. SI units, world frame.
+struct ParticleMotionHint {
+  const void* source = nullptr;     // identity of the caller (e.g. the engine); nullptr: no guarantee
+  std::uint64_t call = 0;           // this call's sequence number for `source` (1, 2, ...)
+  std::uint64_t previous_call = 0;  // the caller's call that this one continues from; the guarantees
+                                    // below hold only if the wall set's last call was (source, previous_call)
+  // >= |x_i(now) - x_i(at previous_call)| for every particle not marked in `jumped`, m (finite, >= 0).
+  double max_displacement_m = 0.0;
+  // Non-null: the arrays were permuted since previous_call; new[k] = old[order[k]], k < n.
+  const std::uint32_t* order = nullptr;
+  // Non-null: jumped[k] != 0 marks particles (new index k) that moved discontinuously (e.g. a
+  // periodic wrap); they are screened whatever max_displacement_m says.
+  const std::uint8_t* jumped = nullptr;
+  // Every particle centre lies in [box_lo_m, box_hi_m] now and lay there at previous_call, m.
+  Eigen::Vector3d box_lo_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d box_hi_m = Eigen::Vector3d::Zero();
+};
+
 }  // namespace vgdr::particles

@@ -125,6 +125,9 @@ struct Wall {
 struct FrameCache {
   std::vector<double> ref_x, ref_y, ref_z;    // body-frame centre at the last query, m
   std::vector<double> query_half_extent_m;    // half side of the cube queried then, m; < 0: invalid
+  // Motion hint: the particle is skipped while the group's accumulated displacement bound
+  // (Impl::travelled_m) is below this, m (0: screen it).
+  std::vector<double> wake_at_m;
   void resize(std::size_t n);
 };
 
@@ -176,6 +179,7 @@ void FrameCache::resize(std::size_t n) {
   ref_y.resize(n);
   ref_z.resize(n);
   query_half_extent_m.resize(n, -1.0);  // new entries invalid
+  wake_at_m.assign(n, 0.0);
 }
 
 void WallCache::resize(std::size_t n) {
@@ -199,6 +203,10 @@ struct ChunkScratch {
   std::vector<double> displacement2_m2;       // [frame * chunk + k]: |p_b - p_ref_b|^2
   std::vector<std::uint8_t> valid;            // [frame * chunk + k]: the group's cache is valid
   std::vector<CacheAction> action;            // [wall * chunk + k]
+  std::vector<std::uint32_t> awake;           // [frame * chunk + q]: chunk rows the group screens
+  std::vector<std::size_t> n_awake;           // [frame]
+  std::vector<std::uint8_t> mark;             // [k]: some group screens row k
+  std::vector<std::uint32_t> rows;            // rows with any group awake, ascending
 };
 
 // Exact tests over `tris`, then the contact-set reduction; appends reduced contacts to `out`.
@@ -307,6 +315,13 @@ struct WallSet::Impl {
   std::vector<WallStats> chunk_stats;
   std::vector<std::uint32_t> frame_of;  // per wall: first wall with the same motion
   std::vector<std::uint32_t> cached_frame_of;  // the grouping the cache was built with
+  // Motion hint state (ParticleMotionHint): the previous call, each leader's pose then, and each
+  // leader's accumulated body-frame displacement bound since the sleeps were last reset, m.
+  const void* last_source = nullptr;
+  std::uint64_t last_call = 0;
+  std::vector<RigidMotion> previous_motion;
+  std::vector<double> travelled_m;
+  std::vector<double> permute_scratch;
 
   const Wall& wall(std::uint32_t id) const {
     if (id >= walls.size()) {
@@ -387,8 +402,24 @@ void WallSet::set_motion(std::uint32_t wall, const RigidMotion& motion) {
   impl_->walls[wall]->motion = motion;
 }
 
+double body_frame_displacement_bound(const RigidMotion& before, const RigidMotion& now,
+                                     double max_world_displacement_m, const Eigen::Vector3d& box_lo_m,
+                                     const Eigen::Vector3d& box_hi_m) {
+  // p_b' - p_b = R'^T (p' - p) - R'^T (t' - t) + (R' - R)^T (p - t), with |R'^T v| = |v| (to the 1e-9
+  // orthonormality tolerance of set_motion) and ||(R' - R)^T||_2 <= its Frobenius norm.
+  Eigen::Vector3d far;
+  for (int a = 0; a < 3; ++a) {
+    far[a] = std::max(std::abs(box_lo_m[a] - before.translation_m[a]), std::abs(box_hi_m[a] - before.translation_m[a]));
+  }
+  const double rotation_change = (now.rotation - before.rotation).norm();
+  const double bound = max_world_displacement_m + (now.translation_m - before.translation_m).norm() +
+                       rotation_change * far.norm();
+  return bound * (1.0 + 1e-8) + 1e-12;  // orthonormality tolerance and rounding
+}
+
 void WallSet::find_contacts(const double* x, const double* y, const double* z, const double* radius,
-                            std::size_t n, double cohesion_range_m, std::vector<WallContact>& out) {
+                            std::size_t n, double cohesion_range_m, std::vector<WallContact>& out,
+                            const ParticleMotionHint* hint) {
   if (!(std::isfinite(cohesion_range_m) && cohesion_range_m >= 0.0)) {
     bad("cohesion_range_m", num(cohesion_range_m), "finite and >= 0");
   }
@@ -418,7 +449,8 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
     }
   }
   const bool regrouped = frame_of != im.cached_frame_of;
-  if (regrouped || im.cache_particles != n || im.cache.size() != nw) {
+  const bool rebuilt = regrouped || im.cache_particles != n || im.cache.size() != nw;
+  if (rebuilt) {
     im.cache.resize(nw);
     im.frames.resize(nw);
     for (std::size_t wi = 0; wi < nw; ++wi) {
@@ -430,6 +462,35 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
     im.cached_frame_of = frame_of;
     im.cache_particles = n;
   }
+  // Motion hint: a call that continues the previous one advances each group's displacement bound
+  // (sleeps permuted with the particles, jumped particles woken); any other call wakes everything.
+  const bool continuous = hint != nullptr && hint->source != nullptr && !rebuilt && im.last_source == hint->source &&
+                          im.last_call == hint->previous_call && im.previous_motion.size() == nw &&
+                          std::isfinite(hint->max_displacement_m) && hint->max_displacement_m >= 0.0;
+  im.travelled_m.resize(nw, 0.0);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    if (frame_of[wi] != wi) continue;
+    std::vector<double>& wake = im.frames[wi].wake_at_m;
+    if (!continuous) {
+      im.travelled_m[wi] = 0.0;
+      std::fill(wake.begin(), wake.end(), 0.0);
+      continue;
+    }
+    if (hint->order != nullptr) {
+      im.permute_scratch.assign(wake.begin(), wake.end());
+      for (std::size_t k = 0; k < n; ++k) wake[k] = im.permute_scratch[hint->order[k]];
+    }
+    if (hint->jumped != nullptr) {
+      for (std::size_t k = 0; k < n; ++k)
+        if (hint->jumped[k] != 0) wake[k] = 0.0;
+    }
+    im.travelled_m[wi] += body_frame_displacement_bound(im.previous_motion[wi], im.walls[wi]->motion,
+                                                        hint->max_displacement_m, hint->box_lo_m, hint->box_hi_m);
+  }
+  im.previous_motion.resize(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) im.previous_motion[wi] = im.walls[wi]->motion;
+  im.last_source = hint != nullptr ? hint->source : nullptr;
+  im.last_call = hint != nullptr ? hint->call : 0;
 
 #pragma omp parallel if (n_chunks > 1)
   {
@@ -440,6 +501,10 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
     s.displacement2_m2.resize(nw * chunk);
     s.valid.resize(nw * chunk);
     s.action.resize(nw * chunk);
+    s.awake.resize(nw * chunk);
+    s.n_awake.resize(nw);
+    s.mark.resize(chunk);
+    s.rows.resize(chunk);
 #pragma omp for schedule(dynamic, 1)
     for (std::size_t ch = 0; ch < n_chunks; ++ch) {
       // Filled in a thread-local vector and swapped in at the end: the chunks' vector headers share
@@ -449,6 +514,29 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
       co.clear();
       WallStats st;  // local: chunks' stats share cache lines (false sharing between threads)
       const std::size_t b = ch * chunk, m = std::min(n, b + chunk) - b;
+      // Pass 0: per frame group, the rows it screens (those whose sleep ended).
+      std::fill(s.mark.begin(), s.mark.begin() + static_cast<std::ptrdiff_t>(m), std::uint8_t{0});
+      for (std::size_t wi = 0; wi < nw; ++wi) {
+        if (frame_of[wi] != wi) continue;
+        std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
+        std::uint8_t* __restrict mark = s.mark.data();
+        const double travelled = im.travelled_m[wi];
+        const double* __restrict wake = im.frames[wi].wake_at_m.data() + b;
+        std::size_t na = 0;
+        for (std::size_t k = 0; k < m; ++k) {
+          const bool screen = !(travelled < wake[k]);
+          aw[na] = static_cast<std::uint32_t>(k);
+          na += screen ? 1u : 0u;
+          mark[k] |= screen ? 1u : 0u;
+        }
+        s.n_awake[wi] = na;
+        st.skipped += m - na;
+      }
+      std::size_t n_rows = 0;
+      for (std::size_t k = 0; k < m; ++k) {
+        s.rows[n_rows] = static_cast<std::uint32_t>(k);
+        n_rows += s.mark[k];
+      }
       // Pass 1: body-frame centres, once per distinct wall pose.
       for (std::size_t wi = 0; wi < nw; ++wi) {
         if (frame_of[wi] != wi) continue;
@@ -456,7 +544,9 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
         double* __restrict bx = s.pb_x.data() + wi * chunk;
         double* __restrict by = s.pb_y.data() + wi * chunk;
         double* __restrict bz = s.pb_z.data() + wi * chunk;
-        for (std::size_t k = 0; k < m; ++k) {
+        const std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
+        for (std::size_t q = 0, na = s.n_awake[wi]; q < na; ++q) {
+          const std::size_t k = aw[q];
           const Eigen::Vector3d p_b = to_body(w, Eigen::Vector3d(x[b + k], y[b + k], z[b + k]));
           bx[k] = p_b.x(), by[k] = p_b.y(), bz[k] = p_b.z();
         }
@@ -476,7 +566,9 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
         const double* __restrict rad = radius + b;
         double* __restrict d2 = s.displacement2_m2.data() + wi * chunk;
         std::uint8_t* __restrict valid = s.valid.data() + wi * chunk;
-        for (std::size_t k = 0; k < m; ++k) {
+        const std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
+        for (std::size_t q = 0, na = s.n_awake[wi]; q < na; ++q) {
+          const std::size_t k = aw[q];
           const double reach = rad[k] + cohesion_range_m;
           const double dx = bx[k] - rx[k], dy = by[k] - ry[k], dz = bz[k] - rz[k];
           // Valid iff the ball B(p_b, reach) lies inside the cube queried last time.
@@ -492,8 +584,11 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
         const double* __restrict d2 = s.displacement2_m2.data() + f;
         const std::uint8_t* __restrict valid = s.valid.data() + f;
         CacheAction* __restrict act = s.action.data() + wi * chunk;
+        std::fill(act, act + m, CacheAction::kNothing);  // sleeping rows
+        const std::uint32_t* __restrict aw = s.awake.data() + f;
         std::uint64_t hits = 0;
-        for (std::size_t k = 0; k < m; ++k) {
+        for (std::size_t q = 0, na = s.n_awake[frame_of[wi]]; q < na; ++q) {
+          const std::size_t k = aw[q];
           const double reach = rad[k] + cohesion_range_m;
           // Nothing within reach unless nearest_m - |p_b - p_ref_b| <= reach (+ slack).
           const double margin = near[k] - reach - distance_slack(reach);
@@ -503,8 +598,35 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
         }
         st.cache_hits += hits;
       }
+      // Sleeps (with a continuing hint): a screened row whose group has every wall out of reach and a
+      // valid cube may skip screening until the group's displacement bound grows by its margin: the
+      // smaller of the cube slack (half - reach - |d|_inf) and, per wall, nearest - reach - |d|.
+      if (continuous) {
+        for (std::size_t wi = 0; wi < nw; ++wi) {
+          if (frame_of[wi] != wi) continue;
+          FrameCache& fc = im.frames[wi];
+          const double travelled = im.travelled_m[wi];
+          const std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
+          for (std::size_t q = 0, na = s.n_awake[wi]; q < na; ++q) {
+            const std::size_t k = aw[q], i = b + k, f = wi * chunk + k;
+            if (!s.valid[f]) continue;
+            const double reach = radius[i] + cohesion_range_m;
+            const double dx = s.pb_x[f] - fc.ref_x[i], dy = s.pb_y[f] - fc.ref_y[i], dz = s.pb_z[f] - fc.ref_z[i];
+            double slack = fc.query_half_extent_m[i] - reach - std::max(std::max(std::abs(dx), std::abs(dy)), std::abs(dz));
+            const double d = std::sqrt(s.displacement2_m2[f]);
+            for (std::size_t wj = wi; wj < nw && slack > 0.0; ++wj) {
+              if (frame_of[wj] != wi) continue;
+              if (s.action[wj * chunk + k] != CacheAction::kNothing) slack = 0.0;
+              else slack = std::min(slack, im.cache[wj].nearest_m[i] - reach - distance_slack(reach) - d);
+            }
+            slack -= distance_slack(reach);
+            if (slack > 0.0) fc.wake_at_m[i] = travelled + slack;
+          }
+        }
+      }
       // Pass 3: queries and exact tests, in particle-then-wall order (the output order).
-      for (std::size_t k = 0; k < m; ++k) {
+      for (std::size_t r = 0; r < n_rows; ++r) {
+        const std::size_t k = s.rows[r];
         const std::size_t i = b + k;
         const double reach = radius[i] + cohesion_range_m;
         for (std::size_t wi = 0; wi < nw; ++wi) {
@@ -550,6 +672,7 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
     im.stats.cache_hits += im.chunk_stats[ch].cache_hits;
     im.stats.triangle_tests += im.chunk_stats[ch].triangle_tests;
     im.stats.contacts += im.chunk_stats[ch].contacts;
+    im.stats.skipped += im.chunk_stats[ch].skipped;
   }
 }
 

@@ -57,7 +57,16 @@ struct WallStats {
   std::uint64_t cache_hits = 0;       // (particle, wall) evaluations served from the candidate cache
   std::uint64_t triangle_tests = 0;   // exact closest-point tests
   std::uint64_t contacts = 0;         // contacts reported after reduction
+  std::uint64_t skipped = 0;          // (particle, pose group) screenings skipped by the motion hint
 };
+
+// Upper bound, m, on how far a point moves in a wall's body frame (p_b = R^T (p - t)) between two
+// poses, when it moved at most max_world_displacement_m in the world and lay inside the world box
+// [box_lo_m, box_hi_m] at the first pose. Preconditions: rotations orthonormal (set_motion's
+// tolerance), max_world_displacement_m >= 0.
+double body_frame_displacement_bound(const RigidMotion& before, const RigidMotion& now,
+                                     double max_world_displacement_m, const Eigen::Vector3d& box_lo_m,
+                                     const Eigen::Vector3d& box_hi_m);
 
 class WallSet {
  public:
@@ -84,8 +93,13 @@ class WallSet {
   // Parallelised internally with OpenMP over fixed particle chunks; not reentrant (it updates the
   // candidate cache) — do not call concurrently on one WallSet. Particle arrays may be reordered
   // between calls: cache validity is purely geometric.
+  // With a `hint` that continues this wall set's previous call (ParticleMotionHint), a particle whose
+  // screening found every wall of a pose group out of reach by a margin s is skipped until the
+  // displacement bound accumulated since (hint displacements plus the group's own motion over the
+  // hint's box) reaches s; the output is the same as without the hint.
   void find_contacts(const double* x, const double* y, const double* z, const double* radius,
-                     std::size_t n, double cohesion_range_m, std::vector<WallContact>& out);
+                     std::size_t n, double cohesion_range_m, std::vector<WallContact>& out,
+                     const ParticleMotionHint* hint = nullptr);
 
   // Same result without the cache (a fresh BVH query per particle and wall, AABB = sphere + range).
   // Const and thread-safe; stats are not updated.

@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -85,6 +86,63 @@ TEST(BedPreparation, RotatingDrumCarriesTheBedWeightAndIsDeterministic) {
   EXPECT_NEAR(f.x(), 0.0, 0.03);
   run(h2);
   EXPECT_EQ(h1, h2);
+}
+
+// Checks every engine wall-contact call: the hinted search must equal fresh BVH queries.
+class CheckedWallSource final : public WallContactSource {
+ public:
+  explicit CheckedWallSource(WallSet& ws) : ws_(ws) {}
+  void find_contacts(const ParticleState& p, double range, std::vector<WallContact>& out) override {
+    ws_.find_contacts(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.size(), range, out);
+  }
+  void find_contacts_hinted(const ParticleState& p, double range, std::vector<WallContact>& out,
+                            const ParticleMotionHint& hint) override {
+    ws_.find_contacts(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.size(), range, out, &hint);
+    ws_.find_contacts_uncached(p.x.data(), p.y.data(), p.z.data(), p.radius.data(), p.size(), range, fresh_);
+    ++calls;
+    bool same = out.size() == fresh_.size();
+    for (std::size_t k = 0; same && k < out.size(); ++k) {
+      same = out[k].particle == fresh_[k].particle && out[k].wall == fresh_[k].wall &&
+             out[k].overlap_m == fresh_[k].overlap_m && out[k].normal == fresh_[k].normal;
+    }
+    mismatches += same ? 0 : 1;
+    jumps += hint.jumped != nullptr ? std::size_t(std::count(hint.jumped, hint.jumped + p.size(), 1)) : 0;
+  }
+  std::size_t calls = 0, mismatches = 0, jumps = 0;
+
+ private:
+  WallSet& ws_;
+  std::vector<WallContact> fresh_;
+};
+
+// The engine's motion hint (displacement bound, spatial-sort permutations, periodic wraps) lets the
+// wall search skip particles without changing any contact, in a closed and in a periodic drum.
+TEST(BedPreparation, EngineMotionHintSkipsWallWorkWithoutChangingContacts) {
+  for (const bool periodic : {false, true}) {
+    SCOPED_TRACE(periodic ? "periodic slice" : "closed drum");
+    BedPreparationParams p = small_drum();
+    p.periodic_y = periodic;
+    Bed bed = prepare_bed(p, glass(), DemParams{});
+    // Periodic: gravity tilted along the axis makes the bed stream through the periodic boundary.
+    if (periodic) bed.engine().set_gravity(Eigen::Vector3d(0.0, 60.0, -9.81));
+    CheckedWallSource src(bed.walls());
+    const double omega = 30.0 * 2.0 * std::numbers::pi / 60.0, dt = bed.engine().params().timestep_s;
+    double angle = 0.0;
+    bed.walls().reset_stats();
+    const std::size_t builds_before = bed.engine().neighbor_list_builds();
+    for (int s = 0; s < 1200; ++s) {
+      angle += omega * dt;
+      for (std::uint32_t w = 0; w < bed.walls().wall_count(); ++w) bed.walls().set_motion(w, drum_motion(angle, omega));
+      bed.engine().step(src);
+    }
+    EXPECT_GE(src.calls, 1200u);  // (+ the first force evaluation after preparation)
+    EXPECT_EQ(src.mismatches, 0u);
+    EXPECT_GT(bed.engine().neighbor_list_builds(), builds_before);  // permutations happened
+    EXPECT_GT(bed.walls().stats().skipped, 1200u * bed.engine().particles().size() / 10u);
+    if (periodic) {
+      EXPECT_GT(src.jumps, 0u);
+    }
+  }
 }
 
 TEST(BedPreparation, RejectsFillsThatCannotFit) {

@@ -8,6 +8,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <numbers>
+#include <algorithm>
+#include <numeric>
 #include <random>
 #include <stdexcept>
 
@@ -436,6 +438,131 @@ TEST(Caching, OutputIndependentOfThreadCountAndParticleOrder) {
   ws.find_contacts_uncached(rev.x.data(), rev.y.data(), rev.z.data(), rev.r.data(), rev.size(), 1e-4, fresh);
   expect_bit_identical(reversed, fresh);
   EXPECT_EQ(reversed.size(), one.size());
+}
+
+// ---- motion hint ----------------------------------------------------------------------------------
+
+TEST(MotionHint, BodyFrameBoundCoversRotationTranslationAndWorldMotion) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Eigen::Vector3d lo(-0.05, -0.01, -0.05), hi(0.05, 0.01, 0.05);
+  for (int trial = 0; trial < 2000; ++trial) {
+    RigidMotion a, b;
+    const Eigen::Vector3d axis = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+    a.rotation = Eigen::AngleAxisd(3.0 * u(rng), axis).toRotationMatrix();
+    b.rotation = Eigen::AngleAxisd(1e-3 * u(rng), Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized())
+                     .toRotationMatrix() * a.rotation;
+    a.translation_m = 0.01 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    b.translation_m = a.translation_m + 1e-5 * Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const double d_max = 1e-5 * (0.5 + 0.5 * u(rng));
+    const Eigen::Vector3d p0(0.05 * u(rng), 0.01 * u(rng), 0.05 * u(rng));
+    const Eigen::Vector3d p1 = p0 + d_max * Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized() * (0.5 + 0.5 * u(rng));
+    const double moved = (b.rotation.transpose() * (p1 - b.translation_m) - a.rotation.transpose() * (p0 - a.translation_m)).norm();
+    const double bound = body_frame_displacement_bound(a, b, d_max, lo, hi);
+    ASSERT_LE(moved, bound) << "trial " << trial;
+    EXPECT_LT(bound, d_max + 2e-5 + 2e-3 * 0.08);  // not absurdly loose either
+  }
+  // Still pose: the bound is the world displacement (plus rounding slack).
+  RigidMotion still;
+  EXPECT_NEAR(body_frame_displacement_bound(still, still, 3e-6, lo, hi), 3e-6, 1e-11);
+  // A pure rotation by theta about the origin moves a corner point by 2 sin(theta/2) |p|; the bound
+  // uses the Frobenius norm of the change, sqrt(2) x that.
+  RigidMotion turned;
+  const double theta = 1e-4;
+  turned.rotation = Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const double corner = hi.norm();
+  EXPECT_NEAR(body_frame_displacement_bound(still, turned, 0.0, lo, hi), std::sqrt(2.0) * 2.0 * std::sin(0.5 * theta) * corner,
+              1e-10);
+}
+
+// Particles drifting in a turning drum with the hint of a caller that moves them, permutes them and
+// makes some jump: every call's output equals fresh queries, and the hint does skip work.
+TEST(MotionHint, SkipsParticlesButChangesNoContact) {
+  const double R = 0.045, r = 1e-3, range = 1e-4;
+  WallSetParams params;
+  params.chunk_particles = 32;
+  WallSet ws(params);
+  ws.add_wall("shell", make_drum_shell(R, 0.02));
+  ws.add_wall("plate", make_box_inward(Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.044, 0.01, 0.044)));
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Spheres s;
+  std::vector<Eigen::Vector3d> vel;
+  for (int i = 0; i < 400; ++i) {
+    const double phi = kPi * u(rng), rho = (R - 2.0 * r) * std::sqrt(0.5 + 0.5 * u(rng));
+    s.add(Eigen::Vector3d(rho * std::cos(phi), 0.008 * u(rng), rho * std::sin(phi)), r * (1.0 + 0.1 * u(rng)));
+    vel.emplace_back(0.3 * u(rng), 0.3 * u(rng), 0.3 * u(rng));
+  }
+  const Eigen::Vector3d lo(-0.05, -0.012, -0.05), hi(0.05, 0.012, 0.05);
+  const double omega = 1.5708, dt = 1e-5;
+  int source_token = 0;
+  ParticleMotionHint hint;
+  hint.source = &source_token;
+  hint.box_lo_m = lo;
+  hint.box_hi_m = hi;
+  std::vector<std::uint32_t> order(s.size());
+  std::vector<std::uint8_t> jumped(s.size(), 0);
+  std::vector<WallContact> hinted, fresh;
+  std::uint64_t calls = 0;
+  for (int step = 0; step < 600; ++step) {
+    RigidMotion m;
+    m.rotation = Eigen::AngleAxisd(omega * dt * step, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    m.angular_velocity_rad_s = Eigen::Vector3d(0.0, omega, 0.0);
+    ws.set_motion(0, m);
+    ws.set_motion(1, m);
+    double max_move = 0.0;
+    std::fill(jumped.begin(), jumped.end(), 0);
+    for (std::size_t i = 0; i < s.size(); ++i) {  // bounce inside the box; one particle jumps now and then
+      Eigen::Vector3d p(s.x[i], s.y[i], s.z[i]);
+      Eigen::Vector3d& v = vel[i];
+      Eigen::Vector3d q = p + v * dt;
+      for (int a = 0; a < 3; ++a)
+        if (q[a] < lo[a] + 0.002 || q[a] > hi[a] - 0.002) v[a] = -v[a], q[a] = p[a];
+      if (step % 50 == 7 && i == std::size_t(step) % s.size()) {
+        q.y() = -q.y();  // a periodic-like jump, flagged
+        jumped[i] = 1;
+      } else {
+        max_move = std::max(max_move, (q - p).norm());
+      }
+      s.x[i] = q.x(), s.y[i] = q.y(), s.z[i] = q.z();
+    }
+    hint.order = nullptr;
+    if (step % 40 == 39) {  // permute the arrays as the engine's spatial sort does
+      std::iota(order.begin(), order.end(), 0u);
+      std::shuffle(order.begin(), order.end(), rng);
+      Spheres t;
+      std::vector<Eigen::Vector3d> tv;
+      std::vector<std::uint8_t> tj(s.size());
+      for (std::size_t k = 0; k < s.size(); ++k) {
+        t.add(Eigen::Vector3d(s.x[order[k]], s.y[order[k]], s.z[order[k]]), s.r[order[k]]);
+        tv.push_back(vel[order[k]]);
+        tj[k] = jumped[order[k]];
+      }
+      s = t, vel = tv, jumped = tj;
+      hint.order = order.data();
+    }
+    hint.previous_call = calls;
+    hint.call = ++calls;
+    hint.max_displacement_m = max_move;
+    hint.jumped = jumped.data();
+    ws.find_contacts(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, hinted, &hint);
+    ws.find_contacts_uncached(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, fresh);
+    ASSERT_NO_FATAL_FAILURE(expect_bit_identical(hinted, fresh)) << "step " << step;
+  }
+  // Two pose groups (shell and plate share a pose: one group), 400 particles, 600 calls.
+  EXPECT_GT(ws.stats().skipped, 400u * 600u / 4u);
+
+  // A call that does not continue the last one (another caller, or a gap) screens everything.
+  ws.reset_stats();
+  int other = 0;
+  hint.source = &other;
+  hint.previous_call = 0;
+  hint.call = 1;
+  hint.order = nullptr;
+  ws.find_contacts(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, hinted, &hint);
+  EXPECT_EQ(ws.stats().skipped, 0u);
+  ws.find_contacts(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), range, hinted, nullptr);
+  EXPECT_EQ(ws.stats().skipped, 0u);
 }
 
 // ---- bad inputs ---------------------------------------------------------------------------------
