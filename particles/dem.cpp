@@ -422,13 +422,16 @@ void DemEngine::match_wall_histories() {
 
 template <bool Cohesive, bool PeriodicY>
 void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
-  const double* __restrict q = xyzr_.data();
+  const double* __restrict x = p_.x.data();
+  const double* __restrict y = p_.y.data();
+  const double* __restrict z = p_.z.data();
   const double* __restrict vx = p_.vx.data();
   const double* __restrict vy = p_.vy.data();
   const double* __restrict vz = p_.vz.data();
   const double* __restrict wx = p_.wx.data();
   const double* __restrict wy = p_.wy.data();
   const double* __restrict wz = p_.wz.data();
+  const double* __restrict rad = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
   double* __restrict fx = f[0];
   double* __restrict fy = f[1];
@@ -453,20 +456,19 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const std::uint32_t rb = chunk_row_begin_[static_cast<std::size_t>(chunk)];
   const std::uint32_t re = chunk_row_begin_[static_cast<std::size_t>(chunk) + 1];
   for (std::uint32_t i = rb; i < re; ++i) {
-    const double xi = q[4 * i], yi = q[4 * i + 1], zi = q[4 * i + 2], ri = q[4 * i + 3];
+    const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
     const Eigen::Vector3d vi(vx[i], vy[i], vz[i]), wi(wx[i], wy[i], wz[i]);
     Eigen::Vector3d fi = Eigen::Vector3d::Zero(), ti = Eigen::Vector3d::Zero();
     for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
       const std::uint32_t j = nbr[k];
-      const double* __restrict qj = q + 4 * std::size_t{j};
-      double dy = yi - qj[1];
+      double dy = yi - y[j];
       if constexpr (PeriodicY) {
         if (dy > half_L) dy -= L;
         else if (dy < -half_L) dy += L;
       }
-      const Eigen::Vector3d d(xi - qj[0], dy, zi - qj[2]);
+      const Eigen::Vector3d d(xi - x[j], dy, zi - z[j]);
       const double r2 = d.squaredNorm();
-      const double rj = qj[3];
+      const double rj = rad[j];
       const double rsum = ri + rj;
       const double cut = rsum + range;
       PairHistory& h = hist[k];
@@ -624,13 +626,6 @@ void DemEngine::compute_forces(WallContactSource& walls) {
   }
   chunk_wall_begin_[static_cast<std::size_t>(chunks_)] = static_cast<std::uint32_t>(wall_contacts_.size());
 
-  xyzr_.resize(4 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    xyzr_[4 * i] = p_.x[i];
-    xyzr_[4 * i + 1] = p_.y[i];
-    xyzr_[4 * i + 2] = p_.z[i];
-    xyzr_[4 * i + 3] = p_.radius[i];
-  }
   std::vector<ChunkStats> stats(static_cast<std::size_t>(chunks_), ChunkStats{0, 0, 0, 0, 0, 0.0});
   const bool cohesive = cohesive_kernel();
   const bool periodic = params_.periodic_y;
@@ -953,7 +948,7 @@ std::size_t DemEngine::memory_bytes() const {
   std::size_t b = p_.memory_bytes();
   b += (list_.offsets.capacity() + list_.neighbors.capacity()) * sizeof(std::uint32_t);
   b += pair_hist_.capacity() * sizeof(PairHistory) + pair_sliding_.capacity();
-  b += (x_ref_.capacity() + y_ref_.capacity() + z_ref_.capacity() + xyzr_.capacity()) * sizeof(double);
+  b += (x_ref_.capacity() + y_ref_.capacity() + z_ref_.capacity()) * sizeof(double);
   for (const auto& buf : buffers_) b += buf.capacity() * sizeof(double);
   b += wall_contacts_.capacity() * sizeof(WallContact);
   b += (wall_hist_.capacity() + wall_hist_prev_.capacity()) * sizeof(WallHistory);

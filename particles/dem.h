@@ -228,8 +228,6 @@ class DemEngine {
   CellGrid grid_;
   HalfNeighborList list_;
   std::vector<PairHistory> pair_hist_;
-  std::vector<double> xyzr_;  // x, y, z, radius interleaved (4 per particle), m: gathered each force
-                              // evaluation so the pair loop reads one cache line per neighbour
   std::vector<std::uint8_t> pair_sliding_;
   std::vector<double> x_ref_, y_ref_, z_ref_;  // positions at the last list build
   bool list_valid_ = false;
