@@ -18,6 +18,7 @@
 #include "rig/rig_model.h"
 #include "rig/statics.h"
 #include "scenarios/analysis_report.h"
+#include "scenarios/drum_bed.h"
 #include "scenarios/plot.h"
 #include "scenarios/results_dir.h"
 #include "scenarios/vtk.h"
@@ -331,6 +332,21 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   if (!options.quiet) std::fprintf(stderr, "\n");
   if (!vtk_dir.empty()) write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
+  {
+    // The bed at the end of the run, for the hopper's fill = "drum_bed" (scenarios/drum_bed.h);
+    // inside the staging folder, so committed with the rest of the results.
+    DrumBedHeader bh;
+    bh.material = sc.material.name;
+    bh.bond_number_used = dem_material_for(sc.material, nominal_diameter_m(sc.bed)).bond_number;
+    bh.drum_diameter_m = sc.drum.diameter_m;
+    bh.drum_length_m = sc.drum.length_m;
+    bh.periodic = sc.drum.periodic;
+    bh.time_s = t;
+    bh.speed_rpm = sc.run.speed_rpm;
+    bh.scenario = sc.file;
+    bh.seed = sc.run.seed;
+    write_file_atomically(out.path("bed_final.csv"), drum_bed_csv_text(bed.engine().particles(), bh));
+  }
   const double sim_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
 
   // 5. The record: what a DAQ would give plus the truth channels, from the end of conditioning.

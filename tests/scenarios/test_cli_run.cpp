@@ -7,6 +7,7 @@
 
 #include "cli_test_util.h"
 #include "dsp/recording.h"
+#include "scenarios/drum_bed.h"
 
 namespace vgdr::testing {
 namespace {
@@ -69,6 +70,17 @@ TEST(RunCli, TinyCoupledRunWritesRecordTruthSummaryPlotsAndVtk) {
   EXPECT_EQ(s["rsd_reference"]["kind"], "bed_weight");
   EXPECT_GT(s["rsd_percent"].get<double>(), 0.0);
   EXPECT_NEAR(s["coupling"]["axial_scale"].get<double>(), 1.0, 1e-9);
+  // The bed at the end of the run (for the hopper's drum-bed fill): every particle, in the drum.
+  const scenarios::DrumBed bed = scenarios::read_drum_bed_csv(res / "bed_final.csv");
+  EXPECT_EQ(bed.grains.size(), s["bed"]["particles"].get<std::size_t>());
+  EXPECT_EQ(bed.material(), "avicel_ph101");
+  EXPECT_EQ(bed.meta.at("drum_axis"), "+y");
+  EXPECT_EQ(bed.meta.at("time_s"), "1.4");  // 0.05 rev at 15 rpm + 1.2 s record
+  for (const auto& g : bed.grains) {
+    EXPECT_DOUBLE_EQ(g.radius_m, 0.002);
+    EXPECT_LT(std::hypot(g.x_m, g.z_m), 0.045 - 0.002 + 1e-4);  // inside the 9 cm drum
+    EXPECT_LT(std::abs(g.y_m), 0.005);
+  }
   // The record is a recording like a real one, with the truth channels beside it.
   const dsp::Recording rec = dsp::load_recording(res / "record.csv", short_record_options(1.0));
   EXPECT_NEAR(rec.duration_s(), 1.2, 1e-9);
