@@ -19,6 +19,8 @@
 #include "particles/mesh.h"
 #include "particles/size_distribution.h"
 #include "scenarios/heatmap.h"
+#include "scenarios/hopper_cells.h"
+#include "scenarios/hopper_drum_fill.h"
 #include "scenarios/plot.h"
 #include "scenarios/results_dir.h"
 #include "scenarios/vtk.h"
@@ -53,8 +55,14 @@ void bind_hopper(TableReader t, HopperSpec& h) {
   t.number("bin_height_over_d", h.bin_height_over_d, Range::closed(0.0, 500.0), "",
            "height of the cylindrical bin above the cone / d (0: none)");
   t.integer("max_particles", h.max_particles, 0, 10000000, "cap on inserted particles (0: fill the vessel)");
-  t.choice("fill", h.fill, {"lattice", "random"},
-           "insertion: lattice (ordered, settles crystalline) or random (random sequential insertion, settles random)");
+  t.choice("fill", h.fill, {"lattice", "random", "drum_bed"},
+           "insertion: lattice (ordered, settles crystalline), random (random sequential insertion, settles random) "
+           "or drum_bed (the grains of a drum bed at the end of a vgdr run, drum_bed_file, moved block by block "
+           "into the vessel and settled with cohesion on; docs/hopper.md)");
+  t.text("drum_bed_file", h.drum_bed_file,
+         "fill = drum_bed: the drum run's bed_final.csv (x_m,y_m,z_m,radius_m), relative to the scenario file's folder");
+  t.number("drum_bed_block_over_d", h.drum_bed_block_over_d, Range::closed(2.0, 20.0), "",
+           "fill = drum_bed: edge (x and z) of the blocks the drum bed is cut into / d; at most top_diameter_over_d / 2");
   t.number("random_fill_solid_fraction", h.random_fill_solid_fraction, Range::closed(0.05, 0.35), "",
            "target solid fraction of the random insertion (fill = random)");
   t.number("particle_diameters_per_inch", h.particle_diameters_per_inch, Range::positive(), "1/in",
@@ -94,8 +102,16 @@ void validate(const HopperSpec& h) {
     throw std::invalid_argument("hopper.vessel = \"" + h.vessel + "\" is not one of \"cone\", \"flat_bottom\"");
   if (is_flat_bottom(h) && !(h.bin_height_over_d > 0.0))
     bad("bin_height_over_d", h.bin_height_over_d, "(0, 500] when vessel = \"flat_bottom\"");
-  if (h.fill != "lattice" && h.fill != "random")
-    throw std::invalid_argument("hopper.fill = \"" + h.fill + "\" is not one of \"lattice\", \"random\"");
+  if (h.fill != "lattice" && h.fill != "random" && h.fill != "drum_bed") {
+    std::string msg = "hopper.fill = \"";
+    msg.append(h.fill).append("\" is not one of \"lattice\", \"random\", \"drum_bed\"");
+    throw std::invalid_argument(msg);
+  }
+  if (h.fill == "drum_bed" && h.drum_bed_file.empty())
+    throw std::invalid_argument("hopper.drum_bed_file is required (a drum run's bed_final.csv) when hopper.fill = \"drum_bed\"");
+  if (h.fill == "drum_bed" &&
+      !(h.drum_bed_block_over_d >= 2.0 && h.drum_bed_block_over_d <= std::min(20.0, 0.5 * h.top_diameter_over_d)))
+    bad("drum_bed_block_over_d", h.drum_bed_block_over_d, "[2, min(20, top_diameter_over_d / 2)] when fill = \"drum_bed\"");
   if (!(h.random_fill_solid_fraction >= 0.05 && h.random_fill_solid_fraction <= 0.35))
     bad("random_fill_solid_fraction", h.random_fill_solid_fraction, "[0.05, 0.35]");
   if (!(h.effective_friction_angle_deg >= 20.0 && h.effective_friction_angle_deg <= 70.0))
@@ -147,6 +163,24 @@ HopperScenario load_hopper_scenario(const fs::path& file) {
     const std::string msg = e.what();
     const std::string key = msg.substr(0, msg.find(' '));
     throw ScenarioError(locate_key(root, file.string(), key) + ": " + msg);
+  }
+  if (s.hopper.fill == "drum_bed") {
+    const std::string where = locate_key(root, file.string(), "hopper.drum_bed_file");
+    fs::path bed_file = s.hopper.drum_bed_file;
+    if (bed_file.is_relative()) bed_file = file.parent_path() / bed_file;
+    try {
+      s.drum_bed = read_drum_bed_csv(bed_file);
+      check_drum_bed_grains(s.drum_bed, s.hopper);
+      check_drum_bed_material(s.drum_bed, s.material, s.hopper);
+    } catch (const ScenarioError& e) {
+      std::string msg = where;
+      msg.append(": hopper.drum_bed_file = \"").append(s.hopper.drum_bed_file).append("\": ").append(e.what());
+      throw ScenarioError(msg);
+    } catch (const std::invalid_argument& e) {
+      std::string msg = where;
+      msg.append(": ").append(e.what());
+      throw ScenarioError(msg);
+    }
   }
   return s;
 }
@@ -459,8 +493,30 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   const std::uint32_t gate = walls.add_wall(
       "gate", particles::make_plate(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), v.R0 + 2 * v.d, v.R0 + 2 * v.d));
 
-  particles::ParticleState ps =
-      h.fill == "random" ? insert_random_particles(h, mat.density_kg_m3) : insert_hopper_particles(h, mat.density_kg_m3);
+  HopperRunResult res;
+  particles::ParticleState ps;
+  if (h.fill == "drum_bed") {
+    // The drum bed moved block by block into the vessel, up to the lattice fill's count.
+    if (s.drum_bed.grains.empty())
+      throw std::invalid_argument("hopper: fill = \"drum_bed\" but the scenario holds no drum bed (load it with load_hopper_scenario)");
+    check_drum_bed_grains(s.drum_bed, h);
+    check_drum_bed_material(s.drum_bed, s.material, h);
+    const std::size_t target = insert_hopper_particles(h, mat.density_kg_m3).size();
+    const DrumBedTransfer tr = transfer_drum_bed(s.drum_bed.grains, h, target);
+    for (std::size_t i = 0; i < tr.centres_m.size(); ++i) ps.add(tr.centres_m[i], tr.radii_m[i], mat.density_kg_m3);
+    auto& f = res.drum_fill;
+    f.source_grains = s.drum_bed.grains.size();
+    f.cells = tr.cells;
+    f.blocks = tr.blocks;
+    f.placements = tr.placements;
+    f.dropped_at_walls = tr.dropped_at_walls;
+    f.dropped_at_seams = tr.dropped_at_seams;
+    f.dropped_above_target = tr.dropped_above_target;
+    f.target = tr.target;
+    f.block_edge_m = tr.block_edge_m;
+  } else {
+    ps = h.fill == "random" ? insert_random_particles(h, mat.density_kg_m3) : insert_hopper_particles(h, mat.density_kg_m3);
+  }
   if (ps.size() == 0) throw std::invalid_argument("hopper: no particle fits the vessel (hopper.top_diameter_over_d too small)");
 
   particles::DemParams dem = dem_params(s.dem);
@@ -468,13 +524,16 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
   const double side = v.R_top + 10.0 * v.d;
   dem.domain_lo_m = Eigen::Vector3d(-side, -side, removal_z - 20.0 * v.d);
   dem.domain_hi_m = Eigen::Vector3d(side, side, v.top_z + 20.0 * v.d);
+  // Settling: cohesion off for the lattice and random insertions (fresh grains poured in); ON for the
+  // drum bed, whose cohesive clusters and loose packing are what the transfer carries over (turning
+  // cohesion off would let them collapse; docs/hopper.md).
   particles::Material fill_mat = mat;
-  fill_mat.bond_number = 0.0;
+  if (h.fill != "drum_bed") fill_mat.bond_number = 0.0;
   particles::Bed bed(std::move(walls), particles::DemEngine(fill_mat, dem, std::move(ps)));
   auto& eng = bed.engine();
   const double dt = dem.timestep_s;
 
-  // Settle with the gate closed and cohesion off.
+  // Settle with the gate closed.
   const std::size_t chunk = std::max<std::size_t>(1, static_cast<std::size_t>(std::lround(0.005 / dt)));
   for (;;) {
     bed.run(chunk);
@@ -487,7 +546,6 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const fs::path& vtk_dir
       throw std::runtime_error(os.str());
     }
   }
-  HopperRunResult res;
   res.settle_time_s = eng.time_s();
   eng.zero_velocities();
   eng.set_material(mat);
@@ -685,6 +743,23 @@ json summary_json(const HopperScenario& s, const HopperRunResult& r) {
   j["bulk_density_kg_m3"] = r.bulk_density_kg_m3;
   j["interior_bulk_density_kg_m3"] = r.interior_bulk_density_kg_m3;
   j["fill_height_m"] = r.fill_height_m;
+  j["fill"] = h.fill;
+  if (h.fill == "drum_bed") {
+    const auto& f = r.drum_fill;
+    j["drum_bed_fill"] = {{"file", s.drum_bed.file.string()},
+                          {"drum_material", s.drum_bed.material()},
+                          {"source_grains", f.source_grains},
+                          {"cells", f.cells},
+                          {"blocks", f.blocks},
+                          {"block_edge_m", f.block_edge_m},
+                          {"placements", f.placements},
+                          {"dropped_at_walls", f.dropped_at_walls},
+                          {"dropped_at_seams", f.dropped_at_seams},
+                          {"dropped_above_target", f.dropped_above_target},
+                          {"target_particles", f.target},
+                          {"reached_target", r.initial_particles >= f.target},
+                          {"settled_with_cohesion", true}};
+  }
   j["discharged_fraction"] = st.discharged_fraction;
   j["discharged_sideways_particles"] = r.discharged_sideways;
   j["steady_rate_kg_s"] = st.steady_rate_kg_s;
@@ -784,14 +859,28 @@ int run_hopper(const fs::path& scenario_file, const fs::path& out_dir, bool quie
 
 int run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                       const std::vector<double>& orifices_in, const fs::path& base_scenario, const fs::path& out_dir,
-                      bool quiet) {
+                      bool quiet, int seeds) {
   HopperScenario base;
   std::vector<MaterialSpec> mats;
   try {
+    if (seeds < 1 || seeds > kMaxHopperMatrixSeeds) {
+      std::ostringstream os;
+      os << "hopper-matrix: seeds = " << seeds << " is outside the allowed range [1, " << kMaxHopperMatrixSeeds << "]";
+      throw std::invalid_argument(os.str());
+    }
     base = load_hopper_scenario(base_scenario);
+    if (base.hopper.seed > std::numeric_limits<std::int64_t>::max() - (seeds - 1)) {
+      std::ostringstream os;
+      os << base_scenario.string() << ": hopper.seed = " << base.hopper.seed << " + " << seeds - 1
+         << " (the last seed of --seeds " << seeds << ") overflows a 64-bit integer";
+      throw std::invalid_argument(os.str());
+    }
     if (materials.empty() || angles_deg.empty() || orifices_in.empty())
       throw std::invalid_argument("hopper-matrix: materials, angles and orifices must not be empty");
-    for (const auto& m : materials) mats.push_back(load_material_preset(m));
+    for (const auto& m : materials) {
+      mats.push_back(load_material_preset(m));
+      if (base.hopper.fill == "drum_bed") check_drum_bed_material(base.drum_bed, mats.back(), base.hopper);
+    }
     for (double a : angles_deg) { HopperSpec h = base.hopper; h.wall_angle_deg = a; validate(h); }
     for (double o : orifices_in) {
       HopperSpec h = base.hopper;
@@ -802,11 +891,16 @@ int run_hopper_matrix(const std::vector<std::string>& materials, const std::vect
     std::cerr << "error: " << e.what() << "\n";
     return 2;
   }
-  struct Job { std::size_t m, a, o; HopperRunResult r; std::string error; };
+  // Job j = cell * seeds + k runs cell (m, a, o) with hopper.seed = base seed + k; with one seed the
+  // job (and run_<j> folder) numbering is the single-seed matrix's.
+  struct Job { std::size_t m, a, o; int k; HopperRunResult r; std::string error; };
   std::vector<Job> jobs;
   for (std::size_t m = 0; m < mats.size(); ++m)
     for (std::size_t a = 0; a < angles_deg.size(); ++a)
-      for (std::size_t o = 0; o < orifices_in.size(); ++o) jobs.push_back({m, a, o, {}, {}});
+      for (std::size_t o = 0; o < orifices_in.size(); ++o)
+        for (int k = 0; k < seeds; ++k) jobs.push_back({m, a, o, k, {}, {}});
+  const std::size_t n_seeds = static_cast<std::size_t>(seeds);
+  auto seed_of = [&](const Job& job) { return base.hopper.seed + job.k; };
   try {
     ResultsDir out(out_dir);
     std::atomic<std::size_t> next{0};
@@ -818,6 +912,7 @@ int run_hopper_matrix(const std::vector<std::string>& materials, const std::vect
         s.material = mats[job.m];
         s.hopper.wall_angle_deg = angles_deg[job.a];
         s.hopper.orifice_over_d = orifices_in[job.o] * s.hopper.particle_diameters_per_inch;
+        s.hopper.seed = seed_of(job);
         s.dem.threads = 1;
         try {
           job.r = simulate_hopper(s, {}, true);
@@ -830,41 +925,78 @@ int run_hopper_matrix(const std::vector<std::string>& materials, const std::vect
         if (!quiet) {
           std::lock_guard<std::mutex> lock(io);
           std::cerr << "hopper-matrix: " << mats[job.m].name << " " << angles_deg[job.a] << " deg " << orifices_in[job.o]
-                    << " in: " << (job.error.empty() ? regime_code(job.r.stats.regime) : "error: " + job.error) << "\n";
+                    << " in";
+          if (seeds > 1) std::cerr << " seed " << seed_of(job);
+          std::cerr << ": " << (job.error.empty() ? regime_code(job.r.stats.regime) : "error: " + job.error) << "\n";
         }
       }
     };
     std::thread t1(worker), t2(worker);
     t1.join();
     t2.join();
-    std::ofstream csv(out.path("regimes.csv"));
     // The flow index is the paper's MEASURED GDR index (Faqih et al. 2006, Table 3) carried by the
     // preset (MaterialSpec::paper_flow_index, -1 = not measured: empty cell), not a simulated one.
     auto flow_index_text = [&](std::size_t m) {
       return mats[m].paper_flow_index >= 0.0 ? format_number(mats[m].paper_flow_index) : std::string();
     };
-    csv << "run,material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,regime,steady_rate_kg_s,discharged_fraction,wall_to_core_speed_ratio,stagnant_fraction,section_stagnant_fraction,error\n";
+    std::ofstream csv(out.path("regimes.csv"));
+    csv << "run,seed,material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,regime,steady_rate_kg_s,discharged_fraction,wall_to_core_speed_ratio,stagnant_fraction,section_stagnant_fraction,error\n";
     for (std::size_t j = 0; j < jobs.size(); ++j) {
       const Job& b = jobs[j];
-      csv << j << ',' << mats[b.m].name << ',' << flow_index_text(b.m) << ',' << angles_deg[b.a] << ',' << orifices_in[b.o] << ','
-          << orifices_in[b.o] * base.hopper.particle_diameters_per_inch << ','
+      csv << j << ',' << seed_of(b) << ',' << mats[b.m].name << ',' << flow_index_text(b.m) << ',' << angles_deg[b.a] << ','
+          << orifices_in[b.o] << ',' << orifices_in[b.o] * base.hopper.particle_diameters_per_inch << ','
           << (b.error.empty() ? regime_code(b.r.stats.regime) : "ERR") << ',' << b.r.stats.steady_rate_kg_s << ','
           << b.r.stats.discharged_fraction << ',' << b.r.stats.wall_to_core_speed_ratio << ',' << b.r.stats.stagnant_fraction
           << ',' << b.r.stats.section_stagnant_fraction << ",\"" << b.error << "\"\n";
+    }
+    // Per cell: the seeds aggregated (scenarios/hopper_cells.h), cell = (m * n_angles + a) * n_orifices + o.
+    std::vector<HopperCellSummary> cells;
+    for (std::size_t c = 0; c * n_seeds < jobs.size(); ++c) {
+      std::vector<HopperSeedRun> runs;
+      for (std::size_t k = 0; k < n_seeds; ++k) {
+        const Job& b = jobs[c * n_seeds + k];
+        runs.push_back({b.error.empty(), b.r.stats.regime, b.r.stats.discharged_fraction, b.r.stats.steady_rate_kg_s});
+      }
+      cells.push_back(summarize_hopper_cell(runs));
+    }
+    std::ofstream ccsv(out.path("cells.csv"));
+    ccsv << "material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,seeds,first_seed,majority_regime,tie,"
+            "label,MF,FF,IF,NF,ERR,flowed_fraction,discharged_fraction_mean,discharged_fraction_sd,"
+            "steady_rate_mean_kg_s,steady_rate_sd_kg_s\n";
+    for (std::size_t c = 0; c < cells.size(); ++c) {
+      const Job& b = jobs[c * n_seeds];
+      const HopperCellSummary& x = cells[c];
+      ccsv << mats[b.m].name << ',' << flow_index_text(b.m) << ',' << angles_deg[b.a] << ',' << orifices_in[b.o] << ','
+           << orifices_in[b.o] * base.hopper.particle_diameters_per_inch << ',' << seeds << ',' << base.hopper.seed << ','
+           << (x.majority ? regime_code(*x.majority) : "ERR") << ',' << (x.tie ? 1 : 0) << ",\"" << hopper_cell_label(x)
+           << "\"," << x.counts[0] << ',' << x.counts[1] << ',' << x.counts[2] << ',' << x.counts[3] << ',' << x.errors
+           << ',' << x.flowed_fraction << ',' << x.discharged_fraction_mean << ',' << x.discharged_fraction_sd << ','
+           << x.steady_rate_mean_kg_s << ',' << x.steady_rate_sd_kg_s << '\n';
     }
     std::ofstream md(out.path("regimes.md"));
     md << "# Hopper regimes (MF mass flow, FF funnel flow, IF intermittent, NF no flow)\n\n"
           "DEM regimes of `vgdr hopper-matrix` (columns: cone wall angle from the horizontal / orifice; "
           "D/d = orifice_in x " << format_number(base.hopper.particle_diameters_per_inch) << "). The flow index is the "
           "paper's measured GDR flow index (Faqih et al. 2006, Table 3; RSD %, from the material preset's "
-          "paper_flow_index), not a simulated one; blank: not measured in the paper.\n\n| material | flow index (paper) |";
-    for (double a : angles_deg)
-      for (double o : orifices_in) md << ' ' << a << " deg / " << o << " in |";
-    md << "\n|---|---|";
-    for (std::size_t i = 0; i < angles_deg.size() * orifices_in.size(); ++i) md << "---|";
-    md << '\n';
+          "paper_flow_index), not a simulated one; blank: not measured in the paper.";
+    if (seeds > 1)
+      md << " Each cell ran " << seeds << " seeds (hopper.seed = " << base.hopper.seed << " .. "
+         << base.hopper.seed + seeds - 1 << "): the majority regime with its count, the other regimes seen in "
+            "brackets; a tie goes to the less-flowing regime (NF > IF > FF > MF). Per-seed rows: regimes.csv; per "
+            "cell: cells.csv.";
+    md << "\n\n| material | flow index (paper) |";
+    auto header = [&] {
+      for (double a : angles_deg)
+        for (double o : orifices_in) md << ' ' << a << " deg / " << o << " in |";
+      md << "\n|---|---|";
+      for (std::size_t i = 0; i < angles_deg.size() * orifices_in.size(); ++i) md << "---|";
+      md << '\n';
+    };
+    header();
     HeatmapSpec hm;
-    hm.title = "hopper regime (0 MF, 1 FF, 2 IF, 3 NF)";
+    hm.title = "hopper regime";
+    if (seeds > 1) hm.title.append(", majority of ").append(std::to_string(seeds)).append(" seeds");
+    hm.title.append(" (0 MF, 1 FF, 2 IF, 3 NF)");
     hm.x_label = "cone wall angle from the horizontal [deg] / orifice [in.]";
     hm.y_label = "material";
     hm.x_tic_rotate_deg = 45.0;
@@ -882,20 +1014,55 @@ int run_hopper_matrix(const std::vector<std::string>& materials, const std::vect
       hm.y_tics.push_back(double(m) + 0.5);
       hm.y_tic_labels.push_back(mats[m].name);
     }
+    const std::size_t n_cols = angles_deg.size() * orifices_in.size();
     for (std::size_t m = 0; m < mats.size(); ++m) {
       md << "| " << mats[m].name << " | " << flow_index_text(m) << " |";
-      std::size_t col = 0;
-      for (std::size_t a = 0; a < angles_deg.size(); ++a)
-        for (std::size_t o = 0; o < orifices_in.size(); ++o, ++col) {
-          const Job& b = jobs[(m * angles_deg.size() + a) * orifices_in.size() + o];
-          const std::string code = b.error.empty() ? regime_code(b.r.stats.regime) : "ERR";
-          md << ' ' << code << " |";
-          hm.cells.push_back({double(col), double(col + 1), double(m), double(m + 1),
-                              b.error.empty() ? double(static_cast<int>(b.r.stats.regime)) : kNaN, code});
+      for (std::size_t col = 0; col < n_cols; ++col) {
+        const HopperCellSummary& x = cells[m * n_cols + col];
+        md << ' ' << hopper_cell_label(x) << " |";
+        // Figure: colour = majority regime; text = its code, with several seeds the majority count
+        // and the fraction of seeds that flowed (not NF).
+        std::string text = x.majority ? regime_code(*x.majority) : "ERR";
+        if (seeds > 1 && x.majority) {
+          std::ostringstream t;
+          t << ' ' << x.counts[static_cast<std::size_t>(*x.majority)] << '/' << seeds << ", flow "
+            << (x.runs - x.errors - x.counts[static_cast<std::size_t>(HopperRegime::no_flow)]) << '/' << seeds;
+          text += t.str();
         }
+        hm.cells.push_back({double(col), double(col + 1), double(m), double(m + 1),
+                            x.majority ? double(static_cast<int>(*x.majority)) : kNaN, text});
+      }
       md << '\n';
     }
+    if (seeds > 1) {
+      md << "\n## Discharged fraction and steady rate over the seeds (mean ± sample SD)\n\n"
+            "Each cell: discharged fraction; steady mass flow rate in g/s (least-squares slope between 20 % and 80 % "
+            "of the discharged mass; 0 for a run that discharged nothing).\n\n| material | flow index (paper) |";
+      header();
+      auto pm = [](double mean, double sd, double scale, int digits) {
+        std::ostringstream t;
+        t.setf(std::ios::fixed);
+        t.precision(digits);
+        t << mean * scale;
+        if (std::isfinite(sd)) t << " ± " << sd * scale;
+        return t.str();
+      };
+      for (std::size_t m = 0; m < mats.size(); ++m) {
+        md << "| " << mats[m].name << " | " << flow_index_text(m) << " |";
+        for (std::size_t col = 0; col < n_cols; ++col) {
+          const HopperCellSummary& x = cells[m * n_cols + col];
+          if (x.runs == x.errors) {
+            md << " ERR |";
+            continue;
+          }
+          md << ' ' << pm(x.discharged_fraction_mean, x.discharged_fraction_sd, 1.0, 2) << "; "
+             << pm(x.steady_rate_mean_kg_s, x.steady_rate_sd_kg_s, 1e3, 1) << " g/s |";
+        }
+        md << '\n';
+      }
+    }
     csv.close();
+    ccsv.close();
     md.close();
     const std::string w = write_heatmap(out.staging_dir(), "regimes", hm);
     if (!w.empty() && !quiet) std::cerr << "warning: " << w << "\n";

@@ -13,6 +13,7 @@
 
 #include "particles/dem.h"
 #include "scenarios/bed_schema.h"
+#include "scenarios/drum_bed.h"
 #include "scenarios/schema.h"
 
 namespace vgdr::scenarios {
@@ -32,7 +33,14 @@ struct HopperSpec {
   std::string fill = "lattice";        // "lattice": offset square lattice, spacing 1.1 d (settles to
                                        // an ordered, BCT-like bed of solid fraction ~0.69 inside);
                                        // "random": random sequential insertion (solid fraction
-                                       // random_fill_solid_fraction) settling to a random packing
+                                       // random_fill_solid_fraction) settling to a random packing;
+                                       // "drum_bed": the grains of a drum bed at the end of a `vgdr
+                                       // run` (drum_bed_file) moved block by block into the vessel
+                                       // (scenarios/hopper_drum_fill.h), settled with cohesion on
+  std::string drum_bed_file;           // fill = "drum_bed": the drum run's bed_final.csv, relative to
+                                       // the scenario file's folder (or absolute)
+  double drum_bed_block_over_d = 4.0;  // fill = "drum_bed": edge of the blocks the drum bed is cut
+                                       // into (x and z) / d, in [2, top_diameter_over_d / 2]
   double random_fill_solid_fraction = 0.3;  // target solid fraction of the random insertion (0.05..0.35)
   double particle_diameters_per_inch = 8.0;  // hopper-matrix rule: D/d = orifice_in * this
   double vibration_amplitude_m = 0.0;  // steady vertical vibration of the hopper walls, m (0: none)
@@ -52,7 +60,8 @@ struct HopperSpec {
   double settle_ke_per_particle_J = 1e-9;  // fill counts as settled below this KE per particle, J
   double max_settle_time_s = 1.5;      // give up settling after this, s
   double vtk_interval_s = 0.0;         // VTK snapshot interval during discharge, s (0: none)
-  std::int64_t seed = 1;               // lattice jitter seed
+  std::int64_t seed = 1;               // seed of the fill: lattice jitter, random insertion, the
+                                       // drum-bed block order and turns
 };
 
 // Binds [hopper] (checks types and ranges, rejects unknown keys). Cross-field checks: validate().
@@ -66,8 +75,13 @@ struct HopperScenario {
   HopperSpec hopper;
   MaterialSpec material;
   DemSpec dem;
+  DrumBed drum_bed;  // fill = "drum_bed": the grains of hopper.drum_bed_file (read and checked by
+                     // load_hopper_scenario); empty otherwise
 };
-// Parses and validates; ScenarioError names file, line, key, value and range.
+// Parses and validates; ScenarioError names file, line, key, value and range. With fill =
+// "drum_bed" it also reads hopper.drum_bed_file (relative to the scenario's folder) and checks it
+// (scenarios/hopper_drum_fill.h: readable, header x_m,y_m,z_m,radius_m, grain diameter = hopper.
+// particle_diameter_m within 1 %, the same material as the drum run when the file records it).
 HopperScenario load_hopper_scenario(const std::filesystem::path& file);
 
 // ---- Geometry helpers (pure) ---------------------------------------------------------------------
@@ -187,6 +201,14 @@ struct HopperRunResult {
                                        // that region's volume (falls back to bulk_density_kg_m3 if
                                        // the region is empty); the density Beverloo's law is used with
   double fill_height_m = 0.0;          // highest particle top above the orifice plane after settling
+  // fill = "drum_bed": the counts of transfer_drum_bed (scenarios/hopper_drum_fill.h); zeros otherwise.
+  struct DrumFill {
+    std::size_t source_grains = 0;     // grains in the drum-bed file
+    std::size_t cells = 0, blocks = 0, placements = 0;
+    std::size_t dropped_at_walls = 0, dropped_at_seams = 0, dropped_above_target = 0;
+    std::size_t target = 0;            // the lattice fill's count (capped by max_particles)
+    double block_edge_m = 0.0;
+  } drum_fill;
   JenikeExpectation jenike;
   // Velocity map: mean |v| on an r-z grid over the flowing samples (NaN where empty).
   int map_nr = 0, map_nz = 0;
@@ -200,8 +222,14 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const std::filesystem::
 
 // CLI entry points; return the process exit code (0 ok, 1 run failure, 2 bad input).
 int run_hopper(const std::filesystem::path& scenario_file, const std::filesystem::path& out_dir, bool quiet);
+// hopper-matrix: every material x angle x orifice cell runs `seeds` seeds (hopper.seed = the base
+// scenario's seed + k, k = 0 .. seeds - 1; 1 <= seeds <= kMaxHopperMatrixSeeds, else exit code 2),
+// two runs at a time. Writes regimes.csv (one row per run, with its seed), cells.csv (per cell: regime
+// counts, majority, mean +- SD over the seeds; scenarios/hopper_cells.h), regimes.md (Table-4-style
+// grid; with one seed exactly the single-seed table) and regimes.png (majority regime).
+inline constexpr int kMaxHopperMatrixSeeds = 100;
 int run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                       const std::vector<double>& orifices_in, const std::filesystem::path& base_scenario,
-                      const std::filesystem::path& out_dir, bool quiet);
+                      const std::filesystem::path& out_dir, bool quiet, int seeds = 1);
 
 }  // namespace vgdr::scenarios

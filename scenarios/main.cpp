@@ -141,6 +141,30 @@ int main(int argc, char** argv) {
   hmatrix->add_option("--scenario", hm_base, "base hopper scenario")->check(CLI::ExistingFile)->capture_default_str();
   hmatrix->add_option("--out", hm_out, "results folder")->capture_default_str();
   hmatrix->add_flag("--quiet", hm_quiet, "no progress lines");
+  int hm_seeds = 1;
+  hmatrix
+      ->add_option("--seeds", hm_seeds,
+                   "seeds per cell (hopper.seed of the base scenario, +1, ...): regime counts, majority regime and "
+                   "mean +- SD per cell")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            int n = 0;
+            std::size_t used = 0;
+            try {
+              n = std::stoi(v, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used == 0 || used != v.size() || n < 1 || n > kMaxHopperMatrixSeeds) {
+              std::string msg = "--seeds = ";
+              msg.append(v).append(" is outside the allowed range [1, ")
+                  .append(std::to_string(kMaxHopperMatrixSeeds)).append("] (an integer: seeds per cell)");
+              return msg;
+            }
+            return {};
+          },
+          "INT in [1, 100]"))
+      ->capture_default_str();
 
   std::string fs_file, fs_out;
   FilterStudyCliOptions fs_opts;
@@ -255,7 +279,7 @@ int main(int argc, char** argv) {
       if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
       return run_hopper(hop_file, hop_out, hop_quiet);
     }
-    if (*hmatrix) return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet);
+    if (*hmatrix) return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds);
     if (*fstudy) {
       if (fs_out.empty()) fs_out = "results/filter-study-" + std::filesystem::path(fs_file).stem().string();
       return run_filter_study_command(fs_file, fs_opts, fs_out, std::filesystem::read_symlink("/proc/self/exe"));
