@@ -60,7 +60,7 @@ void bind_hopper(TableReader t, HopperSpec& h) {
            "or drum_bed (the grains of a drum bed at the end of a vgdr run, drum_bed_file, moved block by block "
            "into the vessel and settled with cohesion on; docs/hopper.md)");
   t.text("drum_bed_file", h.drum_bed_file,
-         "fill = drum_bed: the drum run's bed_final.csv (x_m,y_m,z_m,radius_m), relative to the scenario file's folder");
+         "fill = drum_bed: the drum run's bed_final.csv (x_m,y_m,z_m,radius_m), relative to the scenario file's folder (unused by the other fills)");
   t.number("drum_bed_block_over_d", h.drum_bed_block_over_d, Range::closed(2.0, 20.0), "",
            "fill = drum_bed: edge (x and z) of the blocks the drum bed is cut into / d; at most top_diameter_over_d / 2");
   t.number("random_fill_solid_fraction", h.random_fill_solid_fraction, Range::closed(0.05, 0.35), "",
