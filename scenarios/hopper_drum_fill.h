@@ -47,8 +47,9 @@ struct DrumBedTransfer {
 //     into equal pieces of length >= b. Cells holding at least 75 % of the grains of the fullest cell
 //     are the blocks (the cells cut by the drum wall or the free surface are left out);
 //  2. stacks blocks in horizontal layers of height b + 0.05 d from the gate up, each layer a grid of
-//     block footprints (pitch b + 0.05 d in x, the block's y length + 0.05 d in y, odd layers offset
-//     by half a pitch) covering the vessel's cross-section; blocks are drawn from a seeded shuffle of
+//     block footprints (pitch b + 0.05 d in x; in y the cell length + 0.05 d, or, for a cell spanning
+//     the whole bed, the bed's centre span + 2 r_max + 0.05 d; odd layers offset by half a pitch)
+//     covering the vessel's cross-section; blocks are drawn from a seeded shuffle of
 //     the blocks, reshuffled when all were used, each turned by 0 or 180 deg about the vertical
 //     (seeded). Only translations and that half-turn: distances within a block are kept exactly,
 //     and so is the orientation relative to gravity;
