@@ -44,6 +44,10 @@ CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_
   pivot_m_ = Eigen::Vector3d(pv.x(), 0.0, pv.y());
 }
 
+double ceil_to_coupling_interval_s(double t_s, double interval_s) {
+  return std::ceil(t_s / interval_s - 1e-9) * interval_s;
+}
+
 TruthSample CoSimulation::truth_now() const {
   const auto& e = bed_->engine();
   const rig::DrumPose pose = rig_->drum_pose();

@@ -25,6 +25,12 @@ struct CouplingParams {
 // of dem_timestep_s, or neither divides nor is a whole multiple of the sample interval.
 void validate(const CouplingParams& params, double dem_timestep_s, double sample_rate_hz);
 
+// The smallest whole number of coupling intervals that is >= t_s, in s (t_s within 1e-9 intervals
+// above a multiple counts as that multiple). The coupled run advances in whole intervals, so every
+// time it is asked to reach (conditioning end, record end, checkpoint, stop) is snapped up to this grid.
+// Preconditions: interval_s > 0, t_s >= 0 and finite.
+double ceil_to_coupling_interval_s(double t_s, double interval_s);
+
 // The channels only a simulation knows, one per load-cell sample (at the sample's time: the bed
 // state at the start of the coupling interval that contains it). Masses and moments are scaled to
 // the real drum length like the wrench the rig receives.

@@ -230,8 +230,12 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   if (options.resume) cosim.set_last_bed_load(rig_model.state().bed);
 
   // 4. Condition, then record, with a progress line and optional VTK snapshots.
-  const double conditioning_s = sc.run.conditioning_revolutions * 60.0 / sc.run.speed_rpm;
-  const double total_s = conditioning_s + sc.run.record_duration_s;
+  // Conditioning and record are whole coupling intervals (e.g. 0.25 rev at 7 rpm = 2.142857 s runs
+  // 2.1430 s with 0.5 ms intervals); summary.json reports the times used.
+  const double dtc = sc.coupling.interval_s;
+  const double conditioning_s =
+      coupling::ceil_to_coupling_interval_s(sc.run.conditioning_revolutions * 60.0 / sc.run.speed_rpm, dtc);
+  const double total_s = conditioning_s + coupling::ceil_to_coupling_interval_s(sc.run.record_duration_s, dtc);
   const double fs_hz = rig_params.adc.sample_rate_hz;
   std::vector<rig::RigSample> samples;
   std::vector<coupling::TruthSample> truth;
@@ -311,8 +315,14 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     }
     double t_next = std::min({total_s, t + chunk_s, next_checkpoint});
     if (options.stop_at_s && *options.stop_at_s > t) t_next = std::min(t_next, *options.stop_at_s);
+    t_next = std::min(total_s, coupling::ceil_to_coupling_interval_s(t_next, dtc));
     cosim.advance_to(t_next, samples, truth);
+    const double t_before = t;
     t = cosim.time_s();
+    if (!(t > t_before)) {  // internal invariant: every pass advances by >= one coupling interval
+      throw std::logic_error("vgdr run: the coupled simulation did not advance at t = " + std::to_string(t) +
+                             " s (target " + std::to_string(t_next) + " s)");
+    }
     peak_overlap = std::max(peak_overlap, bed.engine().contact_diagnostics().max_overlap_over_diameter);
     if (t >= next_dilation) {  // the paper analyses snapshots every 0.3 s
       const auto& p = bed.engine().particles();
@@ -379,7 +389,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   json summary = analysis_summary_json(result, aopt);
   summary["scenario"] = {{"file", sc.file}, {"kind", sc.run.kind}, {"name", sc.run.name}, {"seed", sc.run.seed},
                          {"speed_rpm", sc.run.speed_rpm}, {"conditioning_s", conditioning_s},
-                         {"record_duration_s", sc.run.record_duration_s}};
+                         {"record_duration_s", total_s - conditioning_s}};
   summary["material"] = {{"name", sc.material.name}, {"description", sc.material.description},
                          {"bond_number", sc.material.dem.bond_number},
                          {"bond_number_reference_diameter_m", sc.material.bond_number_reference_diameter_m},

@@ -67,6 +67,15 @@ CoupledRun run_coupled(bool rotating, double duration_s, double interval_s, doub
   return out;
 }
 
+TEST(CouplingGrid, TimesSnapUpToWholeIntervalsAndMultiplesStay) {
+  EXPECT_DOUBLE_EQ(ceil_to_coupling_interval_s(0.0, 5e-4), 0.0);
+  EXPECT_NEAR(ceil_to_coupling_interval_s(60.0 / 7.0 * 0.25, 5e-4), 2.1430, 1e-12);  // 2.142857 s
+  EXPECT_NEAR(ceil_to_coupling_interval_s(1.0, 5e-4), 1.0, 1e-12);       // a multiple stays
+  EXPECT_NEAR(ceil_to_coupling_interval_s(10.0, 5e-4), 10.0, 1e-12);     // 20000 intervals, rounding-safe
+  EXPECT_NEAR(ceil_to_coupling_interval_s(0.30000000001, 1e-2), 0.30, 1e-12);  // within 1e-9 intervals
+  EXPECT_NEAR(ceil_to_coupling_interval_s(0.3001, 1e-2), 0.31, 1e-12);
+}
+
 TEST(CoSimulation, BedAtRestReadsTheStaticMomentBalance) {
   const CoupledRun run = run_coupled(false, 0.1, 5e-4, 0.0);
   ASSERT_EQ(run.samples.size(), 200u);

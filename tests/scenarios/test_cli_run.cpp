@@ -99,6 +99,20 @@ TEST(RunCli, TinyCoupledRunWritesRecordTruthSummaryPlotsAndVtk) {
               1e-9 * s["filtered"]["sd"].get<double>());
 }
 
+// At 7 rpm the conditioning (0.05 rev = 0.428571 s) is not a whole number of 0.5 ms coupling
+// intervals; the run snaps it up to the grid (0.4290 s) instead of waiting for a time it can never
+// reach (it used to spin forever there).
+TEST(RunCli, ConditioningOffTheCouplingGridIsSnappedUpAndTheRunEnds) {
+  TempDir tmp;
+  const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
+  const auto r = run_vgdr("run " + scen.string() + " --rpm 7 --quiet --set output.vtk_interval_s=0 --out " +
+                          (tmp / "res").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = read_json(tmp / "res" / "summary.json");
+  EXPECT_NEAR(s["scenario"]["conditioning_s"].get<double>(), 0.429, 1e-12);
+  EXPECT_NEAR(s["scenario"]["record_duration_s"].get<double>(), 1.2, 1e-9);
+}
+
 TEST(RunCli, SameSeedSameResult) {
   TempDir tmp;
   const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
