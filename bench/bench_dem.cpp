@@ -81,19 +81,21 @@ class TimedSource final : public vp::WallContactSource {
  public:
   explicit TimedSource(vp::WallContactSource& inner) : inner_(inner) {}
   void find_contacts(const vp::ParticleState& p, double range, std::vector<vp::WallContact>& out) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    inner_.find_contacts(p, range, out);
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    timed([&] { inner_.find_contacts(p, range, out); });
   }
   void find_contacts_hinted(const vp::ParticleState& p, double range, std::vector<vp::WallContact>& out,
                             const vp::ParticleMotionHint& hint) override {
-    const auto t0 = std::chrono::steady_clock::now();
-    inner_.find_contacts_hinted(p, range, out, hint);
-    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    timed([&] { inner_.find_contacts_hinted(p, range, out, hint); });
   }
   double seconds = 0.0;
 
  private:
+  template <class F>
+  void timed(F&& f) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   vp::WallContactSource& inner_;
 };
 

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstring>
 #include <istream>
@@ -590,11 +591,12 @@ void DemEngine::compute_forces(WallContactSource& walls) {
   hint.call = ++wall_calls_;
   hint.previous_call = wall_hint_continuous_ ? hint.call - 1 : 0;
   hint.max_displacement_m = wall_hint_displacement_m_;
-  hint.order = wall_hint_permuted_ && wall_hint_order_.size() == n ? wall_hint_order_.data() : nullptr;
+  // remove_particles() clears the pending permutation, so a pending one is always of the current n.
+  assert(!wall_hint_permuted_ || wall_hint_order_.size() == n);
+  hint.order = wall_hint_permuted_ ? wall_hint_order_.data() : nullptr;
   hint.jumped = params_.periodic_y && wrapped_.size() == n ? wrapped_.data() : nullptr;
   hint.box_lo_m = params_.domain_lo_m;
   hint.box_hi_m = params_.domain_hi_m;
-  if (wall_hint_permuted_ && wall_hint_order_.size() != n) hint.previous_call = 0;
   walls.find_contacts_hinted(p_, material_.cohesion_range_m, wall_contacts_, hint);
   wall_hint_continuous_ = true;
   wall_hint_displacement_m_ = 0.0;

@@ -202,6 +202,7 @@ struct ChunkScratch {
   std::vector<double> pb_x, pb_y, pb_z;      // [frame * chunk + k]: body-frame centres
   std::vector<double> displacement2_m2;       // [frame * chunk + k]: |p_b - p_ref_b|^2
   std::vector<std::uint8_t> valid;            // [frame * chunk + k]: the group's cache is valid
+  std::vector<double> cube_slack_m;           // [frame * chunk + k]: half - reach - |p_b - p_ref_b|_inf, m
   std::vector<CacheAction> action;            // [wall * chunk + k]
   std::vector<std::uint32_t> awake;           // [frame * chunk + q]: chunk rows the group screens
   std::vector<std::size_t> n_awake;           // [frame]
@@ -500,6 +501,7 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
     s.pb_z.resize(nw * chunk);
     s.displacement2_m2.resize(nw * chunk);
     s.valid.resize(nw * chunk);
+    s.cube_slack_m.resize(nw * chunk);
     s.action.resize(nw * chunk);
     s.awake.resize(nw * chunk);
     s.n_awake.resize(nw);
@@ -566,14 +568,16 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
         const double* __restrict rad = radius + b;
         double* __restrict d2 = s.displacement2_m2.data() + wi * chunk;
         std::uint8_t* __restrict valid = s.valid.data() + wi * chunk;
+        double* __restrict cube_slack = s.cube_slack_m.data() + wi * chunk;
         const std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
         for (std::size_t q = 0, na = s.n_awake[wi]; q < na; ++q) {
           const std::size_t k = aw[q];
           const double reach = rad[k] + cohesion_range_m;
           const double dx = bx[k] - rx[k], dy = by[k] - ry[k], dz = bz[k] - rz[k];
+          const double linf = std::max(std::max(std::abs(dx), std::abs(dy)), std::abs(dz));
           // Valid iff the ball B(p_b, reach) lies inside the cube queried last time.
-          valid[k] = skin > 0.0 && half[k] >= 0.0 &&
-                     std::max(std::max(std::abs(dx), std::abs(dy)), std::abs(dz)) + reach <= half[k];
+          valid[k] = skin > 0.0 && half[k] >= 0.0 && linf + reach <= half[k];
+          cube_slack[k] = half[k] - reach - linf;
           d2[k] = dx * dx + dy * dy + dz * dz;
         }
       }
@@ -611,8 +615,7 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
             const std::size_t k = aw[q], i = b + k, f = wi * chunk + k;
             if (!s.valid[f]) continue;
             const double reach = radius[i] + cohesion_range_m;
-            const double dx = s.pb_x[f] - fc.ref_x[i], dy = s.pb_y[f] - fc.ref_y[i], dz = s.pb_z[f] - fc.ref_z[i];
-            double slack = fc.query_half_extent_m[i] - reach - std::max(std::max(std::abs(dx), std::abs(dy)), std::abs(dz));
+            double slack = s.cube_slack_m[f];
             const double d = std::sqrt(s.displacement2_m2[f]);
             for (std::size_t wj = wi; wj < nw && slack > 0.0; ++wj) {
               if (frame_of[wj] != wi) continue;
