@@ -1015,6 +1015,9 @@ int run_hopper_matrix(const std::vector<std::string>& materials, const std::vect
       hm.y_tic_labels.push_back(mats[m].name);
     }
     const std::size_t n_cols = angles_deg.size() * orifices_in.size();
+    // Wide enough for each cell's text ("NF 3/3, flow 0/3" needs ~110 px at 9 pt).
+    const std::size_t px_per_col = seeds > 1 ? 110 : 60;
+    hm.width_px = std::max(hm.width_px, static_cast<int>(300 + px_per_col * n_cols));
     for (std::size_t m = 0; m < mats.size(); ++m) {
       md << "| " << mats[m].name << " | " << flow_index_text(m) << " |";
       for (std::size_t col = 0; col < n_cols; ++col) {
