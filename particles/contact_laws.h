@@ -78,12 +78,22 @@ struct FrictionParams {
   double mu_dynamic = 0.0;     // |T| = mu_d F_N while slipping; mu_d <= mu_s
 };
 
+// Below this tilt (sin^2 of the angle between the stored force and the new plane) the rescale factor
+// 1/sqrt(1 - tilt) is taken from its series 1 + tilt/2 + 3 tilt^2/8, whose truncation error
+// (5/16 tilt^3 < 4e-19 relative) is below double rounding: no square root on the hot path. A contact's
+// normal turns by ~|v_t| dt / d per step, so tilt ~ 1e-7 even at 0.1 m/s sliding with dt = 1e-5 s.
+inline constexpr double kSeriesRescaleMaxTilt = 1e-6;
+
 // The stored tangential force rotated with the contact plane: projected onto the plane normal to the
-// new unit normal `n` and rescaled to its previous magnitude. Zero stays zero.
+// new unit normal `n` and rescaled to its previous magnitude. Zero stays zero; a force normal to the
+// new plane is lost. Precondition: |n| = 1 (to rounding).
 inline Eigen::Vector3d rotate_onto_tangent_plane(const Eigen::Vector3d& force_N, const Eigen::Vector3d& n) {
   const double mag2 = force_N.squaredNorm();
   if (mag2 == 0.0) return force_N;
-  const Eigen::Vector3d projected = force_N - force_N.dot(n) * n;
+  const double normal_part = force_N.dot(n);
+  const Eigen::Vector3d projected = force_N - normal_part * n;
+  const double tilt = normal_part * normal_part / mag2;
+  if (tilt < kSeriesRescaleMaxTilt) return projected * (1.0 + tilt * (0.5 + 0.375 * tilt));
   const double proj2 = projected.squaredNorm();
   if (proj2 == 0.0) return Eigen::Vector3d::Zero();  // history normal to the new plane: lost
   return projected * std::sqrt(mag2 / proj2);

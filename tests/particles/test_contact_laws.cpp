@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <stdexcept>
 
 #include "particles/contact_laws.h"
@@ -86,6 +87,40 @@ TEST(TangentPlane, RotationPreservesMagnitudeAndIsTangent) {
   EXPECT_NEAR(r.norm(), T.norm(), 1e-15);
   EXPECT_NEAR(r.dot(n), 0.0, 1e-15);
   EXPECT_EQ(rotate_onto_tangent_plane(Eigen::Vector3d::Zero(), n), Eigen::Vector3d::Zero());
+}
+
+// The rescale after the projection uses a series below kSeriesRescaleMaxTilt and sqrt(|T|^2/|P|^2)
+// above; both must match the long-double value to a few ulp, on both sides of the switch.
+TEST(TangentPlane, SeriesAndExactRescaleAgreeWithLongDoubleReference) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (const double tilt_angle : {1e-9, 1e-6, 1e-4, 9.99e-4, 1.001e-3, 1e-2, 0.3, 1.2}) {
+    for (int trial = 0; trial < 200; ++trial) {
+      const Eigen::Vector3d n0 = Eigen::Vector3d(u(rng), u(rng), u(rng)).normalized();
+      Eigen::Vector3d t = Eigen::Vector3d(u(rng), u(rng), u(rng)).cross(n0).normalized();
+      // History in the old plane (normal n0); the new normal turned towards it by tilt_angle.
+      const Eigen::Vector3d T = 0.37 * t;
+      const Eigen::Vector3d n = (std::cos(tilt_angle) * n0 + std::sin(tilt_angle) * t).normalized();
+      const Eigen::Vector3d r = rotate_onto_tangent_plane(T, n);
+      const long double c = (long double)T.x() * n.x() + (long double)T.y() * n.y() + (long double)T.z() * n.z();
+      long double p[3], p2 = 0.0L, m2 = 0.0L;
+      for (int a = 0; a < 3; ++a) {
+        p[a] = (long double)T[a] - c * n[a];
+        p2 += p[a] * p[a];
+        m2 += (long double)T[a] * T[a];
+      }
+      const long double scale = std::sqrt(m2 / p2);
+      // A few ulp of |T|; at large tilts the projection cancels and rounding is amplified ~1/cos.
+      const double tol = (tilt_angle < 0.1 ? 4e-16 : 2e-15) * 0.37;
+      for (int a = 0; a < 3; ++a) {
+        EXPECT_NEAR(r[a], static_cast<double>(p[a] * scale), tol) << "tilt angle " << tilt_angle;
+      }
+      EXPECT_NEAR(r.norm(), T.norm(), 1e-15);
+      EXPECT_NEAR(r.dot(n), 0.0, 1e-15);
+    }
+  }
+  // A history normal to the new plane is lost; zero stays zero.
+  EXPECT_EQ(rotate_onto_tangent_plane(Eigen::Vector3d(0.0, 0.0, 2.0), Eigen::Vector3d::UnitZ()), Eigen::Vector3d::Zero());
 }
 
 TEST(IncrementalSlip, SticksBelowStaticLimitWithLinearSpring) {
