@@ -366,7 +366,7 @@ void DemEngine::partition_chunks() {
     const std::uint32_t e = chunk_row_begin_[static_cast<std::size_t>(c) + 1];
     std::uint32_t w = e;
     for (std::uint32_t r = b; r < e; ++r)
-      if (list_.offsets[r + 1] > list_.offsets[r]) w = std::max(w, list_.neighbors[list_.offsets[r + 1] - 1] + 1);
+      for (std::uint32_t k = list_.offsets[r]; k < list_.offsets[r + 1]; ++k) w = std::max(w, list_.neighbors[k] + 1);
     chunk_write_end_[static_cast<std::size_t>(c)] = w;
   }
   buffers_.resize(static_cast<std::size_t>(chunks_));

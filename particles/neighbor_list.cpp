@@ -96,13 +96,14 @@ void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_
   out.offsets.assign(n + 1, 0);
   out.neighbors.clear();
   std::vector<std::uint32_t> st;
+  std::vector<std::pair<double, std::uint32_t>> row;  // (surface gap, j) of the current row
   std::uint32_t last_cell = ~0u;
   for (std::size_t i = 0; i < n; ++i) {
     if (cell[i] != last_cell) {
       grid.stencil(cell[i], st);
       last_cell = cell[i];
     }
-    const std::size_t row_begin = out.neighbors.size();
+    row.clear();
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     for (const std::uint32_t c : st) {
       for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) {
@@ -114,11 +115,13 @@ void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_
           if (dy > half_L) dy -= L;
           else if (dy < -half_L) dy += L;
         }
-        const double cut = ri + p.radius[j] + extra_m;
-        if (dx * dx + dy * dy + dz * dz < cut * cut) out.neighbors.push_back(j);
+        const double rsum = ri + p.radius[j], cut = rsum + extra_m;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < cut * cut) row.emplace_back(std::sqrt(r2) - rsum, j);
       }
     }
-    std::sort(out.neighbors.begin() + static_cast<std::ptrdiff_t>(row_begin), out.neighbors.end());
+    std::sort(row.begin(), row.end());
+    for (const auto& e : row) out.neighbors.push_back(e.second);
     out.offsets[i + 1] = static_cast<std::uint32_t>(out.neighbors.size());
   }
 }

@@ -35,8 +35,9 @@ class CellGrid {
 std::vector<std::uint32_t> cell_sort_order(const ParticleState& p, const CellGrid& grid);
 
 // Half list in CSR form: neighbours of i are neighbors[offsets[i] .. offsets[i+1]), all j > i,
-// ascending; a pair is listed when |x_i - x_j| (minimum image in y if periodic) <
-// r_i + r_j + extra_m (extra = cohesion range + skin).
+// ordered by the surface gap at build time, closest first (ties by j), so that the pairs in contact
+// lead each row and the pair loop's in-range branch stays predictable. A pair is listed when
+// |x_i - x_j| (minimum image in y if periodic) < r_i + r_j + extra_m (extra = cohesion range + skin).
 struct HalfNeighborList {
   std::vector<std::uint32_t> offsets;
   std::vector<std::uint32_t> neighbors;
