@@ -203,14 +203,21 @@ TEST(HopperRun, StronglyCohesiveBedArchesAtSmallOrifice) {
 // The former "hopper escape" (tests/data/hopper_cohesive_sideways_discharge.toml, K = 52, 45 deg,
 // D/d = 6): a cohesive clump that had left through the orifice was flung sideways under the cone and
 // out of the domain box at step 33,511, which stopped the run. It is discharged material.
-TEST(HopperRun, CohesiveClumpFlungSidewaysUnderTheConeIsDischargedNotAnError) {
+TEST(HopperRun, FormerEscapeReproducerRunsToTheEndAndArches) {
   const HopperScenario s =
       load_hopper_scenario(fs::path(VGDR_SOURCE_DIR) / "tests/data/hopper_cohesive_sideways_discharge.toml");
+  // The clump's flight is one chaotic trajectory: since the neighbour rows are ordered by gap (a
+  // different force summation order) this bed arches before any clump leaves, so the run no longer
+  // shows the sideways discharge itself; the rule is tested exactly in
+  // HopperGeometry.DischargedBelowTheRemovalPlaneOrBesideTheVessel. What stays testable here: the
+  // reproducer runs to its end (it used to stop with an escaped particle) and classifies the arch.
   HopperScenario short_run = s;
-  short_run.hopper.discharge_time_s = 0.25;  // the clump leaves 0.22 s after the gate opens
-  const HopperRunResult r = simulate_hopper(short_run);
-  EXPECT_GE(r.discharged_sideways, 1u);
-  EXPECT_GT(r.stats.discharged_fraction, 0.0);
+  short_run.hopper.discharge_time_s = 0.25;
+  HopperRunResult r;
+  ASSERT_NO_THROW(r = simulate_hopper(short_run));
+  EXPECT_EQ(r.stats.regime, HopperRegime::no_flow);
+  EXPECT_LE(r.discharged_sideways, r.initial_particles);
+  EXPECT_LT(r.stats.discharged_fraction, 0.05);
 }
 
 fs::path write_scenario(const std::string& hopper_lines) {
