@@ -205,6 +205,13 @@ int main(int argc, char** argv) {
       ->take_all()->expected(1)->allow_extra_args(false);
   sweep->add_option("--out", sweep_out, "results folder (default: results/sweep-<scenario name>)");
   sweep->add_flag("--quiet", sweep_opts.quiet, "no progress lines");
+  sweep->add_flag("--resume", sweep_opts.resume,
+                  "continue the interrupted sweep of the same command: finished runs are kept, runs with a "
+                  "checkpoint (output.checkpoint_interval_s) continue from it, the others start again");
+  sweep->add_option("--stop-at-s", sweep_opts.stop_at_s,
+                    "stop every unfinished run at this simulated time with a checkpoint (exit 3; continue with "
+                    "--resume)")
+      ->check(CLI::PositiveNumber);
 
   std::string bond_file, bond_out;
   BondSweepOptions bond_opts;
@@ -248,6 +255,7 @@ int main(int argc, char** argv) {
     }
     if (*run) {
       if (!resume_dir.empty()) {
+        recover_checkpoint(resume_dir);
         std::ifstream in(checkpoint_folder(resume_dir) / "run.json");
         if (!in) throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(resume_dir).string());
         const auto id = nlohmann::json::parse(in)["scenario"];

@@ -26,28 +26,66 @@ std::string hidden_name(const fs::path& p, const char* tag) {
 }
 }  // namespace
 
-ResultsDir::ResultsDir(fs::path final_dir) : final_(std::move(final_dir)) {
-  if (final_.empty()) throw std::runtime_error("results folder: empty path given for --out");
-  fs::path parent = fs::absolute(final_).parent_path();
+namespace {
+// Checks what both constructors need: a non-empty path, a creatable parent, no file in the way.
+void check_final_dir(const fs::path& final_dir) {
+  if (final_dir.empty()) throw std::runtime_error("results folder: empty path given for --out");
+  fs::path parent = fs::absolute(final_dir).parent_path();
   std::error_code ec;
   fs::create_directories(parent, ec);
   if (ec) {
-    throw std::runtime_error("results folder '" + final_.string() + "': cannot create parent folder '" +
+    throw std::runtime_error("results folder '" + final_dir.string() + "': cannot create parent folder '" +
                              parent.string() + "': " + ec.message());
   }
-  if (fs::exists(final_) && !fs::is_directory(final_)) {
-    throw std::runtime_error("results folder '" + final_.string() + "' exists and is not a folder");
-  }
-  staging_ = parent / hidden_name(final_, "tmp");
-  fs::create_directory(staging_, ec);
-  if (ec || ::access(staging_.c_str(), W_OK) != 0) {
-    throw std::runtime_error("results folder '" + final_.string() + "': parent folder '" + parent.string() +
-                             "' is not writable" + (ec ? ": " + ec.message() : std::string()));
+  if (fs::exists(final_dir) && !fs::is_directory(final_dir)) {
+    throw std::runtime_error("results folder '" + final_dir.string() + "' exists and is not a folder");
   }
 }
 
+void check_writable(const fs::path& final_dir, const fs::path& staging, const std::error_code& ec) {
+  if (ec || ::access(staging.c_str(), W_OK) != 0) {
+    throw std::runtime_error("results folder '" + final_dir.string() + "': parent folder '" +
+                             fs::absolute(final_dir).parent_path().string() + "' is not writable" +
+                             (ec ? ": " + ec.message() : std::string()));
+  }
+}
+}  // namespace
+
+fs::path partial_dir_for(const fs::path& final_dir) {
+  fs::path abs = fs::absolute(final_dir).lexically_normal();
+  if (!abs.has_filename()) abs = abs.parent_path();  // "results/x/" -> "results/x"
+  std::string name(".");
+  name.append(abs.filename().string()).append(".partial");  // appends: see hidden_name
+  return abs.parent_path() / name;
+}
+
+ResultsDir::ResultsDir(fs::path final_dir) : final_(std::move(final_dir)) {
+  check_final_dir(final_);
+  staging_ = fs::absolute(final_).parent_path() / hidden_name(final_, "tmp");
+  std::error_code ec;
+  fs::create_directory(staging_, ec);
+  check_writable(final_, staging_, ec);
+}
+
+ResultsDir::ResultsDir(fs::path final_dir, KeepPartial keep) : final_(std::move(final_dir)), keep_partial_(true) {
+  check_final_dir(final_);
+  staging_ = partial_dir_for(final_);
+  const bool exists = fs::exists(staging_);
+  if (exists && !keep.resume) {
+    throw std::runtime_error("results folder '" + final_.string() + "': the runs of an interrupted or failed start are in '" +
+                             staging_.string() + "'; continue them with --resume (finished runs are kept), or delete that folder to start again");
+  }
+  if (!exists && keep.resume) {
+    throw std::runtime_error("--resume: nothing to continue for '" + final_.string() + "' (no folder '" +
+                             staging_.string() + "')");
+  }
+  std::error_code ec;
+  if (!exists) fs::create_directory(staging_, ec);
+  check_writable(final_, staging_, ec);
+}
+
 ResultsDir::~ResultsDir() {
-  if (!committed_) {
+  if (!committed_ && !keep_partial_) {
     std::error_code ec;
     fs::remove_all(staging_, ec);
   }

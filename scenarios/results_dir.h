@@ -15,6 +15,15 @@ namespace vgdr::scenarios {
 class ResultsDir {
  public:
   explicit ResultsDir(std::filesystem::path final_dir);
+  // A results folder whose staging folder has a fixed name, ".<name>.partial" beside `final_dir`, and
+  // is kept when the object dies without commit() (a failure, an interruption), so that the work in it
+  // can be continued (`vgdr sweep --resume`). `resume` false: refuses (std::runtime_error naming the
+  // folder) when such a staging folder exists, so an interrupted run is never overwritten by accident;
+  // true: refuses when there is none to continue.
+  struct KeepPartial {
+    bool resume = false;
+  };
+  ResultsDir(std::filesystem::path final_dir, KeepPartial keep);
   ResultsDir(const ResultsDir&) = delete;
   ResultsDir& operator=(const ResultsDir&) = delete;
   ~ResultsDir();
@@ -30,7 +39,11 @@ class ResultsDir {
   std::filesystem::path final_;
   std::filesystem::path staging_;
   bool committed_ = false;
+  bool keep_partial_ = false;
 };
+
+// The fixed staging folder of ResultsDir(final_dir, KeepPartial{}): ".<name>.partial" beside it.
+std::filesystem::path partial_dir_for(const std::filesystem::path& final_dir);
 
 // Writes `contents` to `file` atomically (temporary file in the same folder, then rename).
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);

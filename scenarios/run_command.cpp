@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -32,6 +33,15 @@ fs::path checkpoint_folder(const fs::path& out_dir) {
   fs::path p = out_dir;
   if (p.filename().empty()) p = p.parent_path();
   return p.parent_path() / (p.filename().string() + ".checkpoint");
+}
+
+bool recover_checkpoint(const fs::path& out_dir) {
+  const fs::path dir = checkpoint_folder(out_dir), old = fs::path(dir.string() + ".old");
+  if (!fs::exists(dir / "run.json") && fs::exists(old / "run.json")) {
+    fs::remove_all(dir);
+    fs::rename(old, dir);
+  }
+  return fs::exists(dir / "run.json");
 }
 
 dsp::Recording recording_from_rig_samples(const std::vector<rig::RigSample>& samples, std::size_t first,
@@ -160,6 +170,13 @@ std::vector<double> column(const std::vector<coupling::TruthSample>& t, double c
   return v;
 }
 
+// CPU time of this process, all threads [s] (excludes time stopped or waiting for a core).
+double process_cpu_s() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& options) {
   ResultsDir out(out_dir);
   const auto wall_start = std::chrono::steady_clock::now();
@@ -250,6 +267,9 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   const std::uint64_t particle_count = p0.size();
   double t = 0.0, next_vtk = 0.0, last_report = -1.0, dilation_sum = 0.0, peak_overlap = 0.0;
   int vtk_index = 0, dilation_n = 0;
+  // Simulation wall time of the earlier segments of a resumed run, and the number of segments.
+  double wall_before_s = 0.0, cpu_before_s = 0.0;  // and the CPU time of all threads
+  int segments = 1;
   double next_dilation = conditioning_s;
   double next_checkpoint = sc.output.checkpoint_interval_s > 0 ? sc.output.checkpoint_interval_s : total_s * 2;
   if (options.resume) {
@@ -261,10 +281,16 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     next_dilation = ck["next_dilation_s"].get<double>();
     peak_overlap = ck["peak_overlap"].get<double>();
     next_checkpoint = ck["next_checkpoint_s"].get<double>();
+    wall_before_s = ck.value("simulation_wall_time_s", 0.0);
+    cpu_before_s = ck.value("simulation_cpu_time_s", 0.0);
+    segments = ck.value("segments", 1) + 1;
     read_pod_vector(ckpt_dir / "samples.bin", samples);
     read_pod_vector(ckpt_dir / "truth.bin", truth);
     if (!options.quiet) std::cerr << "vgdr: resuming at t = " << t << " s from " << ckpt_dir.string() << "\n";
   }
+  const auto sim_start = std::chrono::steady_clock::now();
+  const double cpu_start_s = process_cpu_s();
+  const double t_segment_start = t;
   auto write_checkpoint = [&] {
     json j;
     j["time_s"] = t;
@@ -280,6 +306,10 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     j["settle_time_s"] = prep_report.settle_time_s;
     j["nominal_fill_fraction"] = prep_report.nominal_fill_fraction;
     j["scenario"] = options.checkpoint_identity;
+    j["simulation_wall_time_s"] =
+        wall_before_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+    j["simulation_cpu_time_s"] = cpu_before_s + process_cpu_s() - cpu_start_s;
+    j["segments"] = segments;
     const fs::path tmp = fs::path(ckpt_dir.string() + ".tmp");
     fs::remove_all(tmp);
     fs::create_directories(tmp);
@@ -294,10 +324,14 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     write_pod_vector(tmp / "samples.bin", samples);
     write_pod_vector(tmp / "truth.bin", truth);
     std::ofstream(tmp / "run.json") << j.dump(2) << "\n";
-    fs::remove_all(ckpt_dir);
+    // Replace the previous checkpoint so that a kill at any moment leaves one complete checkpoint:
+    // in ckpt_dir, or (between the two renames) in ckpt_dir.old, which recover_checkpoint() restores.
+    const fs::path old = fs::path(ckpt_dir.string() + ".old");
+    fs::remove_all(old);
+    if (fs::exists(ckpt_dir)) fs::rename(ckpt_dir, old);
     fs::rename(tmp, ckpt_dir);
+    fs::remove_all(old);
   };
-  const auto sim_start = std::chrono::steady_clock::now();
   while (t < total_s - 1e-12) {
     if (options.stop_at_s && t >= *options.stop_at_s - 1e-12) {
       write_checkpoint();
@@ -333,10 +367,10 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
     if (!options.quiet && (wall - last_report > 2.0 || t >= total_s - 1e-12)) {
       last_report = wall;
-      const double steps = t / sc.dem.timestep_s;
+      const double steps = (t - t_segment_start) / sc.dem.timestep_s;  // of this segment
       std::fprintf(stderr, "\rvgdr: t = %.2f / %.2f s (%s)  %.3g steps/s  %.3g particle-steps/s  ETA %s   ", t,
                    total_s, t < conditioning_s ? "conditioning" : "recording", steps / wall,
-                   steps * static_cast<double>(particle_count) / wall, eta_text(wall / t * (total_s - t)).c_str());
+                   steps * static_cast<double>(particle_count) / wall, eta_text(wall / (t - t_segment_start) * (total_s - t)).c_str());
       std::fflush(stderr);
     }
   }
@@ -357,7 +391,9 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     bh.seed = sc.run.seed;
     write_file_atomically(out.path("bed_final.csv"), drum_bed_csv_text(bed.engine().particles(), bh));
   }
-  const double sim_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+  // Over every segment of a resumed run (the fill and settle of the first segment not included).
+  const double sim_wall_s =
+      wall_before_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
 
   // 5. The record: what a DAQ would give plus the truth channels, from the end of conditioning.
   const auto first = static_cast<std::size_t>(std::llround(conditioning_s * fs_hz));
@@ -436,6 +472,8 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                     {"saturated_samples", saturated}};
   summary["timing"] = {{"wall_time_s", elapsed()},
                        {"simulation_wall_time_s", sim_wall_s},
+                       {"simulation_cpu_time_s", cpu_before_s + process_cpu_s() - cpu_start_s},
+                       {"segments", segments},
                        {"dem_steps", static_cast<double>(bed.engine().step_count())},
                        {"particle_steps_per_s", total_s / sc.dem.timestep_s * particle_count / sim_wall_s}};
   if (peak_overlap > 0.01) {

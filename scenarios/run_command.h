@@ -23,6 +23,11 @@ struct RunOptions {
 // The checkpoint folder of a run: <out_dir>.checkpoint beside the results folder.
 std::filesystem::path checkpoint_folder(const std::filesystem::path& out_dir);
 
+// Whether the run whose results folder is `out_dir` has a checkpoint to resume from. A kill while a
+// checkpoint was being replaced can leave the previous one only as "<checkpoint folder>.old": it is
+// moved back into place first.
+bool recover_checkpoint(const std::filesystem::path& out_dir);
+
 // Runs `scenario` and writes the results into `out_dir` atomically. Returns the exit code.
 int run_scenario(const Scenario& scenario, const std::filesystem::path& out_dir, const RunOptions& options);
 

@@ -1,5 +1,7 @@
 #include "scenarios/sweep.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -9,6 +11,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -16,6 +19,7 @@
 #include "rig/params.h"
 #include "scenarios/analysis_report.h"
 #include "scenarios/results_dir.h"
+#include "scenarios/run_command.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -103,7 +107,7 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log, int omp_t
   const pid_t pid = ::fork();
   if (pid < 0) throw std::runtime_error("fork failed");
   if (pid == 0) {
-    std::FILE* f = std::freopen(log.c_str(), "w", stdout);
+    std::FILE* f = std::freopen(log.c_str(), "a", stdout);  // a resumed run appends to its log
     if (f) ::dup2(::fileno(stdout), 2);
     ::setenv("OMP_NUM_THREADS", std::to_string(omp_threads).c_str(), 1);
     std::vector<char*> argv;
@@ -113,6 +117,65 @@ pid_t spawn(const std::vector<std::string>& args, const fs::path& log, int omp_t
     std::_Exit(127);
   }
   return pid;
+}
+
+// An exclusive lock on "<staging>/sweep.lock", held while the sweep runs. The descriptor is inherited
+// by the child runs (no close-on-exec), so the lock stays held while any run of a killed sweep is still
+// alive and a --resume then cannot start the same run twice.
+class SweepLock {
+ public:
+  explicit SweepLock(const fs::path& staging) : file_(staging / "sweep.lock") {
+    fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot create the lock file " + file_.string());
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw std::runtime_error("another sweep, or a run it started, is still working in " + staging.string() +
+                               " (lock " + file_.string() + " held); wait for it or stop it first");
+    }
+  }
+  SweepLock(const SweepLock&) = delete;
+  SweepLock& operator=(const SweepLock&) = delete;
+  ~SweepLock() { ::close(fd_); }
+  const fs::path& file() const { return file_; }
+
+ private:
+  fs::path file_;
+  int fd_ = -1;
+};
+
+// What identifies a sweep request: the runs it makes and the scenario text they read.
+json sweep_request_json(const fs::path& scenario_file, const SweepOptions& o, const std::vector<std::string>& materials) {
+  std::ifstream in(scenario_file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {{"scenario_file", fs::absolute(scenario_file).lexically_normal().string()},
+          {"scenario_text", text.str()},
+          {"speeds_rpm", o.speeds_rpm},
+          {"seeds", o.seeds},
+          {"materials", materials},
+          {"set", o.set}};
+}
+
+// Stores the request in a new sweep; on --resume refuses a request that differs from the stored one.
+void check_or_store_request(const fs::path& file, const json& request, bool resume) {
+  if (!resume) {
+    write_file_atomically(file, request.dump(2) + "\n");
+    return;
+  }
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("--resume: " + file.string() + " is missing; delete its folder and start again");
+  const json stored = json::parse(in);
+  for (const auto& [key, value] : request.items()) {
+    if (stored.contains(key) && stored[key] == value) continue;
+    if (key == "scenario_text") {
+      throw std::invalid_argument("--resume: the scenario file " + request["scenario_file"].get<std::string>() +
+                                  " changed since the sweep in " + file.parent_path().string() +
+                                  " started; restore it, or delete that folder to start again");
+    }
+    throw std::invalid_argument("--resume: the sweep in " + file.parent_path().string() + " was started with " + key +
+                                " = " + (stored.contains(key) ? stored[key].dump() : std::string("(none)")) +
+                                "; this command gives " + value.dump() + " (resume with the same request)");
+  }
 }
 }  // namespace
 
@@ -130,7 +193,7 @@ int parallel_runs(int jobs) {
 }
 
 int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::string>>& args,
-                      const std::vector<fs::path>& logs, int parallel, bool quiet) {
+                      const std::vector<fs::path>& logs, int parallel, bool quiet, int* stopped) {
   const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   parallel = std::max(1, parallel);
   const int omp = std::max(1, cores / parallel);
@@ -151,7 +214,11 @@ int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::st
     auto it = running.find(pid);
     if (it == running.end()) continue;
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    if (!ok) {
+    const bool stopped_here = stopped && WIFEXITED(status) && WEXITSTATUS(status) == 3;
+    if (stopped_here) {
+      ++*stopped;
+      if (!quiet) std::cerr << "vgdr: stopped " << logs[it->second].stem().string() << " with a checkpoint\n";
+    } else if (!ok) {
       ++failures;
       std::cerr << "vgdr: run " << logs[it->second].stem().string() << " failed; see " << logs[it->second].string() << '\n';
     } else if (!quiet) {
@@ -178,7 +245,15 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
       apply_overrides(s, ov);
     }
   }
-  ResultsDir out(out_dir);
+  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
+  const SweepLock lock(out.staging_dir());
+  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials), o.resume);
+  if (o.resume) {  // staging folders of runs killed with the sweep (no run is alive: the lock is ours)
+    for (const auto& e : fs::directory_iterator(out.staging_dir())) {
+      const std::string name = e.path().filename().string();
+      if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos) fs::remove_all(e.path());
+    }
+  }
   std::vector<Job> jobs;
   for (const auto& m : materials) {
     for (double rpm : o.speeds_rpm) {
@@ -193,17 +268,37 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   std::vector<std::vector<std::string>> args;
   std::vector<fs::path> logs;
   for (const Job& j : jobs) {
-    ScenarioOverrides ov;
-    ov.speed_rpm = j.rpm;
-    ov.seed = j.seed;
-    if (!j.material.empty()) ov.material = j.material;
-    ov.set = o.set;
-    args.push_back(child_run_args(scenario_file, j.dir, ov));
+    if (fs::exists(j.dir / "summary.json")) {  // finished before the interruption: kept as it is
+      if (!o.quiet) std::cerr << "vgdr: kept finished run " << j.dir.filename().string() << '\n';
+      continue;
+    }
+    std::vector<std::string> a;
+    if (recover_checkpoint(j.dir)) {  // continues bit-identically
+      a = {"run", "--resume", j.dir.string(), "--quiet"};
+    } else {
+      ScenarioOverrides ov;
+      ov.speed_rpm = j.rpm;
+      ov.seed = j.seed;
+      if (!j.material.empty()) ov.material = j.material;
+      ov.set = o.set;
+      a = child_run_args(scenario_file, j.dir, ov);
+    }
+    if (o.stop_at_s) a.insert(a.end(), {"--stop-at-s", format_number(*o.stop_at_s)});
+    args.push_back(a);
     logs.push_back(j.dir.string() + ".log");
   }
-  const int failures = run_vgdr_children(exe, args, logs, parallel, o.quiet);
-  if (failures > 0) throw std::runtime_error(std::to_string(failures) + " sweep runs failed (logs kept in " +
-                                             out.staging_dir().string() + " until this error; rerun to retry)");
+  int stopped = 0;
+  const int failures = run_vgdr_children(exe, args, logs, parallel, o.quiet, &stopped);
+  if (failures > 0) {
+    throw std::runtime_error(std::to_string(failures) + " sweep runs failed (logs in " + out.staging_dir().string() +
+                             "); after fixing the cause, continue with --resume (finished runs are kept)");
+  }
+  if (stopped > 0) {
+    std::printf("%d of %zu runs stopped at t = %s s with a checkpoint; the runs are in %s; continue with the same "
+                "command and --resume\n",
+                stopped, jobs.size(), format_number(*o.stop_at_s).c_str(), out.staging_dir().string().c_str());
+    return 3;
+  }
 
   // Aggregate: per material and speed, mean and SD over seeds; flow index per seed and its spread.
   json result;
@@ -212,6 +307,7 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
                          "5, 10, 15, 20 rpm; spread = SD over seeds";
   std::vector<std::pair<std::string, std::vector<SpeedResult>>> curves;
   std::vector<std::vector<double>> csv_cols(6);
+  double total_run_wall_s = 0.0;  // simulation wall time of every run, summed over their segments
   for (const auto& m : materials) {
     const std::string name = m.empty() ? base.material.name : m;
     std::vector<SpeedResult> curve;
@@ -227,6 +323,14 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
         sd.push_back(s["filtered"]["sd"].get<double>());
         unit = s["signal_unit"].get<std::string>();
         per_seed[j.seed].push_back({rpm, rsd.back()});
+        const json& tm = s["timing"];
+        const double run_wall_s = tm.value("simulation_wall_time_s", 0.0);
+        total_run_wall_s += run_wall_s;
+        result["runs"].push_back({{"run", j.dir.filename().string()},
+                                  {"simulation_wall_time_s", run_wall_s},
+                                  {"simulation_cpu_time_s", tm.value("simulation_cpu_time_s", 0.0)},
+                                  {"segments", tm.value("segments", 1)},
+                                  {"particles", s["bed"]["particles"]}});
       }
       const auto [r_mu, r_sd] = mean_sd(rsd);
       const auto [s_mu, s_sd] = mean_sd(sd);
@@ -259,11 +363,14 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     }
     curves.push_back({name, curve});
   }
+  result["simulation_wall_time_s_total"] = total_run_wall_s;
   write_file_atomically(out.path("sweep.json"), result.dump(2) + "\n");
   write_csv(out.path("sweep.csv"), {"material_index", "speed_rpm", "rsd_percent_mean", "rsd_percent_sd", "sd_mean", "sd_sd"},
             csv_cols);
   std::string w = write_sd_vs_rpm_plot(out.staging_dir(), "sd_vs_rpm", curves, false);
   write_sd_vs_rpm_plot(out.staging_dir(), "rsd_vs_rpm", curves, true);
+  std::error_code ec;
+  fs::remove(lock.file(), ec);  // the flock itself ends with the object
   out.commit();
   if (!w.empty()) std::cerr << "vgdr: warning: " << w << '\n';
   std::printf("results in %s\n", out.final_dir().string().c_str());

@@ -3,6 +3,7 @@
 // Each run is a child `vgdr run` process (runs in parallel up to `jobs`), so runs never share state.
 #pragma once
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -48,14 +49,30 @@ struct SweepOptions {
   int jobs = 0;                        // parallel runs; 0: cores / 2, at least 1
   std::vector<std::string> set;        // --set items passed to every run
   bool quiet = false;
+  // Continue the interrupted sweep of the same request in "<out>.partial" (see run_sweep).
+  bool resume = false;
+  // Stop every unfinished run at this simulated time [s] with a checkpoint (`vgdr run --stop-at-s`);
+  // the sweep then exits with 3 and continues later with `resume`.
+  std::optional<double> stop_at_s;
 };
 
 // Runs `vgdr` child processes (one argument list each, without the executable), up to `parallel` at
 // a time, each with OMP_NUM_THREADS = cores / parallel and its output in the matching log file.
-// Returns the number of children that failed.
+// Returns the number of children that failed. With `stopped` given, a child that exits with 3 (`vgdr run
+// --stop-at-s`: stopped with a checkpoint) is counted there instead of as a failure.
 int run_vgdr_children(const std::filesystem::path& vgdr_executable, const std::vector<std::vector<std::string>>& args,
-                      const std::vector<std::filesystem::path>& logs, int parallel, bool quiet);
+                      const std::vector<std::filesystem::path>& logs, int parallel, bool quiet,
+                      int* stopped = nullptr);
 
+// Runs the sweep. The runs live in the fixed staging folder ".<out name>.partial" beside `out_dir`,
+// which survives an interruption (Ctrl-C, a killed process, a power cut) and a failed run; the
+// request (scenario file and its text, speeds, seeds, materials, --set items) is stored there as
+// sweep_request.json. With `resume`, a request that differs from the stored one is refused (the
+// error names the field), finished runs (summary.json present) are kept, runs with a checkpoint
+// continue from it bit-identically (`vgdr run --resume`), the others start again. Without
+// `resume`, an existing staging folder is refused. A lock file held by the sweep and its child runs
+// refuses a second sweep on the same folder while any of them is alive. Returns 0 when every run
+// finished and the results were committed, 3 when runs stopped at `stop_at_s`.
 int run_sweep(const std::filesystem::path& scenario_file, const SweepOptions& options,
               const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
 

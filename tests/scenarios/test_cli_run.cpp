@@ -157,5 +157,28 @@ TEST(RunCli, CheckpointResumeIsBitIdenticalToAnUninterruptedRun) {
   EXPECT_FALSE(std::filesystem::exists(tmp / "split.checkpoint")) << "a completed run removes its checkpoint";
 }
 
+// A kill between the two renames that replace a checkpoint leaves the previous one as
+// "<run>.checkpoint.old" (and maybe a half-written "<run>.checkpoint.tmp"): --resume uses it.
+TEST(RunCli, ResumeRecoversTheCheckpointOfAKillDuringACheckpointWrite) {
+  TempDir tmp;
+  const std::string scen = (std::filesystem::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml").string();
+  const std::string no_vtk = " --set output.vtk_interval_s=0";
+  ASSERT_EQ(run_vgdr("run " + scen + no_vtk + " --quiet --out " + (tmp / "whole").string()).exit_code, 0);
+  ASSERT_EQ(run_vgdr("run " + scen + no_vtk + " --quiet --out " + (tmp / "split").string() + " --stop-at-s 0.3").exit_code, 3);
+  std::filesystem::rename(tmp / "split.checkpoint", tmp / "split.checkpoint.old");
+  std::filesystem::create_directories(tmp / "split.checkpoint.tmp");
+  write_text(tmp / "split.checkpoint.tmp" / "engine.bin", "half written");
+  const auto resumed = run_vgdr("run --quiet --resume " + (tmp / "split").string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  std::ifstream fa(tmp / "whole" / "record.csv"), fb(tmp / "split" / "record.csv");
+  std::stringstream a, b;
+  a << fa.rdbuf();
+  b << fb.rdbuf();
+  EXPECT_EQ(a.str(), b.str());
+  const auto s = read_json(tmp / "split" / "summary.json");
+  EXPECT_EQ(s["timing"]["segments"].get<int>(), 2);
+  EXPECT_GT(s["timing"]["simulation_cpu_time_s"].get<double>(), 0.0);
+}
+
 }  // namespace
 }  // namespace vgdr::testing
