@@ -1,5 +1,7 @@
 #include "scenarios/run_command.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -288,6 +290,13 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     read_pod_vector(ckpt_dir / "truth.bin", truth);
     if (!options.quiet) std::cerr << "vgdr: resuming at t = " << t << " s from " << ckpt_dir.string() << "\n";
   }
+  // Progress: one line rewritten every 2 s on a terminal; a new line every minute into a log file
+  // (e.g. the run's log in a sweep).
+  const bool progress_on_tty = ::isatty(STDERR_FILENO) != 0;
+  const double progress_every_s = progress_on_tty ? 2.0 : 60.0;
+  const char* const progress_format =
+      progress_on_tty ? "\rvgdr: t = %.2f / %.2f s (%s)  %.3g steps/s  %.3g particle-steps/s  ETA %s   "
+                      : "vgdr: t = %.2f / %.2f s (%s)  %.3g steps/s  %.3g particle-steps/s  ETA %s\n";
   const auto sim_start = std::chrono::steady_clock::now();
   const double cpu_start_s = process_cpu_s();
   const double t_segment_start = t;
@@ -365,16 +374,16 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
       next_dilation += 0.3;
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
-    if (!options.quiet && (wall - last_report > 2.0 || t >= total_s - 1e-12)) {
+    if (!options.quiet && (wall - last_report > progress_every_s || t >= total_s - 1e-12)) {
       last_report = wall;
       const double steps = (t - t_segment_start) / sc.dem.timestep_s;  // of this segment
-      std::fprintf(stderr, "\rvgdr: t = %.2f / %.2f s (%s)  %.3g steps/s  %.3g particle-steps/s  ETA %s   ", t,
+      std::fprintf(stderr, progress_format, t,
                    total_s, t < conditioning_s ? "conditioning" : "recording", steps / wall,
                    steps * static_cast<double>(particle_count) / wall, eta_text(wall / (t - t_segment_start) * (total_s - t)).c_str());
       std::fflush(stderr);
     }
   }
-  if (!options.quiet) std::fprintf(stderr, "\n");
+  if (!options.quiet && progress_on_tty) std::fprintf(stderr, "\n");
   if (!vtk_dir.empty()) write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
   {
     // The bed at the end of the run, for the hopper's fill = "drum_bed" (scenarios/drum_bed.h);

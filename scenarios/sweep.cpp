@@ -180,8 +180,9 @@ void check_or_store_request(const fs::path& file, const json& request, bool resu
 }  // namespace
 
 std::vector<std::string> child_run_args(const fs::path& scenario_file, const fs::path& out_dir,
-                                        const ScenarioOverrides& o) {
-  std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", out_dir.string(), "--quiet"};
+                                        const ScenarioOverrides& o, bool quiet) {
+  std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", out_dir.string()};
+  if (quiet) a.push_back("--quiet");
   const std::vector<std::string> flags = override_args(o);
   a.insert(a.end(), flags.begin(), flags.end());
   return a;
@@ -205,7 +206,7 @@ int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::st
       std::vector<std::string> full{exe.string()};
       full.insert(full.end(), args[next].begin(), args[next].end());
       running[spawn(full, logs[next], omp)] = next;
-      if (!quiet) std::cerr << "vgdr: started " << logs[next].stem().string() << '\n';
+      if (!quiet) std::cerr << "vgdr: started " << logs[next].stem().string() << " (log: " << logs[next].string() << ")\n";
       ++next;
     }
     int status = 0;
@@ -274,14 +275,15 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     }
     std::vector<std::string> a;
     if (recover_checkpoint(j.dir)) {  // continues bit-identically
-      a = {"run", "--resume", j.dir.string(), "--quiet"};
+      a = {"run", "--resume", j.dir.string()};
+      if (o.quiet) a.push_back("--quiet");
     } else {
       ScenarioOverrides ov;
       ov.speed_rpm = j.rpm;
       ov.seed = j.seed;
       if (!j.material.empty()) ov.material = j.material;
       ov.set = o.set;
-      a = child_run_args(scenario_file, j.dir, ov);
+      a = child_run_args(scenario_file, j.dir, ov, o.quiet);  // progress lines go to the run's log
     }
     if (o.stop_at_s) a.insert(a.end(), {"--stop-at-s", format_number(*o.stop_at_s)});
     args.push_back(a);

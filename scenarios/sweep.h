@@ -34,10 +34,10 @@ Scenario read_scenario_with_overrides(const std::filesystem::path& file, const S
 // --set per item, in that order (absent overrides give no flag).
 std::vector<std::string> override_args(const ScenarioOverrides& o);
 
-// The argument list (without the executable) of one child `vgdr run SCENARIO --out DIR --quiet` with
-// the flags of `o` (override_args).
+// The argument list (without the executable) of one child `vgdr run SCENARIO --out DIR [--quiet]` with
+// the flags of `o` (override_args). Without --quiet the child writes a progress line a minute to its log.
 std::vector<std::string> child_run_args(const std::filesystem::path& scenario_file, const std::filesystem::path& out_dir,
-                                        const ScenarioOverrides& o);
+                                        const ScenarioOverrides& o, bool quiet = true);
 
 // Parallel child runs for a --jobs value: `jobs` when > 0, else half the cores (at least 1).
 int parallel_runs(int jobs);
