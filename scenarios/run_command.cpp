@@ -377,9 +377,9 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     if (!options.quiet && (wall - last_report > progress_every_s || t >= total_s - 1e-12)) {
       last_report = wall;
       const double steps = (t - t_segment_start) / sc.dem.timestep_s;  // of this segment
-      std::fprintf(stderr, progress_format, t,
-                   total_s, t < conditioning_s ? "conditioning" : "recording", steps / wall,
-                   steps * static_cast<double>(particle_count) / wall, eta_text(wall / (t - t_segment_start) * (total_s - t)).c_str());
+      const double eta_s = wall / (t - t_segment_start) * (total_s - t);
+      std::fprintf(stderr, progress_format, t, total_s, t < conditioning_s ? "conditioning" : "recording",
+                   steps / wall, steps * static_cast<double>(particle_count) / wall, eta_text(eta_s).c_str());
       std::fflush(stderr);
     }
   }

@@ -52,6 +52,14 @@ inline nlohmann::json read_json(const std::filesystem::path& file) {
   return nlohmann::json::parse(in);
 }
 
+// The whole file as bytes ("" if it cannot be read).
+inline std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 inline void write_text(const std::filesystem::path& file, const std::string& text) {
   std::ofstream out(file);
   out << text;

@@ -118,11 +118,7 @@ TEST(RunCli, SameSeedSameResult) {
   const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
   ASSERT_EQ(run_vgdr("run " + scen.string() + " --quiet --out " + (tmp / "a").string()).exit_code, 0);
   ASSERT_EQ(run_vgdr("run " + scen.string() + " --quiet --out " + (tmp / "b").string()).exit_code, 0);
-  std::ifstream fa(tmp / "a" / "record.csv"), fb(tmp / "b" / "record.csv");
-  std::stringstream a, b;
-  a << fa.rdbuf();
-  b << fb.rdbuf();
-  EXPECT_EQ(a.str(), b.str());
+  EXPECT_EQ(read_text(tmp / "a" / "record.csv"), read_text(tmp / "b" / "record.csv"));
 }
 
 TEST(RunCli, MismatchedBedAndRigIsRefused) {
@@ -149,11 +145,7 @@ TEST(RunCli, CheckpointResumeIsBitIdenticalToAnUninterruptedRun) {
   EXPECT_FALSE(std::filesystem::exists(tmp / "split")) << "an interrupted run leaves no results folder";
   const auto resumed = run_vgdr("run --quiet --resume " + (tmp / "split").string());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  std::ifstream fa(tmp / "whole" / "record.csv"), fb(tmp / "split" / "record.csv");
-  std::stringstream a, b;
-  a << fa.rdbuf();
-  b << fb.rdbuf();
-  EXPECT_EQ(a.str(), b.str());
+  EXPECT_EQ(read_text(tmp / "whole" / "record.csv"), read_text(tmp / "split" / "record.csv"));
   EXPECT_FALSE(std::filesystem::exists(tmp / "split.checkpoint")) << "a completed run removes its checkpoint";
 }
 
@@ -170,11 +162,7 @@ TEST(RunCli, ResumeRecoversTheCheckpointOfAKillDuringACheckpointWrite) {
   write_text(tmp / "split.checkpoint.tmp" / "engine.bin", "half written");
   const auto resumed = run_vgdr("run --quiet --resume " + (tmp / "split").string());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  std::ifstream fa(tmp / "whole" / "record.csv"), fb(tmp / "split" / "record.csv");
-  std::stringstream a, b;
-  a << fa.rdbuf();
-  b << fb.rdbuf();
-  EXPECT_EQ(a.str(), b.str());
+  EXPECT_EQ(read_text(tmp / "whole" / "record.csv"), read_text(tmp / "split" / "record.csv"));
   const auto s = read_json(tmp / "split" / "summary.json");
   EXPECT_EQ(s["timing"]["segments"].get<int>(), 2);
   EXPECT_GT(s["timing"]["simulation_cpu_time_s"].get<double>(), 0.0);

@@ -5,21 +5,11 @@
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <fstream>
-#include <sstream>
-
 #include "cli_test_util.h"
 
 namespace vgdr::testing {
 namespace {
 namespace fs = std::filesystem;
-
-std::string file_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::string tiny_sweep(const fs::path& out, const std::string& rpm = "15,30") {
   const std::string scen = (fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml").string();
@@ -52,16 +42,16 @@ TEST(SweepCli, StoppedTwiceAndResumedEqualsTheUninterruptedSweepAndKeepsFinished
   ASSERT_EQ(stop2.exit_code, 3) << stop2.output;
   ASSERT_TRUE(fs::exists(partial / run30 / "summary.json"));
   EXPECT_FALSE(fs::exists(partial / (run30 + ".checkpoint")));
-  const std::string finished_summary = file_text(partial / run30 / "summary.json");
+  const std::string finished_summary = read_text(partial / run30 / "summary.json");
   const auto finished_time = fs::last_write_time(partial / run30 / "summary.json");
 
   const auto done = run_vgdr(tiny_sweep(split) + " --resume");
   ASSERT_EQ(done.exit_code, 0) << done.output;
   EXPECT_FALSE(fs::exists(partial));
-  EXPECT_EQ(file_text(split / run30 / "summary.json"), finished_summary) << "a finished run is not run again";
+  EXPECT_EQ(read_text(split / run30 / "summary.json"), finished_summary) << "a finished run is not run again";
   EXPECT_EQ(fs::last_write_time(split / run30 / "summary.json"), finished_time);
   for (const std::string& run : {run15, run30}) {
-    EXPECT_EQ(file_text(split / run / "record.csv"), file_text(tmp / "whole" / run / "record.csv")) << run;
+    EXPECT_EQ(read_text(split / run / "record.csv"), read_text(tmp / "whole" / run / "record.csv")) << run;
   }
   const auto a = read_json(tmp / "whole" / "sweep.json"), b = read_json(split / "sweep.json");
   EXPECT_EQ(a["materials"], b["materials"]);
@@ -77,7 +67,7 @@ TEST(SweepCli, StoppedTwiceAndResumedEqualsTheUninterruptedSweepAndKeepsFinished
 TEST(SweepCli, ResumeRefusesAFolderInUseAndAChangedScenarioFile) {
   TempDir tmp;
   const fs::path scen = tmp / "tiny.toml", out = tmp / "s", partial = tmp / ".s.partial";
-  write_text(scen, file_text(fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml"));
+  write_text(scen, read_text(fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml"));
   const std::string cmd = "sweep " + scen.string() + " --rpm 15 --quiet --out " + out.string();
   EXPECT_EQ(run_vgdr(cmd + " --resume").exit_code, 2) << "nothing to resume yet";
   ASSERT_EQ(run_vgdr(cmd + " --stop-at-s 0.05").exit_code, 3);
@@ -91,7 +81,7 @@ TEST(SweepCli, ResumeRefusesAFolderInUseAndAChangedScenarioFile) {
     EXPECT_NE(busy.output.find("still working"), std::string::npos) << busy.output;
     ::close(fd);
   }
-  const std::string original = file_text(scen);
+  const std::string original = read_text(scen);
   write_text(scen, original + "\n# edited\n");
   const auto changed = run_vgdr(cmd + " --resume --stop-at-s 0.1");
   EXPECT_EQ(changed.exit_code, 2);
