@@ -255,9 +255,10 @@ int main(int argc, char** argv) {
     }
     if (*run) {
       if (!resume_dir.empty()) {
-        recover_checkpoint(resume_dir);
+        if (!recover_checkpoint(resume_dir)) {
+          throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(resume_dir).string());
+        }
         std::ifstream in(checkpoint_folder(resume_dir) / "run.json");
-        if (!in) throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(resume_dir).string());
         const auto id = nlohmann::json::parse(in)["scenario"];
         run_file = id["file"].get<std::string>();
         if (id.contains("rpm")) run_over.speed_rpm = id["rpm"].get<double>();

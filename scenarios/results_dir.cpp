@@ -24,9 +24,7 @@ std::string hidden_name(const fs::path& p, const char* tag) {
   s.append(p.filename().string()).append(".").append(tag).append("-").append(unique_suffix());
   return s;
 }
-}  // namespace
 
-namespace {
 // Checks what both constructors need: a non-empty path, a creatable parent, no file in the way.
 void check_final_dir(const fs::path& final_dir) {
   if (final_dir.empty()) throw std::runtime_error("results folder: empty path given for --out");
@@ -50,6 +48,13 @@ void check_writable(const fs::path& final_dir, const fs::path& staging, const st
   }
 }
 }  // namespace
+
+void remove_abandoned_temporaries(const fs::path& folder) {
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos) fs::remove_all(e.path());
+  }
+}
 
 fs::path partial_dir_for(const fs::path& final_dir) {
   fs::path abs = fs::absolute(final_dir).lexically_normal();

@@ -45,6 +45,10 @@ class ResultsDir {
 // The fixed staging folder of ResultsDir(final_dir, KeepPartial{}): ".<name>.partial" beside it.
 std::filesystem::path partial_dir_for(const std::filesystem::path& final_dir);
 
+// Removes from `folder` the temporaries of ResultsDir and write_file_atomically (".<name>.tmp-<pid>-<ticks>")
+// that a killed process left behind. Precondition: no process is still writing into `folder`.
+void remove_abandoned_temporaries(const std::filesystem::path& folder);
+
 // Writes `contents` to `file` atomically (temporary file in the same folder, then rename).
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);
 

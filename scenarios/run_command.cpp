@@ -299,6 +299,12 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                       : "vgdr: t = %.2f / %.2f s (%s)  %.3g steps/s  %.3g particle-steps/s  ETA %s\n";
   const auto sim_start = std::chrono::steady_clock::now();
   const double cpu_start_s = process_cpu_s();
+  const auto segment_wall_s = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+  };
+  // Simulation wall and CPU time over every segment so far (the fill and settle not included).
+  const auto run_wall_s = [&] { return wall_before_s + segment_wall_s(); };
+  const auto run_cpu_s = [&] { return cpu_before_s + process_cpu_s() - cpu_start_s; };
   const double t_segment_start = t;
   auto write_checkpoint = [&] {
     json j;
@@ -315,9 +321,8 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     j["settle_time_s"] = prep_report.settle_time_s;
     j["nominal_fill_fraction"] = prep_report.nominal_fill_fraction;
     j["scenario"] = options.checkpoint_identity;
-    j["simulation_wall_time_s"] =
-        wall_before_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
-    j["simulation_cpu_time_s"] = cpu_before_s + process_cpu_s() - cpu_start_s;
+    j["simulation_wall_time_s"] = run_wall_s();
+    j["simulation_cpu_time_s"] = run_cpu_s();
     j["segments"] = segments;
     const fs::path tmp = fs::path(ckpt_dir.string() + ".tmp");
     fs::remove_all(tmp);
@@ -373,7 +378,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
       ++dilation_n;
       next_dilation += 0.3;
     }
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+    const double wall = segment_wall_s();
     if (!options.quiet && (wall - last_report > progress_every_s || t >= total_s - 1e-12)) {
       last_report = wall;
       const double steps = (t - t_segment_start) / sc.dem.timestep_s;  // of this segment
@@ -400,9 +405,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     bh.seed = sc.run.seed;
     write_file_atomically(out.path("bed_final.csv"), drum_bed_csv_text(bed.engine().particles(), bh));
   }
-  // Over every segment of a resumed run (the fill and settle of the first segment not included).
-  const double sim_wall_s =
-      wall_before_s + std::chrono::duration<double>(std::chrono::steady_clock::now() - sim_start).count();
+  const double sim_wall_s = run_wall_s();
 
   // 5. The record: what a DAQ would give plus the truth channels, from the end of conditioning.
   const auto first = static_cast<std::size_t>(std::llround(conditioning_s * fs_hz));
@@ -481,7 +484,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                     {"saturated_samples", saturated}};
   summary["timing"] = {{"wall_time_s", elapsed()},
                        {"simulation_wall_time_s", sim_wall_s},
-                       {"simulation_cpu_time_s", cpu_before_s + process_cpu_s() - cpu_start_s},
+                       {"simulation_cpu_time_s", run_cpu_s()},
                        {"segments", segments},
                        {"dem_steps", static_cast<double>(bed.engine().step_count())},
                        {"particle_steps_per_s", total_s / sc.dem.timestep_s * particle_count / sim_wall_s}};

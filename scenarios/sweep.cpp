@@ -249,12 +249,8 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
   const SweepLock lock(out.staging_dir());
   check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials), o.resume);
-  if (o.resume) {  // staging folders of runs killed with the sweep (no run is alive: the lock is ours)
-    for (const auto& e : fs::directory_iterator(out.staging_dir())) {
-      const std::string name = e.path().filename().string();
-      if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos) fs::remove_all(e.path());
-    }
-  }
+  // Staging folders of runs killed with the sweep (no run is alive: the lock is ours).
+  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
   std::vector<Job> jobs;
   for (const auto& m : materials) {
     for (double rpm : o.speeds_rpm) {
