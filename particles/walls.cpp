@@ -131,15 +131,6 @@ struct FrameCache {
   void resize(std::size_t n);
 };
 
-struct CacheList;
-struct WallCache {
-  // Distance from the reference point to the nearest candidate triangle, m (+inf: no candidates).
-  // By the triangle inequality every candidate is at least nearest_m - |p_b - p_ref_b| from p_b.
-  std::vector<double> nearest_m;
-  std::vector<CacheList> lists;
-  void resize(std::size_t n);
-};
-
 struct CacheList {
   // Candidate triangles sorted by distance_m (exact distance from p_ref_b, m), ascending; only the
   // prefix with distance_m <= reach + |p_b - p_ref_b| can be within reach and needs the exact test.
@@ -147,8 +138,29 @@ struct CacheList {
   std::vector<double> distance_m;
 };
 
-// Fills the list's distances from p_ref_b, sorts both arrays by (distance, id); returns the nearest.
-double rank_candidates(const Wall& w, const Eigen::Vector3d& p_ref_b, CacheList& e,
+// The first kHead entries of a CacheList and the distance of the next one, in one cache line: the
+// prefix within reach is nearly always this short (1-2 triangles), so the search reads the list's
+// heap arrays only when the whole head is within the bound.
+struct alignas(64) CacheHead {
+  static constexpr std::uint32_t kHead = 4;
+  std::uint32_t size = 0;                     // number of candidates in the list
+  std::uint32_t candidates[kHead] = {};       // list.candidates[0 .. min(size, kHead))
+  double distance_m[kHead + 1] = {};          // list.distance_m[0 .. min(size, kHead + 1)), +inf beyond
+};
+static_assert(sizeof(CacheHead) == 64);
+
+struct WallCache {
+  // Distance from the reference point to the nearest candidate triangle, m (+inf: no candidates).
+  // By the triangle inequality every candidate is at least nearest_m - |p_b - p_ref_b| from p_b.
+  std::vector<double> nearest_m;
+  std::vector<CacheHead> heads;
+  std::vector<CacheList> lists;
+  void resize(std::size_t n);
+};
+
+// Fills the list's distances from p_ref_b, sorts both arrays by (distance, id) and copies the head;
+// returns the nearest distance.
+double rank_candidates(const Wall& w, const Eigen::Vector3d& p_ref_b, CacheList& e, CacheHead& head,
                        std::vector<std::pair<double, std::uint32_t>>& scratch) {
   scratch.clear();
   for (std::uint32_t t : e.candidates) {
@@ -161,16 +173,26 @@ double rank_candidates(const Wall& w, const Eigen::Vector3d& p_ref_b, CacheList&
     e.distance_m[k] = scratch[k].first;
     e.candidates[k] = scratch[k].second;
   }
+  head.size = static_cast<std::uint32_t>(scratch.size());
+  for (std::uint32_t k = 0; k <= CacheHead::kHead; ++k) {
+    const bool have = k < scratch.size();
+    head.distance_m[k] = have ? scratch[k].first : std::numeric_limits<double>::infinity();
+    if (k < CacheHead::kHead) head.candidates[k] = have ? scratch[k].second : 0;
+  }
   return scratch.empty() ? std::numeric_limits<double>::infinity() : scratch.front().first;
 }
 
 // Slack for rounding in the two distance computations (each ~1e-16 relative), m.
 inline double distance_slack(double reach) { return 1e-12 + 1e-9 * reach; }
 
-// Number of leading candidates that may be within `reach` of p_b (the rest are provably not).
-std::size_t candidates_in_reach(const CacheList& e, double displacement_m, double reach) {
+// Number of leading candidates that may be within `reach` of p_b (the rest are provably not); the
+// head answers unless all of its kHead + 1 distances are within the bound.
+std::size_t candidates_in_reach(const CacheHead& head, const CacheList& e, double displacement_m, double reach) {
   const double bound = reach + displacement_m + distance_slack(reach);
-  const auto it = std::upper_bound(e.distance_m.begin(), e.distance_m.end(), bound);
+  std::size_t k = 0;
+  while (k <= CacheHead::kHead && head.distance_m[k] <= bound) ++k;
+  if (k <= CacheHead::kHead) return k;
+  const auto it = std::upper_bound(e.distance_m.begin() + CacheHead::kHead + 1, e.distance_m.end(), bound);
   return static_cast<std::size_t>(it - e.distance_m.begin());
 }
 
@@ -184,6 +206,7 @@ void FrameCache::resize(std::size_t n) {
 
 void WallCache::resize(std::size_t n) {
   nearest_m.resize(n);
+  heads.resize(n);
   lists.resize(n);
 }
 
@@ -639,7 +662,7 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
           const std::size_t f = frame_of[wi] * chunk + k;
           const Eigen::Vector3d p_b(s.pb_x[f], s.pb_y[f], s.pb_z[f]);
           WallCache& c = im.cache[wi];
-          CacheList& list = c.lists[i];
+          CacheHead& head = c.heads[i];
           double displacement = 0.0;
           if (a == CacheAction::kQuery) {
             if (frame_of[wi] == wi) {  // the leader records the group's query point and cube
@@ -647,18 +670,20 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
               fc.ref_x[i] = p_b.x(), fc.ref_y[i] = p_b.y(), fc.ref_z[i] = p_b.z();
               fc.query_half_extent_m[i] = reach + skin;
             }
+            CacheList& list = c.lists[i];
             w.query(p_b, reach + skin, list.candidates);
-            c.nearest_m[i] = rank_candidates(w, p_b, list, s.ranked);
+            c.nearest_m[i] = rank_candidates(w, p_b, list, head, s.ranked);
             ++st.bvh_queries;
           } else {
             displacement = std::sqrt(s.displacement2_m2[f]);
           }
-          if (list.candidates.empty()) continue;
-          const std::size_t in_reach = candidates_in_reach(list, displacement, reach);
+          if (head.size == 0) continue;
+          const std::size_t in_reach = candidates_in_reach(head, c.lists[i], displacement, reach);
           if (in_reach == 0) continue;
+          const std::uint32_t* ids = in_reach <= CacheHead::kHead ? head.candidates : c.lists[i].candidates.data();
           const std::size_t before = co.size();
           evaluate(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, radius[i],
-                   cohesion_range_m, list.candidates.data(), in_reach, s, co, st.triangle_tests);
+                   cohesion_range_m, ids, in_reach, s, co, st.triangle_tests);
           st.contacts += co.size() - before;
         }
       }
