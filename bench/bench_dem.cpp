@@ -1,7 +1,10 @@
 // DEM engine throughput: 2 mm spheres in a 9 cm drum at ~40 % fill rotating at 15 rpm, dt = 1e-5 s,
-// skin 0.5 mm, latching-spring normal + tangential history (+ cohesion K = 60 variant).
-//   BM_Drum/<N>/<threads>/<cohesion>          real WallSet walls (Bullet BVH + exact triangles)
-//   BM_DrumAnalytic/<N>/<threads>/<cohesion>  analytic cylinder + end planes (engine cost alone)
+// skin 0.5 mm, latching-spring normal + tangential history.
+//   BM_Drum/<N>/<threads>/<variant>          real WallSet walls (Bullet BVH + exact triangles)
+//   BM_DrumAnalytic/<N>/<threads>/<variant>  analytic cylinder + end planes (engine cost alone)
+// variant 0: e = 0.9, mu_s/mu_d = 0.5/0.4, frictionless end caps (the paper's drum); 1: the same with
+// cohesion K = 60; 2: matched to the peer decks of bench/peers (e = 0.6, mu = 0.5 static and dynamic
+// on particles and on every wall, end caps included), the case compare_drum.sh times.
 // N = 3600: 1 cm long drum; N = 20000: 5.5 cm long drum. The settled bed is cached in
 // $TMPDIR/vgdr_bench_dem_<N>.ckpt (delete it to re-prepare). Counters: particle_steps/s,
 // bytes_per_particle (engine), wall_fraction (share of the step spent finding wall contacts).
@@ -24,14 +27,33 @@ namespace {
 
 double drum_length(int n) { return n <= 4000 ? 0.01 : 0.055; }
 
-vp::Material bench_material(bool cohesion) {
+enum class Variant { kPaperDrum = 0, kCohesive = 1, kPeerMatched = 2 };
+
+Variant variant_of(std::int64_t arg) {
+  if (arg < 0 || arg > 2) throw std::invalid_argument("bench_dem: variant must be 0, 1 or 2");
+  return static_cast<Variant>(arg);
+}
+
+vp::Material bench_material(Variant v) {
   vp::Material m;  // K1 = 2000 N/m, e = 0.9, 2500 kg/m^3: dt = 1e-5 s is 0.69 x the safe limit
   m.mu_s_pp = 0.5;
   m.mu_d_pp = 0.4;
   m.mu_s_pw = 0.5;
   m.mu_d_pw = 0.4;
-  m.bond_number = cohesion ? 60.0 : 0.0;
+  m.bond_number = v == Variant::kCohesive ? 60.0 : 0.0;
+  if (v == Variant::kPeerMatched) {  // the peers' e = 0.6 and mu = 0.5 (K2 = K1 / e^2 is larger: dt safer)
+    m.restitution = 0.6;
+    m.mu_d_pp = 0.5;
+    m.mu_d_pw = 0.5;
+  }
   return m;
+}
+
+// End caps frictionless except in the peer-matched variant (the peers' mesh walls all have friction).
+void set_cap_friction(vp::DemEngine& eng, std::uint32_t front, std::uint32_t back, Variant v) {
+  if (v == Variant::kPeerMatched) return;
+  eng.set_wall_friction(front, 0.0, 0.0);
+  eng.set_wall_friction(back, 0.0, 0.0);
 }
 
 vp::BedPreparationParams bench_bed(int n) {
@@ -59,13 +81,13 @@ vp::DemEngine settled_engine(int n) {
     }
   }
   vp::DemParams dem;
-  vp::Bed bed = vp::prepare_bed(bench_bed(n), bench_material(false), dem);
+  vp::Bed bed = vp::prepare_bed(bench_bed(n), bench_material(Variant::kPaperDrum), dem);
   std::ofstream out(path, std::ios::binary);
   bed.engine().save(out);
   return std::move(bed.engine());
 }
 
-vp::DemEngine engine_for(int n, int threads, bool cohesion) {
+vp::DemEngine engine_for(int n, int threads, Variant v) {
   const vp::DemEngine settled = settled_engine(n);
   std::stringstream buf;
   settled.save(buf);
@@ -73,7 +95,10 @@ vp::DemEngine engine_for(int n, int threads, bool cohesion) {
   // Re-create with the requested thread count (chunks) and material.
   vp::DemParams prm = e.params();
   prm.num_threads = threads;
-  vp::DemEngine fresh(bench_material(cohesion), prm, e.particles());
+  // The peers' dt = 1e-5 s is 0.104 x the critical step of e = 0.6's unloading stiffness K2 = K1 / 0.36,
+  // just above the engine's safe fraction of 0.1 (stable, 9.6x below the critical step itself).
+  prm.allow_unsafe_timestep = v == Variant::kPeerMatched;
+  vp::DemEngine fresh(bench_material(v), prm, e.particles());
   return fresh;
 }
 
@@ -103,13 +128,12 @@ constexpr double kOmega = 15.0 * 2.0 * std::numbers::pi / 60.0;
 
 void BM_Drum(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
-  const bool cohesion = state.range(2) != 0;
+  const Variant v = variant_of(state.range(2));
   vp::WallSet walls;
   vp::DrumGeometry g = bench_bed(n).drum;
   const vp::DrumWallIds ids = vp::add_drum_walls(walls, g);
-  vp::DemEngine eng = engine_for(n, threads, cohesion);
-  eng.set_wall_friction(static_cast<std::uint32_t>(ids.cap_front), 0.0, 0.0);
-  eng.set_wall_friction(static_cast<std::uint32_t>(ids.cap_back), 0.0, 0.0);
+  vp::DemEngine eng = engine_for(n, threads, v);
+  set_cap_friction(eng, static_cast<std::uint32_t>(ids.cap_front), static_cast<std::uint32_t>(ids.cap_back), v);
   vp::WallSetContactSource src(walls, eng.threads_in_use());
   TimedSource timed(src);
   double angle = 0.0;
@@ -148,10 +172,9 @@ void BM_Drum(benchmark::State& state) {
 
 void BM_DrumAnalytic(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0)), threads = static_cast<int>(state.range(1));
-  const bool cohesion = state.range(2) != 0;
-  vp::DemEngine eng = engine_for(n, threads, cohesion);
-  eng.set_wall_friction(1, 0.0, 0.0);
-  eng.set_wall_friction(2, 0.0, 0.0);
+  const Variant v = variant_of(state.range(2));
+  vp::DemEngine eng = engine_for(n, threads, v);
+  set_cap_friction(eng, 1, 2, v);
   vp::testing::CylinderWall cyl(0.045, 0.5 * drum_length(n), kOmega);
   TimedSource timed(cyl);
   eng.run(2000, timed);
@@ -174,8 +197,8 @@ void BM_DrumAnalytic(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_DrumAnalytic)->ArgsProduct({{3600}, {1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Drum)->ArgsProduct({{3600}, {1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Drum)->ArgsProduct({{3600}, {1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DrumAnalytic)->ArgsProduct({{20000}, {1, 2}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Drum)->ArgsProduct({{20000}, {1, 2}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Drum)->ArgsProduct({{20000}, {1, 2}, {0, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -337,16 +337,23 @@ void DemEngine::rebuild_neighbor_list() {
 void DemEngine::compute_chunk_rows() {
   const std::size_t n = p_.size();
   chunk_row_begin_.assign(static_cast<std::size_t>(chunks_) + 1, 0);
-  // Work of row i ~ its list entries + 2 (per-particle overhead) + 2 per wall contact of the last
-  // step (a wall contact costs about two list entries); boundaries by cumulative work.
-  // wall_hist_prev_ is sorted by particle (rebuild_neighbor_list re-sorts it after the spatial sort).
+  // Work of row i in units of one list entry out of range: its entries + 2 (per-particle overhead)
+  // + kContactExtra per entry that was in contact at the last step (its history carried over) + kWall
+  // per wall contact of the last step. A contact costs ~15 entries out of range (profile of the
+  // 20,000-particle drum: ~45 ns against ~3 ns); counting entries alone (contacts and walls as 1 and
+  // 2) left the second of two chunks 28 % slower than the first in the 3,600-particle drum (3 %
+  // with these weights). Boundaries by cumulative work. wall_hist_prev_ is sorted by particle
+  // (rebuild_neighbor_list re-sorts it).
+  constexpr double kContactExtra = 14.0, kWall = 15.0;
   std::vector<double> work_before(n + 1, 0.0);  // cumulative work of rows < i
   std::size_t k = 0;
   for (std::size_t r = 0; r < n; ++r) {
-    std::size_t walls_r = 0;
+    std::size_t walls_r = 0, contacts_r = 0;
     while (k < wall_hist_prev_.size() && wall_hist_prev_[k].particle == r) ++k, ++walls_r;
-    work_before[r + 1] =
-        work_before[r] + double(list_.offsets[r + 1] - list_.offsets[r]) + 2.0 + 2.0 * double(walls_r);
+    for (std::uint32_t e = list_.offsets[r]; e < list_.offsets[r + 1]; ++e)
+      contacts_r += pair_hist_[e].max_overlap_m != 0.0 ? 1u : 0u;
+    work_before[r + 1] = work_before[r] + double(list_.offsets[r + 1] - list_.offsets[r]) + 2.0 +
+                         kContactExtra * double(contacts_r) + kWall * double(walls_r);
   }
   const double total = work_before[n];
   std::size_t i = 0;

@@ -24,11 +24,13 @@ MPIRUN=${MPIRUN:-"mpirun --allow-run-as-root"}
 # bench_dem registers BM_Drum/<N>/<threads>/<cohesion 0|1> (real Bullet-BVH mesh walls) and
 # BM_DrumAnalytic/... (analytic cylinder); its counter "particle_steps/s" is the throughput.
 # VGDR_BENCH: the binary ("auto": newest of build*/bench/bench_dem, build*/bench_dem).
-# VGDR_FILTER: benchmark regex, {N} and {T} substituted (default: mesh walls, no cohesion).
+# VGDR_FILTER: benchmark regex, {N} and {T} substituted (default: mesh walls, no cohesion, the
+# material matched to the peer decks: e = 0.6, mu = 0.5 on particles and on every wall; '.../0' is
+# vgdr's paper drum with frictionless end caps, the default before 2026-12-14).
 # VGDR_CMD is eval'ed with N, T, FILTER, JSON set and must write Google Benchmark JSON to $JSON.
 # VGDR_COUNTER: regex for the counter (first matching numeric field per entry; median over entries).
 VGDR_BENCH=${VGDR_BENCH:-auto}
-VGDR_FILTER=${VGDR_FILTER:-'^BM_Drum/{N}/{T}/0(/|$)'}
+VGDR_FILTER=${VGDR_FILTER:-'^BM_Drum/{N}/{T}/2(/|$)'}
 VGDR_CMD=${VGDR_CMD:-'OMP_NUM_THREADS=$T "$VGDR_BENCH" --benchmark_filter="$FILTER" --benchmark_out="$JSON" --benchmark_out_format=json --benchmark_format=console'}
 VGDR_COUNTER=${VGDR_COUNTER:-'particle.?steps'}
 # -----------------------------------------------------------------------------------------------------
