@@ -337,6 +337,8 @@ void DemEngine::rebuild_neighbor_list() {
 void DemEngine::compute_chunk_rows() {
   const std::size_t n = p_.size();
   chunk_row_begin_.assign(static_cast<std::size_t>(chunks_) + 1, 0);
+  chunk_row_begin_[static_cast<std::size_t>(chunks_)] = static_cast<std::uint32_t>(n);
+  if (chunks_ == 1) return;  // one chunk holds every row: no work estimate needed
   // Work of row i in units of one list entry out of range: its entries + 2 (per-particle overhead)
   // + kContactExtra per entry that was in contact at the last step (its history carried over) + kWall
   // per wall contact of the last step. A contact costs ~15 entries out of range (profile of the
@@ -362,7 +364,6 @@ void DemEngine::compute_chunk_rows() {
     while (i < n && work_before[i] < target) ++i;
     chunk_row_begin_[static_cast<std::size_t>(c)] = static_cast<std::uint32_t>(i);
   }
-  chunk_row_begin_[static_cast<std::size_t>(chunks_)] = static_cast<std::uint32_t>(n);
 }
 
 void DemEngine::partition_chunks() {
