@@ -41,7 +41,7 @@ vp::Material bench_material(Variant v) {
   m.mu_s_pw = 0.5;
   m.mu_d_pw = 0.4;
   m.bond_number = v == Variant::kCohesive ? 60.0 : 0.0;
-  if (v == Variant::kPeerMatched) {  // the peers' e = 0.6 and mu = 0.5 (K2 = K1 / e^2 is larger: dt safer)
+  if (v == Variant::kPeerMatched) {  // the peers' e = 0.6 and mu = 0.5 (K2 = K1 / e^2 is larger: see engine_for)
     m.restitution = 0.6;
     m.mu_d_pp = 0.5;
     m.mu_d_pw = 0.5;

@@ -341,10 +341,12 @@ void DemEngine::compute_chunk_rows() {
   if (chunks_ == 1) return;  // one chunk holds every row: no work estimate needed
   // Work of row i in units of one list entry out of range: its entries + 2 (per-particle overhead)
   // + kContactExtra per entry that was in contact at the last step (its history carried over) + kWall
-  // per wall contact of the last step. A contact costs ~15 entries out of range (profile of the
-  // 20,000-particle drum: ~45 ns against ~3 ns); counting entries alone (contacts and walls as 1 and
-  // 2) left the second of two chunks 28 % slower than the first in the 3,600-particle drum (3 %
-  // with these weights). Boundaries by cumulative work. wall_hist_prev_ is sorted by particle
+  // per wall contact of the last step. The weights are an estimate, not a fit: the one-thread profile
+  // of the 20,000-particle drum gives ~111 ns of pair forces per row for ~2.2 contacts and ~3.5 entries
+  // out of range, i.e. ~45 ns per contact if an entry out of range costs ~3 ns (assumed); a wall
+  // contact is given the same weight. Checked with chunk timers: counting entries alone (contacts and
+  // walls as 1 and 2) left the second of two chunks 28 % slower than the first in the 3,600-particle
+  // drum, these weights 3 %. Boundaries by cumulative work. wall_hist_prev_ is sorted by particle
   // (rebuild_neighbor_list re-sorts it).
   constexpr double kContactExtra = 14.0, kWall = 15.0;
   std::vector<double> work_before(n + 1, 0.0);  // cumulative work of rows < i

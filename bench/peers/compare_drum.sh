@@ -21,7 +21,8 @@ CONFIGS=${CONFIGS:-"vgdr-1t liggghts-1r lammps-1r vgdr-2t liggghts-2r"}  # order
 MPIRUN=${MPIRUN:-"mpirun --allow-run-as-root"}
 #
 # ---- vgdr: the one piece that depends on bench/bench_dem.cpp ---------------------------------------
-# bench_dem registers BM_Drum/<N>/<threads>/<cohesion 0|1> (real Bullet-BVH mesh walls) and
+# bench_dem registers BM_Drum/<N>/<threads>/<variant 0|1|2> (real Bullet-BVH mesh walls; 0 paper drum,
+# 1 cohesive, 2 peer-matched material) and
 # BM_DrumAnalytic/... (analytic cylinder); its counter "particle_steps/s" is the throughput.
 # VGDR_BENCH: the binary ("auto": newest of build*/bench/bench_dem, build*/bench_dem).
 # VGDR_FILTER: benchmark regex, {N} and {T} substituted (default: mesh walls, no cohesion, the
