@@ -216,8 +216,11 @@ TEST(HopperRun, FormerEscapeReproducerRunsToTheEndAndArches) {
   HopperRunResult r;
   ASSERT_NO_THROW(r = simulate_hopper(short_run));
   EXPECT_EQ(r.stats.regime, HopperRegime::no_flow);
-  EXPECT_LE(r.discharged_sideways, r.initial_particles);
   EXPECT_LT(r.stats.discharged_fraction, 0.05);
+  // The arch forms before any clump leaves: nothing is removed beside the vessel in this run.
+  EXPECT_EQ(r.discharged_sideways, 0u);
+  std::printf("former escape: N = %zu, discharged %.4f, sideways %zu\n", r.initial_particles,
+              r.stats.discharged_fraction, r.discharged_sideways);
 }
 
 fs::path write_scenario(const std::string& hopper_lines) {
