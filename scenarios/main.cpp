@@ -2,6 +2,7 @@
 // declares the flags and their help texts.
 #include <CLI/CLI.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -20,6 +21,15 @@
 #include "scenarios/version.h"
 
 namespace {
+// CLI11's PositiveNumber prints its range with DBL_MAX written out in full; this says it plainly.
+const CLI::Validator positive_number(
+    [](std::string& v) -> std::string {
+      double x = 0.0;
+      if (CLI::detail::lexical_cast(v, x) && x > 0.0 && std::isfinite(x)) return {};
+      return std::string("value ").append(v).append(" is not a number > 0");
+    },
+    "NUMBER > 0");
+
 void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
   cmd.add_option("--band", o.band, "pass band lo:hi in Hz (the GDR method uses 0.1:5)")->capture_default_str();
   cmd.add_option("--filter", o.filter,
@@ -89,8 +99,8 @@ int main(int argc, char** argv) {
                                   "write a demonstration recording with known content (avalanche sawtooth, "
                                   "20 Hz mode, drum wobble, 180 Hz vibration, noise)");
   demo->add_option("out", demo_out, "CSV file to write")->required();
-  demo->add_option("--rpm", demo_rpm, "drum speed")->check(CLI::PositiveNumber)->capture_default_str();
-  demo->add_option("--duration-s", demo_duration, "record length")->check(CLI::PositiveNumber)->capture_default_str();
+  demo->add_option("--rpm", demo_rpm, "drum speed")->check(positive_number)->capture_default_str();
+  demo->add_option("--duration-s", demo_duration, "record length")->check(positive_number)->capture_default_str();
   demo->add_option("--seed", demo_seed, "random seed")->capture_default_str();
 
   std::string check_file;
@@ -100,23 +110,28 @@ int main(int argc, char** argv) {
   std::string run_file, run_out;
   RunOptions run_opts;
   auto* run = app.add_subcommand("run", "run a scenario (default: the built-in default virtual GDR experiment)");
+  std::string resume_dir;
+  auto* resume_opt = run->add_option(
+      "--resume", resume_dir,
+      "continue the interrupted run whose results folder is DIR, from DIR.checkpoint/ (bit-identical), with the "
+      "scenario and options it was started with: refused if the scenario's settings changed since, and together "
+      "with a scenario file, --out, --rpm, --seed, --material, --kind or --set");
   run->add_option("scenario", run_file, "scenario file (TOML; default: scenarios/default.toml); see docs/scenario-reference.md")
-      ->check(CLI::ExistingFile);
-  run->add_option("--out", run_out, "results folder (default: results/<scenario name>)");
+      ->check(CLI::ExistingFile)->excludes(resume_opt);
+  run->add_option("--out", run_out, "results folder (default: results/<scenario name>)")->excludes(resume_opt);
   run->add_flag("--quiet", run_opts.quiet, "no progress line on stderr");
   ScenarioOverrides run_over;
-  run->add_option("--rpm", run_over.speed_rpm, "override run.speed_rpm");
-  run->add_option("--seed", run_over.seed, "override run.seed");
-  run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/");
-  run->add_option("--kind", run_over.kind, "override run.kind (gdr, empty_cylinder)");
+  run->add_option("--rpm", run_over.speed_rpm, "override run.speed_rpm")->excludes(resume_opt);
+  run->add_option("--seed", run_over.seed, "override run.seed")->excludes(resume_opt);
+  run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/")
+      ->excludes(resume_opt);
+  run->add_option("--kind", run_over.kind, "override run.kind (gdr, empty_cylinder)")->excludes(resume_opt);
   run->add_option("--set", run_over.set,
                   "override any scenario key: --set section.key=value (repeatable; value in TOML syntax, e.g. "
                   "--set rig.load_cell.stiffness_N_m=2.5e5; keys in docs/scenario-reference.md)")
-      ->take_all()->expected(1)->allow_extra_args(false);
-  std::string resume_dir;
-  run->add_option("--resume", resume_dir,
-                  "continue the interrupted run whose results folder is DIR, from DIR.checkpoint/ (bit-identical)");
-  run->add_option("--stop-at-s", run_opts.stop_at_s, "write a checkpoint at this simulated time and stop (exit 3)");
+      ->take_all()->expected(1)->allow_extra_args(false)->excludes(resume_opt);
+  run->add_option("--stop-at-s", run_opts.stop_at_s, "write a checkpoint at this simulated time and stop (exit 3)")
+      ->check(positive_number);
 
   std::string hop_file, hop_out;
   bool hop_quiet = false;
@@ -197,7 +212,7 @@ int main(int argc, char** argv) {
   sweep->add_option("scenario", sweep_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
   sweep->add_option("--rpm", sweep_opts.speeds_rpm, "drum speeds")->delimiter(',')->capture_default_str();
   sweep->add_option("--seeds", sweep_opts.seeds, "seeds per speed (scenario seed, +1, ...)")
-      ->check(CLI::PositiveNumber)->capture_default_str();
+      ->check(positive_number)->capture_default_str();
   sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
       ->delimiter(',');
   sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")->capture_default_str();
@@ -211,7 +226,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--stop-at-s", sweep_opts.stop_at_s,
                     "stop every unfinished run at this simulated time with a checkpoint (exit 3; continue with "
                     "--resume)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number);
 
   std::string bond_file, bond_out;
   BondSweepOptions bond_opts;
@@ -272,6 +287,8 @@ int main(int argc, char** argv) {
       if (run_file.empty()) run_file = default_scenario_file().string();
       run_file = std::filesystem::absolute(run_file).lexically_normal().string();
       Scenario sc = read_scenario_with_overrides(run_file, run_over);
+      const std::string values = scenario_values_text(sc);
+      if (run_opts.resume) check_resumed_scenario(resume_dir, run_file, values);
       auto& id = run_opts.checkpoint_identity;
       id["file"] = std::filesystem::absolute(run_file).string();
       if (run_over.speed_rpm) id["rpm"] = *run_over.speed_rpm;
@@ -279,6 +296,7 @@ int main(int argc, char** argv) {
       if (run_over.material) id["material"] = *run_over.material;
       if (run_over.kind) id["kind"] = *run_over.kind;
       if (!run_over.set.empty()) id["set"] = run_over.set;
+      id["scenario_values"] = values;
       if (run_out.empty()) {
         run_out = "results/" + std::filesystem::path(run_file).stem().string();
       }

@@ -1,6 +1,10 @@
 #include "scenarios/results_dir.h"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <chrono>
 #include <fstream>
@@ -64,7 +68,16 @@ fs::path partial_dir_for(const fs::path& final_dir) {
   return abs.parent_path() / name;
 }
 
-ResultsDir::ResultsDir(fs::path final_dir) : final_(std::move(final_dir)) {
+namespace {
+// "results/x/" -> "results/x" (the folder itself, not a path inside it), other paths unchanged.
+fs::path without_trailing_separator(fs::path p) {
+  p = p.lexically_normal();
+  if (!p.has_filename() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+  return p;
+}
+}  // namespace
+
+ResultsDir::ResultsDir(fs::path final_dir) : final_(without_trailing_separator(std::move(final_dir))) {
   check_final_dir(final_);
   staging_ = fs::absolute(final_).parent_path() / hidden_name(final_, "tmp");
   std::error_code ec;
@@ -72,7 +85,8 @@ ResultsDir::ResultsDir(fs::path final_dir) : final_(std::move(final_dir)) {
   check_writable(final_, staging_, ec);
 }
 
-ResultsDir::ResultsDir(fs::path final_dir, KeepPartial keep) : final_(std::move(final_dir)), keep_partial_(true) {
+ResultsDir::ResultsDir(fs::path final_dir, KeepPartial keep)
+    : final_(without_trailing_separator(std::move(final_dir))), keep_partial_(true) {
   check_final_dir(final_);
   staging_ = partial_dir_for(final_);
   const bool exists = fs::exists(staging_);
@@ -118,14 +132,36 @@ void ResultsDir::commit() {
   }
 }
 
+void sync_path(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error("cannot open '" + path.string() + "' to sync it: " + std::strerror(errno));
+  const int rc = ::fsync(fd);
+  const int err = errno;
+  ::close(fd);
+  if (rc != 0) throw std::runtime_error("cannot sync '" + path.string() + "' to disk: " + std::strerror(err));
+}
+
+void write_checked_file(const fs::path& file, const std::function<void(std::ostream&)>& write) {
+  {
+    std::ofstream out(file, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot create '" + file.string() + "'");
+    write(out);
+    out.close();  // flushes: a failure of the last buffer shows here
+    if (!out) throw std::runtime_error("write failed for '" + file.string() + "' (disk full?)");
+  }
+  sync_path(file);
+}
+
 void write_file_atomically(const fs::path& file, std::string_view contents) {
   const fs::path tmp = file.parent_path() / hidden_name(file, "tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
-    out.flush();
-    if (!out) throw std::runtime_error("write failed for '" + tmp.string() + "'");
+  try {
+    write_checked_file(tmp, [&](std::ostream& out) {
+      out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    });
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
   }
   fs::rename(tmp, file);
 }

@@ -2,6 +2,8 @@
 // into place only when complete, so a results folder is never half-written or half-overwritten.
 #pragma once
 #include <filesystem>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <string_view>
 
@@ -49,7 +51,17 @@ std::filesystem::path partial_dir_for(const std::filesystem::path& final_dir);
 // that a killed process left behind. Precondition: no process is still writing into `folder`.
 void remove_abandoned_temporaries(const std::filesystem::path& folder);
 
-// Writes `contents` to `file` atomically (temporary file in the same folder, then rename).
+// Writes `contents` to `file` atomically (temporary file in the same folder, synced to disk, then
+// rename).
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);
+
+// Creates `file`, lets `write` fill it, closes it and syncs it to disk; throws std::runtime_error
+// naming the file if it cannot be opened, if any write (including the final flush) failed, or if the
+// sync fails. For files that are renamed into place afterwards (checkpoints).
+void write_checked_file(const std::filesystem::path& file, const std::function<void(std::ostream&)>& write);
+
+// fsync(2) of a file or folder (a folder: its entries, e.g. after a rename). Throws
+// std::runtime_error naming the path on failure.
+void sync_path(const std::filesystem::path& path);
 
 }  // namespace vgdr::scenarios

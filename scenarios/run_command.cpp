@@ -9,8 +9,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <numbers>
 #include <optional>
+#include <sstream>
 #include <type_traits>
 
 #include "coupling/bed_metrics.h"
@@ -44,6 +46,29 @@ bool recover_checkpoint(const fs::path& out_dir) {
     fs::rename(old, dir);
   }
   return fs::exists(dir / "run.json");
+}
+
+void check_resumed_scenario(const fs::path& out_dir, const std::string& scenario_file, const std::string& values_now) {
+  std::ifstream in(checkpoint_folder(out_dir) / "run.json");
+  if (!in) throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(out_dir).string());
+  const json id = json::parse(in).value("scenario", json::object());
+  if (!id.contains("scenario_values")) {
+    std::cerr << "vgdr: warning: the checkpoint in " << checkpoint_folder(out_dir).string()
+              << " was written by an older vgdr that did not store the scenario's values; not checked\n";
+    return;
+  }
+  const std::string then = id["scenario_values"].get<std::string>();
+  if (then == values_now) return;
+  // The first line that differs names the key ("dotted.key = value").
+  std::istringstream a(then), b(values_now);
+  std::string la, lb;
+  while (std::getline(a, la) && std::getline(b, lb) && la == lb) {
+  }
+  std::string msg = "--resume: the scenario of the run in ";
+  msg.append(out_dir.string()).append(" has changed since it was started (scenario file ").append(scenario_file);
+  msg.append(" or a preset it reads): '").append(la).append("' then, '").append(lb).append("' now; ");
+  msg.append("restore the file(s), or start a new run (a resumed run must continue under the same settings)");
+  throw std::runtime_error(msg);
 }
 
 dsp::Recording recording_from_rig_samples(const std::vector<rig::RigSample>& samples, std::size_t first,
@@ -136,13 +161,11 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
 }
 
 template <class T>
-void write_pod_vector(const fs::path& file, const std::vector<T>& v) {
+void write_pod_vector(std::ostream& o, const std::vector<T>& v) {
   static_assert(std::is_trivially_copyable_v<T>);
-  std::ofstream o(file, std::ios::binary);
   const std::uint64_t n = v.size();
   o.write(reinterpret_cast<const char*>(&n), sizeof n);
   o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-  if (!o) throw std::runtime_error("cannot write checkpoint file " + file.string());
 }
 
 template <class T>
@@ -153,6 +176,36 @@ void read_pod_vector(const fs::path& file, std::vector<T>& v) {
   v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
   if (!in) throw std::runtime_error("truncated checkpoint file " + file.string());
+}
+
+// The motion of every wall as 18 numbers each (rotation column-major, translation, angular
+// velocity, velocity), for a checkpoint, and back.
+constexpr std::size_t kValuesPerMotion = 18;
+std::vector<double> wall_motion_values(const particles::WallSet& walls) {
+  std::vector<double> v;
+  for (std::uint32_t w = 0; w < walls.wall_count(); ++w) {
+    const particles::RigidMotion& m = walls.motion(w);
+    v.insert(v.end(), m.rotation.data(), m.rotation.data() + 9);
+    for (const Eigen::Vector3d* x : {&m.translation_m, &m.angular_velocity_rad_s, &m.velocity_m_s}) {
+      v.insert(v.end(), x->data(), x->data() + 3);
+    }
+  }
+  return v;
+}
+void set_wall_motion_values(particles::WallSet& walls, const std::vector<double>& v, const fs::path& file) {
+  if (v.size() != kValuesPerMotion * walls.wall_count()) {
+    throw std::runtime_error("checkpoint file " + file.string() + " holds " + std::to_string(v.size()) +
+                             " numbers, the drum's walls need " + std::to_string(kValuesPerMotion * walls.wall_count()));
+  }
+  for (std::uint32_t w = 0; w < walls.wall_count(); ++w) {
+    const double* p = v.data() + kValuesPerMotion * w;
+    particles::RigidMotion m;
+    m.rotation = Eigen::Map<const Eigen::Matrix3d>(p);
+    m.translation_m = Eigen::Map<const Eigen::Vector3d>(p + 9);
+    m.angular_velocity_rad_s = Eigen::Map<const Eigen::Vector3d>(p + 12);
+    m.velocity_m_s = Eigen::Map<const Eigen::Vector3d>(p + 15);
+    walls.set_motion(w, m);
+  }
 }
 
 // Formats seconds as "1h02m", "3m05s" or "12s".
@@ -260,15 +313,24 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   std::vector<coupling::TruthSample> truth;
   samples.reserve(static_cast<std::size_t>(total_s * fs_hz) + 16);
   truth.reserve(samples.capacity());
+  // VTK snapshots of a run that can be interrupted and resumed (checkpoints, --stop-at-s) go to
+  // "<out>.checkpoint-vtk", which outlives the process, and move into the results at the end; the
+  // snapshots a killed segment wrote after its last checkpoint are removed on resume and rewritten.
+  const bool resumable = options.resume || options.stop_at_s || sc.output.checkpoint_interval_s > 0.0;
+  const fs::path kept_vtk_dir = fs::path(ckpt_dir.string() + "-vtk");
   fs::path vtk_dir;
   if (sc.output.vtk_interval_s > 0.0) {
-    vtk_dir = out.path("vtk");
+    vtk_dir = resumable ? kept_vtk_dir : out.path("vtk");
+    if (resumable && !options.resume) fs::remove_all(kept_vtk_dir);  // left by an earlier, abandoned run
     fs::create_directories(vtk_dir);
   }
   const double chunk_s = std::max(sc.coupling.interval_s, std::min(0.05, total_s / 200.0));
   const std::uint64_t particle_count = p0.size();
-  double t = 0.0, next_vtk = 0.0, last_report = -1.0, dilation_sum = 0.0, peak_overlap = 0.0;
+  double t = 0.0, next_vtk = 0.0, last_report = -1.0, dilation_sum = 0.0;
   int vtk_index = 0, dilation_n = 0;
+  // The largest overlap of the run (not of the fill): the engine's running peak over every step,
+  // which the engine's checkpoint carries.
+  if (!options.resume) bed.engine().reset_peak_overlap();
   // Simulation wall time of the earlier segments of a resumed run, and the number of segments.
   double wall_before_s = 0.0, cpu_before_s = 0.0;  // and the CPU time of all threads
   int segments = 1;
@@ -281,13 +343,20 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     dilation_sum = ck["dilation_sum"].get<double>();
     dilation_n = ck["dilation_n"].get<int>();
     next_dilation = ck["next_dilation_s"].get<double>();
-    peak_overlap = ck["peak_overlap"].get<double>();
     next_checkpoint = ck["next_checkpoint_s"].get<double>();
     wall_before_s = ck.value("simulation_wall_time_s", 0.0);
     cpu_before_s = ck.value("simulation_cpu_time_s", 0.0);
     segments = ck.value("segments", 1) + 1;
     read_pod_vector(ckpt_dir / "samples.bin", samples);
     read_pod_vector(ckpt_dir / "truth.bin", truth);
+    if (!vtk_dir.empty()) remove_vtk_snapshots_from(vtk_dir, vtk_index);  // written after the checkpoint
+    // The wall poses of the last step (what a VTK snapshot at the checkpoint time shows; the next
+    // step sets them anew). Checkpoints of older builds have no walls.bin.
+    if (fs::exists(ckpt_dir / "walls.bin")) {
+      std::vector<double> motions;
+      read_pod_vector(ckpt_dir / "walls.bin", motions);
+      set_wall_motion_values(bed.walls(), motions, ckpt_dir / "walls.bin");
+    }
     if (!options.quiet) std::cerr << "vgdr: resuming at t = " << t << " s from " << ckpt_dir.string() << "\n";
   }
   // Progress: one line rewritten every 2 s on a terminal; a new line every minute into a log file
@@ -314,7 +383,6 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     j["dilation_sum"] = dilation_sum;
     j["dilation_n"] = dilation_n;
     j["next_dilation_s"] = next_dilation;
-    j["peak_overlap"] = peak_overlap;
     j["next_checkpoint_s"] = next_checkpoint;
     j["area_settled_m2"] = area_settled;
     j["initial_com_m"] = {com.x(), com.y(), com.z()};
@@ -327,43 +395,57 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     const fs::path tmp = fs::path(ckpt_dir.string() + ".tmp");
     fs::remove_all(tmp);
     fs::create_directories(tmp);
-    {
-      std::ofstream o(tmp / "engine.bin", std::ios::binary);
-      bed.engine().save(o);
-    }
-    {
-      std::ofstream o(tmp / "rig.txt");
-      rig_model.save(o);
-    }
-    write_pod_vector(tmp / "samples.bin", samples);
-    write_pod_vector(tmp / "truth.bin", truth);
-    std::ofstream(tmp / "run.json") << j.dump(2) << "\n";
+    // Every file is checked after it is closed and synced to disk before the renames, so a full disk
+    // or an I/O error stops the run with the previous checkpoint intact.
+    write_checked_file(tmp / "engine.bin", [&](std::ostream& o) { bed.engine().save(o); });
+    write_checked_file(tmp / "rig.txt", [&](std::ostream& o) { rig_model.save(o); });
+    write_checked_file(tmp / "samples.bin", [&](std::ostream& o) { write_pod_vector(o, samples); });
+    write_checked_file(tmp / "truth.bin", [&](std::ostream& o) { write_pod_vector(o, truth); });
+    write_checked_file(tmp / "walls.bin", [&](std::ostream& o) { write_pod_vector(o, wall_motion_values(bed.walls())); });
+    write_checked_file(tmp / "run.json", [&](std::ostream& o) { o << j.dump(2) << "\n"; });
+    sync_path(tmp);
+    if (!vtk_dir.empty() && resumable) sync_path(vtk_dir);  // the snapshots the checkpoint counts
     // Replace the previous checkpoint so that a kill at any moment leaves one complete checkpoint:
     // in ckpt_dir, or (between the two renames) in ckpt_dir.old, which recover_checkpoint() restores.
     const fs::path old = fs::path(ckpt_dir.string() + ".old");
     fs::remove_all(old);
     if (fs::exists(ckpt_dir)) fs::rename(ckpt_dir, old);
     fs::rename(tmp, ckpt_dir);
+    sync_path(fs::absolute(ckpt_dir).parent_path());
     fs::remove_all(old);
   };
+  // The passes of the loop below end at the earliest of: the next multiple of chunk_s (progress
+  // line), checkpoint, VTK snapshot, dilation snapshot, --stop-at-s and the end, all counted in whole
+  // coupling intervals from t = 0. Every sample is therefore taken at the same time whether the run
+  // is split (--stop-at-s, a kill and --resume) or not.
+  const auto interval_index = [dtc](double time_s) {  // first coupling-interval index at or after time_s
+    return static_cast<std::int64_t>(std::llround(coupling::ceil_to_coupling_interval_s(time_s, dtc) / dtc));
+  };
+  const std::int64_t chunk_n = std::max<std::int64_t>(1, std::llround(chunk_s / dtc));
+  const std::int64_t end_index = interval_index(total_s);
+  constexpr std::int64_t never = std::numeric_limits<std::int64_t>::max();
   while (t < total_s - 1e-12) {
-    if (options.stop_at_s && t >= *options.stop_at_s - 1e-12) {
+    const std::int64_t k = std::llround(t / dtc);
+    if (options.stop_at_s && k >= interval_index(*options.stop_at_s)) {
       write_checkpoint();
       std::printf("stopped at t = %g s; checkpoint in %s (continue with: vgdr run --resume %s)\n", t,
                   ckpt_dir.string().c_str(), out_dir.string().c_str());
       return 3;
     }
-    if (t >= next_checkpoint - 1e-12) {
+    if (k >= interval_index(next_checkpoint)) {
       write_checkpoint();
       next_checkpoint += sc.output.checkpoint_interval_s;
     }
-    if (!vtk_dir.empty() && t >= next_vtk - 1e-12) {
+    if (!vtk_dir.empty() && k >= interval_index(next_vtk)) {
       write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
       next_vtk += sc.output.vtk_interval_s;
     }
-    double t_next = std::min({total_s, t + chunk_s, next_checkpoint});
-    if (options.stop_at_s && *options.stop_at_s > t) t_next = std::min(t_next, *options.stop_at_s);
-    t_next = std::min(total_s, coupling::ceil_to_coupling_interval_s(t_next, dtc));
+    std::int64_t k_next = std::min({end_index, (k / chunk_n + 1) * chunk_n, interval_index(next_checkpoint),
+                                    interval_index(next_dilation)});
+    if (!vtk_dir.empty()) k_next = std::min(k_next, interval_index(next_vtk));
+    const std::int64_t k_stop = options.stop_at_s ? interval_index(*options.stop_at_s) : never;
+    if (k_stop > k) k_next = std::min(k_next, k_stop);
+    const double t_next = static_cast<double>(k_next) * dtc;
     cosim.advance_to(t_next, samples, truth);
     const double t_before = t;
     t = cosim.time_s();
@@ -371,8 +453,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
       throw std::logic_error("vgdr run: the coupled simulation did not advance at t = " + std::to_string(t) +
                              " s (target " + std::to_string(t_next) + " s)");
     }
-    peak_overlap = std::max(peak_overlap, bed.engine().contact_diagnostics().max_overlap_over_diameter);
-    if (t >= next_dilation) {  // the paper analyses snapshots every 0.3 s
+    if (std::llround(t / dtc) >= interval_index(next_dilation)) {  // the paper analyses snapshots every 0.3 s
       const auto& p = bed.engine().particles();
       dilation_sum += coupling::occupied_area_m2(p.x, p.z, mean_d) / area_settled - 1.0;
       ++dilation_n;
@@ -389,7 +470,11 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     }
   }
   if (!options.quiet && progress_on_tty) std::fprintf(stderr, "\n");
-  if (!vtk_dir.empty()) write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
+  if (!vtk_dir.empty()) {
+    write_vtk_snapshot(vtk_dir, vtk_index++, bed, t);
+    if (resumable) fs::rename(vtk_dir, out.path("vtk"));  // committed with the rest of the results
+  }
+  const double peak_overlap = bed.engine().peak_overlap_over_diameter();
   {
     // The bed at the end of the run, for the hopper's fill = "drum_bed" (scenarios/drum_bed.h);
     // inside the staging folder, so committed with the rest of the results.
@@ -538,7 +623,14 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
 }  // namespace
 
 int run_scenario(const Scenario& sc, const fs::path& out_dir, const RunOptions& options) {
-  if (sc.run.kind == "empty_cylinder") return run_empty_cylinder(sc, out_dir, options);
+  if (sc.run.kind == "empty_cylinder") {
+    if (options.stop_at_s || options.resume) {
+      throw std::invalid_argument(std::string(options.resume ? "--resume" : "--stop-at-s") +
+                                  ": an empty-cylinder run (run.kind = \"empty_cylinder\", " + sc.file +
+                                  ") has no checkpoints; it runs in seconds, run it whole");
+    }
+    return run_empty_cylinder(sc, out_dir, options);
+  }
   return run_gdr(sc, out_dir, options);
 }
 

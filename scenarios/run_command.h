@@ -17,7 +17,7 @@ struct RunOptions {
   // for splitting long runs). Checkpoints are also written every output.checkpoint_interval_s.
   bool resume = false;
   std::optional<double> stop_at_s;
-  nlohmann::json checkpoint_identity;  // scenario path and overrides, stored with the checkpoint
+  nlohmann::json checkpoint_identity;  // scenario path, overrides and values, stored with the checkpoint
 };
 
 // The checkpoint folder of a run: <out_dir>.checkpoint beside the results folder.
@@ -27,6 +27,13 @@ std::filesystem::path checkpoint_folder(const std::filesystem::path& out_dir);
 // checkpoint was being replaced can leave the previous one only as "<checkpoint folder>.old": it is
 // moved back into place first.
 bool recover_checkpoint(const std::filesystem::path& out_dir);
+
+// Refuses (std::runtime_error naming the scenario file, the first changed key, its value at the start
+// and now) to resume the run of `out_dir` when `values_now` (scenario_values_text of the scenario as
+// it reads now, with the run's overrides) differs from the values stored in its checkpoint. A
+// checkpoint of a vgdr older than this check stores none: a warning on stderr, no check.
+void check_resumed_scenario(const std::filesystem::path& out_dir, const std::string& scenario_file,
+                            const std::string& values_now);
 
 // Runs `scenario` and writes the results into `out_dir` atomically. Returns the exit code.
 int run_scenario(const Scenario& scenario, const std::filesystem::path& out_dir, const RunOptions& options);

@@ -335,6 +335,16 @@ Scenario read_scenario_tree(const std::filesystem::path& path, const std::vector
 }
 }  // namespace
 
+std::string scenario_values_text(const Scenario& s) {
+  std::vector<FieldDoc> fields;
+  Scenario copy = s;  // the documenting reader records each field's current value, changes nothing
+  TableReader reader(&fields, "");
+  bind_all(reader, copy);
+  std::string text;
+  for (const auto& f : fields) text.append(f.key).append(" = ").append(f.default_value).append("\n");
+  return text;
+}
+
 std::string scenario_reference_markdown() {
   std::vector<FieldDoc> docs;
   Scenario s = default_scenario();

@@ -79,6 +79,11 @@ Scenario read_scenario(const std::filesystem::path& file, const std::vector<std:
 // (presets are expanded before overrides apply; use --material).
 void apply_set_overrides(toml::value& root, const std::vector<std::string>& set_overrides);
 
+// Every key of `s` with its value, one "dotted.key = value" line each in reference order (numbers in
+// shortest round-trip form): what the scenario's settings are after presets and overrides, e.g. to
+// tell whether a resumed run would continue under other settings. Scenario::file is not included.
+std::string scenario_values_text(const Scenario& s);
+
 // The code defaults of every section (what an empty scenario file gives).
 Scenario default_scenario();
 

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -24,6 +26,8 @@ void write_vtk_snapshot(const fs::path& folder, int index, const particles::Bed&
     for (std::size_t i = 0; i < p.size(); ++i) out << p.radius[i] << '\n';
     out << "VECTORS velocity_m_s double\n";
     for (std::size_t i = 0; i < p.size(); ++i) out << p.vx[i] << ' ' << p.vy[i] << ' ' << p.vz[i] << '\n';
+    out.close();
+    if (!out) throw std::runtime_error("write failed for " + (folder / name).string() + " (disk full?)");
   }
   std::snprintf(name, sizeof name, "walls_%06d.vtk", index);
   {
@@ -52,7 +56,26 @@ void write_vtk_snapshot(const fs::path& folder, int index, const particles::Bed&
     for (std::uint32_t k = 0; k < w.wall_count(); ++k) {
       for (std::size_t t = 0; t < w.body_mesh(k).triangles.size(); ++t) out << k << '\n';
     }
+    out.close();
+    if (!out) throw std::runtime_error("write failed for " + (folder / name).string() + " (disk full?)");
   }
+}
+
+void remove_vtk_snapshots_from(const fs::path& folder, int first_index) {
+  if (!fs::exists(folder)) return;
+  std::vector<fs::path> stale;
+  for (const auto& e : fs::directory_iterator(folder)) {
+    const std::string name = e.path().filename().string();
+    int index = -1;
+    char tail = 0;
+    // particles_<6 digits>.vtk or walls_<6 digits>.vtk, nothing else
+    if ((std::sscanf(name.c_str(), "particles_%6d.vt%c", &index, &tail) == 2 ||
+         std::sscanf(name.c_str(), "walls_%6d.vt%c", &index, &tail) == 2) &&
+        tail == 'k' && name.size() == name.find('_') + 11 && index >= first_index) {
+      stale.push_back(e.path());
+    }
+  }
+  for (const auto& f : stale) fs::remove(f);
 }
 
 }  // namespace vgdr::scenarios

@@ -3,7 +3,10 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
+#include <regex>
 #include <sstream>
+#include <vector>
 
 #include "cli_test_util.h"
 #include "dsp/recording.h"
@@ -135,18 +138,119 @@ TEST(RunCli, MismatchedBedAndRigIsRefused) {
 namespace vgdr::testing {
 namespace {
 
+// summary.json without what may differ between a split and a whole run: the timings.
+nlohmann::json summary_without_timing(const fs::path& run) {
+  nlohmann::json s = read_json(run / "summary.json");
+  s.erase("timing");
+  return s;
+}
+
+// The VTK snapshots of a results folder: file name -> contents.
+std::map<std::string, std::string> vtk_files(const fs::path& run) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::directory_iterator(run / "vtk")) files[e.path().filename().string()] = read_text(e.path());
+  return files;
+}
+
 TEST(RunCli, CheckpointResumeIsBitIdenticalToAnUninterruptedRun) {
   TempDir tmp;
   const std::string scen = (std::filesystem::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml").string();
   ASSERT_EQ(run_vgdr("run " + scen + " --quiet --out " + (tmp / "whole").string()).exit_code, 0);
+  // Stops off the progress and dilation grid (0.61 s, 1.03 s) and one on a VTK snapshot time (0.5 s).
+  for (const std::string stop_s : {"0.61", "1.03"}) {
+    const std::string first = "run " + scen + " --quiet --out " + (tmp / ("split" + stop_s)).string();
+    const auto stop = run_vgdr(first + " --stop-at-s " + stop_s);
+    ASSERT_EQ(stop.exit_code, 3) << stop.output;
+  }
+  ASSERT_EQ(run_vgdr("run --quiet --resume " + (tmp / "split0.61").string() + " --stop-at-s 1.03").exit_code, 3);
   const auto stop = run_vgdr("run " + scen + " --quiet --out " + (tmp / "split").string() + " --stop-at-s 0.5");
   ASSERT_EQ(stop.exit_code, 3) << stop.output;
   EXPECT_TRUE(std::filesystem::exists(tmp / "split.checkpoint" / "engine.bin"));
   EXPECT_FALSE(std::filesystem::exists(tmp / "split")) << "an interrupted run leaves no results folder";
-  const auto resumed = run_vgdr("run --quiet --resume " + (tmp / "split").string());
-  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  EXPECT_EQ(read_text(tmp / "whole" / "record.csv"), read_text(tmp / "split" / "record.csv"));
-  EXPECT_FALSE(std::filesystem::exists(tmp / "split.checkpoint")) << "a completed run removes its checkpoint";
+  for (const std::string run : {"split", "split0.61", "split1.03"}) {
+    const auto resumed = run_vgdr("run --quiet --resume " + (tmp / run).string());
+    ASSERT_EQ(resumed.exit_code, 0) << run << ": " << resumed.output;
+    EXPECT_EQ(read_text(tmp / "whole" / "record.csv"), read_text(tmp / run / "record.csv")) << run;
+    EXPECT_EQ(summary_without_timing(tmp / "whole"), summary_without_timing(tmp / run)) << run;
+    const auto vtk = vtk_files(tmp / run);
+    EXPECT_EQ(vtk.size(), 8u) << run << ": particles and walls at t = 0, 0.5, 1.0 s and the end";
+    EXPECT_TRUE(vtk == vtk_files(tmp / "whole")) << run << ": the VTK snapshots differ from the whole run's";
+    EXPECT_FALSE(std::filesystem::exists(tmp / (run + ".checkpoint"))) << "a completed run removes its checkpoint";
+    EXPECT_FALSE(std::filesystem::exists(tmp / (run + ".checkpoint-vtk"))) << "its snapshots moved into the results";
+  }
+  EXPECT_EQ(read_json(tmp / "split0.61" / "summary.json")["timing"]["segments"].get<int>(), 3);
+}
+
+// A killed segment may have written snapshots after its last checkpoint; the resumed run removes and
+// rewrites them, so the results hold exactly the snapshots of an uninterrupted run.
+TEST(RunCli, ResumeReplacesTheSnapshotsWrittenAfterTheCheckpoint) {
+  TempDir tmp;
+  const std::string scen = (std::filesystem::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml").string();
+  ASSERT_EQ(run_vgdr("run " + scen + " --quiet --out " + (tmp / "whole").string()).exit_code, 0);
+  ASSERT_EQ(run_vgdr("run " + scen + " --quiet --out " + (tmp / "split").string() + " --stop-at-s 0.7").exit_code, 3);
+  ASSERT_TRUE(fs::exists(tmp / "split.checkpoint-vtk" / "particles_000001.vtk"));
+  write_text(tmp / "split.checkpoint-vtk" / "particles_000002.vtk", "written by a killed segment");
+  write_text(tmp / "split.checkpoint-vtk" / "walls_000002.vtk", "written by a killed segment");
+  ASSERT_EQ(run_vgdr("run --quiet --resume " + (tmp / "split").string()).exit_code, 0);
+  EXPECT_TRUE(vtk_files(tmp / "split") == vtk_files(tmp / "whole"));
+}
+
+// --resume continues the run under the settings it was started with, or not at all.
+TEST(RunCli, ResumeRefusesAChangedScenarioAndOverrides) {
+  TempDir tmp;
+  const std::string tiny = read_text(fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml");
+  write_text(tmp / "s.toml", tiny);
+  const std::string no_vtk = " --set output.vtk_interval_s=0";
+  ASSERT_EQ(run_vgdr("run " + (tmp / "s.toml").string() + no_vtk + " --quiet --out " + (tmp / "r").string() +
+                     " --stop-at-s 0.3").exit_code, 3);
+  const std::vector<std::string> extras = {" --rpm 10", " --seed 7", " --set run.seed=7",
+                                          " --out " + (tmp / "q").string(), " --material glass_beads",
+                                          " " + (tmp / "s.toml").string()};
+  for (const std::string& extra : extras) {
+    const auto r = run_vgdr("run --quiet --resume " + (tmp / "r").string() + extra);
+    EXPECT_NE(r.exit_code, 0) << extra;
+    EXPECT_NE(r.output.find("--resume"), std::string::npos) << extra << ": " << r.output;
+  }
+  const std::string changed = std::regex_replace(tiny, std::regex("speed_rpm = 15.0"), "speed_rpm = 10.0");
+  ASSERT_NE(changed, tiny);
+  write_text(tmp / "s.toml", changed);
+  const auto r = run_vgdr("run --quiet --resume " + (tmp / "r").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("has changed since it was started"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run.speed_rpm = 15"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run.speed_rpm = 10"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(tmp / "r.checkpoint" / "run.json")) << "the refusal keeps the checkpoint";
+  EXPECT_FALSE(fs::exists(tmp / "r"));
+  write_text(tmp / "s.toml", tiny);  // restored: the run continues
+  const auto ok = run_vgdr("run --quiet --resume " + (tmp / "r").string());
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+}
+
+TEST(RunCli, StopAndResumeAreRefusedForAnEmptyCylinderAndABadStopTime) {
+  TempDir tmp;
+  const std::string ec = (fs::path(VGDR_SOURCE_DIR) / "scenarios" / "empty_cylinder.toml").string();
+  const auto r = run_vgdr("run " + ec + " --quiet --stop-at-s 1 --out " + (tmp / "e").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("has no checkpoints"), std::string::npos) << r.output;
+  const auto neg = run_vgdr("run " + ec + " --quiet --stop-at-s -1 --out " + (tmp / "e").string());
+  EXPECT_NE(neg.exit_code, 0);
+  EXPECT_NE(neg.output.find("value -1 is not a number > 0"), std::string::npos) << neg.output;
+  EXPECT_FALSE(fs::exists(tmp / "e"));
+}
+
+// "--out DIR/" names the folder DIR, not a path inside it.
+TEST(RunCli, OutWithATrailingSlashWritesThatFolder) {
+  TempDir tmp;
+  const std::string ec = (fs::path(VGDR_SOURCE_DIR) / "scenarios" / "empty_cylinder.toml").string();
+  const auto r = run_vgdr("run " + ec + " --quiet --set run.record_duration_s=12 --out " + (tmp / "e").string() + "/");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(tmp / "e" / "summary.json"));
+  for (const auto& e : fs::directory_iterator(tmp / "e")) {
+    EXPECT_NE(e.path().filename().string().rfind(".", 0), 0u) << "staging folder left inside: " << e.path();
+  }
+  const auto again = run_vgdr("run " + ec + " --quiet --set run.record_duration_s=12 --out " + (tmp / "e").string() + "/");
+  ASSERT_EQ(again.exit_code, 0) << again.output;  // replaces the earlier results
+  EXPECT_TRUE(fs::exists(tmp / "e" / "summary.json"));
 }
 
 // A kill between the two renames that replace a checkpoint leaves the previous one as
