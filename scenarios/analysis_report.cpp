@@ -24,6 +24,7 @@ json peaks_json(const std::vector<dsp::Peak>& peaks) {
 }
 
 void append_number(std::string& line, double v) {
+  if (std::isnan(v)) return;  // an empty field: not measured
   char buf[32];
   auto r = std::to_chars(buf, buf + sizeof buf, v);
   line.append(buf, r.ptr);
@@ -246,7 +247,7 @@ std::string write_sd_vs_rpm_plot(const fs::path& folder, const std::string& stem
     for (const auto& sr : speeds) {
       s.x.push_back(sr.speed_rpm);
       s.y.push_back(plot_rsd ? sr.rsd_percent : sr.sd);
-      const double e = plot_rsd ? sr.rsd_spread_percent : sr.sd_spread;
+      const double e = (plot_rsd ? sr.rsd_spread_percent : sr.sd_spread).value_or(0.0);
       s.y_error.push_back(e);
       any_spread = any_spread || e > 0;
     }

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -27,21 +28,24 @@ void write_analysis_outputs(const std::filesystem::path& folder, const std::stri
 // The analysed signal before filtering: the load in N (or the density-normalised "volume" in m^3).
 std::vector<double> analysed_raw_signal(const dsp::Recording& recording, const dsp::AnalysisOptions& options);
 
+// One point of an SD-vs-rpm curve: the RSD and filtered-signal SD at one speed, mean over seeds.
 struct SpeedResult {
   double speed_rpm = 0.0;
-  double rsd_percent = 0.0;          // mean over seeds
-  double rsd_spread_percent = 0.0;   // SD over seeds (0 for one seed)
-  double sd = 0.0;                   // mean SD of the filtered signal, signal unit
-  double sd_spread = 0.0;
+  double rsd_percent = 0.0;                        // mean over seeds
+  std::optional<double> rsd_spread_percent;        // SD over seeds; empty for one seed (not measured)
+  double sd = 0.0;                                 // mean SD of the filtered signal, signal unit
+  std::optional<double> sd_spread;                 // SD over seeds, signal unit; empty for one seed
   std::string signal_unit;
 };
 
-// SD-vs-rpm plot (paper Fig. 8 style), one curve per material/label.
+// SD-vs-rpm plot (paper Fig. 8 style), one curve per material/label; error bars where a spread is
+// measured.
 std::string write_sd_vs_rpm_plot(const std::filesystem::path& folder, const std::string& stem,
                                  const std::vector<std::pair<std::string, std::vector<SpeedResult>>>& curves,
                                  bool plot_rsd);
 
-// Writes a CSV atomically-enough for inside a staging folder: header line + rows.
+// Writes a CSV atomically-enough for inside a staging folder: header line + rows. A NaN is written as an
+// empty field (a value not measured).
 void write_csv(const std::filesystem::path& file, const std::vector<std::string>& header,
                const std::vector<std::vector<double>>& columns);
 

@@ -62,6 +62,12 @@ int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, con
     if (!(K >= 0.0) || K > 1000.0)
       throw std::invalid_argument("--bond-numbers: " + number_text(K) + " is outside [0, 1000]");
   }
+  // Two runs sharing one folder would overwrite each other's results.
+  refuse_colliding_values("--bond-numbers", o.bond_numbers, k_tag);
+  if (o.jobs < 0) {
+    throw std::invalid_argument("--jobs " + std::to_string(o.jobs) +
+                                " is negative; give 0 (cores / 2) or the number of parallel runs");
+  }
   std::vector<ScenarioOverrides> overrides;
   for (double K : o.bond_numbers) {  // validate every run's scenario before any run starts
     ScenarioOverrides ov;

@@ -22,15 +22,18 @@ struct BondRegimeRule {
 std::string bond_regime(std::size_t avalanches, double mean_drop_deg, const BondRegimeRule& rule = {});
 
 struct BondSweepOptions {
-  std::vector<double> bond_numbers{0, 15, 30, 45, 60, 75, 90};  // material.bond_number values
+  // material.bond_number values (vgdr's K, 3 mm grains). Default: the K sweep of docs/validation.md,
+  // which spans the paper's three regimes at vgdr's scale (paper K 0..90 x 2/15 = 0..12, plus 15).
+  std::vector<double> bond_numbers{0, 3, 6, 9, 12, 15};
   std::vector<std::string> set;  // --set items passed to every run
-  int jobs = 0;                  // parallel runs; 0: cores / 2, at least 1
+  int jobs = 0;                  // parallel runs (>= 0); 0: cores / 2, at least 1
   bool quiet = false;
 };
 
 // Runs the sweep and writes bond_sweep.csv, bond_sweep.md, bond_sweep.json and the plots
 // sd_inertia_vs_K.png, rsd_vs_K.png into `out_dir` (atomically). Returns 0; throws on bad input
-// before any run starts, and std::runtime_error when a run fails.
+// (a K outside [0, 1000], a K given twice or two sharing the run folder tag "K%05.1f") before any run
+// starts or anything is written, and std::runtime_error when a run fails.
 int run_bond_sweep(const std::filesystem::path& scenario_file, const BondSweepOptions& options,
                    const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
 

@@ -157,7 +157,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
                            warnings);
     print_warnings(r.warnings, recordings[i].string());
     rsds.push_back({*rec.speed_rpm, r.rsd_percent});
-    curve.push_back({*rec.speed_rpm, r.rsd_percent, 0.0, r.sd, 0.0, r.signal_unit});
+    curve.push_back({*rec.speed_rpm, r.rsd_percent, std::nullopt, r.sd, std::nullopt, r.signal_unit});
     per_speed.push_back({{"file", recordings[i].string()}, {"speed_rpm", *rec.speed_rpm}, {"sd", r.sd},
                          {"signal_unit", r.signal_unit}, {"rsd_percent", r.rsd_percent},
                          {"rsd_reference", dsp::to_string(r.rsd_reference)}});

@@ -215,7 +215,8 @@ int main(int argc, char** argv) {
       ->check(positive_number)->capture_default_str();
   sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
       ->delimiter(',');
-  sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")->capture_default_str();
+  sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   sweep->add_option("--set", sweep_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
   sweep->add_option("--out", sweep_out, "results folder (default: results/sweep-<scenario name>)");
@@ -233,9 +234,12 @@ int main(int argc, char** argv) {
   auto* bond = app.add_subcommand("bond-sweep", "run a scenario at several Bond numbers K: avalanche regime, RSD, SD of "
                                                 "the moment of inertia vs K with its straight-line R^2 (paper Fig. 10)");
   bond->add_option("scenario", bond_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
-  bond->add_option("--bond-numbers", bond_opts.bond_numbers, "values of material.bond_number")
+  bond->add_option("--bond-numbers", bond_opts.bond_numbers,
+                   "values of material.bond_number (vgdr's K at 3 mm grains, = paper K x 2/15; the default is "
+                   "the K sweep of docs/validation.md)")
       ->delimiter(',')->capture_default_str();
-  bond->add_option("--jobs", bond_opts.jobs, "parallel runs (0: cores/2)")->capture_default_str();
+  bond->add_option("--jobs", bond_opts.jobs, "parallel runs (0: cores/2)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   bond->add_option("--set", bond_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
   bond->add_option("--out", bond_out, "results folder (default: results/bond-sweep-<scenario name>)");

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -87,19 +88,37 @@ struct Job {
   fs::path dir;
 };
 
-// Mean and sample standard deviation (0 for a single value) of a non-empty list.
-std::pair<double, double> mean_sd(const std::vector<double>& v) {
+// Mean and sample standard deviation of a non-empty list; no SD for a single value (not measured).
+std::pair<double, std::optional<double>> mean_sd(const std::vector<double>& v) {
   double mu = 0.0, var = 0.0;
   for (double x : v) mu += x;
   mu /= static_cast<double>(v.size());
+  if (v.size() < 2) return {mu, std::nullopt};
   for (double x : v) var += (x - mu) * (x - mu);
-  return {mu, v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0};
+  return {mu, std::sqrt(var / static_cast<double>(v.size() - 1))};
 }
 
-std::string rpm_tag(double rpm) {
-  char b[32];
-  std::snprintf(b, sizeof b, "rpm%04.1f", rpm);
-  return b;
+// An SD over seeds in sweep.json: null when not measured (one seed).
+json sd_json(const std::optional<double>& sd) { return sd ? json(*sd) : json(nullptr); }
+
+// Refuses repeated materials, and distinct ones that name the same runs ("" is the scenario's own).
+void refuse_colliding_materials(const std::vector<std::string>& materials, const std::string& own_name) {
+  auto run_name = [&](const std::string& m) { return m.empty() ? own_name : m; };
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (run_name(materials[j]) != run_name(materials[i])) continue;
+      if (materials[j] == materials[i]) {
+        throw std::invalid_argument("--materials " + materials[i] +
+                                    " is given more than once, so two runs would share one folder; give each "
+                                    "material once");
+      }
+      std::string msg = "--materials: \"";
+      msg.append(materials[j]).append("\" and \"").append(materials[i]);
+      msg.append("\" both name their runs ").append(run_name(materials[i]));
+      msg.append(" (\"\" is the scenario's own material), so two runs would share one folder; give each material once");
+      throw std::invalid_argument(msg);
+    }
+  }
 }
 
 // Runs `argv` as a child process with stdout/stderr to `log`; returns its exit status.
@@ -179,6 +198,32 @@ void check_or_store_request(const fs::path& file, const json& request, bool resu
 }
 }  // namespace
 
+std::string sweep_rpm_tag(double speed_rpm) {
+  char b[32];
+  std::snprintf(b, sizeof b, "rpm%04.1f", speed_rpm);
+  return b;
+}
+
+void refuse_colliding_values(const std::string& flag, const std::vector<double>& values, std::string (*tag)(double)) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (values[j] == values[i]) {
+        std::string msg = flag;
+        msg.append(" ").append(format_number(values[i]));
+        msg.append(" is given more than once, so two runs would share one folder; give each value once");
+        throw std::invalid_argument(msg);
+      }
+      const std::string t = tag(values[i]);
+      if (tag(values[j]) != t) continue;
+      std::string msg = flag;
+      msg.append(": ").append(format_number(values[j])).append(" and ").append(format_number(values[i]));
+      msg.append(" both give the run folder tag \"").append(t);
+      msg.append("\" (rounded to 0.1), so their runs would share one folder; give values at least 0.1 apart");
+      throw std::invalid_argument(msg);
+    }
+  }
+}
+
 std::vector<std::string> child_run_args(const fs::path& scenario_file, const fs::path& out_dir,
                                         const ScenarioOverrides& o, bool quiet) {
   std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", out_dir.string()};
@@ -235,7 +280,14 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   Scenario base = read_scenario(scenario_file, o.set);
   if (o.speeds_rpm.empty()) throw std::invalid_argument("--rpm: give at least one speed");
   if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
+  if (o.jobs < 0) {
+    throw std::invalid_argument("--jobs " + std::to_string(o.jobs) +
+                                " is negative; give 0 (cores / 2) or the number of parallel runs");
+  }
+  // Two runs sharing one folder would overwrite each other's checkpoint and results.
+  refuse_colliding_values("--rpm", o.speeds_rpm, sweep_rpm_tag);
   std::vector<std::string> materials = o.materials.empty() ? std::vector<std::string>{""} : o.materials;
+  refuse_colliding_materials(materials, base.material.name);
   for (const auto& m : materials) {  // validate every override before any run starts
     for (double rpm : o.speeds_rpm) {
       Scenario s = base;
@@ -256,7 +308,8 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     for (double rpm : o.speeds_rpm) {
       for (int k = 0; k < o.seeds; ++k) {
         Job j{m, rpm, base.run.seed + k, {}};
-        j.dir = out.path((m.empty() ? base.material.name : m) + "_" + rpm_tag(rpm) + "_seed" + std::to_string(j.seed));
+        j.dir = out.path((m.empty() ? base.material.name : m) + "_" + sweep_rpm_tag(rpm) + "_seed" +
+                         std::to_string(j.seed));
         jobs.push_back(j);
       }
     }
@@ -302,7 +355,8 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   json result;
   result["scenario"] = scenario_file.string();
   result["definition"] = "RSD [%] = 100 SD(band-passed load-cell signal) / bed weight; flow index = mean RSD over "
-                         "5, 10, 15, 20 rpm; spread = SD over seeds";
+                         "5, 10, 15, 20 rpm; spread = SD over seeds (null with one seed: not measured)";
+  result["seeds"] = o.seeds;
   std::vector<std::pair<std::string, std::vector<SpeedResult>>> curves;
   std::vector<std::vector<double>> csv_cols(6);
   double total_run_wall_s = 0.0;  // simulation wall time of every run, summed over their segments
@@ -334,30 +388,38 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
       const auto [s_mu, s_sd] = mean_sd(sd);
       curve.push_back({rpm, r_mu, r_sd, s_mu, s_sd, unit});
       result["materials"][name]["speeds"].push_back(
-          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", r_sd}, {"sd_mean", s_mu},
-           {"sd_sd", s_sd}, {"signal_unit", unit}, {"runs", rsd.size()}});
+          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", sd_json(r_sd)}, {"sd_mean", s_mu},
+           {"sd_sd", sd_json(s_sd)}, {"signal_unit", unit}, {"runs", rsd.size()}});
+      const double not_measured = std::numeric_limits<double>::quiet_NaN();  // an empty CSV field
       csv_cols[0].push_back(static_cast<double>(&m - materials.data()));
       csv_cols[1].push_back(rpm);
       csv_cols[2].push_back(r_mu);
-      csv_cols[3].push_back(r_sd);
+      csv_cols[3].push_back(r_sd.value_or(not_measured));
       csv_cols[4].push_back(s_mu);
-      csv_cols[5].push_back(s_sd);
+      csv_cols[5].push_back(s_sd.value_or(not_measured));
     }
     std::vector<double> fis;
+    std::string fi_error;
     for (const auto& [seed, list] : per_seed) {
       try {
         fis.push_back(dsp::flow_index(list).value);
-      } catch (const std::invalid_argument&) {
+      } catch (const std::invalid_argument& e) {
+        if (fi_error.empty()) fi_error = e.what();
       }
     }
     if (!fis.empty()) {
       const auto [mu, sd] = mean_sd(fis);
       result["materials"][name]["flow_index"] = mu;
-      result["materials"][name]["flow_index_sd"] = sd;
-      std::printf("%s: flow index %.4g +- %.2g (%zu seeds)\n", name.c_str(), mu, sd, fis.size());
+      result["materials"][name]["flow_index_sd"] = sd_json(sd);
+      result["materials"][name]["flow_index_seeds"] = fis.size();
+      if (sd) {
+        std::printf("%s: flow index %.4g +- %.2g (n = %zu seeds)\n", name.c_str(), mu, *sd, fis.size());
+      } else {
+        std::printf("%s: flow index %.4g, n = 1 (spread not measured)\n", name.c_str(), mu);
+      }
     } else {
       result["materials"][name]["flow_index"] = nullptr;
-      result["materials"][name]["flow_index_note"] = "needs runs at 5, 10, 15 and 20 rpm";
+      result["materials"][name]["flow_index_note"] = fi_error;
     }
     curves.push_back({name, curve});
   }

@@ -42,11 +42,19 @@ std::vector<std::string> child_run_args(const std::filesystem::path& scenario_fi
 // Parallel child runs for a --jobs value: `jobs` when > 0, else half the cores (at least 1).
 int parallel_runs(int jobs);
 
+// Refuses (std::invalid_argument naming `flag` and the values) a list in which a value is given twice or
+// two values give the same run folder tag `tag(value)`, so that two runs would share one folder.
+void refuse_colliding_values(const std::string& flag, const std::vector<double>& values,
+                             std::string (*tag)(double));
+
+// The run folder tag of a sweep speed: "rpm%04.1f" (0.1 rpm resolution), e.g. "rpm05.0".
+std::string sweep_rpm_tag(double speed_rpm);
+
 struct SweepOptions {
   std::vector<double> speeds_rpm{5, 10, 15, 20};
   int seeds = 1;                       // seeds scenario.seed, +1, ... per speed
   std::vector<std::string> materials;  // empty: the scenario's own material
-  int jobs = 0;                        // parallel runs; 0: cores / 2, at least 1
+  int jobs = 0;                        // parallel runs (>= 0); 0: cores / 2, at least 1
   std::vector<std::string> set;        // --set items passed to every run
   bool quiet = false;
   // Continue the interrupted sweep of the same request in "<out>.partial" (see run_sweep).
@@ -64,7 +72,8 @@ int run_vgdr_children(const std::filesystem::path& vgdr_executable, const std::v
                       const std::vector<std::filesystem::path>& logs, int parallel, bool quiet,
                       int* stopped = nullptr);
 
-// Runs the sweep. The runs live in the fixed staging folder ".<out name>.partial" beside `out_dir`,
+// Runs the sweep. Speeds that repeat or share a folder tag (sweep_rpm_tag) and repeated materials are
+// refused before anything is written. The runs live in the fixed staging folder ".<out name>.partial" beside `out_dir`,
 // which survives an interruption (Ctrl-C, a killed process, a power cut) and a failed run; the
 // request (scenario file and its text, speeds, seeds, materials, --set items) is stored there as
 // sweep_request.json. With `resume`, a request that differs from the stored one is refused (the
@@ -72,7 +81,9 @@ int run_vgdr_children(const std::filesystem::path& vgdr_executable, const std::v
 // continue from it bit-identically (`vgdr run --resume`), the others start again. Without
 // `resume`, an existing staging folder is refused. A lock file held by the sweep and its child runs
 // refuses a second sweep on the same folder while any of them is alive. Returns 0 when every run
-// finished and the results were committed, 3 when runs stopped at `stop_at_s`.
+// finished and the results were committed, 3 when runs stopped at `stop_at_s`. sweep.json gives per
+// speed the mean and SD over seeds, and per material the flow index with its SD over seeds; with one
+// seed the SDs are null (not measured), as are the SD columns of sweep.csv (empty fields).
 int run_sweep(const std::filesystem::path& scenario_file, const SweepOptions& options,
               const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
 
