@@ -29,6 +29,14 @@ const CLI::Validator positive_number(
       return std::string("value ").append(v).append(" is not a number > 0");
     },
     "NUMBER > 0");
+// The same for CLI11's NonNegativeNumber (a count such as --jobs).
+const CLI::Validator non_negative_number(
+    [](std::string& v) -> std::string {
+      double x = 0.0;
+      if (CLI::detail::lexical_cast(v, x) && x >= 0.0 && std::isfinite(x)) return {};
+      return std::string("value ").append(v).append(" is not a number >= 0");
+    },
+    "NUMBER >= 0");
 
 void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
   cmd.add_option("--band", o.band, "pass band lo:hi in Hz (the GDR method uses 0.1:5)")->capture_default_str();
@@ -190,7 +198,7 @@ int main(int argc, char** argv) {
   fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
   fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
   fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
-  fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)");
+  fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)")->check(non_negative_number);
   fstudy->add_option("--out", fs_out, "results folder (default: results/filter-study-<scenario name>)");
   fstudy->add_flag("--quiet", fs_opts.quiet, "no progress lines");
   fstudy->add_option("--set", fs_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
@@ -216,7 +224,7 @@ int main(int argc, char** argv) {
   sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
       ->delimiter(',');
   sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(non_negative_number)->capture_default_str();
   sweep->add_option("--set", sweep_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
   sweep->add_option("--out", sweep_out, "results folder (default: results/sweep-<scenario name>)");
@@ -239,7 +247,7 @@ int main(int argc, char** argv) {
                    "the K sweep of docs/validation.md)")
       ->delimiter(',')->capture_default_str();
   bond->add_option("--jobs", bond_opts.jobs, "parallel runs (0: cores/2)")
-      ->check(CLI::NonNegativeNumber)->capture_default_str();
+      ->check(non_negative_number)->capture_default_str();
   bond->add_option("--set", bond_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
   bond->add_option("--out", bond_out, "results folder (default: results/bond-sweep-<scenario name>)");
