@@ -5,23 +5,30 @@
 #include <string>
 
 #include "coupling/exchange.h"
+#include "coupling/format.h"
 
 namespace vgdr::coupling {
 
 void validate(const CouplingParams& p, double dem_timestep_s, double sample_rate_hz) {
+  using detail::fmt;
   const auto whole = [](double ratio) { return ratio >= 1.0 - 1e-9 && std::abs(ratio - std::round(ratio)) < 1e-6; };
+  std::string msg = "coupling.interval_s = ";
+  msg += fmt(p.interval_s);
   if (!(p.interval_s > 0.0) || !std::isfinite(p.interval_s)) {
-    throw std::invalid_argument("coupling.interval_s = " + std::to_string(p.interval_s) + " must be > 0");
+    msg += " s must be > 0";
+    throw std::invalid_argument(msg);
   }
   if (!whole(p.interval_s / dem_timestep_s)) {
-    throw std::invalid_argument("coupling.interval_s = " + std::to_string(p.interval_s) +
-                                " must be a whole number of DEM steps (dem.timestep_s = " +
-                                std::to_string(dem_timestep_s) + ")");
+    msg += " s must be a whole number of DEM steps (dem.timestep_s = ";
+    msg += fmt(dem_timestep_s);
+    msg += " s)";
+    throw std::invalid_argument(msg);
   }
   if (!whole((1.0 / sample_rate_hz) / p.interval_s) && !whole(p.interval_s * sample_rate_hz)) {
-    throw std::invalid_argument("coupling.interval_s = " + std::to_string(p.interval_s) +
-                                " must divide the sample interval 1/sample_rate_hz = " +
-                                std::to_string(1.0 / sample_rate_hz) + " s, or be a whole number of them");
+    msg += " s must divide the sample interval 1/sample_rate_hz = ";
+    msg += fmt(1.0 / sample_rate_hz, 6);
+    msg += " s, or be a whole number of them";
+    throw std::invalid_argument(msg);
   }
 }
 
@@ -38,6 +45,16 @@ CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_
   load_walls_.insert(load_walls_.end(), frame_walls_.begin(), frame_walls_.end());
   validate(params_, bed.engine().params().timestep_s, rig.params().adc.sample_rate_hz);
   if (!(axial_scale > 0.0)) throw std::invalid_argument("axial scale must be > 0");
+  for (const std::uint32_t w : load_walls_) {
+    if (w >= bed.walls().wall_count()) {
+      std::string msg = "CoSimulation: wall id ";
+      msg += std::to_string(w);
+      msg += " is not in the bed's wall set (";
+      msg += std::to_string(bed.walls().wall_count());
+      msg += " walls)";
+      throw std::invalid_argument(msg);
+    }
+  }
   steps_per_interval_ =
       static_cast<std::uint64_t>(std::llround(params_.interval_s / bed.engine().params().timestep_s));
   const auto& pv = rig.params().frame.pivot_position_m;
@@ -94,8 +111,8 @@ void CoSimulation::advance_to(double t_end_s, std::vector<rig::RigSample>& rig_o
     }
     // bed -> rig: the mean wall load over the interval, held while the rig integrates it.
     last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), load_walls_,
-                                          bed_->engine().accumulated_steps(), pivot_m_, pose.drum_centre_m,
-                                          axial_scale_, bed_->engine().total_mass_kg());
+                                          bed_->walls().wall_count(), bed_->engine().accumulated_steps(), pivot_m_,
+                                          pose.drum_centre_m, axial_scale_, bed_->engine().total_mass_kg());
     rig_->set_bed_load(last_load_);
     const std::size_t before = rig_out.size();
     rig_->advance_to(static_cast<double>(k + 1) * dtc, rig_out);

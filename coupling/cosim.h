@@ -17,8 +17,9 @@ namespace vgdr::coupling {
 
 struct CouplingParams {
   // Coupling interval dt_c [s]: a whole number of DEM steps, and either a divisor or a whole
-  // multiple of the sample interval 1/fs (larger intervals are for the convergence study). Default: the 2000 Hz sample interval (see docs/coupling.md for
-  // the convergence study that chose it).
+  // multiple of the sample interval 1/fs (larger intervals are for the convergence study).
+  // Default: the 2000 Hz sample interval (see docs/coupling.md for the convergence study that
+  // chose it).
   double interval_s = 5.0e-4;
 };
 // Throws std::invalid_argument naming coupling.interval_s when it is not a positive whole multiple
@@ -54,7 +55,9 @@ class CoSimulation {
   // `bed` and `rig` are borrowed and must outlive this object. `drum_walls` are the wall ids of the
   // bed that turn with the drum (the shell and, unless fixed, the end caps); `frame_walls` those fixed
   // to the frame (non-rotating end caps). The loads on both go to the rig. The pivot position comes
-  // from the rig; `axial_scale` = real drum length / simulated slice length.
+  // from the rig; `axial_scale` = real drum length / simulated slice length. Throws
+  // std::invalid_argument for a bad coupling interval (validate), axial_scale <= 0, or a wall id
+  // that is not in the bed's wall set.
   CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, std::vector<std::uint32_t> frame_walls,
                rig::RigModel& rig, const CouplingParams& params, double axial_scale);
 

@@ -5,7 +5,10 @@
 #include <stdexcept>
 #include <string>
 
+#include "coupling/format.h"
+
 namespace vgdr::coupling {
+using detail::fmt;
 
 particles::RigidMotion drum_wall_motion(const rig::DrumPose& pose, double elapsed_s) {
   particles::RigidMotion m;
@@ -28,11 +31,30 @@ particles::RigidMotion frame_wall_motion(const rig::DrumPose& pose, double elaps
 }
 
 rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
-                                      const std::vector<std::uint32_t>& drum_walls, std::uint64_t steps,
-                                      const Eigen::Vector3d& pivot_m, const Eigen::Vector3d& drum_centre_m,
-                                      double axial_scale, double bed_mass_kg) {
+                                      const std::vector<std::uint32_t>& drum_walls, std::size_t wall_count,
+                                      std::uint64_t steps, const Eigen::Vector3d& pivot_m,
+                                      const Eigen::Vector3d& drum_centre_m, double axial_scale,
+                                      double bed_mass_kg) {
+  if (accumulated.size() > wall_count) {
+    std::string msg = "bed_load_from_wall_loads: ";
+    msg += std::to_string(accumulated.size());
+    msg += " wall-load accumulators for a wall set of ";
+    msg += std::to_string(wall_count);
+    msg += " walls";
+    throw std::logic_error(msg);
+  }
   Eigen::Vector3d f = Eigen::Vector3d::Zero(), m0 = Eigen::Vector3d::Zero();
   for (const std::uint32_t w : drum_walls) {
+    if (w >= wall_count) {
+      std::string msg = "bed_load_from_wall_loads: wall id ";
+      msg += std::to_string(w);
+      msg += " is not in the bed's wall set (";
+      msg += std::to_string(wall_count);
+      msg += " walls)";
+      throw std::logic_error(msg);
+    }
+    // The engine sizes its accumulators up to the highest wall id that has had a contact: a wall
+    // beyond them has never been touched and carries no load.
     if (w < accumulated.size()) {
       f += accumulated[w].force_N;
       m0 += accumulated[w].moment_origin_N_m;
@@ -58,20 +80,36 @@ BedRigMatch match_bed_to_rig(double bed_radius_m, double bed_length_m, bool peri
     throw std::invalid_argument("bed drum radius and length must be > 0");
   }
   if (std::abs(bed_radius_m - m.rig_inner_radius_m) > radius_tolerance * m.rig_inner_radius_m) {
-    throw std::invalid_argument(
-        "the bed's drum (inner radius " + std::to_string(bed_radius_m) + " m) does not fit the rig's drum (inner "
-        "radius " + std::to_string(m.rig_inner_radius_m) + " m = rig.drum.outer_diameter_m/2 - "
-        "rig.drum.wall_thickness_m): choose a rig sized for this drum (e.g. the bench-scale rig preset) or a "
-        "bed drum of the rig's size");
+    std::string msg = "the bed's drum (inner radius ";
+    msg += fmt(bed_radius_m, 6);
+    msg += " m = drum.diameter_m/2) does not fit the rig's drum (inner radius ";
+    msg += fmt(m.rig_inner_radius_m, 6);
+    msg += " m = rig.drum.outer_diameter_m/2 - rig.drum.wall_thickness_m): choose a rig sized for this drum (e.g. "
+           "the bench-scale rig preset) or a bed drum of the rig's size";
+    throw std::invalid_argument(msg);
   }
   if (periodic_slice) {
+    // A slice stands for a part of the real drum: longer than the drum it would scale the wrench down.
+    if (bed_length_m > m.rig_inner_length_m * (1.0 + radius_tolerance)) {
+      std::string msg = "the bed's periodic slice (drum.length_m = ";
+      msg += fmt(bed_length_m);
+      msg += " m) is longer than the rig's drum (inner length ";
+      msg += fmt(m.rig_inner_length_m, 6);
+      msg += " m = rig.drum.depth_m - 2 rig.drum.end_plate_thickness_m): the axial scale would be ";
+      msg += fmt(m.rig_inner_length_m / bed_length_m, 6);
+      msg += " < 1; a slice may be at most the rig's inner length";
+      throw std::invalid_argument(msg);
+    }
     m.axial_scale = m.rig_inner_length_m / bed_length_m;
   } else {
     if (std::abs(bed_length_m - m.rig_inner_length_m) > radius_tolerance * m.rig_inner_length_m) {
-      throw std::invalid_argument(
-          "the bed's closed drum is " + std::to_string(bed_length_m) + " m long but the rig's drum is " +
-          std::to_string(m.rig_inner_length_m) + " m inside (rig.drum.depth_m - 2 end plates): only a periodic "
-          "slice (bed.periodic = true) may stand for a longer drum");
+      std::string msg = "the bed's closed drum is ";
+      msg += fmt(bed_length_m);
+      msg += " m long (drum.length_m) but the rig's drum is ";
+      msg += fmt(m.rig_inner_length_m, 6);
+      msg += " m inside (rig.drum.depth_m - 2 end plates): only a periodic slice (drum.periodic = true) may "
+             "stand for a longer drum";
+      throw std::invalid_argument(msg);
     }
     m.axial_scale = 1.0;
   }

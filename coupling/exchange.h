@@ -28,12 +28,16 @@ inline double moment_y(const Eigen::Vector3d& r, const Eigen::Vector3d& f) { ret
 // The rig's bed load from the engine's accumulated wall loads: the mean over `steps` of the sum over
 // `drum_walls` of force and moment about the world origin, converted to moments about the pivot
 // (at `pivot_m`) and about the drum axis (through `drum_centre_m`) by M_p = M_0 - p x F, and
-// multiplied by `axial_scale` (real drum length / simulated slice length). Preconditions:
-// steps > 0, axial_scale > 0.
+// multiplied by `axial_scale` (real drum length / simulated slice length). `wall_count` is the
+// number of walls in the bed's wall set: the engine sizes `accumulated` only up to the highest wall
+// id that has had a contact, so a wall id in [accumulated.size(), wall_count) carries no load.
+// Preconditions: steps > 0, axial_scale > 0. Throws std::logic_error (an invariant broken by the
+// caller, not a bad input) for a wall id >= wall_count or more accumulators than walls.
 rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
-                                      const std::vector<std::uint32_t>& drum_walls, std::uint64_t steps,
-                                      const Eigen::Vector3d& pivot_m, const Eigen::Vector3d& drum_centre_m,
-                                      double axial_scale, double bed_mass_kg);
+                                      const std::vector<std::uint32_t>& drum_walls, std::size_t wall_count,
+                                      std::uint64_t steps, const Eigen::Vector3d& pivot_m,
+                                      const Eigen::Vector3d& drum_centre_m, double axial_scale,
+                                      double bed_mass_kg);
 
 // How a simulated bed maps onto a rig: the scale that multiplies its wrench.
 struct BedRigMatch {
@@ -44,9 +48,10 @@ struct BedRigMatch {
 
 // Checks that a bed drum (inner radius and length; periodic slice or closed drum) fits the rig's
 // drum and returns the scale. Refuses (std::invalid_argument naming the mismatch) a bed whose
-// radius differs from the rig drum's inner radius by more than `radius_tolerance` (relative), or a
-// closed drum whose length differs from the rig drum's inner length: only a periodic slice may
-// stand for a longer drum.
+// radius differs from the rig drum's inner radius by more than `radius_tolerance` (relative), a
+// closed drum whose length differs from the rig drum's inner length by more than that, and a
+// periodic slice longer than the rig drum's inner length by more than that (its axial scale would
+// be below 1): only a periodic slice may stand for a longer drum.
 BedRigMatch match_bed_to_rig(double bed_radius_m, double bed_length_m, bool periodic_slice,
                              const rig::RigParams& rig, double radius_tolerance = 1e-3);
 

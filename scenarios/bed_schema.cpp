@@ -1,6 +1,7 @@
 #include "scenarios/bed_schema.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 namespace vgdr::scenarios {
@@ -49,9 +50,21 @@ void bind_drum(TableReader t, DrumSpec& d) {
   t.number("length_m", d.length_m, Range::positive(), "m", "inner length, or the slice length when periodic");
   t.boolean("periodic", d.periodic, "periodic axial slice without end walls, standing for the rig's full drum");
   t.choice("end_walls", d.end_walls, {"frictionless", "rotating", "fixed"},
-           "frictionless (the paper's DEM), rotating with the drum (with wall friction), or fixed to the frame");
+           "closed drum: frictionless (the paper's DEM), rotating with the drum (with wall friction), or fixed to "
+           "the frame; a periodic slice has no end walls and accepts only the default \"frictionless\"");
   t.number("max_chord_error_m", d.max_chord_error_m, Range::positive(), "m",
            "largest distance between the facets and the true cylinder (sets the tessellation)");
+  if (!t.documenting() && d.periodic && d.end_walls != "frictionless") {
+    // Friction end walls of a periodic slice would be silently dropped (it has none).
+    std::string msg = "value \"";
+    msg += d.end_walls;
+    msg += "\" conflicts with drum.periodic = true: a periodic slice has no end walls (allowed with "
+           "periodic = true: \"frictionless\", the default, which has no effect); set drum.periodic = false "
+           "for a closed drum with ";
+    msg += d.end_walls;
+    msg += " end walls, or remove drum.end_walls";
+    t.fail("end_walls", msg);
+  }
   t.finish();
 }
 
@@ -69,7 +82,13 @@ void bind_bed(TableReader t, BedSpec& b) {
             "false: fill and settle without cohesion and switch it on before rotation starts");
   t.number("settle_ke_per_particle_J", b.settle_ke_per_particle_J, Range::positive(), "J",
            "the bed counts as settled when its kinetic energy per particle falls below this");
-  t.number("max_settle_time_s", b.max_settle_time_s, Range::positive(), "s", "give up settling after this");
+  // The bed settles for at least particles::BedPreparationParams::min_settle_time_s, so giving up must come later.
+  const double min_settle_time_s = particles::BedPreparationParams{}.min_settle_time_s;
+  std::string settle_doc = "give up settling after this; the bed settles for at least ";
+  settle_doc += format_number(min_settle_time_s);
+  settle_doc += " s first";
+  t.number("max_settle_time_s", b.max_settle_time_s,
+           Range{min_settle_time_s, std::numeric_limits<double>::infinity(), false, true}, "s", settle_doc);
   t.finish();
 }
 
@@ -85,7 +104,8 @@ void bind_dem(TableReader t, DemSpec& d) {
 
 void bind_coupling(TableReader t, coupling::CouplingParams& c) {
   t.number("interval_s", c.interval_s, Range::positive(), "s",
-           "coupling interval: whole DEM steps, dividing the sample interval (docs/coupling.md)");
+           "coupling interval: a whole number of DEM steps that divides the sample interval 1/sample_rate_hz or "
+           "is a whole multiple of it (multiples: for the convergence study; docs/coupling.md)");
   t.finish();
 }
 
@@ -197,7 +217,7 @@ particles::BedPreparationParams bed_preparation_params(const BedSpec& b, const D
   p.seed = seed;
   p.cohesion_during_fill = b.cohesion_during_fill;
   p.settle_ke_per_particle_J = b.settle_ke_per_particle_J;
-  p.max_settle_time_s = std::max(b.max_settle_time_s, p.min_settle_time_s * 1.01);
+  p.max_settle_time_s = b.max_settle_time_s;  // > p.min_settle_time_s (bind_bed's range)
   return p;
 }
 

@@ -42,7 +42,8 @@ struct DrumSpec {
   double length_m = 0.01;            // inner length, or the slice length when periodic
   bool periodic = true;              // periodic axial slice (no end walls) standing for a longer drum
   std::string end_walls = "frictionless";  // "frictionless" (paper) | "rotating" (friction, turn with
-                                           // the drum) | "fixed" (friction, do not turn)
+                                           // the drum) | "fixed" (friction, do not turn); a periodic
+                                           // slice has none: bind_drum refuses "rotating"/"fixed" there
   double max_chord_error_m = 2e-6;   // tessellation sagitta bound
 };
 
@@ -56,7 +57,8 @@ struct BedSpec {
   double geometric_std = 1.2;
   bool cohesion_during_fill = false; // false: fill and settle without cohesion, switch on before rotation
   double settle_ke_per_particle_J = 1e-10;
-  double max_settle_time_s = 3.0;
+  double max_settle_time_s = 3.0;    // give up settling after this; bind_bed refuses values <=
+                                     // particles::BedPreparationParams::min_settle_time_s (0.05 s)
 };
 
 struct DemSpec {

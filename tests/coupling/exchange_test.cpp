@@ -30,7 +30,7 @@ TEST(Exchange, BedLoadMovesMomentsToPivotAndAxisAndScales) {
   acc[2].moment_origin_N_m = 4.0 * Eigen::Vector3d(0, 0.1, 0);
   const Eigen::Vector3d pivot(-0.15, 0, -0.14), centre(0.001, 0, 0.0);
   const double scale = 25.4;
-  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 2}, 4, pivot, centre, scale, 0.5);
+  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 2}, 3, 4, pivot, centre, scale, 0.5);
   const Eigen::Vector3d f(1, 0, -10);
   const double m0 = 0.5;
   EXPECT_NEAR(b.force_N.x(), scale * 1.0, 1e-12);
@@ -38,6 +38,26 @@ TEST(Exchange, BedLoadMovesMomentsToPivotAndAxisAndScales) {
   EXPECT_NEAR(b.moment_about_pivot_Nm, scale * (m0 - pivot.cross(f).y()), 1e-12);
   EXPECT_NEAR(b.torque_about_drum_axis_Nm, scale * (m0 - centre.cross(f).y()), 1e-12);
   EXPECT_NEAR(b.bed_mass_kg, scale * 0.5, 1e-12);
+}
+
+// The engine sizes its accumulators only up to the highest wall id that has had a contact: a wall
+// of the set beyond them (never touched) carries no load; a wall id outside the set is a broken
+// invariant of the caller.
+TEST(Exchange, BedLoadCountsUntouchedWallsAsZeroAndRefusesIdsOutsideTheWallSet) {
+  std::vector<particles::WallLoad> acc(1);
+  acc[0].force_N = Eigen::Vector3d(0, 0, -3);
+  const Eigen::Vector3d pivot(-0.15, 0, -0.14), centre(0, 0, 0);
+  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 1, 2}, 3, 1, pivot, centre, 1.0, 0.1);
+  EXPECT_EQ(b.force_N, Eigen::Vector3d(0, 0, -3));
+  try {
+    bed_load_from_wall_loads(acc, {0, 3}, 3, 1, pivot, centre, 1.0, 0.1);
+    FAIL() << "expected a std::logic_error";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("wall id 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("3 walls"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(bed_load_from_wall_loads(std::vector<particles::WallLoad>(4), {0}, 3, 1, pivot, centre, 1.0, 0.1),
+               std::logic_error);
 }
 
 TEST(Exchange, DrumWallMotionExtrapolatesAtConstantRates) {
@@ -81,6 +101,20 @@ TEST(Exchange, BedMustFitTheRig) {
   EXPECT_NEAR(m.axial_scale, l_in / 0.01, 1e-12);
   // A closed drum of exactly the rig's size: no scaling.
   EXPECT_NEAR(match_bed_to_rig(r_in, l_in, false, rig).axial_scale, 1.0, 0.0);
+  // A periodic slice as long as the rig's drum (within the tolerance): scale 1 (to rounding).
+  EXPECT_NEAR(match_bed_to_rig(r_in, l_in * (1.0 + 0.5e-3), true, rig).axial_scale, 1.0, 1e-3);
+  // A periodic slice longer than the rig's drum would scale the wrench down: refused, naming both
+  // lengths and the scale it would have.
+  try {
+    match_bed_to_rig(r_in, 0.3, true, rig);
+    FAIL() << "expected a refusal";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("longer than the rig's drum"), std::string::npos) << m;
+    EXPECT_NE(m.find("drum.length_m = 0.3 m"), std::string::npos) << m;
+    EXPECT_NE(m.find("inner length 0.2413 m"), std::string::npos) << m;  // 10 in. - 2 x 1/4 in.
+    EXPECT_NE(m.find("would be 0.804333 < 1"), std::string::npos) << m;
+  }
 }
 
 TEST(Exchange, CouplingIntervalMustBeWholeDemStepsAndMatchTheSampleGrid) {
@@ -94,6 +128,21 @@ TEST(Exchange, CouplingIntervalMustBeWholeDemStepsAndMatchTheSampleGrid) {
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("coupling.interval_s"), std::string::npos);
+  }
+  // Numbers are printed in full (not std::to_string's six decimals: 1.25e-5 -> "0.000013").
+  try {
+    validate(CouplingParams{1.25e-5}, 1e-5, 2000.0);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("coupling.interval_s = 1.25e-05 s"), std::string::npos) << m;
+    EXPECT_NE(m.find("dem.timestep_s = 1e-05 s"), std::string::npos) << m;
+  }
+  try {
+    validate(CouplingParams{3e-4}, 1e-5, 2000.0);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("1/sample_rate_hz = 0.0005 s"), std::string::npos) << e.what();
   }
 }
 

@@ -132,6 +132,16 @@ TEST(RunCli, MismatchedBedAndRigIsRefused) {
   EXPECT_NE(r.output.find("does not fit"), std::string::npos) << r.output;
 }
 
+TEST(RunCli, PeriodicSliceLongerThanTheRigsDrumIsRefused) {
+  // A 2 cm slice of the bench-scale rig's 1 cm drum would scale the bed's wrench by 0.5.
+  TempDir tmp;
+  write_text(tmp / "bad.toml", "[run]\nkind = \"gdr\"\n[rig]\npreset = \"bench_scale\"\n[drum]\ndiameter_m = 0.09\n"
+                               "length_m = 0.02\nperiodic = true\n");
+  const auto r = run_vgdr("check " + (tmp / "bad.toml").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("longer than the rig's drum"), std::string::npos) << r.output;
+}
+
 }  // namespace
 }  // namespace vgdr::testing
 

@@ -113,6 +113,52 @@ TEST(ScenarioFile, StiffnessAloneReplacesTheDefaultTargetFrequency) {
   EXPECT_FALSE(s.rig.load_cell.target_mode_frequency_hz.has_value());
 }
 
+TEST(ScenarioFile, FrictionEndWallsOfAPeriodicSliceAreRefused) {
+  // A periodic slice has no end walls: "rotating" or "fixed" would be ignored, so they are refused,
+  // naming both keys and the value.
+  for (const std::string v : {"rotating", "fixed"}) {
+    std::string toml = "[drum]\nperiodic = true\nend_walls = \"";
+    toml += v;
+    toml += "\"\n";
+    const auto m = error_of(toml);
+    EXPECT_NE(m.find("s.toml:3"), std::string::npos) << m;
+    EXPECT_NE(m.find("drum.end_walls"), std::string::npos) << m;
+    EXPECT_NE(m.find("drum.periodic = true"), std::string::npos) << m;
+    EXPECT_NE(m.find("\"" + v + "\""), std::string::npos) << m;
+  }
+  // The default periodic slice with the default (or an explicit) "frictionless", and a closed drum
+  // with friction end walls, stay valid.
+  EXPECT_EQ(error_of("[drum]\nperiodic = true\n"), "");
+  EXPECT_EQ(error_of("[drum]\nperiodic = true\nend_walls = \"frictionless\"\n"), "");
+  EXPECT_EQ(error_of("[rig]\npreset = \"bench_scale\"\n[drum]\ndiameter_m = 0.09\nlength_m = 0.01\n"
+                     "periodic = false\nend_walls = \"fixed\"\n"),
+            "");
+}
+
+TEST(ScenarioFile, PeriodicSliceLongerThanTheRigsDrumIsRefused) {
+  // The bench-scale rig's drum is 1 cm long inside: a 2 cm slice would give an axial scale of 0.5.
+  const auto m = error_of("[rig]\npreset = \"bench_scale\"\n[drum]\ndiameter_m = 0.09\nlength_m = 0.02\n");
+  EXPECT_NE(m.find("s.toml:3"), std::string::npos) << m;
+  EXPECT_NE(m.find("longer than the rig's drum"), std::string::npos) << m;
+  EXPECT_NE(m.find("drum.length_m = 0.02 m"), std::string::npos) << m;
+  EXPECT_NE(m.find("inner length 0.01 m"), std::string::npos) << m;
+  EXPECT_NE(m.find("would be 0.5 < 1"), std::string::npos) << m;
+  EXPECT_EQ(error_of("[rig]\npreset = \"bench_scale\"\n[drum]\ndiameter_m = 0.09\nlength_m = 0.01\n"), "");
+}
+
+TEST(ScenarioFile, MaxSettleTimeBelowTheMinimumSettleTimeIsRefused) {
+  // The bed settles for at least 0.05 s; a give-up time at or below it is refused (it used to be
+  // raised silently to 0.0505 s).
+  for (const char* v : {"0.01", "0.05"}) {
+    const auto m = error_of(std::string("[bed]\nmax_settle_time_s = ") + v + "\n");
+    EXPECT_NE(m.find("s.toml:2"), std::string::npos) << m;
+    EXPECT_NE(m.find("bed.max_settle_time_s"), std::string::npos) << m;
+    EXPECT_NE(m.find(std::string("value ") + v), std::string::npos) << m;
+    EXPECT_NE(m.find("(0.05, inf)"), std::string::npos) << m;
+  }
+  EXPECT_EQ(error_of("[bed]\nmax_settle_time_s = 0.06\n"), "");
+}
+
 TEST(ScenarioReference, DocsMatchTheCode) {
   const fs::path doc = fs::path(VGDR_SOURCE_DIR) / "docs" / "scenario-reference.md";
   std::ifstream in(doc);
