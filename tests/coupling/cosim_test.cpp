@@ -2,7 +2,12 @@
 // balance of frame, counterweight and bed; the exchange is consistent in both directions.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
 
 #include "coupling/cosim.h"
 #include "coupling/exchange.h"
@@ -50,9 +55,15 @@ struct CoupledRun {
   double bed_mass_kg = 0.0;
 };
 
-CoupledRun run_coupled(bool rotating, double duration_s, double interval_s, double bond_number) {
+// `rig_tolerance_factor` multiplies the rig integrator's tolerances (1: the defaults).
+CoupledRun run_coupled(bool rotating, double duration_s, double interval_s, double bond_number,
+                       double rig_tolerance_factor = 1.0) {
   particles::Bed bed = small_bed(3, bond_number);
   rig::RigParams r = quiet_bench_rig();
+  r.integrator.rtol *= rig_tolerance_factor;
+  r.integrator.atol *= rig_tolerance_factor;
+  r.integrator.drive_rtol *= rig_tolerance_factor;
+  r.integrator.drive_atol *= rig_tolerance_factor;
   r.drive.enabled = rotating;
   r.drive.speed_rpm = 15.0;
   const double mass = bed.engine().total_mass_kg();
@@ -95,22 +106,49 @@ TEST(CoSimulation, BedAtRestReadsTheStaticMomentBalance) {
   EXPECT_NEAR(wall, weight, 2e-3 * std::abs(weight));
 }
 
+// Mean motor current over samples [from, end) of the same quiet rig turning with no bed at all.
+double mean_current_without_bed_A(double duration_s, std::size_t from) {
+  rig::RigParams r = quiet_bench_rig();
+  r.drive.speed_rpm = 15.0;
+  rig::RigModel model(r, 7);
+  std::vector<rig::RigSample> samples;
+  model.advance_to(duration_s, samples);
+  double current = 0.0;
+  for (std::size_t i = from; i < samples.size(); ++i) current += samples[i].motor_current_A;
+  return current / static_cast<double>(samples.size() - from);
+}
+
 TEST(CoSimulation, RotatingBedLoadsTheDriveAndKeepsTheMeanBalance) {
   const CoupledRun run = run_coupled(true, 0.4, 5e-4, 20.0);
   ASSERT_EQ(run.samples.size(), 800u);
-  // The drum turns: the bed's friction torque about the drum axis opposes the drive (sign of -omega).
-  double torque = 0.0, weight_moment = 0.0, wall_moment = 0.0;
+  double torque = 0.0, weight_moment = 0.0, wall_moment = 0.0, current = 0.0;
   for (std::size_t i = 400; i < run.truth.size(); ++i) {
-    torque += run.truth[i].wall_torque_about_drum_axis_Nm;
-    weight_moment += run.truth[i].weight_moment_about_pivot_Nm;
-    wall_moment += run.truth[i].wall_moment_about_pivot_Nm;
+    torque += run.truth[i].wall_torque_about_drum_axis_Nm / 400.0;
+    weight_moment += run.truth[i].weight_moment_about_pivot_Nm / 400.0;
+    wall_moment += run.truth[i].wall_moment_about_pivot_Nm / 400.0;
+    current += run.samples[i].motor_current_A / 400.0;
   }
-  EXPECT_GT(run.samples.back().drum_omega_rad_s, 1.0);
-  EXPECT_NE(torque, 0.0);
+  const double omega = run.samples.back().drum_omega_rad_s;
+  EXPECT_GT(omega, 1.0);
+  // The lifted bed's torque about the drum axis opposes the drum's rotation. Convention (rig/rig_model.cpp):
+  // BedLoad::torque_about_drum_axis_Nm adds to the drum's equation of motion about +y, and
+  // drum_omega_rad_s is its rate about +y, so opposing means torque * omega < 0. Its size is that of
+  // the bed's weight on a lever of a fraction of the radius (>= 2 % of m g R).
+  const double scale = run.bed_mass_kg * 9.81 * 0.045;
+  EXPECT_LT(torque * omega, 0.0) << "mean bed torque " << torque << " N m at omega " << omega << " rad/s";
+  EXPECT_GT(std::abs(torque), 0.02 * scale) << torque;
+  // The drive carries it: the mean motor current is higher than the same rig's with no bed, by about
+  // the bed torque brought to the motor (|T| / (k_t n)).
+  const double empty_current = mean_current_without_bed_A(0.4, 400);
+  const rig::RigParams r = quiet_bench_rig();
+  const double expected_excess = std::abs(torque) / (r.drive.motor.torque_constant_Nm_A * r.drive.gear_ratio);
+  std::printf("mean motor current: with bed %.6e A, without %.6e A, excess %.3e A (|T|/(k n) = %.3e A)\n", current,
+              empty_current, current - empty_current, expected_excess);
+  EXPECT_GT(current, empty_current);
+  EXPECT_NEAR(current - empty_current, expected_excess, 0.2 * expected_excess);
   // Averaged over 0.2 s, the wall moment is the weight moment (inertial terms average out) within
   // 2 % of the bed weight times the drum radius.
-  const double scale = run.bed_mass_kg * 9.81 * 0.045;
-  EXPECT_NEAR(wall_moment / 400.0, weight_moment / 400.0, 0.02 * scale);
+  EXPECT_NEAR(wall_moment, weight_moment, 0.02 * scale);
 }
 
 }  // namespace
@@ -138,6 +176,81 @@ TEST(CoSimulation, LoadCellRecordConvergesAsTheCouplingIntervalShrinks) {
   }
   EXPECT_LT(errors[1], errors[0]);
   EXPECT_LT(errors[2], errors[1]);
+}
+
+// The study behind docs/figures/coupling-convergence/ (disabled: run by hand, see docs/coupling.md):
+// the same bed and rig as above over the same 0.15 s, coupling intervals 5 ms ... 0.1 ms against a
+// reference coupled every DEM step (20 us), plus the sensitivity floor: a run with the reference's
+// interval whose rig integrator tolerances are 1000 x tighter (a perturbation that is not a coupling
+// error at all). Writes convergence.dat there: block 0, one row per interval (RMS and largest
+// load_true_N difference over the record, RMS over its first third, CPU time of the run); block 1,
+// the floor run's row. convergence.gp in the same folder turns it into convergence.png.
+struct RecordDifference {
+  double rms_N = 0.0;
+  double max_N = 0.0;
+  double rms_first_third_N = 0.0;
+};
+
+RecordDifference record_difference(const CoupledRun& a, const CoupledRun& b) {
+  RecordDifference out;
+  double se = 0.0, se_first = 0.0;
+  const std::size_t n = a.samples.size(), first = n / 3;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = a.samples[i].load_true_N - b.samples[i].load_true_N;
+    se += d * d;
+    if (i < first) se_first += d * d;
+    out.max_N = std::max(out.max_N, std::abs(d));
+  }
+  out.rms_N = std::sqrt(se / static_cast<double>(n));
+  out.rms_first_third_N = std::sqrt(se_first / static_cast<double>(first));
+  return out;
+}
+
+TEST(CoSimulation, DISABLED_CouplingIntervalStudyWritesTheFigureData) {
+  const double duration = 0.15, reference_interval_s = 2e-5;
+  double total_cpu_s = 0.0;
+  const auto timed = [&](double dtc, double tolerance_factor, double& cpu_s) {
+    const std::clock_t c0 = std::clock();
+    CoupledRun r = run_coupled(true, duration, dtc, 20.0, tolerance_factor);
+    cpu_s = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    total_cpu_s += cpu_s;
+    return r;
+  };
+  double ref_cpu_s = 0.0;
+  const CoupledRun ref = timed(reference_interval_s, 1.0, ref_cpu_s);
+  const std::filesystem::path dir =
+      std::filesystem::path(VGDR_SOURCE_DIR) / "docs" / "figures" / "coupling-convergence";
+  std::filesystem::create_directories(dir);
+  std::ofstream out(dir / "convergence.dat");
+  ASSERT_TRUE(out) << dir;
+  out << "# Coupling-interval convergence of the load-cell record (tests/coupling/cosim_test.cpp,\n"
+         "# CoSimulation.DISABLED_CouplingIntervalStudyWritesTheFigureData): rotating cohesive bed\n"
+         "# (~300 x 4 mm, K = 20, 15 rpm, 9 cm x 1 cm drum, noise off), 0.15 s = "
+      << ref.samples.size() << " samples at 2000 Hz,\n"
+      << "# load_true_N against a reference coupled every DEM step (dt_c = " << reference_interval_s
+      << " s, CPU " << ref_cpu_s << " s).\n"
+      << "# block 0: interval_s  rms_difference_N  max_difference_N  rms_first_third_N  cpu_s\n";
+  for (double dtc : {5e-3, 3e-3, 2e-3, 1e-3, 5e-4, 1e-4}) {
+    double cpu_s = 0.0;
+    const CoupledRun r = timed(dtc, 1.0, cpu_s);
+    ASSERT_EQ(r.samples.size(), ref.samples.size());
+    const RecordDifference d = record_difference(r, ref);
+    out << dtc << ' ' << d.rms_N << ' ' << d.max_N << ' ' << d.rms_first_third_N << ' ' << cpu_s << '\n';
+    std::printf("coupling interval %.1e s: RMS %.3e N, max %.3e N, RMS first third %.3e N (CPU %.2f s)\n", dtc,
+                d.rms_N, d.max_N, d.rms_first_third_N, cpu_s);
+  }
+  double floor_cpu_s = 0.0;
+  const CoupledRun tight = timed(reference_interval_s, 1e-3, floor_cpu_s);
+  const RecordDifference f = record_difference(tight, ref);
+  out << "\n\n# block 1: sensitivity floor: the reference interval with 1000 x tighter rig integrator tolerances\n"
+      << "# interval_s  rms_difference_N  max_difference_N  rms_first_third_N  cpu_s\n"
+      << reference_interval_s << ' ' << f.rms_N << ' ' << f.max_N << ' ' << f.rms_first_third_N << ' '
+      << floor_cpu_s << '\n';
+  std::printf("sensitivity floor (tolerances x 1e-3): RMS %.3e N, max %.3e N, RMS first third %.3e N\n", f.rms_N,
+              f.max_N, f.rms_first_third_N);
+  out << "# study CPU time " << total_cpu_s << " s (8 runs)\n";
+  std::printf("study CPU time %.1f s; wrote %s\n", total_cpu_s, (dir / "convergence.dat").string().c_str());
+  EXPECT_TRUE(out.good());
 }
 
 }  // namespace
