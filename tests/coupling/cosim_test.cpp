@@ -87,6 +87,21 @@ TEST(CouplingGrid, TimesSnapUpToWholeIntervalsAndMultiplesStay) {
   EXPECT_NEAR(ceil_to_coupling_interval_s(0.3001, 1e-2), 0.31, 1e-12);
 }
 
+TEST(CoSimulation, RefusesWallIdsOutsideTheBedsWallSet) {
+  particles::Bed bed = small_bed(3, 0.0);
+  const rig::RigParams r = quiet_bench_rig();
+  rig::RigModel model(r, 7, rig::static_bed_load(r, bed.engine().total_mass_kg(), bed.engine().center_of_mass_m()));
+  ASSERT_EQ(bed.walls().wall_count(), 3u);  // mantle and two end caps
+  try {
+    CoSimulation cosim(bed, {0, 1, 2}, {7}, model, CouplingParams{5e-4}, 1.0);
+    FAIL() << "a frame wall id outside the wall set was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("wall id 7 is not in the bed's wall set (3 walls)"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(CoSimulation(bed, {0, 3}, {}, model, CouplingParams{5e-4}, 1.0), std::invalid_argument);
+}
+
 TEST(CoSimulation, BedAtRestReadsTheStaticMomentBalance) {
   const CoupledRun run = run_coupled(false, 0.1, 5e-4, 0.0);
   ASSERT_EQ(run.samples.size(), 200u);

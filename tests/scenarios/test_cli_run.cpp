@@ -4,7 +4,6 @@
 #include <cmath>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -221,8 +220,10 @@ TEST(RunCli, ResumeRefusesAChangedScenarioAndOverrides) {
     EXPECT_NE(r.exit_code, 0) << extra;
     EXPECT_NE(r.output.find("--resume"), std::string::npos) << extra << ": " << r.output;
   }
-  const std::string changed = std::regex_replace(tiny, std::regex("speed_rpm = 15.0"), "speed_rpm = 10.0");
-  ASSERT_NE(changed, tiny);
+  std::string changed = tiny;
+  const auto at = changed.find("speed_rpm = 15.0");
+  ASSERT_NE(at, std::string::npos);
+  changed.replace(at, std::string("speed_rpm = 15.0").size(), "speed_rpm = 10.0");
   write_text(tmp / "s.toml", changed);
   const auto r = run_vgdr("run --quiet --resume " + (tmp / "r").string());
   EXPECT_NE(r.exit_code, 0);
