@@ -326,7 +326,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   const double chunk_s = std::max(sc.coupling.interval_s, std::min(0.05, total_s / 200.0));
   const std::uint64_t particle_count = p0.size();
-  double t = 0.0, next_vtk = 0.0, last_report = -1.0, dilation_sum = 0.0;
+  double t = 0.0, next_vtk = 0.0, last_report = -1.0, t_last_report = 0.0, dilation_sum = 0.0;
   int vtk_index = 0, dilation_n = 0;
   // The largest overlap of the run (not of the fill): the engine's running peak over every step,
   // which the engine's checkpoint carries.
@@ -461,11 +461,16 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     }
     const double wall = segment_wall_s();
     if (!options.quiet && (wall - last_report > progress_every_s || t >= total_s - 1e-12)) {
+      // Rates over the time since the previous line (the first line: since the segment started), so
+      // that a pause (SIGSTOP, a busy machine) does not distort the ETA for the rest of the run.
+      const double since_wall_s = last_report < 0.0 ? wall : wall - last_report;
+      const double since_sim_s = t - (last_report < 0.0 ? t_segment_start : t_last_report);
       last_report = wall;
-      const double steps = (t - t_segment_start) / sc.dem.timestep_s;  // of this segment
-      const double eta_s = wall / (t - t_segment_start) * (total_s - t);
+      t_last_report = t;
+      const double steps_per_s = since_sim_s / sc.dem.timestep_s / since_wall_s;
+      const double eta_s = since_wall_s / since_sim_s * (total_s - t);
       std::fprintf(stderr, progress_format, t, total_s, t < conditioning_s ? "conditioning" : "recording",
-                   steps / wall, steps * static_cast<double>(particle_count) / wall, eta_text(eta_s).c_str());
+                   steps_per_s, steps_per_s * static_cast<double>(particle_count), eta_text(eta_s).c_str());
       std::fflush(stderr);
     }
   }

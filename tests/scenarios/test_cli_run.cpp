@@ -249,6 +249,23 @@ TEST(RunCli, StopAndResumeAreRefusedForAnEmptyCylinderAndABadStopTime) {
   EXPECT_FALSE(fs::exists(tmp / "e"));
 }
 
+// Without --quiet the run reports simulated time, rates and an ETA on stderr (into a file: a line a
+// minute and the last one at the end).
+TEST(RunCli, ProgressLineGivesSimulatedTimeRatesAndEta) {
+  TempDir tmp;
+  const std::string scen = (fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml").string();
+  const auto r = run_vgdr("run " + scen + " --set output.vtk_interval_s=0 --out " + (tmp / "p").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto line = r.output.find("vgdr: t = 1.40 / 1.40 s (recording)");
+  ASSERT_NE(line, std::string::npos) << r.output;
+  const std::string last = r.output.substr(line, r.output.find('\n', line) - line);
+  EXPECT_NE(last.find(" steps/s "), std::string::npos) << last;
+  EXPECT_NE(last.find(" particle-steps/s "), std::string::npos) << last;
+  EXPECT_NE(last.find("ETA 0s"), std::string::npos) << last;
+  const auto quiet = run_vgdr("run " + scen + " --quiet --set output.vtk_interval_s=0 --out " + (tmp / "q").string());
+  EXPECT_EQ(quiet.output.find("vgdr: t = "), std::string::npos) << quiet.output;
+}
+
 // "--out DIR/" names the folder DIR, not a path inside it.
 TEST(RunCli, OutWithATrailingSlashWritesThatFolder) {
   TempDir tmp;
