@@ -21,22 +21,21 @@
 #include "scenarios/version.h"
 
 namespace {
-// CLI11's PositiveNumber prints its range with DBL_MAX written out in full; this says it plainly.
-const CLI::Validator positive_number(
-    [](std::string& v) -> std::string {
-      double x = 0.0;
-      if (CLI::detail::lexical_cast(v, x) && x > 0.0 && std::isfinite(x)) return {};
-      return std::string("value ").append(v).append(" is not a number > 0");
-    },
-    "NUMBER > 0");
-// The same for CLI11's NonNegativeNumber (a count such as --jobs).
-const CLI::Validator non_negative_number(
-    [](std::string& v) -> std::string {
-      double x = 0.0;
-      if (CLI::detail::lexical_cast(v, x) && x >= 0.0 && std::isfinite(x)) return {};
-      return std::string("value ").append(v).append(" is not a number >= 0");
-    },
-    "NUMBER >= 0");
+// CLI11's PositiveNumber / NonNegativeNumber print their range with DBL_MAX written out in full;
+// these say it plainly: "value -1 is not a number > 0".
+CLI::Validator finite_number_at_least(double min, bool inclusive) {
+  std::string bound = inclusive ? ">= " : "> ";
+  bound.append(std::to_string(static_cast<int>(min)));
+  return CLI::Validator(
+      [min, inclusive, bound](std::string& v) -> std::string {
+        double x = 0.0;
+        if (CLI::detail::lexical_cast(v, x) && std::isfinite(x) && (inclusive ? x >= min : x > min)) return {};
+        return std::string("value ").append(v).append(" is not a number ").append(bound);
+      },
+      std::string("NUMBER ").append(bound));
+}
+const CLI::Validator positive_number = finite_number_at_least(0.0, false);
+const CLI::Validator non_negative_number = finite_number_at_least(0.0, true);
 
 void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
   cmd.add_option("--band", o.band, "pass band lo:hi in Hz (the GDR method uses 0.1:5)")->capture_default_str();
