@@ -43,6 +43,10 @@ rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& ac
     msg += " walls";
     throw std::logic_error(msg);
   }
+  if (steps == 0) {
+    // A mean over no steps has no value: returning zero would hand the rig a bed that weighs nothing.
+    throw std::logic_error("bed_load_from_wall_loads: the wall loads were accumulated over 0 steps");
+  }
   Eigen::Vector3d f = Eigen::Vector3d::Zero(), m0 = Eigen::Vector3d::Zero();
   for (const std::uint32_t w : drum_walls) {
     if (w >= wall_count) {
@@ -60,7 +64,7 @@ rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& ac
       m0 += accumulated[w].moment_origin_N_m;
     }
   }
-  const double inv = steps > 0 ? 1.0 / static_cast<double>(steps) : 0.0;
+  const double inv = 1.0 / static_cast<double>(steps);
   f *= inv;
   m0 *= inv;
   rig::BedLoad load;

@@ -32,7 +32,7 @@ inline double moment_y(const Eigen::Vector3d& r, const Eigen::Vector3d& f) { ret
 // number of walls in the bed's wall set: the engine sizes `accumulated` only up to the highest wall
 // id that has had a contact, so a wall id in [accumulated.size(), wall_count) carries no load.
 // Preconditions: steps > 0, axial_scale > 0. Throws std::logic_error (an invariant broken by the
-// caller, not a bad input) for a wall id >= wall_count or more accumulators than walls.
+// caller, not a bad input) for steps == 0, a wall id >= wall_count or more accumulators than walls.
 rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
                                       const std::vector<std::uint32_t>& drum_walls, std::size_t wall_count,
                                       std::uint64_t steps, const Eigen::Vector3d& pivot_m,

@@ -18,8 +18,12 @@
 namespace vgdr::coupling {
 namespace {
 
-// A bench-scale rig around the 9 cm x 1 cm drum, every noise source off.
-rig::RigParams quiet_bench_rig() {
+// The default rig's frame, counterweight, load cell and drive (the full-size GDR's, not the lighter
+// bench-scale preset of scenarios/rigs/bench_scale.toml, which the coupling library cannot read)
+// around a 9 cm x 1 cm drum shell, every noise source off. The tests below compare the coupled run
+// with this same rig's own static balance and bed-free drive, so the heavier frame only makes the
+// bed a smaller share of the reading; their tolerances are set on the bed's share, not the total.
+rig::RigParams quiet_rig_around_small_drum() {
   rig::RigParams r;
   r.drum.outer_diameter_m = 0.096;
   r.drum.wall_thickness_m = 0.003;
@@ -59,7 +63,7 @@ struct CoupledRun {
 CoupledRun run_coupled(bool rotating, double duration_s, double interval_s, double bond_number,
                        double rig_tolerance_factor = 1.0) {
   particles::Bed bed = small_bed(3, bond_number);
-  rig::RigParams r = quiet_bench_rig();
+  rig::RigParams r = quiet_rig_around_small_drum();
   r.integrator.rtol *= rig_tolerance_factor;
   r.integrator.atol *= rig_tolerance_factor;
   r.integrator.drive_rtol *= rig_tolerance_factor;
@@ -89,7 +93,7 @@ TEST(CouplingGrid, TimesSnapUpToWholeIntervalsAndMultiplesStay) {
 
 TEST(CoSimulation, RefusesWallIdsOutsideTheBedsWallSet) {
   particles::Bed bed = small_bed(3, 0.0);
-  const rig::RigParams r = quiet_bench_rig();
+  const rig::RigParams r = quiet_rig_around_small_drum();
   rig::RigModel model(r, 7, rig::static_bed_load(r, bed.engine().total_mass_kg(), bed.engine().center_of_mass_m()));
   ASSERT_EQ(bed.walls().wall_count(), 3u);  // mantle and two end caps
   try {
@@ -123,7 +127,7 @@ TEST(CoSimulation, BedAtRestReadsTheStaticMomentBalance) {
 
 // Mean motor current over samples [from, end) of the same quiet rig turning with no bed at all.
 double mean_current_without_bed_A(double duration_s, std::size_t from) {
-  rig::RigParams r = quiet_bench_rig();
+  rig::RigParams r = quiet_rig_around_small_drum();
   r.drive.speed_rpm = 15.0;
   rig::RigModel model(r, 7);
   std::vector<rig::RigSample> samples;
@@ -155,7 +159,7 @@ TEST(CoSimulation, RotatingBedLoadsTheDriveAndKeepsTheMeanBalance) {
   // The drive carries it: the mean motor current is higher than the same rig's with no bed, by about
   // the bed torque brought to the motor (|T| / (k_t n)).
   const double empty_current = mean_current_without_bed_A(0.4, 400);
-  const rig::RigParams r = quiet_bench_rig();
+  const rig::RigParams r = quiet_rig_around_small_drum();
   const double expected_excess = std::abs(torque) / (r.drive.motor.torque_constant_Nm_A * r.drive.gear_ratio);
   std::printf("mean motor current: with bed %.6e A, without %.6e A, excess %.3e A (|T|/(k n) = %.3e A)\n", current,
               empty_current, current - empty_current, expected_excess);

@@ -60,6 +60,19 @@ TEST(Exchange, BedLoadCountsUntouchedWallsAsZeroAndRefusesIdsOutsideTheWallSet) 
                std::logic_error);
 }
 
+// The load is a mean over the interval's steps: over no steps it has no value (returning zero would
+// hand the rig a weightless bed), so zero steps is a broken invariant of the caller.
+TEST(Exchange, BedLoadRefusesAMeanOverZeroSteps) {
+  std::vector<particles::WallLoad> acc(1);
+  acc[0].force_N = Eigen::Vector3d(0, 0, -3);
+  try {
+    bed_load_from_wall_loads(acc, {0}, 1, 0, Eigen::Vector3d(-0.15, 0, -0.14), Eigen::Vector3d::Zero(), 1.0, 0.1);
+    FAIL() << "expected a std::logic_error";
+  } catch (const std::logic_error& e) {
+    EXPECT_NE(std::string(e.what()).find("0 steps"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Exchange, DrumWallMotionExtrapolatesAtConstantRates) {
   rig::DrumPose pose;
   pose.frame_angle_rad = 1e-4;
