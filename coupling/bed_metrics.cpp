@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <numbers>
 #include <vector>
@@ -58,6 +59,20 @@ TruthStatistics truth_statistics(std::span<const double> com_x_m, std::span<cons
   t.avalanche_mean_drop_deg = st.mean_amplitude;
   t.avalanche_rate_hz = st.rate_hz;
   return t;
+}
+
+double kinetic_energy_over_solid_body(std::span<const double> kinetic_energy_J,
+                                      std::span<const double> moment_of_inertia_kg_m2,
+                                      std::span<const double> drum_omega_rad_s) {
+  if (kinetic_energy_J.empty() || kinetic_energy_J.size() != moment_of_inertia_kg_m2.size() ||
+      kinetic_energy_J.size() != drum_omega_rad_s.size())
+    throw std::invalid_argument("kinetic_energy_over_solid_body: the channels must be non-empty and of equal length");
+  double ke = 0.0, rigid = 0.0;
+  for (std::size_t i = 0; i < kinetic_energy_J.size(); ++i) {
+    ke += kinetic_energy_J[i];
+    rigid += 0.5 * moment_of_inertia_kg_m2[i] * drum_omega_rad_s[i] * drum_omega_rad_s[i];
+  }
+  return rigid > 0.0 ? ke / rigid : std::numeric_limits<double>::quiet_NaN();
 }
 
 }  // namespace vgdr::coupling

@@ -553,6 +553,21 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                       {"avalanche_drop_deg", coupling::TruthStatisticsOptions{}.avalanche_drop_deg},
                       {"avalanche_definition", "a drop of the bed's centre-of-mass angle about the drum axis by at "
                                                "least avalanche_drop_deg (coupling/bed_metrics.h)"}};
+  // Warnings about the run itself: written to summary.json and to stderr.
+  std::vector<std::string> run_warnings;
+  // Wall slip: a bed carried by the wall has at least the kinetic energy of rigid rotation with the drum.
+  const double ke_ratio = coupling::kinetic_energy_over_solid_body(
+      column(tr, &TS::kinetic_energy_J), column(tr, &TS::moment_of_inertia_kg_m2), column(tr, &TS::drum_omega_rad_s));
+  summary["truth"]["kinetic_energy_over_solid_body"] = std::isfinite(ke_ratio) ? json(ke_ratio) : json(nullptr);
+  if (std::isfinite(ke_ratio) && ke_ratio < 1.0) {
+    char ratio_text[32];
+    std::snprintf(ratio_text, sizeof ratio_text, "%.3g", ke_ratio);
+    std::string w = "the bed's mean kinetic energy is ";
+    w.append(ratio_text)
+        .append(" x that of rigid rotation with the drum (< 1): the bed slips on the drum wall, and the load-cell "
+                "signal shows that slip rather than avalanches (docs/validation.md, \"Wall slip\")");
+    run_warnings.push_back(w);
+  }
   // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
   const double dilation_percent = dilation_n > 0 ? 100.0 * dilation_sum / dilation_n : 0.0;
   summary["bed"] = {{"particles", particle_count},
@@ -579,10 +594,11 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                        {"dem_steps", static_cast<double>(bed.engine().step_count())},
                        {"particle_steps_per_s", total_s / sc.dem.timestep_s * particle_count / sim_wall_s}};
   if (peak_overlap > 0.01) {
-    summary["warnings"].push_back("maximum overlap reached " + std::to_string(100 * peak_overlap) +
-                                  " % of the diameter: consider a stiffer K1");
+    run_warnings.push_back("maximum overlap reached " + std::to_string(100 * peak_overlap) +
+                           " % of the diameter: consider a stiffer K1");
   }
-  if (saturated > 0) summary["warnings"].push_back(std::to_string(saturated) + " load-cell samples saturated");
+  if (saturated > 0) run_warnings.push_back(std::to_string(saturated) + " load-cell samples saturated");
+  for (const auto& w : run_warnings) summary["warnings"].push_back(w);
   std::vector<std::string> warnings;
   write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings);
 
@@ -613,6 +629,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     std::error_code ec;
     fs::remove_all(ckpt_dir, ec);  // the run is complete: its checkpoint is no longer needed
   }
+  for (const auto& w : run_warnings) std::cerr << "vgdr: warning: " << w << '\n';
   for (const auto& w : result.warnings) std::cerr << "vgdr: warning: " << w << '\n';
   for (const auto& w : warnings) std::cerr << "vgdr: warning: " << w << '\n';
   std::printf("%s at %g rpm: %zu particles, RSD %.4g %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches in the signal, "

@@ -203,5 +203,29 @@ TEST(BedMetrics, TruthStatisticsCountAvalanchesAsComAngleDrops) {
   EXPECT_THROW(truth_statistics(x, z, std::vector<double>(3), fs), std::invalid_argument);
 }
 
+// Two point masses about the drum axis (y), their kinetic energy from their velocities: turning rigidly
+// with the drum the ratio is 1; with the outer one held still (a bed slipping on the wall) it is the
+// inner one's share of I; with the outer one moving faster than the wall (a flowing layer) it is > 1.
+TEST(BedMetrics, KineticEnergyOverSolidBodyIsOneForARigidBedAndBelowOneWhenItLagsTheWall) {
+  const double m1 = 0.2, r1 = 0.03, m2 = 0.1, r2 = 0.08;  // kg, m
+  const double inertia = m1 * r1 * r1 + m2 * r2 * r2;
+  const auto ratio_with_speeds = [&](double omega, double v1, double v2) {
+    std::vector<double> ke, I, w;
+    for (int k = 0; k < 50; ++k) {
+      const double om = omega * (1.0 + 0.05 * std::sin(0.3 * k));  // drum speed ripple
+      ke.push_back(0.5 * m1 * (v1 * om * r1) * (v1 * om * r1) + 0.5 * m2 * (v2 * om * r2) * (v2 * om * r2));
+      I.push_back(inertia);
+      w.push_back(om);
+    }
+    return kinetic_energy_over_solid_body(ke, I, w);
+  };
+  EXPECT_NEAR(ratio_with_speeds(1.047, 1.0, 1.0), 1.0, 1e-12);
+  EXPECT_NEAR(ratio_with_speeds(1.047, 1.0, 0.0), m1 * r1 * r1 / inertia, 1e-12);
+  EXPECT_GT(ratio_with_speeds(1.047, 1.0, 1.5), 1.0);
+  EXPECT_TRUE(std::isnan(ratio_with_speeds(0.0, 1.0, 1.0)));
+  EXPECT_THROW(kinetic_energy_over_solid_body(std::vector<double>(2), std::vector<double>(3), std::vector<double>(2)),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vgdr::coupling

@@ -115,5 +115,29 @@ TEST(ValidationShort, RsdRisesWithSpeed) {
   EXPECT_GT(rsd(20), 1.3 * rsd(5)) << "5 rpm: " << rsd(5) << " %, 20 rpm: " << rsd(20) << " %";
 }
 
+// Wall slip (docs/validation.md, "Wall slip"): a bed on a frictionless drum wall is not carried up:
+// it lags the turning drum, its kinetic energy stays far below that of rigid rotation with the drum,
+// and the run says so on stderr and in summary.json. The same bed with the preset's wall friction is
+// carried (ratio > 1) and gets no such warning. Measured (seed 5): 0.059 frictionless, 1.39 with the
+// preset's mu_pw 0.5 / 0.4.
+TEST(ValidationShort, ABedOnAFrictionlessWallSlipsAndTheRunSaysSo) {
+  TempDir tmp;
+  const std::string slip = cat({"run ", tiny(), kShort, " --set material.mu_s_pw=0 --set material.mu_d_pw=0 --out ",
+                                (tmp / "slip").string()});
+  const std::string carried = cat({"run ", tiny(), kShort, " --out ", (tmp / "carried").string()});
+  std::vector<std::future<CommandResult>> running;
+  for (const std::string* c : {&slip, &carried})
+    running.push_back(std::async(std::launch::async, [c] { return run_vgdr(*c); }));
+  const CommandResult rs = running[0].get(), rc = running[1].get();
+  ASSERT_EQ(rs.exit_code, 0) << rs.output;
+  ASSERT_EQ(rc.exit_code, 0) << rc.output;
+  const double ratio_slip = read_json(tmp / "slip" / "summary.json")["truth"]["kinetic_energy_over_solid_body"];
+  const double ratio_carried = read_json(tmp / "carried" / "summary.json")["truth"]["kinetic_energy_over_solid_body"];
+  EXPECT_LT(ratio_slip, 0.5);
+  EXPECT_GT(ratio_carried, 1.0);
+  EXPECT_NE(rs.output.find("the bed slips on the drum wall"), std::string::npos) << rs.output;
+  EXPECT_EQ(rc.output.find("the bed slips on the drum wall"), std::string::npos) << rc.output;
+}
+
 }  // namespace
 }  // namespace vgdr::testing
