@@ -43,7 +43,8 @@ TruthStatistics truth_statistics(std::span<const double> com_x_m, std::span<cons
 // the drum except in its flowing layer, which moves faster, so the ratio is >= 1 (1.7-3.7 in the
 // default drum). Below 1 part of the bed lags the wall: the bed slips on the drum wall, and the
 // load-cell signal then shows that slip (a rocking of the bed at its pendulum frequency) rather than
-// avalanches. Preconditions: equal, non-empty spans; returns NaN when the drum does not turn.
+// avalanches. The converse does not hold: a bed that slips and rocks with a large amplitude can have
+// a ratio above 1. Preconditions: equal, non-empty spans; returns NaN when the drum does not turn.
 double kinetic_energy_over_solid_body(std::span<const double> kinetic_energy_J,
                                       std::span<const double> moment_of_inertia_kg_m2,
                                       std::span<const double> drum_omega_rad_s);
