@@ -40,7 +40,7 @@ TruthStatistics truth_statistics(std::span<const double> com_x_m, std::span<cons
 // Mean kinetic energy of the bed over the mean kinetic energy it would have turning rigidly with the
 // drum, mean(KE) / mean(0.5 I omega^2) (I about the drum axis, omega the drum's angular velocity;
 // J, kg m^2, rad/s per sample). A bed carried by the wall (rolling, cascading or slumping) moves with
-// the drum except in its flowing layer, which moves faster, so the ratio is >= 1 (1.7-3.7 in the
+// the drum except in its flowing layer, which moves faster, so the ratio is >= 1 (1.7-3.8 in the
 // default drum). Below 1 part of the bed lags the wall: the bed slips on the drum wall, and the
 // load-cell signal then shows that slip (a rocking of the bed at its pendulum frequency) rather than
 // avalanches. The converse does not hold: a bed that slips and rocks with a large amplitude can have
