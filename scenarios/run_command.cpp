@@ -105,6 +105,15 @@ dsp::Recording recording_from_rig_samples(const std::vector<rig::RigSample>& sam
 
 namespace {
 
+// Prints a finished run's warnings on stderr: those in its summary.json (the analysis's, the run's own
+// and the plots' that write_analysis_outputs added) and `late` ones from plots written after it.
+void print_warnings(const json& summary, const std::vector<std::string>& late) {
+  if (summary.contains("warnings")) {
+    for (const auto& w : summary["warnings"]) std::cerr << "vgdr: warning: " << w.get<std::string>() << '\n';
+  }
+  for (const auto& w : late) std::cerr << "vgdr: warning: " << w << '\n';
+}
+
 int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOptions& options) {
   ResultsDir out(out_dir);
   const auto t0 = std::chrono::steady_clock::now();
@@ -151,8 +160,7 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   std::vector<std::string> warnings;
   write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings);
   out.commit();
-  for (const auto& w : result.warnings) std::cerr << "vgdr: warning: " << w << '\n';
-  for (const auto& w : warnings) std::cerr << "vgdr: warning: " << w << '\n';
+  print_warnings(summary, {});
   std::printf("empty cylinder at %g rpm: SD %.4g N in %.3g-%.3g Hz; strongest peaks:", sc.run.speed_rpm, result.sd,
               result.band_lo_hz, result.band_hi_hz);
   for (std::size_t i = 0; i < result.peaks.size() && i < 4; ++i) std::printf(" %.3g Hz", result.peaks[i].frequency_hz);
@@ -553,8 +561,6 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                       {"avalanche_drop_deg", coupling::TruthStatisticsOptions{}.avalanche_drop_deg},
                       {"avalanche_definition", "a drop of the bed's centre-of-mass angle about the drum axis by at "
                                                "least avalanche_drop_deg (coupling/bed_metrics.h)"}};
-  // Warnings about the run itself: written to summary.json and to stderr.
-  std::vector<std::string> run_warnings;
   // Wall slip: a bed carried by the wall has at least the kinetic energy of rigid rotation with the drum.
   const double ke_ratio = coupling::kinetic_energy_over_solid_body(
       column(tr, &TS::kinetic_energy_J), column(tr, &TS::moment_of_inertia_kg_m2), column(tr, &TS::drum_omega_rad_s));
@@ -566,7 +572,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     w.append(ratio_text)
         .append(" x that of rigid rotation with the drum (< 1): the bed slips on the drum wall, and the load-cell "
                 "signal shows that slip rather than avalanches (docs/validation.md, \"Wall slip\")");
-    run_warnings.push_back(w);
+    summary["warnings"].push_back(w);
   }
   // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
   const double dilation_percent = dilation_n > 0 ? 100.0 * dilation_sum / dilation_n : 0.0;
@@ -594,15 +600,15 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                        {"dem_steps", static_cast<double>(bed.engine().step_count())},
                        {"particle_steps_per_s", total_s / sc.dem.timestep_s * particle_count / sim_wall_s}};
   if (peak_overlap > 0.01) {
-    run_warnings.push_back("maximum overlap reached " + std::to_string(100 * peak_overlap) +
-                           " % of the diameter: consider a stiffer K1");
+    summary["warnings"].push_back("maximum overlap reached " + std::to_string(100 * peak_overlap) +
+                                  " % of the diameter: consider a stiffer K1");
   }
-  if (saturated > 0) run_warnings.push_back(std::to_string(saturated) + " load-cell samples saturated");
-  for (const auto& w : run_warnings) summary["warnings"].push_back(w);
+  if (saturated > 0) summary["warnings"].push_back(std::to_string(saturated) + " load-cell samples saturated");
   std::vector<std::string> warnings;
   write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings);
 
   // Ground truth vs the filtered load cell on one time axis.
+  std::vector<std::string> late_warnings;  // written after summary.json
   {
     PlotSpec spec;
     spec.title = "Filtered load cell vs ground truth (bed weight moment about the pivot)";
@@ -622,16 +628,14 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     b.second_y_axis = true;
     decimate_envelope(tt, m, static_cast<std::size_t>(sc.output.plot_max_points), b.x, b.y);
     spec.series = {std::move(a), std::move(b)};
-    if (auto w = write_plot(out.staging_dir(), "truth_vs_filtered", spec); !w.empty()) warnings.push_back(w);
+    if (auto w = write_plot(out.staging_dir(), "truth_vs_filtered", spec); !w.empty()) late_warnings.push_back(w);
   }
   out.commit();
   {
     std::error_code ec;
     fs::remove_all(ckpt_dir, ec);  // the run is complete: its checkpoint is no longer needed
   }
-  for (const auto& w : run_warnings) std::cerr << "vgdr: warning: " << w << '\n';
-  for (const auto& w : result.warnings) std::cerr << "vgdr: warning: " << w << '\n';
-  for (const auto& w : warnings) std::cerr << "vgdr: warning: " << w << '\n';
+  print_warnings(summary, late_warnings);
   std::printf("%s at %g rpm: %zu particles, RSD %.4g %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches in the signal, "
               "%zu in the bed (COM angle drops >= 1 deg), dilation %.3g %%\n"
               "results in %s (%.0f s)\n",

@@ -28,17 +28,24 @@ std::string cat(std::initializer_list<std::string> parts) {
   return s;
 }
 
-// Runs the given vgdr command lines two at a time; fails the test for any non-zero exit.
-void run_all(const std::vector<std::string>& commands) {
+// Runs the given vgdr command lines two at a time; their results in the same order.
+std::vector<CommandResult> run_two_at_a_time(const std::vector<std::string>& commands) {
+  std::vector<CommandResult> results;
   for (std::size_t i = 0; i < commands.size(); i += 2) {
     std::vector<std::future<CommandResult>> running;
     for (std::size_t k = i; k < std::min(i + 2, commands.size()); ++k) {
       running.push_back(std::async(std::launch::async, [&commands, k] { return run_vgdr(commands[k]); }));
     }
-    for (std::size_t k = 0; k < running.size(); ++k) {
-      const CommandResult r = running[k].get();
-      ASSERT_EQ(r.exit_code, 0) << commands[i + k] << "\n" << r.output;
-    }
+    for (auto& r : running) results.push_back(r.get());
+  }
+  return results;
+}
+
+// The same; fails the test for any non-zero exit.
+void run_all(const std::vector<std::string>& commands) {
+  const std::vector<CommandResult> results = run_two_at_a_time(commands);
+  for (std::size_t k = 0; k < results.size(); ++k) {
+    ASSERT_EQ(results[k].exit_code, 0) << commands[k] << "\n" << results[k].output;
   }
 }
 
@@ -125,10 +132,9 @@ TEST(ValidationShort, ABedOnAFrictionlessWallSlipsAndTheRunSaysSo) {
   const std::string slip = cat({"run ", tiny(), kShort, " --set material.mu_s_pw=0 --set material.mu_d_pw=0 --out ",
                                 (tmp / "slip").string()});
   const std::string carried = cat({"run ", tiny(), kShort, " --out ", (tmp / "carried").string()});
-  std::vector<std::future<CommandResult>> running;
-  for (const std::string* c : {&slip, &carried})
-    running.push_back(std::async(std::launch::async, [c] { return run_vgdr(*c); }));
-  const CommandResult rs = running[0].get(), rc = running[1].get();
+  const std::vector<CommandResult> results = run_two_at_a_time({slip, carried});
+  const CommandResult& rs = results[0];
+  const CommandResult& rc = results[1];
   ASSERT_EQ(rs.exit_code, 0) << rs.output;
   ASSERT_EQ(rc.exit_code, 0) << rc.output;
   const double ratio_slip = read_json(tmp / "slip" / "summary.json")["truth"]["kinetic_energy_over_solid_body"];
