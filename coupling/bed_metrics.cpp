@@ -75,4 +75,39 @@ double kinetic_energy_over_solid_body(std::span<const double> kinetic_energy_J,
   return rigid > 0.0 ? ke / rigid : std::numeric_limits<double>::quiet_NaN();
 }
 
+WallLayerMotion wall_layer_motion(const particles::ParticleState& p, std::span<const particles::WallTouch> touches,
+                                  std::uint32_t wall, const Eigen::Vector3d& axis_point_m,
+                                  const Eigen::Vector3d& axis_velocity_m_s) {
+  WallLayerMotion out;
+  double omega_sum = 0.0;
+  std::size_t contacts = 0, sliding = 0;
+  std::vector<std::uint8_t> counted;
+  for (const particles::WallTouch& c : touches) {
+    if (c.wall != wall) continue;
+    ++contacts;
+    sliding += c.sliding ? 1u : 0u;
+    const std::uint32_t i = c.particle;
+    if (counted.empty()) counted.assign(p.size(), 0);
+    if (counted[i] != 0) continue;
+    counted[i] = 1;
+    const double rx = p.x[i] - axis_point_m.x(), rz = p.z[i] - axis_point_m.z();
+    const double r2 = rx * rx + rz * rz;
+    if (!(r2 > 0.0)) continue;
+    const double vx = p.vx[i] - axis_velocity_m_s.x(), vz = p.vz[i] - axis_velocity_m_s.z();
+    omega_sum += (rz * vx - rx * vz) / r2;
+    ++out.particles;
+  }
+  if (out.particles > 0) out.mean_angular_velocity_rad_s = omega_sum / static_cast<double>(out.particles);
+  if (contacts > 0) out.sliding_fraction = static_cast<double>(sliding) / static_cast<double>(contacts);
+  return out;
+}
+
+double wall_layer_speed_over_drum(std::span<const double> wall_layer_omega_rad_s,
+                                  std::span<const double> drum_omega_rad_s) {
+  if (wall_layer_omega_rad_s.empty() || wall_layer_omega_rad_s.size() != drum_omega_rad_s.size())
+    throw std::invalid_argument("wall_layer_speed_over_drum: the channels must be non-empty and of equal length");
+  const double drum = dsp::mean(drum_omega_rad_s);
+  return drum != 0.0 ? dsp::mean(wall_layer_omega_rad_s) / drum : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace vgdr::coupling

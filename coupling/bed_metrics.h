@@ -1,7 +1,12 @@
 // Bed measures computed from particle positions (pure functions).
 #pragma once
+#include <Eigen/Core>
 #include <cstddef>
+#include <cstdint>
 #include <span>
+
+#include "particles/particle_state.h"
+#include "particles/wall_contact.h"
 
 namespace vgdr::coupling {
 
@@ -48,5 +53,30 @@ TruthStatistics truth_statistics(std::span<const double> com_x_m, std::span<cons
 double kinetic_energy_over_solid_body(std::span<const double> kinetic_energy_J,
                                       std::span<const double> moment_of_inertia_kg_m2,
                                       std::span<const double> drum_omega_rad_s);
+
+// The wall layer: the particles that touch one wall (a particle with several contacts on that wall
+// counts once). Its mean angular velocity about the drum axis is the
+// direct measure of wall slip: a bed carried by the drum wall moves with it there, so the layer turns
+// at the drum's speed; a bed sliding on the wall (turning about the axis no faster than it rocks) has a
+// layer that, on average over a record, hardly turns at all.
+struct WallLayerMotion {
+  double mean_angular_velocity_rad_s = 0.0;  // mean over the layer of (r x v)_y / |r|^2, r and v the
+                                             // particle centre's position and velocity relative to the
+                                             // axis point, projected on the x-z plane; 0 when none touch
+  std::size_t particles = 0;                 // particles in the layer
+  double sliding_fraction = 0.0;             // share of its contacts at the friction limit; 0 when none
+};
+// `touches` as the DEM engine reports them (DemEngine::wall_touches()); the axis runs along +y through
+// axis_point_m, which moves at axis_velocity_m_s (the drum centre moves with the frame), m, m/s.
+// Preconditions: every touch's particle index < p.size(). Particles on the axis are skipped.
+WallLayerMotion wall_layer_motion(const particles::ParticleState& p, std::span<const particles::WallTouch> touches,
+                                  std::uint32_t wall, const Eigen::Vector3d& axis_point_m,
+                                  const Eigen::Vector3d& axis_velocity_m_s);
+
+// The wall layer's mean angular velocity over the drum's, mean(layer) / mean(drum), rad/s per sample:
+// about 1 when the wall carries the bed, about 0 when the bed slides on it (docs/validation.md, "Wall
+// slip"). Preconditions: equal, non-empty spans; returns NaN when the drum does not turn on average.
+double wall_layer_speed_over_drum(std::span<const double> wall_layer_omega_rad_s,
+                                  std::span<const double> drum_omega_rad_s);
 
 }  // namespace vgdr::coupling

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "coupling/bed_metrics.h"
 #include "coupling/exchange.h"
 #include "coupling/format.h"
 
@@ -45,6 +46,7 @@ CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_
   load_walls_.insert(load_walls_.end(), frame_walls_.begin(), frame_walls_.end());
   validate(params_, bed.engine().params().timestep_s, rig.params().adc.sample_rate_hz);
   if (!(axial_scale > 0.0)) throw std::invalid_argument("axial scale must be > 0");
+  if (drum_walls_.empty()) throw std::invalid_argument("CoSimulation: no drum wall (the first one is the mantle)");
   for (const std::uint32_t w : load_walls_) {
     if (w >= bed.walls().wall_count()) {
       std::string msg = "CoSimulation: wall id ";
@@ -82,6 +84,10 @@ TruthSample CoSimulation::truth_now() const {
   t.drum_omega_rad_s = pose.drum_omega_rad_s;
   t.kinetic_energy_J = axial_scale_ * e.kinetic_energy_J();
   const auto& d = e.contact_diagnostics();
+  const WallLayerMotion layer = wall_layer_motion(e.particles(), e.wall_touches(), drum_walls_.front(),
+                                                  pose.drum_centre_m, pose.centre_velocity_m_s);
+  t.wall_layer_omega_rad_s = layer.mean_angular_velocity_rad_s;
+  t.wall_layer_sliding_fraction = layer.sliding_fraction;
   t.cohesive_contacts = static_cast<double>(d.cohesive_pair_contacts + d.cohesive_wall_contacts);
   t.coordination_number = d.coordination_number;
   t.max_overlap_over_diameter = d.max_overlap_over_diameter;

@@ -45,6 +45,9 @@ struct TruthSample {
   double moment_of_inertia_kg_m2 = 0.0;  // particle assembly about the drum axis (paper Fig. 10)
   double drum_omega_rad_s = 0.0;         // drum speed relative to the frame (rig)
   double kinetic_energy_J = 0.0;         // translational + rotational, scaled
+  double wall_layer_omega_rad_s = 0.0;   // mean angular velocity about the drum axis of the particles
+                                         // touching the mantle (bed_metrics.h, wall_layer_motion)
+  double wall_layer_sliding_fraction = 0.0;  // share of their mantle contacts that slide
   double cohesive_contacts = 0.0;        // pair + wall contacts inside the square well (slice)
   double coordination_number = 0.0;
   double max_overlap_over_diameter = 0.0;
@@ -54,10 +57,11 @@ class CoSimulation {
  public:
   // `bed` and `rig` are borrowed and must outlive this object. `drum_walls` are the wall ids of the
   // bed that turn with the drum (the shell and, unless fixed, the end caps); `frame_walls` those fixed
-  // to the frame (non-rotating end caps). The loads on both go to the rig. The pivot position comes
+  // to the frame (non-rotating end caps); the first drum wall is the mantle (cylindrical shell), whose
+  // touching particles give TruthSample::wall_layer_omega_rad_s. The loads on both go to the rig. The pivot position comes
   // from the rig; `axial_scale` = real drum length / simulated slice length. Throws
-  // std::invalid_argument for a bad coupling interval (validate), axial_scale <= 0, or a wall id
-  // that is not in the bed's wall set.
+  // std::invalid_argument for a bad coupling interval (validate), axial_scale <= 0, no drum wall, or
+  // a wall id that is not in the bed's wall set.
   CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, std::vector<std::uint32_t> frame_walls,
                rig::RigModel& rig, const CouplingParams& params, double axial_scale);
 

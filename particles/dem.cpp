@@ -384,6 +384,16 @@ void DemEngine::partition_chunks() {
   chunk_wall_loads_.resize(static_cast<std::size_t>(chunks_));
 }
 
+std::vector<WallTouch> DemEngine::wall_touches() const {
+  // wall_hist_prev_ holds the histories of the last evaluation (max_overlap_m > 0 exactly while the
+  // contact overlaps) and is what save() keeps and reorderings renumber.
+  std::vector<WallTouch> out;
+  for (const WallHistory& h : wall_hist_prev_) {
+    if (h.max_overlap_m > 0.0) out.push_back({h.particle, h.wall, h.sliding != 0});
+  }
+  return out;
+}
+
 void DemEngine::match_wall_histories() {
   const std::size_t m = wall_contacts_.size();
   wall_hist_.resize(m);

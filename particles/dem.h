@@ -138,6 +138,10 @@ class DemEngine {
   void reset_wall_load_accumulators();
 
   const ContactDiagnostics& contact_diagnostics() const { return diag_; }
+  // The particle–wall contacts of the last force evaluation that overlap (gap contacts of the cohesion
+  // range excluded), in (particle, wall) order, particle indices into particles(). Kept through
+  // save()/load(), array reorderings and remove_particles(); empty before the first step.
+  std::vector<WallTouch> wall_touches() const;
   // Largest max_overlap_over_diameter since construction or the last reset.
   double peak_overlap_over_diameter() const { return peak_overlap_; }
   void reset_peak_overlap() { peak_overlap_ = 0.0; }

@@ -33,6 +33,13 @@ struct WallContact {
   Eigen::Vector3d wall_velocity_m_s = Eigen::Vector3d::Zero();  // wall material velocity at point_m
 };
 
+// A particle touching a wall (overlap > 0) after a force evaluation, and whether that contact slides.
+struct WallTouch {
+  std::uint32_t particle = 0;  // index into the particle arrays
+  std::uint32_t wall = 0;      // wall id
+  bool sliding = false;        // the tangential force is at the dynamic friction limit
+};
+
 // What the caller of a wall search guarantees about the particle arrays since its previous search
 // call, so that the search can skip (without reading them) particles that cannot have come within
 // reach of a wall. The guarantee is about the caller's previous call (source, call): a wall set that

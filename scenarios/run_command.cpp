@@ -105,6 +105,10 @@ dsp::Recording recording_from_rig_samples(const std::vector<rig::RigSample>& sam
 
 namespace {
 
+// Below this wall_layer_speed_over_drum a run warns that its bed slides on the drum wall (a carried bed
+// gives about 1; docs/validation.md, "Wall slip", for the values measured).
+constexpr double kWallLayerSlipRatio = 0.5;
+
 // Prints a finished run's warnings on stderr: those in its summary.json (the analysis's, the run's own
 // and the plots' that write_analysis_outputs added) and `late` ones from plots written after it.
 void print_warnings(const json& summary, const std::vector<std::string>& late) {
@@ -519,6 +523,8 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   rec.extra_channels.push_back({"truth_wall_torque_about_drum_axis_Nm", column(tr, &TS::wall_torque_about_drum_axis_Nm)});
   rec.extra_channels.push_back({"truth_moment_of_inertia_kg_m2", column(tr, &TS::moment_of_inertia_kg_m2)});
   rec.extra_channels.push_back({"truth_kinetic_energy_J", column(tr, &TS::kinetic_energy_J)});
+  rec.extra_channels.push_back({"truth_wall_layer_omega_rad_s", column(tr, &TS::wall_layer_omega_rad_s)});
+  rec.extra_channels.push_back({"truth_wall_layer_sliding_fraction", column(tr, &TS::wall_layer_sliding_fraction)});
   rec.extra_channels.push_back({"truth_cohesive_contacts", column(tr, &TS::cohesive_contacts)});
   dsp::write_recording_csv(out.path("record.csv"), rec);
 
@@ -572,6 +578,20 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
     w.append(ratio_text)
         .append(" x that of rigid rotation with the drum (< 1): the bed slips on the drum wall, and the load-cell "
                 "signal shows that slip rather than avalanches (docs/validation.md, \"Wall slip\")");
+    summary["warnings"].push_back(w);
+  }
+  // Wall slip, directly: the particles touching the mantle turn with it unless the bed slides on it.
+  const double layer_ratio = coupling::wall_layer_speed_over_drum(column(tr, &TS::wall_layer_omega_rad_s),
+                                                                  column(tr, &TS::drum_omega_rad_s));
+  summary["truth"]["wall_layer_speed_over_drum"] = std::isfinite(layer_ratio) ? json(layer_ratio) : json(nullptr);
+  summary["truth"]["wall_layer_sliding_fraction"] = dsp::mean(column(tr, &TS::wall_layer_sliding_fraction));
+  if (std::isfinite(layer_ratio) && layer_ratio < kWallLayerSlipRatio) {
+    char ratio_text[32];
+    std::snprintf(ratio_text, sizeof ratio_text, "%.3g", layer_ratio);
+    std::string w = "the particles touching the drum mantle turn at ";
+    w.append(ratio_text)
+        .append(" x the drum's speed on average: the bed slides on the drum wall, and the load-cell signal shows "
+                "that slip rather than avalanches (docs/validation.md, \"Wall slip\")");
     summary["warnings"].push_back(w);
   }
   // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
@@ -637,11 +657,11 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   print_warnings(summary, late_warnings);
   std::printf("%s at %g rpm: %zu particles, RSD %.4g %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches in the signal, "
-              "%zu in the bed (COM angle drops >= 1 deg), dilation %.3g %%\n"
+              "%zu in the bed (COM angle drops >= 1 deg), dilation %.3g %%, wall layer at %.2g x the drum speed\n"
               "results in %s (%.0f s)\n",
               sc.material.name.c_str(), sc.run.speed_rpm, static_cast<std::size_t>(particle_count), result.rsd_percent,
               result.sd, result.signal_unit.c_str(), result.band_lo_hz, result.band_hi_hz,
-              result.avalanches.events.size(), truth_stats.avalanches, dilation_percent,
+              result.avalanches.events.size(), truth_stats.avalanches, dilation_percent, layer_ratio,
               out.final_dir().string().c_str(), elapsed());
   return 0;
 }

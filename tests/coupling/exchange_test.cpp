@@ -227,5 +227,54 @@ TEST(BedMetrics, KineticEnergyOverSolidBodyIsOneForARigidBedAndBelowOneWhenItLag
                std::invalid_argument);
 }
 
+// Particles on a ring about a drum axis at (0.01, *, -0.02) m that moves at (0.3, 0, -0.1) m/s. Turning
+// rigidly about it at omega, their mean angular velocity is omega; held still (relative to the axis),
+// 0; particles touching another wall, or a second contact of the same particle, do not count.
+TEST(BedMetrics, WallLayerMotionIsTheDrumSpeedWhenCarriedAndZeroWhenHeld) {
+  const Eigen::Vector3d axis(0.01, 0.0, -0.02), axis_v(0.3, 0.0, -0.1);
+  const double radius = 0.1, omega = 1.3;
+  particles::ParticleState p;
+  std::vector<particles::WallTouch> touches;
+  for (int k = 0; k < 8; ++k) {
+    const double a = 0.4 * k;
+    const Eigen::Vector3d r(radius * std::sin(a), 0.002 * k, -radius * std::cos(a));
+    // Rigid rotation about +y: v = omega y x r = omega (r_z, 0, -r_x).
+    const Eigen::Vector3d v = axis_v + omega * Eigen::Vector3d(r.z(), 0.0, -r.x());
+    p.add(axis + r, 1e-3, 2500.0, v);
+    touches.push_back({static_cast<std::uint32_t>(k), 0u, k % 2 == 0});
+  }
+  touches.push_back({3u, 0u, false});  // a second contact of particle 3 with the mantle
+  // A still particle that touches only wall 1 (an end cap).
+  p.add(axis + Eigen::Vector3d(0.0, 0.0, -radius), 1e-3, 2500.0, axis_v);
+  touches.push_back({8u, 1u, true});
+  const WallLayerMotion carried = wall_layer_motion(p, touches, 0, axis, axis_v);
+  EXPECT_EQ(carried.particles, 8u);
+  EXPECT_NEAR(carried.mean_angular_velocity_rad_s, omega, 1e-12);
+  EXPECT_NEAR(carried.sliding_fraction, 4.0 / 9.0, 1e-12);  // 4 of the 9 mantle contacts slide
+  const WallLayerMotion cap = wall_layer_motion(p, touches, 1, axis, axis_v);
+  EXPECT_EQ(cap.particles, 1u);
+  EXPECT_NEAR(cap.mean_angular_velocity_rad_s, 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(cap.sliding_fraction, 1.0);
+  // Half the layer held still: half the speed.
+  for (std::uint32_t i = 0; i < 4; ++i) {
+    p.vx[i] = axis_v.x();
+    p.vz[i] = axis_v.z();
+  }
+  EXPECT_NEAR(wall_layer_motion(p, touches, 0, axis, axis_v).mean_angular_velocity_rad_s, 0.5 * omega, 1e-12);
+  const WallLayerMotion none = wall_layer_motion(p, touches, 2, axis, axis_v);
+  EXPECT_EQ(none.particles, 0u);
+  EXPECT_EQ(none.mean_angular_velocity_rad_s, 0.0);
+  EXPECT_EQ(none.sliding_fraction, 0.0);
+}
+
+TEST(BedMetrics, WallLayerSpeedOverDrumIsTheRatioOfTheMeans) {
+  const std::vector<double> drum{1.0, 1.1, 0.9, 1.0}, layer{0.5, 0.4, 0.6, 0.5};
+  EXPECT_NEAR(wall_layer_speed_over_drum(layer, drum), 0.5, 1e-12);
+  EXPECT_NEAR(wall_layer_speed_over_drum(drum, drum), 1.0, 1e-12);
+  EXPECT_TRUE(std::isnan(wall_layer_speed_over_drum(layer, std::vector<double>(4, 0.0))));
+  EXPECT_THROW(wall_layer_speed_over_drum(layer, std::vector<double>(3, 1.0)), std::invalid_argument);
+  EXPECT_THROW(wall_layer_speed_over_drum(std::vector<double>{}, std::vector<double>{}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vgdr::coupling

@@ -163,6 +163,43 @@ TEST(DemEngine, CheckpointRestartContinuesBitIdentically) {
   EXPECT_EQ(a.neighbor_list_builds(), b.neighbor_list_builds());
 }
 
+// wall_touches() lists exactly the overlapping wall contacts of the last step (not the gap contacts of
+// the cohesion range), in (particle, wall) order, and a loaded engine lists the same ones.
+TEST(DemEngine, WallTouchesAreTheOverlappingWallContactsAndSurviveACheckpoint) {
+  const double h = 6e-3;
+  PlaneWalls walls = box(h);
+  // The 5^3 lattice falls onto the floor; its outer columns hover about 0.6 mm from the side walls,
+  // inside the 0.8 mm cohesion range.
+  DemEngine a(frictional_cohesive(30.0, 8e-4), box_params(h, 1), lattice(5, 2.2e-3, 5, 0.05));
+  a.run(40000, walls);  // 80 ms
+  std::vector<WallContact> contacts;
+  walls.find_contacts(a.particles(), a.material().cohesion_range_m, contacts);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> expected;
+  std::size_t gaps = 0;
+  for (const auto& c : contacts) {
+    if (c.overlap_m > 0.0) expected.emplace_back(c.particle, c.wall);
+    else ++gaps;
+  }
+  std::sort(expected.begin(), expected.end());
+  const std::vector<WallTouch> touches = a.wall_touches();
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> got;
+  for (const auto& t : touches) got.emplace_back(t.particle, t.wall);
+  ASSERT_GT(expected.size(), 4u);  // the bed rests on the floor
+  EXPECT_GT(gaps, 0u);              // and some particles hover inside the cohesion range
+  EXPECT_EQ(got, expected);
+  EXPECT_TRUE(std::is_sorted(got.begin(), got.end()));
+  std::stringstream buf;
+  a.save(buf);
+  const DemEngine b = DemEngine::load(buf);
+  const std::vector<WallTouch> loaded = b.wall_touches();
+  ASSERT_EQ(loaded.size(), touches.size());
+  for (std::size_t k = 0; k < touches.size(); ++k) {
+    EXPECT_EQ(loaded[k].particle, touches[k].particle);
+    EXPECT_EQ(loaded[k].wall, touches[k].wall);
+    EXPECT_EQ(loaded[k].sliding, touches[k].sliding);
+  }
+}
+
 TEST(DemEngine, LoadRejectsForeignData) {
   std::stringstream junk("not a checkpoint at all");
   EXPECT_THROW(DemEngine::load(junk), std::runtime_error);

@@ -5,6 +5,7 @@
 // documented commands of docs/validation.md.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <future>
 #include <initializer_list>
 #include <string>
@@ -126,7 +127,9 @@ TEST(ValidationShort, RsdRisesWithSpeed) {
 // it lags the turning drum, its kinetic energy stays far below that of rigid rotation with the drum,
 // and the run says so on stderr and in summary.json. The same bed with the preset's wall friction is
 // carried (ratio > 1) and gets no such warning. Measured (seed 5): 0.059 frictionless, 1.39 with the
-// preset's mu_pw 0.5 / 0.4.
+// preset's mu_pw 0.5 / 0.4. The direct measure agrees: the particles touching the mantle turn at
+// -0.002 x the drum's speed on the frictionless wall (every contact sliding) and at 0.72 x with friction
+// (13 % of the contacts sliding).
 TEST(ValidationShort, ABedOnAFrictionlessWallSlipsAndTheRunSaysSo) {
   TempDir tmp;
   const std::string slip = cat({"run ", tiny(), kShort, " --set material.mu_s_pw=0 --set material.mu_d_pw=0 --out ",
@@ -143,6 +146,15 @@ TEST(ValidationShort, ABedOnAFrictionlessWallSlipsAndTheRunSaysSo) {
   EXPECT_GT(ratio_carried, 1.0);
   EXPECT_NE(rs.output.find("the bed slips on the drum wall"), std::string::npos) << rs.output;
   EXPECT_EQ(rc.output.find("the bed slips on the drum wall"), std::string::npos) << rc.output;
+  const auto layer = [&](const char* run, const char* key) {
+    return read_json(tmp / run / "summary.json")["truth"][key].get<double>();
+  };
+  EXPECT_LT(std::abs(layer("slip", "wall_layer_speed_over_drum")), 0.1);
+  EXPECT_GT(layer("slip", "wall_layer_sliding_fraction"), 0.99);
+  EXPECT_GT(layer("carried", "wall_layer_speed_over_drum"), 0.6);
+  EXPECT_LT(layer("carried", "wall_layer_sliding_fraction"), 0.3);
+  EXPECT_NE(rs.output.find("the bed slides on the drum wall"), std::string::npos) << rs.output;
+  EXPECT_EQ(rc.output.find("the bed slides on the drum wall"), std::string::npos) << rc.output;
 }
 
 }  // namespace
