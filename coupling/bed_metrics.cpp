@@ -1,6 +1,7 @@
 #include "coupling/bed_metrics.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -87,6 +88,7 @@ WallLayerMotion wall_layer_motion(const particles::ParticleState& p, std::span<c
     ++contacts;
     sliding += c.sliding ? 1u : 0u;
     const std::uint32_t i = c.particle;
+    assert(i < p.size());
     if (counted.empty()) counted.assign(p.size(), 0);
     if (counted[i] != 0) continue;
     counted[i] = 1;

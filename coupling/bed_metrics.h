@@ -1,4 +1,4 @@
-// Bed measures computed from particle positions (pure functions).
+// Bed measures computed from particle positions and velocities (pure functions).
 #pragma once
 #include <Eigen/Core>
 #include <cstddef>
@@ -55,10 +55,10 @@ double kinetic_energy_over_solid_body(std::span<const double> kinetic_energy_J,
                                       std::span<const double> drum_omega_rad_s);
 
 // The wall layer: the particles that touch one wall (a particle with several contacts on that wall
-// counts once). Its mean angular velocity about the drum axis is the
-// direct measure of wall slip: a bed carried by the drum wall moves with it there, so the layer turns
-// at the drum's speed; a bed sliding on the wall (turning about the axis no faster than it rocks) has a
-// layer that, on average over a record, hardly turns at all.
+// counts once). Its mean angular velocity about the drum axis is the direct measure of wall slip: a bed
+// carried by the drum wall moves with it there, so the layer turns at the drum's speed; a bed sliding
+// on the wall (turning about the axis no faster than it rocks) has a layer that, on average over a
+// record, hardly turns at all.
 struct WallLayerMotion {
   double mean_angular_velocity_rad_s = 0.0;  // mean over the layer of (r x v)_y / |r|^2, r and v the
                                              // particle centre's position and velocity relative to the

@@ -58,8 +58,8 @@ class CoSimulation {
   // `bed` and `rig` are borrowed and must outlive this object. `drum_walls` are the wall ids of the
   // bed that turn with the drum (the shell and, unless fixed, the end caps); `frame_walls` those fixed
   // to the frame (non-rotating end caps); the first drum wall is the mantle (cylindrical shell), whose
-  // touching particles give TruthSample::wall_layer_omega_rad_s. The loads on both go to the rig. The pivot position comes
-  // from the rig; `axial_scale` = real drum length / simulated slice length. Throws
+  // touching particles give TruthSample::wall_layer_omega_rad_s. The loads on both go to the rig. The
+  // pivot position comes from the rig; `axial_scale` = real drum length / simulated slice length. Throws
   // std::invalid_argument for a bad coupling interval (validate), axial_scale <= 0, no drum wall, or
   // a wall id that is not in the bed's wall set.
   CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, std::vector<std::uint32_t> frame_walls,
