@@ -109,6 +109,15 @@ namespace {
 // gives about 1; docs/validation.md, "Wall slip", for the values measured).
 constexpr double kWallLayerSlipRatio = 0.5;
 
+// before + ratio (3 significant digits) + after, for the wall-slip warnings.
+std::string with_ratio(const char* before, double ratio, const char* after) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", ratio);
+  std::string s = before;
+  s.append(text).append(after);
+  return s;
+}
+
 // Prints a finished run's warnings on stderr: those in its summary.json (the analysis's, the run's own
 // and the plots' that write_analysis_outputs added) and `late` ones from plots written after it.
 void print_warnings(const json& summary, const std::vector<std::string>& late) {
@@ -572,13 +581,10 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
       column(tr, &TS::kinetic_energy_J), column(tr, &TS::moment_of_inertia_kg_m2), column(tr, &TS::drum_omega_rad_s));
   summary["truth"]["kinetic_energy_over_solid_body"] = std::isfinite(ke_ratio) ? json(ke_ratio) : json(nullptr);
   if (std::isfinite(ke_ratio) && ke_ratio < 1.0) {
-    char ratio_text[32];
-    std::snprintf(ratio_text, sizeof ratio_text, "%.3g", ke_ratio);
-    std::string w = "the bed's mean kinetic energy is ";
-    w.append(ratio_text)
-        .append(" x that of rigid rotation with the drum (< 1): the bed slips on the drum wall, and the load-cell "
-                "signal shows that slip rather than avalanches (docs/validation.md, \"Wall slip\")");
-    summary["warnings"].push_back(w);
+    summary["warnings"].push_back(
+        with_ratio("the bed's mean kinetic energy is ", ke_ratio,
+                   " x that of rigid rotation with the drum (< 1): the bed slips on the drum wall, and the load-cell "
+                   "signal shows that slip rather than avalanches (docs/validation.md, \"Wall slip\")"));
   }
   // Wall slip, directly: the particles touching the mantle turn with it unless the bed slides on it.
   const double layer_ratio = coupling::wall_layer_speed_over_drum(column(tr, &TS::wall_layer_omega_rad_s),
@@ -586,13 +592,10 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   summary["truth"]["wall_layer_speed_over_drum"] = std::isfinite(layer_ratio) ? json(layer_ratio) : json(nullptr);
   summary["truth"]["wall_layer_sliding_fraction"] = dsp::mean(column(tr, &TS::wall_layer_sliding_fraction));
   if (std::isfinite(layer_ratio) && layer_ratio < kWallLayerSlipRatio) {
-    char ratio_text[32];
-    std::snprintf(ratio_text, sizeof ratio_text, "%.3g", layer_ratio);
-    std::string w = "the particles touching the drum mantle turn at ";
-    w.append(ratio_text)
-        .append(" x the drum's speed on average: the bed slides on the drum wall, and the load-cell signal shows "
-                "that slip rather than avalanches (docs/validation.md, \"Wall slip\")");
-    summary["warnings"].push_back(w);
+    summary["warnings"].push_back(
+        with_ratio("the particles touching the drum mantle turn at ", layer_ratio,
+                   " x the drum's speed on average: the bed slides on the drum wall, and the load-cell signal shows "
+                   "that slip rather than avalanches (docs/validation.md, \"Wall slip\")"));
   }
   // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
   const double dilation_percent = dilation_n > 0 ? 100.0 * dilation_sum / dilation_n : 0.0;
