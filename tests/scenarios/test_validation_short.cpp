@@ -140,19 +140,16 @@ TEST(ValidationShort, ABedOnAFrictionlessWallSlipsAndTheRunSaysSo) {
   const CommandResult& rc = results[1];
   ASSERT_EQ(rs.exit_code, 0) << rs.output;
   ASSERT_EQ(rc.exit_code, 0) << rc.output;
-  const double ratio_slip = read_json(tmp / "slip" / "summary.json")["truth"]["kinetic_energy_over_solid_body"];
-  const double ratio_carried = read_json(tmp / "carried" / "summary.json")["truth"]["kinetic_energy_over_solid_body"];
-  EXPECT_LT(ratio_slip, 0.5);
-  EXPECT_GT(ratio_carried, 1.0);
+  const auto truth_slip = read_json(tmp / "slip" / "summary.json")["truth"];
+  const auto truth_carried = read_json(tmp / "carried" / "summary.json")["truth"];
+  EXPECT_LT(truth_slip["kinetic_energy_over_solid_body"].get<double>(), 0.5);
+  EXPECT_GT(truth_carried["kinetic_energy_over_solid_body"].get<double>(), 1.0);
   EXPECT_NE(rs.output.find("the bed slips on the drum wall"), std::string::npos) << rs.output;
   EXPECT_EQ(rc.output.find("the bed slips on the drum wall"), std::string::npos) << rc.output;
-  const auto layer = [&](const char* run, const char* key) {
-    return read_json(tmp / run / "summary.json")["truth"][key].get<double>();
-  };
-  EXPECT_LT(std::abs(layer("slip", "wall_layer_speed_over_drum")), 0.1);
-  EXPECT_GT(layer("slip", "wall_layer_sliding_fraction"), 0.99);
-  EXPECT_GT(layer("carried", "wall_layer_speed_over_drum"), 0.6);
-  EXPECT_LT(layer("carried", "wall_layer_sliding_fraction"), 0.3);
+  EXPECT_LT(std::abs(truth_slip["wall_layer_speed_over_drum"].get<double>()), 0.1);
+  EXPECT_GT(truth_slip["wall_layer_sliding_fraction"].get<double>(), 0.99);
+  EXPECT_GT(truth_carried["wall_layer_speed_over_drum"].get<double>(), 0.6);
+  EXPECT_LT(truth_carried["wall_layer_sliding_fraction"].get<double>(), 0.3);
   EXPECT_NE(rs.output.find("the bed slides on the drum wall"), std::string::npos) << rs.output;
   EXPECT_EQ(rc.output.find("the bed slides on the drum wall"), std::string::npos) << rc.output;
 }
