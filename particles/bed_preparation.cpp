@@ -73,13 +73,25 @@ ParticleState insert_particles(const BedPreparationParams& p, const Material& ma
   } else {
     for (double y = -half_L + rmax + jit + 1e-9 * half_L; y <= half_L - rmax - jit; y += s) ys.push_back(y);
   }
+  // Periodic slice: every (x, z) column of sites gets its own random phase along y, its sites keeping
+  // their spacing L / ny (neighbouring columns are s > d_max apart in x or z, so nothing overlaps).
+  // Without it the sites lie in ny exact planes a gap L / ny - d_max apart that no force crosses at
+  // first (no y jitter, mantle normals have no y part): the bed settles as stacked 2-D layers at a
+  // solid fraction of about 0.44 and compacts only later, while it turns (docs/dem-model.md).
+  Rng phase_rng(p.seed ^ 0x2545f4914f6cdd1dULL);
+  const double y_pitch = p.periodic_y ? p.drum.length_m / double(ys.size()) : 0.0;
   std::vector<Eigen::Vector3d> sites;
   const auto nxz = static_cast<int>(std::floor(2.0 * rho_max / s)) + 1;
   for (int iz = 0; iz < nxz; ++iz)
     for (int ix = 0; ix < nxz; ++ix) {
       const double x = -rho_max + ix * s, z = -rho_max + iz * s;
       if (std::hypot(x, z) > rho_max) continue;
-      for (const double y : ys) sites.emplace_back(x, y, z);
+      const double phase = p.periodic_y ? phase_rng.uniform(0.0, y_pitch) : 0.0;
+      for (const double y0 : ys) {
+        double y = y0 + phase;
+        if (y >= half_L) y -= p.drum.length_m;  // wrap into the slice [-L/2, L/2)
+        sites.emplace_back(x, y, z);
+      }
     }
   if (sites.size() < n) {
     std::ostringstream os;

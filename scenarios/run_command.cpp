@@ -109,7 +109,12 @@ namespace {
 // gives about 1; docs/validation.md, "Wall slip", for the values measured).
 constexpr double kWallLayerSlipRatio = 0.5;
 
-// before + ratio (3 significant digits) + after, for the wall-slip warnings.
+// A settled bed whose solid fraction is below this share of bed.packing_fraction warns that it starts
+// loose: the dilation is measured against it (the paper-scale slice settles at 0.44, the default drum
+// at 0.53; docs/dem-model.md, "Bed preparation").
+constexpr double kLooseSettledBedShare = 0.8;
+
+// before + ratio (3 significant digits) + after, for the warnings that quote a ratio.
 std::string with_ratio(const char* before, double ratio, const char* after) {
   char text[32];
   std::snprintf(text, sizeof text, "%.3g", ratio);
@@ -599,11 +604,24 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
   const double dilation_percent = dilation_n > 0 ? 100.0 * dilation_sum / dilation_n : 0.0;
+  // The reference's solid fraction: solid volume over the settled area (the same pixel count) x length.
+  double solid_volume_m3 = 0.0;
+  for (double r : bed.engine().particles().radius) solid_volume_m3 += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double settled_solid_fraction = solid_volume_m3 / (area_settled * sc.drum.length_m);
+  if (settled_solid_fraction < kLooseSettledBedShare * sc.bed.packing_fraction) {
+    std::string w = with_ratio("the settled bed's solid fraction is ", settled_solid_fraction,
+                               ", well below bed.packing_fraction = ");
+    w.append(format_number(sc.bed.packing_fraction))
+        .append(": the bed starts loose and compacts as it turns, so the dilation against it reads low "
+                "(docs/dem-model.md, \"Bed preparation\")");
+    summary["warnings"].push_back(w);
+  }
   summary["bed"] = {{"particles", particle_count},
                     {"mass_kg", bed_mass_kg},
                     {"mass_full_drum_equivalent_kg", match.axial_scale * bed_mass_kg},
                     {"settle_time_s", prep_report.settle_time_s},
                     {"nominal_fill_fraction", prep_report.nominal_fill_fraction},
+                    {"settled_solid_fraction", settled_solid_fraction},
                     {"max_overlap_over_diameter", peak_overlap},
                     {"dilation_percent", dilation_percent},
                     {"dilation_method", "pixel count of particle centres projected on the x-z plane, cell = mean "

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 #include <vector>
 
 #include "cli_test_util.h"
+#include "coupling/bed_metrics.h"
 #include "dsp/recording.h"
 #include "scenarios/drum_bed.h"
 
@@ -78,6 +80,25 @@ TEST(RunCli, TinyCoupledRunWritesRecordTruthSummaryPlotsAndVtk) {
   EXPECT_EQ(bed.material(), "avicel_ph101");
   EXPECT_EQ(bed.meta.at("drum_axis"), "+y");
   EXPECT_EQ(bed.meta.at("time_s"), "1.4");  // 0.05 rev at 15 rpm + 1.2 s record
+  // The dilation's reference: the settled bed's solid fraction = solid volume / (the pixel-count area of
+  // the t = 0 snapshot, cell = one diameter, x the drum length 1 cm).
+  {
+    std::ifstream vtk(res / "vtk" / "particles_000000.vtk");
+    std::string word;
+    while (vtk >> word && word != "POINTS") {}
+    std::size_t n = 0;
+    vtk >> n >> word;
+    std::vector<double> x(n), z(n);
+    double y = 0.0;
+    for (std::size_t i = 0; i < n; ++i) vtk >> x[i] >> y >> z[i];
+    ASSERT_TRUE(vtk) << "could not read the t = 0 snapshot";
+    ASSERT_EQ(n, bed.grains.size());
+    const double solid_m3 = double(n) * 4.0 / 3.0 * std::numbers::pi * 0.002 * 0.002 * 0.002;
+    const double phi = solid_m3 / (coupling::occupied_area_m2(x, z, 0.004) * 0.01);
+    EXPECT_NEAR(s["bed"]["settled_solid_fraction"].get<double>(), phi, 1e-9);
+    EXPECT_GT(phi, 0.3);
+    EXPECT_LT(phi, 0.7);
+  }
   for (const auto& g : bed.grains) {
     EXPECT_DOUBLE_EQ(g.radius_m, 0.002);
     EXPECT_LT(std::hypot(g.x_m, g.z_m), 0.045 - 0.002 + 1e-4);  // inside the 9 cm drum
