@@ -177,5 +177,53 @@ TEST(BedPreparation, InsertionHasNoOverlapsAndIsSeeded) {
   EXPECT_NE(a.x, insert_particles(p, glass()).x);
 }
 
+// A periodic slice's sites do not lie in a few exact planes along the axis (each column has its own
+// axial phase), and no two particles overlap across the periodic boundary either.
+TEST(BedPreparation, PeriodicInsertionHasNoAxialPlanesAndNoOverlapsAcrossTheBoundary) {
+  BedPreparationParams p = small_drum();
+  p.periodic_y = true;
+  p.drum.length_m = 0.0125;  // 5 sites along y at a pitch of 2.5 mm, as in the paper-scale slice
+  const ParticleState a = insert_particles(p, glass());
+  const double L = p.drum.length_m;
+  std::vector<double> ys;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_GE(a.y[i], -0.5 * L);
+    EXPECT_LT(a.y[i], 0.5 * L);
+    ys.push_back(a.y[i]);
+    for (std::size_t j = i + 1; j < a.size(); ++j) {
+      double dy = std::abs(a.y[i] - a.y[j]);
+      dy = std::min(dy, L - dy);  // minimum image along the periodic axis
+      EXPECT_GT(std::sqrt(std::pow(a.x[i] - a.x[j], 2) + dy * dy + std::pow(a.z[i] - a.z[j], 2)),
+                a.radius[i] + a.radius[j]);
+    }
+  }
+  std::sort(ys.begin(), ys.end());
+  const auto distinct = static_cast<std::size_t>(std::unique(ys.begin(), ys.end()) - ys.begin());
+  EXPECT_GT(distinct, a.size() / 10) << "the sites lie in " << distinct << " axial planes";
+}
+
+// Settled, a periodic slice reaches about the assumed packing: the bulk fill from the free surface is
+// the fill fraction. (Inserted in exact planes it settled as stacked 2-D layers, bulk fill ~0.55 for
+// 0.4 here and solid fraction 0.44 in the paper-scale slice.) 6 cm x 1.25 cm, 2 mm, ~2,000 grains.
+TEST(BedPreparation, PeriodicSliceSettlesNearTheAssumedPacking) {
+  BedPreparationParams p;
+  p.drum.radius_m = 0.03;
+  p.drum.length_m = 0.0125;
+  p.drum.max_chord_error_m = 5e-4;
+  p.periodic_y = true;
+  p.seed = 3;
+  Material m = glass();
+  m.restitution = 0.6;  // the powders' value
+  DemParams dem;
+  dem.timestep_s = 8e-6;  // <= 0.1 x the critical step at e = 0.6
+  BedPreparationReport rep;
+  prepare_bed(p, m, dem, &rep);
+  const double R = p.drum.radius_m, zs = rep.free_surface_height_m - 1e-3;  // surface through the top centres
+  const double bulk_fill = (R * R * std::acos(-zs / R) + zs * std::sqrt(R * R - zs * zs)) / (std::numbers::pi * R * R);
+  const double solid_fraction = p.fill_fraction * p.packing_fraction / bulk_fill;
+  EXPECT_NEAR(bulk_fill, p.fill_fraction, 0.04) << "settled solid fraction " << solid_fraction;
+  EXPECT_GT(solid_fraction, 0.54);
+}
+
 }  // namespace
 }  // namespace vgdr::particles
