@@ -31,7 +31,8 @@ void validate(const BedPreparationParams& p, const char* prefix = "bed");
 // of the sampled size distribution (the radii are those sample_radii(sizes, N, seed) returns).
 std::size_t particle_count_for_fill(const BedPreparationParams& p);
 
-// Lattice insertion (no overlaps): sites inside the drum, filled from the bottom up, each jittered.
+// Lattice insertion (no overlaps): sites inside the drum, filled from the bottom up, each jittered; in a
+// periodic slice each (x, z) column of sites has its own seeded phase along the axis (no axial planes).
 // Throws std::invalid_argument if a particle is larger than the drum or the lattice cannot hold N.
 ParticleState insert_particles(const BedPreparationParams& p, const Material& material);
 

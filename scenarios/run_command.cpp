@@ -110,8 +110,8 @@ namespace {
 constexpr double kWallLayerSlipRatio = 0.5;
 
 // A settled bed whose solid fraction is below this share of bed.packing_fraction warns that it starts
-// loose: the dilation is measured against it (the paper-scale slice settles at 0.44, the default drum
-// at 0.53; docs/dem-model.md, "Bed preparation").
+// loose: the dilation is measured against it (the default drum settles at 0.525, the paper-scale slice
+// at 0.59 and, before its insertion left axial planes, 0.44; docs/dem-model.md, "Bed preparation").
 constexpr double kLooseSettledBedShare = 0.8;
 
 // before + ratio (3 significant digits) + after, for the warnings that quote a ratio.

@@ -203,8 +203,8 @@ TEST(BedPreparation, PeriodicInsertionHasNoAxialPlanesAndNoOverlapsAcrossTheBoun
 }
 
 // Settled, a periodic slice reaches about the assumed packing: the bulk fill from the free surface is
-// the fill fraction. (Inserted in exact planes it settled as stacked 2-D layers, bulk fill ~0.55 for
-// 0.4 here and solid fraction 0.44 in the paper-scale slice.) 6 cm x 1.25 cm, 2 mm, ~2,000 grains.
+// the fill fraction. (Inserted in exact planes it settled as stacked 2-D layers: solid fraction 0.41
+// here, 0.44 in the paper-scale slice.) 6 cm x 1.25 cm, 2 mm, ~2,000 grains.
 TEST(BedPreparation, PeriodicSliceSettlesNearTheAssumedPacking) {
   BedPreparationParams p;
   p.drum.radius_m = 0.03;
@@ -219,7 +219,8 @@ TEST(BedPreparation, PeriodicSliceSettlesNearTheAssumedPacking) {
   BedPreparationReport rep;
   prepare_bed(p, m, dem, &rep);
   const double R = p.drum.radius_m, zs = rep.free_surface_height_m - 1e-3;  // surface through the top centres
-  const double bulk_fill = (R * R * std::acos(-zs / R) + zs * std::sqrt(R * R - zs * zs)) / (std::numbers::pi * R * R);
+  const double bulk_fill =
+      (R * R * std::acos(-zs / R) + zs * std::sqrt(R * R - zs * zs)) / (std::numbers::pi * R * R);
   const double solid_fraction = p.fill_fraction * p.packing_fraction / bulk_fill;
   EXPECT_NEAR(bulk_fill, p.fill_fraction, 0.04) << "settled solid fraction " << solid_fraction;
   EXPECT_GT(solid_fraction, 0.54);
