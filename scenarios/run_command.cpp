@@ -604,9 +604,9 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   // Dilation: mean over snapshots every 0.3 s of the recording (documented in docs/coupling.md).
   const double dilation_percent = dilation_n > 0 ? 100.0 * dilation_sum / dilation_n : 0.0;
-  // The reference's solid fraction: solid volume over the settled area (the same pixel count) x length.
-  double solid_volume_m3 = 0.0;
-  for (double r : bed.engine().particles().radius) solid_volume_m3 += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  // The reference's solid fraction: solid volume (bed mass / grain density) over the settled area (the
+  // same pixel count) x length.
+  const double solid_volume_m3 = bed_mass_kg / bed.engine().material().density_kg_m3;
   const double settled_solid_fraction = solid_volume_m3 / (area_settled * sc.drum.length_m);
   if (settled_solid_fraction < kLooseSettledBedShare * sc.bed.packing_fraction) {
     std::string w = with_ratio("the settled bed's solid fraction is ", settled_solid_fraction,
