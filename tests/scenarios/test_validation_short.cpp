@@ -75,7 +75,7 @@ TEST(ValidationShort, BondNumberSetsTheRegimeTheAvalancheSizeAndTheInBandPower) 
     ASSERT_EQ(j["runs"].size(), 3u);
     const auto& runs = j["runs"];
     // Regime by the mean COM-angle drop (< 10 deg continuous, 10-45 deg discrete). Measured drops:
-    // K = 0: 8.3 / 6.6 deg, K = 6: 20.5 / 18.9 deg, K = 12: 33.5 / 30.6 deg (seeds 1 / 2).
+    // K = 0: 6.7 / 5.1 deg, K = 6: 23.1 / 21.1 deg, K = 12: 36.8 / 27.0 deg (seeds 1 / 2).
     EXPECT_EQ(runs[0]["regime"], "continuous") << "seed " << seed;
     EXPECT_EQ(runs[1]["regime"], "discrete avalanches") << "seed " << seed;
     EXPECT_EQ(runs[2]["regime"], "discrete avalanches") << "seed " << seed;
@@ -85,11 +85,11 @@ TEST(ValidationShort, BondNumberSetsTheRegimeTheAvalancheSizeAndTheInBandPower) 
     EXPECT_GT(d12, 1.2 * d6) << "seed " << seed;
     for (int k = 0; k < 3; ++k) rsd[k] += 0.5 * runs[k]["rsd_percent"].get<double>();
   }
-  // RSD [%], mean of the seeds: measured 1.54 (K = 0), 3.22 (K = 6), 3.63 (K = 12).
+  // RSD [%], mean of the seeds: measured 1.41 (K = 0), 3.55 (K = 6), 4.75 (K = 12).
   EXPECT_LT(rsd[0], 0.7 * rsd[1]);
   EXPECT_LT(rsd[0], 0.7 * rsd[2]);
-  // In-band power (SD^2) against the most cohesive bed, seed 1: the cohesionless bed 0.22 of it
-  // (SD 2.56e-3 vs 5.52e-3 N), the empty drum 0.017 (SD 7.1e-4 N).
+  // In-band power (SD^2) against the most cohesive bed, seed 1: the cohesionless bed 0.10 of it
+  // (SD 2.41e-3 vs 7.56e-3 N), the empty drum 0.009 (SD 7.1e-4 N).
   const double sd_cohesive = band_sd_N(tmp / "bs1" / "K012.0");
   const double sd_glass = band_sd_N(tmp / "bs1" / "K000.0");
   const double sd_empty = band_sd_N(tmp / "empty");
@@ -99,8 +99,8 @@ TEST(ValidationShort, BondNumberSetsTheRegimeTheAvalancheSizeAndTheInBandPower) 
 }
 
 // RSD rises with the drum speed (docs/validation.md, the flow-index sweeps: 5 -> 20 rpm roughly
-// doubles it for every cohesive preset). Measured on the tiny bed (Avicel PH101): 2.20 / 2.62 % at
-// 5 rpm, 4.49 / 4.12 % at 20 rpm (seeds 1 / 2).
+// doubles it for every cohesive preset). Measured on the tiny bed (Avicel PH101): 2.81 / 2.39 % at
+// 5 rpm, 4.61 / 4.65 % at 20 rpm (seeds 1 / 2).
 TEST(ValidationShort, RsdRisesWithSpeed) {
   TempDir tmp;
   std::vector<std::string> commands;
@@ -126,10 +126,10 @@ TEST(ValidationShort, RsdRisesWithSpeed) {
 // Wall slip (docs/validation.md, "Wall slip"): a bed on a frictionless drum wall is not carried up:
 // it lags the turning drum, its kinetic energy stays far below that of rigid rotation with the drum,
 // and the run says so on stderr and in summary.json. The same bed with the preset's wall friction is
-// carried (ratio > 1) and gets no such warning. Measured (seed 5): 0.059 frictionless, 1.39 with the
+// carried (ratio > 1) and gets no such warning. Measured (seed 5): 0.003 frictionless, 1.30 with the
 // preset's mu_pw 0.5 / 0.4. The direct measure agrees: the particles touching the mantle turn at
-// -0.002 x the drum's speed on the frictionless wall (every contact sliding) and at 0.72 x with friction
-// (13 % of the contacts sliding).
+// 0.001 x the drum's speed on the frictionless wall (every contact sliding) and at 0.66 x with friction
+// (22 % of the contacts sliding).
 TEST(ValidationShort, ABedOnAFrictionlessWallSlipsAndTheRunSaysSo) {
   TempDir tmp;
   const std::string slip = cat({"run ", tiny(), kShort, " --set material.mu_s_pw=0 --set material.mu_d_pw=0 --out ",
