@@ -26,14 +26,6 @@ if(VGDR_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Version string recorded in every results summary.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE VGDR_GIT_DESCRIBE OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT VGDR_GIT_DESCRIBE)
-  set(VGDR_GIT_DESCRIBE "unknown")
-endif()
-
 # Module libraries; dependency direction: dsp, rig, particles <- coupling <- scenarios.
 add_subdirectory(dsp)
 add_subdirectory(rig)

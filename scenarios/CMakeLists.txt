@@ -1,9 +1,20 @@
-configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/scenarios/version.h @ONLY)
+# Build identification recorded in every results summary: regenerated at every build from
+# `git describe` (cmake/WriteVersion.cmake), rewritten only when it changes.
+set(VGDR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/scenarios/version.h)
+add_custom_target(vgdr_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.h.in
+          -DOUT=${VGDR_VERSION_HEADER} -DPROJECT_VERSION=${PROJECT_VERSION}
+          -P ${PROJECT_SOURCE_DIR}/cmake/WriteVersion.cmake
+  BYPRODUCTS ${VGDR_VERSION_HEADER}
+  COMMENT "vgdr: build identification from git describe"
+  VERBATIM)
 vgdr_module(vgdr_scenarios DEPS vgdr_coupling vgdr_dsp vgdr_rig vgdr_particles toml11::toml11 nlohmann_json::nlohmann_json)
 target_include_directories(vgdr_scenarios PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_dependencies(vgdr_scenarios vgdr_version)
 target_compile_definitions(vgdr_scenarios PUBLIC VGDR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(vgdr main.cpp)
 target_link_libraries(vgdr PRIVATE vgdr_scenarios CLI11::CLI11 vgdr_warnings)
 # Put the executable at build/vgdr so the README commands stay short.
 set_target_properties(vgdr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+add_dependencies(vgdr vgdr_version)
