@@ -67,8 +67,10 @@ ParticleState insert_particles(const BedPreparationParams& p, const Material& ma
   const double R = p.drum.radius_m, half_L = 0.5 * p.drum.length_m;
   const double rho_max = R - rmax - jit - 1e-9 * R;
   std::vector<double> ys;
+  double y_pitch = 0.0;  // m, spacing of a periodic slice's sites along y (L / ny)
   if (p.periodic_y) {
     const auto ny = static_cast<std::size_t>(std::floor(p.drum.length_m / s));
+    y_pitch = p.drum.length_m / double(ny);
     for (std::size_t k = 0; k < ny; ++k) ys.push_back(-half_L + (double(k) + 0.5) * p.drum.length_m / double(ny));
   } else {
     for (double y = -half_L + rmax + jit + 1e-9 * half_L; y <= half_L - rmax - jit; y += s) ys.push_back(y);
@@ -79,7 +81,6 @@ ParticleState insert_particles(const BedPreparationParams& p, const Material& ma
   // first (no y jitter, mantle normals have no y part): the bed settles as stacked 2-D layers at a
   // solid fraction of about 0.44 and compacts only later, while it turns (docs/dem-model.md).
   Rng phase_rng(p.seed ^ 0x2545f4914f6cdd1dULL);
-  const double y_pitch = p.periodic_y ? p.drum.length_m / double(ys.size()) : 0.0;
   std::vector<Eigen::Vector3d> sites;
   const auto nxz = static_cast<int>(std::floor(2.0 * rho_max / s)) + 1;
   for (int iz = 0; iz < nxz; ++iz)
