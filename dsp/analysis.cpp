@@ -155,6 +155,12 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
     r.rsd_percent = std::numeric_limits<double>::quiet_NaN();
     r.warnings.push_back("RSD reference is zero: rsd_percent is undefined (NaN)");
   }
+  const auto block_samples = static_cast<std::size_t>(std::floor(fs / r.band_lo_hz));
+  if (std::isfinite(r.rsd_percent) && block_samples >= 1 && n / block_samples >= 2) {
+    const BatchMeansSd b = batch_means_sd(r.filtered, block_samples);
+    r.rsd_se_percent = r.rsd_percent * b.relative_se;
+    r.rsd_se_blocks = b.blocks;
+  }
 
   r.spectrum_method = o.spectrum_method;
   r.spectrum = o.spectrum_method == SpectrumMethod::periodogram ? periodogram(signal, fs, cache)

@@ -64,6 +64,12 @@ struct AnalysisResult {
   double rsd_percent = 0.0;     // 100 * sd / rsd_reference_value
   RsdReference rsd_reference = RsdReference::bed_weight;
   double rsd_reference_value = 0.0;  // in signal_unit (bed weight, or bed volume with density)
+  // Record-length uncertainty of rsd_percent: standard error in percentage points by batch means
+  // (batch_means_sd) of the filtered signal over blocks of one period of band_lo_hz (10 s for the
+  // paper's band); absent when the record holds fewer than 2 blocks or the RSD is undefined. It is the
+  // scatter a longer record of the same bed would average out, not the spread between beds (seeds).
+  std::optional<double> rsd_se_percent;
+  std::size_t rsd_se_blocks = 0;     // blocks it used (its own degrees of freedom + 1)
 
   std::vector<double> filtered;      // the band-passed signal, signal_unit, same length as input
   SpectrumMethod spectrum_method = SpectrumMethod::periodogram;

@@ -23,6 +23,31 @@ double variance(std::span<const double> x) {
 
 double standard_deviation(std::span<const double> x) { return std::sqrt(variance(x)); }
 
+BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples) {
+  if (block_samples == 0) throw std::invalid_argument("batch means: block_samples = 0 must be >= 1");
+  const std::size_t blocks = x.size() / block_samples;
+  if (blocks < 2)
+    throw std::invalid_argument("batch means: " + std::to_string(x.size()) + " samples hold " +
+                                std::to_string(blocks) + " block(s) of " + std::to_string(block_samples) +
+                                "; need >= 2");
+  const std::span<const double> used = x.first(blocks * block_samples);
+  const double m = mean(used);
+  std::vector<double> v(blocks, 0.0);
+  for (std::size_t k = 0; k < blocks; ++k) {
+    for (const double xi : used.subspan(k * block_samples, block_samples)) v[k] += (xi - m) * (xi - m);
+    v[k] /= static_cast<double>(block_samples);
+  }
+  const double var = mean(v);
+  double ss = 0.0;
+  for (const double vk : v) ss += (vk - var) * (vk - var);
+  const double se_var = std::sqrt(ss / static_cast<double>(blocks - 1)) / std::sqrt(static_cast<double>(blocks));
+  BatchMeansSd out;
+  out.blocks = blocks;
+  out.sd = std::sqrt(var);
+  out.relative_se = var > 0.0 ? se_var / (2.0 * var) : 0.0;
+  return out;
+}
+
 const char* to_string(RsdReference reference) {
   switch (reference) {
     case RsdReference::bed_weight: return "bed_weight";
@@ -67,9 +92,15 @@ FlowIndex flow_index(std::span<const SpeedRsd> measurements) {
                                   [&](double s) { return std::abs(m.speed_rpm - s) <= kFlowIndexSpeedTolerance_rpm; });
     if (!used) out.ignored_speeds.push_back(m.speed_rpm);
   }
-  double sum = 0.0;
-  for (const SpeedRsd& m : out.used) sum += m.rsd_percent;
+  double sum = 0.0, se_sq = 0.0;
+  bool all_se = true;
+  for (const SpeedRsd& m : out.used) {
+    sum += m.rsd_percent;
+    if (m.rsd_se_percent && std::isfinite(*m.rsd_se_percent)) se_sq += *m.rsd_se_percent * *m.rsd_se_percent;
+    else all_se = false;
+  }
   out.value = sum / 4.0;
+  if (all_se) out.record_se_percent = std::sqrt(se_sq) / 4.0;
   return out;
 }
 

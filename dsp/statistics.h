@@ -12,6 +12,22 @@ namespace vgdr::dsp {
 double variance(std::span<const double> x);
 double standard_deviation(std::span<const double> x);
 
+// Sampling uncertainty of a record's standard deviation by batch means. The record is cut into
+// blocks = floor(N / block_samples) consecutive blocks (a tail shorter than a block is left out);
+// v_k is block k's mean square deviation from the mean of all the blocks' samples, so mean(v_k) is
+// their population variance. SE(variance) = SD(v_k) / sqrt(blocks), with SD(v_k) normalised by
+// blocks - 1, and the SD's relative standard error is SE(variance) / (2 variance) (first-order error
+// propagation). Valid when a block is much longer than the signal's correlation time; the estimate
+// itself has blocks - 1 degrees of freedom, so it is rough with few blocks. Preconditions:
+// block_samples >= 1 and at least 2 blocks (throws std::invalid_argument); a zero variance gives
+// relative_se = 0.
+struct BatchMeansSd {
+  std::size_t blocks = 0;
+  double sd = 0.0;           // population SD of the samples used, in the signal's unit
+  double relative_se = 0.0;  // standard error of sd, divided by sd
+};
+BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples);
+
 // Least-squares straight line y = slope x + intercept and its coefficient of determination
 // R^2 = 1 - SS_res / SS_tot (1 for collinear points; 0 when y is constant and the fit is exact is
 // reported as 1). Preconditions: equal sizes, at least 2 points, x not all equal (throws
@@ -38,10 +54,14 @@ double rsd_percent(double sd, double reference);
 struct SpeedRsd {
   double speed_rpm = 0.0;
   double rsd_percent = 0.0;
+  std::optional<double> rsd_se_percent = std::nullopt;  // its record-length standard error, when known
 };
 
 struct FlowIndex {
   double value = 0.0;                  // mean RSD [%] over 5, 10, 15, 20 rpm
+  // Record-length standard error of value: sqrt(sum of the four SE^2) / 4 (independent records);
+  // absent unless all four used measurements carry rsd_se_percent. Not the spread between beds.
+  std::optional<double> record_se_percent;
   std::vector<SpeedRsd> used;          // the four measurements used, in speed order
   std::vector<double> ignored_speeds;  // other speeds present in the input [rpm]
 };

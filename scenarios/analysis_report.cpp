@@ -136,6 +136,12 @@ json analysis_summary_json(const dsp::AnalysisResult& r, const dsp::AnalysisOpti
   j["raw"] = {{"mean", r.raw_mean}, {"sd", r.raw_sd}};
   j["filtered"] = {{"mean", r.mean}, {"variance", r.variance}, {"sd", r.sd}};
   j["rsd_percent"] = r.rsd_percent;
+  j["rsd_se_percent"] = r.rsd_se_percent ? json(*r.rsd_se_percent) : json(nullptr);
+  j["rsd_se"] = {{"blocks", r.rsd_se_blocks},
+                 {"block_length_s", 1.0 / r.band_lo_hz},
+                 {"definition", "record-length standard error of rsd_percent, percentage points: batch means of "
+                                "the band-passed signal's variance over blocks of 1 / band_lo (docs/dsp.md); null "
+                                "below 2 blocks; not the spread between beds (seeds)"}};
   j["rsd_reference"] = {{"kind", dsp::to_string(r.rsd_reference)}, {"value", r.rsd_reference_value},
                         {"definition", "RSD = 100 * SD(band-passed signal) / reference; reference = mean bed "
                                        "weight (bed_weight) or, when not given, the mean of the raw signal "

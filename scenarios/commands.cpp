@@ -120,8 +120,10 @@ int run_analyze(const fs::path& recording_path, const AnalyzeCliOptions& cli, co
   out.commit();
   print_warnings(result.warnings, recording_path.string());
   print_warnings(warnings, "plots");
-  std::printf("%s: SD %.6g %s, RSD %.4g %% (%s), band %.3g-%.3g Hz, %zu avalanches\nresults in %s\n",
-              recording_path.string().c_str(), result.sd, result.signal_unit.c_str(), result.rsd_percent,
+  char se_text[48] = "";
+  if (result.rsd_se_percent) std::snprintf(se_text, sizeof se_text, " +- %.2g", *result.rsd_se_percent);
+  std::printf("%s: SD %.6g %s, RSD %.4g%s %% (%s), band %.3g-%.3g Hz, %zu avalanches\nresults in %s\n",
+              recording_path.string().c_str(), result.sd, result.signal_unit.c_str(), result.rsd_percent, se_text,
               dsp::to_string(result.rsd_reference), result.band_lo_hz, result.band_hi_hz,
               result.avalanches.events.size(), out.final_dir().string().c_str());
   return 0;
@@ -156,16 +158,18 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
     write_analysis_outputs(out.staging_dir(), prefix, r, analysed_raw_signal(rec, options), summary,
                            warnings);
     print_warnings(r.warnings, recordings[i].string());
-    rsds.push_back({*rec.speed_rpm, r.rsd_percent});
+    rsds.push_back({*rec.speed_rpm, r.rsd_percent, r.rsd_se_percent});
     curve.push_back({*rec.speed_rpm, r.rsd_percent, std::nullopt, r.sd, std::nullopt, r.signal_unit});
     per_speed.push_back({{"file", recordings[i].string()}, {"speed_rpm", *rec.speed_rpm}, {"sd", r.sd},
                          {"signal_unit", r.signal_unit}, {"rsd_percent", r.rsd_percent},
+                         {"rsd_se_percent", r.rsd_se_percent ? json(*r.rsd_se_percent) : json(nullptr)},
                          {"rsd_reference", dsp::to_string(r.rsd_reference)}});
   }
   const dsp::FlowIndex fi = dsp::flow_index(rsds);
   std::sort(curve.begin(), curve.end(), [](auto& a, auto& b) { return a.speed_rpm < b.speed_rpm; });
   json j;
   j["flow_index"] = fi.value;
+  j["flow_index_record_se"] = fi.record_se_percent ? json(*fi.record_se_percent) : json(nullptr);
   j["definition"] = "mean RSD [%] of the band-passed load-cell signal over 5, 10, 15 and 20 rpm (Faqih et al. 2006)";
   j["per_speed"] = per_speed;
   j["ignored_speeds_rpm"] = fi.ignored_speeds;
@@ -175,7 +179,10 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
   if (w.empty()) w = write_sd_vs_rpm_plot(out.staging_dir(), "rsd_vs_rpm", {{"recordings", curve}}, true);
   out.commit();
   if (!w.empty()) std::cerr << "vgdr: warning: " << w << '\n';
-  std::printf("flow index %.4g (mean RSD over 5, 10, 15, 20 rpm)\nresults in %s\n", fi.value,
+  char se_text[64] = "";
+  if (fi.record_se_percent)
+    std::snprintf(se_text, sizeof se_text, " +- %.2g (record-length SE)", *fi.record_se_percent);
+  std::printf("flow index %.4g%s (mean RSD over 5, 10, 15, 20 rpm)\nresults in %s\n", fi.value, se_text,
               out.final_dir().string().c_str());
   return 0;
 }

@@ -355,7 +355,9 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   json result;
   result["scenario"] = scenario_file.string();
   result["definition"] = "RSD [%] = 100 SD(band-passed load-cell signal) / bed weight; flow index = mean RSD over "
-                         "5, 10, 15, 20 rpm; spread = SD over seeds (null with one seed: not measured)";
+                         "5, 10, 15, 20 rpm; spread = SD over seeds (null with one seed: not measured); record_se = the "
+                         "records' own (record-length) standard error of the mean over seeds, from each run's "
+                         "rsd_se_percent (null when a summary lacks it)";
   result["seeds"] = o.seeds;
   std::vector<std::pair<std::string, std::vector<SpeedResult>>> curves;
   std::vector<std::vector<double>> csv_cols(6);
@@ -366,6 +368,8 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     std::map<std::int64_t, std::vector<dsp::SpeedRsd>> per_seed;
     for (double rpm : o.speeds_rpm) {
       std::vector<double> rsd, sd;
+      double rsd_se_sq = 0.0;  // sum of the runs' squared record-length SEs
+      bool all_rsd_se = true;
       std::string unit;
       for (const auto& j : jobs) {
         if (j.material != m || j.rpm != rpm) continue;
@@ -374,7 +378,11 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
         rsd.push_back(s["rsd_percent"].get<double>());
         sd.push_back(s["filtered"]["sd"].get<double>());
         unit = s["signal_unit"].get<std::string>();
-        per_seed[j.seed].push_back({rpm, rsd.back()});
+        std::optional<double> rsd_se;  // absent from summaries written before vgdr measured it
+        if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) rsd_se = s["rsd_se_percent"].get<double>();
+        per_seed[j.seed].push_back({rpm, rsd.back(), rsd_se});
+        if (rsd_se) rsd_se_sq += *rsd_se * *rsd_se;
+        else all_rsd_se = false;
         const json& tm = s["timing"];
         const double run_wall_s = tm.value("simulation_wall_time_s", 0.0);
         total_run_wall_s += run_wall_s;
@@ -385,10 +393,13 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
                                   {"particles", s["bed"]["particles"]}});
       }
       const auto [r_mu, r_sd] = mean_sd(rsd);
+      std::optional<double> r_record_se;  // the records' own SE of the mean over seeds
+      if (all_rsd_se && !rsd.empty()) r_record_se = std::sqrt(rsd_se_sq) / static_cast<double>(rsd.size());
       const auto [s_mu, s_sd] = mean_sd(sd);
       curve.push_back({rpm, r_mu, r_sd, s_mu, s_sd, unit});
       result["materials"][name]["speeds"].push_back(
-          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", sd_json(r_sd)}, {"sd_mean", s_mu},
+          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", sd_json(r_sd)},
+           {"rsd_percent_record_se", sd_json(r_record_se)}, {"sd_mean", s_mu},
            {"sd_sd", sd_json(s_sd)}, {"signal_unit", unit}, {"runs", rsd.size()}});
       const double not_measured = std::numeric_limits<double>::quiet_NaN();  // an empty CSV field
       csv_cols[0].push_back(static_cast<double>(&m - materials.data()));
@@ -400,22 +411,34 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     }
     std::vector<double> fis;
     std::string fi_error;
+    double record_se_sq = 0.0;  // sum over seeds of each flow index's squared record-length SE
+    bool all_record_se = true;
     for (const auto& [seed, list] : per_seed) {
       try {
-        fis.push_back(dsp::flow_index(list).value);
+        const dsp::FlowIndex fi = dsp::flow_index(list);
+        fis.push_back(fi.value);
+        if (fi.record_se_percent) record_se_sq += *fi.record_se_percent * *fi.record_se_percent;
+        else all_record_se = false;
       } catch (const std::invalid_argument& e) {
         if (fi_error.empty()) fi_error = e.what();
       }
     }
     if (!fis.empty()) {
       const auto [mu, sd] = mean_sd(fis);
+      // The records' own share of the SE of the mean over seeds (the seed spread includes it).
+      std::optional<double> record_se;
+      if (all_record_se) record_se = std::sqrt(record_se_sq) / static_cast<double>(fis.size());
       result["materials"][name]["flow_index"] = mu;
       result["materials"][name]["flow_index_sd"] = sd_json(sd);
+      result["materials"][name]["flow_index_record_se"] = sd_json(record_se);
       result["materials"][name]["flow_index_seeds"] = fis.size();
+      char se_text[64] = "";
+      if (record_se) std::snprintf(se_text, sizeof se_text, ", record-length SE %.2g", *record_se);
       if (sd) {
-        std::printf("%s: flow index %.4g +- %.2g (n = %zu seeds)\n", name.c_str(), mu, *sd, fis.size());
+        std::printf("%s: flow index %.4g +- %.2g (n = %zu seeds%s)\n", name.c_str(), mu, *sd, fis.size(), se_text);
       } else {
-        std::printf("%s: flow index %.4g, n = 1 (spread not measured)\n", name.c_str(), mu);
+        std::printf("%s: flow index %.4g, n = 1 (spread between beds not measured%s)\n", name.c_str(), mu,
+                    se_text);
       }
     } else {
       result["materials"][name]["flow_index"] = nullptr;

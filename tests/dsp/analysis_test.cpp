@@ -83,6 +83,32 @@ TEST(Analyze, RsdIsIndependentOfDensityAndDeadWeight) {
   EXPECT_NEAR(vol.rsd_percent, plain.rsd_percent, 1e-9 * plain.rsd_percent);
 }
 
+// The RSD's record-length standard error (batch means over 10 s blocks of the 0.1 Hz band edge).
+// Band-limited white noise of bandwidth B over T seconds has about 2 B T independent samples, so its
+// SD has relative SE 1 / (2 sqrt(B T)); tones with whole periods in every block add no sampling error.
+TEST(Analyze, RsdStandardErrorFromBatchMeans) {
+  AnalysisOptions o;
+  o.bed_weight_N = kBedWeight_N;
+  const AnalysisResult tones = analyze(paper_recording(), o);
+  EXPECT_EQ(tones.rsd_se_blocks, 10u);
+  ASSERT_TRUE(tones.rsd_se_percent.has_value());
+  EXPECT_LT(*tones.rsd_se_percent, 1e-3 * tones.rsd_percent);
+
+  Recording noise;
+  noise.sample_rate_hz = kFs_hz;
+  noise.load = test::make_signal({}, kDeadWeight_N + kBedWeight_N, 1.0, 5);  // 100 s of white noise
+  const AnalysisResult r = analyze(noise, o);
+  ASSERT_TRUE(r.rsd_se_percent.has_value());
+  const double bandwidth_hz = o.band_hi_hz - o.band_lo_hz;
+  const double expected = r.rsd_percent / (2.0 * std::sqrt(bandwidth_hz * r.duration_s));
+  EXPECT_NEAR(*r.rsd_se_percent / expected, 1.0, 0.5);  // 10 blocks: the estimate itself is +-25 %
+
+  // 15 s hold one 10 s block: no estimate.
+  const AnalysisResult short_record = analyze(paper_recording(30000), o);
+  EXPECT_FALSE(short_record.rsd_se_percent.has_value());
+  EXPECT_EQ(short_record.rsd_se_blocks, 0u);
+}
+
 TEST(Analyze, FallsBackToRawMeanWithAWarning) {
   const AnalysisResult r = analyze(paper_recording(), {});
   EXPECT_EQ(r.rsd_reference, RsdReference::raw_mean);

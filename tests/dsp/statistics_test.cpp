@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "dsp/normalize.h"
+#include "synthetic.h"
 
 namespace vgdr::dsp {
 namespace {
@@ -23,6 +24,46 @@ TEST(Statistics, VarianceIsExactUnderLargeOffset) {
   std::vector<double> x(200000);
   for (std::size_t i = 0; i < x.size(); ++i) x[i] = 1e4 + (i % 2 ? 1e-3 : -1e-3);
   EXPECT_NEAR(variance(x), 1e-6, 1e-12);
+}
+
+// Hand-computed: block 1 alternates +-1 (v = 1), block 2 +-3 (v = 9), the overall mean is 0; mean
+// variance 5, SD(v) = sqrt(32), SE(variance) = sqrt(32 / 2) = 4, relative SE of the SD = 4 / (2 * 5).
+TEST(BatchMeansSd, HandComputedTwoBlocks) {
+  const std::vector<double> x = {1, -1, 1, -1, 3, -3, 3, -3, 100};  // the 9th sample is a partial block
+  const BatchMeansSd b = batch_means_sd(x, 4);
+  EXPECT_EQ(b.blocks, 2u);
+  EXPECT_DOUBLE_EQ(b.sd, std::sqrt(5.0));
+  EXPECT_DOUBLE_EQ(b.relative_se, 0.4);
+}
+
+// Gaussian white noise: the sample variance of N samples has SE sqrt(2 / N) sigma^2, so the SD's
+// relative SE is 1 / sqrt(2 N); 200 blocks estimate it to about +-5 %.
+TEST(BatchMeansSd, WhiteNoiseMatchesTheGaussianResult) {
+  const std::vector<double> x = test::make_signal({}, 0.0, 2.0, /*seed=*/7);  // 200,000 samples
+  const BatchMeansSd b = batch_means_sd(x, 1000);
+  EXPECT_EQ(b.blocks, 200u);
+  EXPECT_NEAR(b.sd, 2.0, 0.02);
+  const double expected = 1.0 / std::sqrt(2.0 * static_cast<double>(x.size()));
+  EXPECT_NEAR(b.relative_se / expected, 1.0, 0.2);
+}
+
+// A tone with a whole number of periods in each block is deterministic: every block has the same
+// variance and the SD has no sampling error.
+TEST(BatchMeansSd, WholePeriodsOfAToneHaveNoSamplingError) {
+  const test::Tone tone{0.1, 3.0};
+  const std::vector<double> x = test::make_signal({&tone, 1}, 0.0, 0.0, 1);  // 100 s at 2000 Hz
+  const BatchMeansSd b = batch_means_sd(x, 20000);                           // 10 s = one period
+  EXPECT_EQ(b.blocks, 10u);
+  EXPECT_NEAR(b.sd, 3.0 / std::sqrt(2.0), 1e-9);
+  EXPECT_LT(b.relative_se, 1e-9);
+  const std::vector<double> zeros(10, 0.0);
+  EXPECT_EQ(batch_means_sd(zeros, 5).relative_se, 0.0);
+}
+
+TEST(BatchMeansSd, RejectsFewerThanTwoBlocks) {
+  const std::vector<double> x(10, 1.0);
+  EXPECT_THAT([&] { batch_means_sd(x, 6); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("need >= 2")));
+  EXPECT_THROW(batch_means_sd(x, 0), std::invalid_argument);
 }
 
 TEST(Normalize, RemoveMeanAndDensityNormalisation) {
@@ -57,6 +98,16 @@ TEST(FlowIndex, MeanOfTheFourSpeeds) {
   EXPECT_DOUBLE_EQ(fi.used[3].speed_rpm, 20.0);
   ASSERT_EQ(fi.ignored_speeds.size(), 1u);
   EXPECT_DOUBLE_EQ(fi.ignored_speeds[0], 30.0);
+}
+
+// Four independent records: SE of their mean = sqrt(0.3^2 + 0.4^2 + 1.2^2 + 0) / 4 = 1.3 / 4.
+TEST(FlowIndex, RecordStandardErrorCombinesTheFourSpeeds) {
+  std::vector<SpeedRsd> m = {{5, 1.0, 0.3}, {10, 2.0, 0.4}, {15, 3.0, 1.2}, {20, 4.0, 0.0}, {30, 9.0, 5.0}};
+  const FlowIndex fi = flow_index(m);
+  ASSERT_TRUE(fi.record_se_percent.has_value());
+  EXPECT_DOUBLE_EQ(*fi.record_se_percent, 1.3 / 4.0);
+  m[1].rsd_se_percent.reset();  // one speed without an SE: none for the flow index
+  EXPECT_FALSE(flow_index(m).record_se_percent.has_value());
 }
 
 TEST(FlowIndex, ReportsMissingSpeeds) {

@@ -81,8 +81,18 @@ TEST(FlowIndexCli, MeanOfTheFourSpeedRsds) {
   const auto j = read_json(tmp / "fi" / "flow_index.json");
   double sum = 0.0;
   ASSERT_EQ(j["per_speed"].size(), 4u);
-  for (const auto& s : j["per_speed"]) sum += s["rsd_percent"].get<double>();
+  double se_sq = 0.0;  // 20 s records: two 10 s blocks of the 0.1 Hz band edge, so each has an SE
+  for (const auto& s : j["per_speed"]) {
+    sum += s["rsd_percent"].get<double>();
+    ASSERT_TRUE(s["rsd_se_percent"].is_number()) << s.dump();
+    EXPECT_GT(s["rsd_se_percent"].get<double>(), 0.0);
+    EXPECT_LT(s["rsd_se_percent"].get<double>(), 0.5 * s["rsd_percent"].get<double>());
+    se_sq += std::pow(s["rsd_se_percent"].get<double>(), 2);
+  }
   EXPECT_NEAR(j["flow_index"].get<double>(), sum / 4.0, 1e-12);
+  ASSERT_TRUE(j["flow_index_record_se"].is_number());
+  EXPECT_NEAR(j["flow_index_record_se"].get<double>(), std::sqrt(se_sq) / 4.0, 1e-12);
+  EXPECT_NE(r.output.find("(record-length SE)"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(tmp / "fi" / "sd_vs_rpm.png"));
 }
 

@@ -61,7 +61,7 @@ TEST(SweepCli, OneSeedReportsTheSpreadAsNotMeasured) {
                           "--set output.vtk_interval_s=0 --out " + (tmp / "s").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("avicel_ph101: flow index"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("n = 1 (spread not measured)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("n = 1 (spread between beds not measured)"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("+-"), std::string::npos) << r.output;
 
   const auto j = read_json(tmp / "s" / "sweep.json");
@@ -70,6 +70,8 @@ TEST(SweepCli, OneSeedReportsTheSpreadAsNotMeasured) {
   ASSERT_TRUE(m["flow_index"].is_number()) << m.dump();
   EXPECT_TRUE(m["flow_index_sd"].is_null()) << m.dump();
   EXPECT_EQ(m["flow_index_seeds"].get<int>(), 1);
+  // The 1.2 s records hold one 1 s block of the 1 Hz band edge: no record-length SE.
+  EXPECT_TRUE(m["flow_index_record_se"].is_null()) << m.dump();
   ASSERT_EQ(m["speeds"].size(), 4u);
   for (const auto& s : m["speeds"]) {
     EXPECT_EQ(s["runs"].get<int>(), 1);
@@ -91,7 +93,7 @@ TEST(SweepCli, OneSeedReportsTheSpreadAsNotMeasured) {
 TEST(SweepCli, TwoSeedsGiveAMeasuredSpread) {
   TempDir tmp;
   const auto r = run_vgdr("sweep " + tiny_scenario() + " --rpm 30 --seeds 2 --jobs 2 --quiet " +
-                          "--set output.vtk_interval_s=0 --out " + (tmp / "s").string());
+                          "--set output.vtk_interval_s=0 --set run.record_duration_s=2 --out " + (tmp / "s").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto j = read_json(tmp / "s" / "sweep.json");
   EXPECT_EQ(j["seeds"].get<int>(), 2);
@@ -105,6 +107,16 @@ TEST(SweepCli, TwoSeedsGiveAMeasuredSpread) {
   ASSERT_TRUE(s["sd_sd"].is_number()) << s.dump();
   EXPECT_TRUE(std::isfinite(s["rsd_percent_sd"].get<double>()));
   EXPECT_GE(s["rsd_percent_sd"].get<double>(), 0.0);
+  // 2 s records hold two 1 s blocks: each run has a record-length SE, the speed their root sum square / 2.
+  double se_sq = 0.0;
+  for (const char* run : {"avicel_ph101_rpm30.0_seed5", "avicel_ph101_rpm30.0_seed6"}) {
+    const auto summary = read_json(tmp / "s" / run / "summary.json");
+    ASSERT_TRUE(summary["rsd_se_percent"].is_number()) << run;
+    EXPECT_EQ(summary["rsd_se"]["blocks"].get<int>(), 2) << run;
+    se_sq += std::pow(summary["rsd_se_percent"].get<double>(), 2);
+  }
+  ASSERT_TRUE(s["rsd_percent_record_se"].is_number()) << s.dump();
+  EXPECT_NEAR(s["rsd_percent_record_se"].get<double>(), std::sqrt(se_sq) / 2.0, 1e-12);
   const auto rows = csv_rows(tmp / "s" / "sweep.csv");
   ASSERT_EQ(rows.size(), 1u);
   ASSERT_EQ(rows[0].size(), 6u);
