@@ -156,6 +156,7 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
     r.warnings.push_back("RSD reference is zero: rsd_percent is undefined (NaN)");
   }
   const auto block_samples = static_cast<std::size_t>(std::floor(fs / r.band_lo_hz));
+  r.rsd_se_block_s = static_cast<double>(block_samples) / fs;
   if (std::isfinite(r.rsd_percent) && block_samples >= 1 && n / block_samples >= 2) {
     const BatchMeansSd b = batch_means_sd(r.filtered, block_samples);
     r.rsd_se_percent = r.rsd_percent * b.relative_se;

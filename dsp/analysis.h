@@ -70,6 +70,7 @@ struct AnalysisResult {
   // scatter a longer record of the same bed would average out, not the spread between beds (seeds).
   std::optional<double> rsd_se_percent;
   std::size_t rsd_se_blocks = 0;     // blocks it used (its own degrees of freedom + 1)
+  double rsd_se_block_s = 0.0;       // their length, s: floor(sample_rate_hz / band_lo_hz) samples
 
   std::vector<double> filtered;      // the band-passed signal, signal_unit, same length as input
   SpectrumMethod spectrum_method = SpectrumMethod::periodogram;

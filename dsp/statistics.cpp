@@ -48,6 +48,16 @@ BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples
   return out;
 }
 
+std::optional<double> standard_error_of_mean(std::span<const std::optional<double>> ses) {
+  if (ses.empty()) return std::nullopt;
+  double sum_sq = 0.0;
+  for (const auto& se : ses) {
+    if (!se || !std::isfinite(*se)) return std::nullopt;
+    sum_sq += *se * *se;
+  }
+  return std::sqrt(sum_sq) / static_cast<double>(ses.size());
+}
+
 const char* to_string(RsdReference reference) {
   switch (reference) {
     case RsdReference::bed_weight: return "bed_weight";
@@ -92,15 +102,14 @@ FlowIndex flow_index(std::span<const SpeedRsd> measurements) {
                                   [&](double s) { return std::abs(m.speed_rpm - s) <= kFlowIndexSpeedTolerance_rpm; });
     if (!used) out.ignored_speeds.push_back(m.speed_rpm);
   }
-  double sum = 0.0, se_sq = 0.0;
-  bool all_se = true;
+  double sum = 0.0;
+  std::vector<std::optional<double>> ses;
   for (const SpeedRsd& m : out.used) {
     sum += m.rsd_percent;
-    if (m.rsd_se_percent && std::isfinite(*m.rsd_se_percent)) se_sq += *m.rsd_se_percent * *m.rsd_se_percent;
-    else all_se = false;
+    ses.push_back(m.rsd_se_percent);
   }
   out.value = sum / 4.0;
-  if (all_se) out.record_se_percent = std::sqrt(se_sq) / 4.0;
+  out.record_se_percent = standard_error_of_mean(ses);
   return out;
 }
 

@@ -28,6 +28,10 @@ struct BatchMeansSd {
 };
 BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples);
 
+// Standard error of the mean of n independent estimates whose standard errors are se_i:
+// sqrt(sum se_i^2) / n. Absent when `ses` is empty or any se_i is absent or not finite.
+std::optional<double> standard_error_of_mean(std::span<const std::optional<double>> ses);
+
 // Least-squares straight line y = slope x + intercept and its coefficient of determination
 // R^2 = 1 - SS_res / SS_tot (1 for collinear points; 0 when y is constant and the fit is exact is
 // reported as 1). Preconditions: equal sizes, at least 2 points, x not all equal (throws

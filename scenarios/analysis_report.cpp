@@ -118,6 +118,15 @@ std::vector<double> analysed_raw_signal(const dsp::Recording& recording, const d
   return x;
 }
 
+json json_or_null(const std::optional<double>& value) { return value ? json(*value) : json(nullptr); }
+
+std::string plus_minus_text(const std::optional<double>& se) {
+  if (!se) return "";
+  char text[40];
+  std::snprintf(text, sizeof text, " +- %.2g", *se);
+  return text;
+}
+
 json analysis_summary_json(const dsp::AnalysisResult& r, const dsp::AnalysisOptions& options) {
   json j;
   j["vgdr_version"] = std::string(kVersion) + " (" + kGitDescribe + ")";
@@ -136,9 +145,9 @@ json analysis_summary_json(const dsp::AnalysisResult& r, const dsp::AnalysisOpti
   j["raw"] = {{"mean", r.raw_mean}, {"sd", r.raw_sd}};
   j["filtered"] = {{"mean", r.mean}, {"variance", r.variance}, {"sd", r.sd}};
   j["rsd_percent"] = r.rsd_percent;
-  j["rsd_se_percent"] = r.rsd_se_percent ? json(*r.rsd_se_percent) : json(nullptr);
+  j["rsd_se_percent"] = json_or_null(r.rsd_se_percent);
   j["rsd_se"] = {{"blocks", r.rsd_se_blocks},
-                 {"block_length_s", 1.0 / r.band_lo_hz},
+                 {"block_length_s", r.rsd_se_block_s},
                  {"definition", "record-length standard error of rsd_percent, percentage points: batch means of "
                                 "the band-passed signal's variance over blocks of 1 / band_lo (docs/dsp.md); null "
                                 "below 2 blocks; not the spread between beds (seeds)"}};

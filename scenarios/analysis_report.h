@@ -15,6 +15,12 @@
 
 namespace vgdr::scenarios {
 
+// A measured value or JSON null when it was not measured (an SD over one seed, a record too short for
+// its standard error).
+nlohmann::json json_or_null(const std::optional<double>& value);
+// " +- se" (2 significant digits) for a printed result, or "" without a standard error.
+std::string plus_minus_text(const std::optional<double>& se);
+
 // The summary of one analysed record as JSON (every number in SI or the stated unit).
 nlohmann::json analysis_summary_json(const dsp::AnalysisResult& result, const dsp::AnalysisOptions& options);
 

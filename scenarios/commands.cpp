@@ -120,10 +120,9 @@ int run_analyze(const fs::path& recording_path, const AnalyzeCliOptions& cli, co
   out.commit();
   print_warnings(result.warnings, recording_path.string());
   print_warnings(warnings, "plots");
-  char se_text[48] = "";
-  if (result.rsd_se_percent) std::snprintf(se_text, sizeof se_text, " +- %.2g", *result.rsd_se_percent);
   std::printf("%s: SD %.6g %s, RSD %.4g%s %% (%s), band %.3g-%.3g Hz, %zu avalanches\nresults in %s\n",
-              recording_path.string().c_str(), result.sd, result.signal_unit.c_str(), result.rsd_percent, se_text,
+              recording_path.string().c_str(), result.sd, result.signal_unit.c_str(), result.rsd_percent,
+              plus_minus_text(result.rsd_se_percent).c_str(),
               dsp::to_string(result.rsd_reference), result.band_lo_hz, result.band_hi_hz,
               result.avalanches.events.size(), out.final_dir().string().c_str());
   return 0;
@@ -162,14 +161,14 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
     curve.push_back({*rec.speed_rpm, r.rsd_percent, std::nullopt, r.sd, std::nullopt, r.signal_unit});
     per_speed.push_back({{"file", recordings[i].string()}, {"speed_rpm", *rec.speed_rpm}, {"sd", r.sd},
                          {"signal_unit", r.signal_unit}, {"rsd_percent", r.rsd_percent},
-                         {"rsd_se_percent", r.rsd_se_percent ? json(*r.rsd_se_percent) : json(nullptr)},
+                         {"rsd_se_percent", json_or_null(r.rsd_se_percent)},
                          {"rsd_reference", dsp::to_string(r.rsd_reference)}});
   }
   const dsp::FlowIndex fi = dsp::flow_index(rsds);
   std::sort(curve.begin(), curve.end(), [](auto& a, auto& b) { return a.speed_rpm < b.speed_rpm; });
   json j;
   j["flow_index"] = fi.value;
-  j["flow_index_record_se"] = fi.record_se_percent ? json(*fi.record_se_percent) : json(nullptr);
+  j["flow_index_record_se"] = json_or_null(fi.record_se_percent);
   j["definition"] = "mean RSD [%] of the band-passed load-cell signal over 5, 10, 15 and 20 rpm (Faqih et al. 2006)";
   j["per_speed"] = per_speed;
   j["ignored_speeds_rpm"] = fi.ignored_speeds;
@@ -179,10 +178,9 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
   if (w.empty()) w = write_sd_vs_rpm_plot(out.staging_dir(), "rsd_vs_rpm", {{"recordings", curve}}, true);
   out.commit();
   if (!w.empty()) std::cerr << "vgdr: warning: " << w << '\n';
-  char se_text[64] = "";
-  if (fi.record_se_percent)
-    std::snprintf(se_text, sizeof se_text, " +- %.2g (record-length SE)", *fi.record_se_percent);
-  std::printf("flow index %.4g%s (mean RSD over 5, 10, 15, 20 rpm)\nresults in %s\n", fi.value, se_text,
+  const std::string se_text =
+      fi.record_se_percent ? plus_minus_text(fi.record_se_percent) + " (record-length SE)" : std::string();
+  std::printf("flow index %.4g%s (mean RSD over 5, 10, 15, 20 rpm)\nresults in %s\n", fi.value, se_text.c_str(),
               out.final_dir().string().c_str());
   return 0;
 }

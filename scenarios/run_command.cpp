@@ -680,13 +680,11 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   char layer_text[64] = "";
   if (std::isfinite(layer_ratio))
     std::snprintf(layer_text, sizeof layer_text, ", wall layer at %.2g x the drum speed", layer_ratio);
-  char se_text[48] = "";
-  if (result.rsd_se_percent) std::snprintf(se_text, sizeof se_text, " +- %.2g", *result.rsd_se_percent);
   std::printf("%s at %g rpm: %zu particles, RSD %.4g%s %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches in the signal, "
               "%zu in the bed (COM angle drops >= 1 deg), dilation %.3g %%%s\n"
               "results in %s (%.0f s)\n",
               sc.material.name.c_str(), sc.run.speed_rpm, static_cast<std::size_t>(particle_count), result.rsd_percent,
-              se_text, result.sd, result.signal_unit.c_str(), result.band_lo_hz, result.band_hi_hz,
+              plus_minus_text(result.rsd_se_percent).c_str(), result.sd, result.signal_unit.c_str(), result.band_lo_hz, result.band_hi_hz,
               result.avalanches.events.size(), truth_stats.avalanches, dilation_percent, layer_text,
               out.final_dir().string().c_str(), elapsed());
   return 0;

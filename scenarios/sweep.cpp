@@ -98,9 +98,6 @@ std::pair<double, std::optional<double>> mean_sd(const std::vector<double>& v) {
   return {mu, std::sqrt(var / static_cast<double>(v.size() - 1))};
 }
 
-// An SD over seeds in sweep.json: null when not measured (one seed).
-json sd_json(const std::optional<double>& sd) { return sd ? json(*sd) : json(nullptr); }
-
 // Refuses repeated materials, and distinct ones that name the same runs ("" is the scenario's own).
 void refuse_colliding_materials(const std::vector<std::string>& materials, const std::string& own_name) {
   auto run_name = [&](const std::string& m) { return m.empty() ? own_name : m; };
@@ -368,8 +365,7 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     std::map<std::int64_t, std::vector<dsp::SpeedRsd>> per_seed;
     for (double rpm : o.speeds_rpm) {
       std::vector<double> rsd, sd;
-      double rsd_se_sq = 0.0;  // sum of the runs' squared record-length SEs
-      bool all_rsd_se = true;
+      std::vector<std::optional<double>> rsd_se;  // the runs' record-length SEs
       std::string unit;
       for (const auto& j : jobs) {
         if (j.material != m || j.rpm != rpm) continue;
@@ -378,11 +374,9 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
         rsd.push_back(s["rsd_percent"].get<double>());
         sd.push_back(s["filtered"]["sd"].get<double>());
         unit = s["signal_unit"].get<std::string>();
-        std::optional<double> rsd_se;  // absent from summaries written before vgdr measured it
-        if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) rsd_se = s["rsd_se_percent"].get<double>();
-        per_seed[j.seed].push_back({rpm, rsd.back(), rsd_se});
-        if (rsd_se) rsd_se_sq += *rsd_se * *rsd_se;
-        else all_rsd_se = false;
+        rsd_se.emplace_back();  // absent from summaries written before vgdr measured it
+        if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) rsd_se.back() = s["rsd_se_percent"].get<double>();
+        per_seed[j.seed].push_back({rpm, rsd.back(), rsd_se.back()});
         const json& tm = s["timing"];
         const double run_wall_s = tm.value("simulation_wall_time_s", 0.0);
         total_run_wall_s += run_wall_s;
@@ -393,14 +387,13 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
                                   {"particles", s["bed"]["particles"]}});
       }
       const auto [r_mu, r_sd] = mean_sd(rsd);
-      std::optional<double> r_record_se;  // the records' own SE of the mean over seeds
-      if (all_rsd_se && !rsd.empty()) r_record_se = std::sqrt(rsd_se_sq) / static_cast<double>(rsd.size());
+      const std::optional<double> r_record_se = dsp::standard_error_of_mean(rsd_se);  // the records' own share
       const auto [s_mu, s_sd] = mean_sd(sd);
       curve.push_back({rpm, r_mu, r_sd, s_mu, s_sd, unit});
       result["materials"][name]["speeds"].push_back(
-          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", sd_json(r_sd)},
-           {"rsd_percent_record_se", sd_json(r_record_se)}, {"sd_mean", s_mu},
-           {"sd_sd", sd_json(s_sd)}, {"signal_unit", unit}, {"runs", rsd.size()}});
+          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", json_or_null(r_sd)},
+           {"rsd_percent_record_se", json_or_null(r_record_se)}, {"sd_mean", s_mu},
+           {"sd_sd", json_or_null(s_sd)}, {"signal_unit", unit}, {"runs", rsd.size()}});
       const double not_measured = std::numeric_limits<double>::quiet_NaN();  // an empty CSV field
       csv_cols[0].push_back(static_cast<double>(&m - materials.data()));
       csv_cols[1].push_back(rpm);
@@ -411,14 +404,12 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     }
     std::vector<double> fis;
     std::string fi_error;
-    double record_se_sq = 0.0;  // sum over seeds of each flow index's squared record-length SE
-    bool all_record_se = true;
+    std::vector<std::optional<double>> fi_record_ses;  // each seed's flow-index record-length SE
     for (const auto& [seed, list] : per_seed) {
       try {
         const dsp::FlowIndex fi = dsp::flow_index(list);
         fis.push_back(fi.value);
-        if (fi.record_se_percent) record_se_sq += *fi.record_se_percent * *fi.record_se_percent;
-        else all_record_se = false;
+        fi_record_ses.push_back(fi.record_se_percent);
       } catch (const std::invalid_argument& e) {
         if (fi_error.empty()) fi_error = e.what();
       }
@@ -426,11 +417,10 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     if (!fis.empty()) {
       const auto [mu, sd] = mean_sd(fis);
       // The records' own share of the SE of the mean over seeds (the seed spread includes it).
-      std::optional<double> record_se;
-      if (all_record_se) record_se = std::sqrt(record_se_sq) / static_cast<double>(fis.size());
+      const std::optional<double> record_se = dsp::standard_error_of_mean(fi_record_ses);
       result["materials"][name]["flow_index"] = mu;
-      result["materials"][name]["flow_index_sd"] = sd_json(sd);
-      result["materials"][name]["flow_index_record_se"] = sd_json(record_se);
+      result["materials"][name]["flow_index_sd"] = json_or_null(sd);
+      result["materials"][name]["flow_index_record_se"] = json_or_null(record_se);
       result["materials"][name]["flow_index_seeds"] = fis.size();
       char se_text[64] = "";
       if (record_se) std::snprintf(se_text, sizeof se_text, ", record-length SE %.2g", *record_se);

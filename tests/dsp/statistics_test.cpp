@@ -110,6 +110,17 @@ TEST(FlowIndex, RecordStandardErrorCombinesTheFourSpeeds) {
   EXPECT_FALSE(flow_index(m).record_se_percent.has_value());
 }
 
+// sqrt(0.3^2 + 0.4^2) / 2 = 0.25; one absent or non-finite SE, or none at all, gives none.
+TEST(StandardErrorOfMean, RootSumSquareOverCount) {
+  const std::vector<std::optional<double>> two = {0.3, 0.4};
+  EXPECT_DOUBLE_EQ(*standard_error_of_mean(two), 0.25);
+  const std::vector<std::optional<double>> gap = {0.3, std::nullopt};
+  EXPECT_FALSE(standard_error_of_mean(gap).has_value());
+  const std::vector<std::optional<double>> nan = {0.3, std::nan("")};
+  EXPECT_FALSE(standard_error_of_mean(nan).has_value());
+  EXPECT_FALSE(standard_error_of_mean({}).has_value());
+}
+
 TEST(FlowIndex, ReportsMissingSpeeds) {
   const std::vector<SpeedRsd> m = {{5, 1.0}, {15.01, 3.0}};
   try {
