@@ -88,6 +88,9 @@ TEST(ValidationShort, BondNumberSetsTheRegimeTheAvalancheSizeAndTheInBandPower) 
   // RSD [%], mean of the seeds: measured 1.41 (K = 0), 3.55 (K = 6), 4.75 (K = 12).
   EXPECT_LT(rsd[0], 0.7 * rsd[1]);
   EXPECT_LT(rsd[0], 0.7 * rsd[2]);
+  // The step from K = 6 to 12: 1.34x in the seed mean (1.41x / 1.26x per seed); a safe margin since
+  // the fixed fill (in the layered bed of before it was within the seed spread).
+  EXPECT_GT(rsd[2], 1.1 * rsd[1]);
   // In-band power (SD^2) against the most cohesive bed, seed 1: the cohesionless bed 0.10 of it
   // (SD 2.41e-3 vs 7.56e-3 N), the empty drum 0.009 (SD 7.1e-4 N).
   const double sd_cohesive = band_sd_N(tmp / "bs1" / "K012.0");
