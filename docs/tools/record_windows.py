@@ -93,7 +93,10 @@ def main():
     for name, value in lengths.items():
         if not value > 0:
             sys.exit(f'record_windows.py: {name} = {value:g} is out of range (> 0 s)')
-    cmd_windows(a) if a.cmd == 'windows' else cmd_crop(a)
+    try:
+        cmd_windows(a) if a.cmd == 'windows' else cmd_crop(a)
+    except (OSError, KeyError, ValueError, IndexError) as e:
+        sys.exit(f'record_windows.py: cannot read the run / record ({type(e).__name__}: {e})')
 
 
 if __name__ == '__main__':
