@@ -124,4 +124,33 @@ std::vector<Peak> find_peaks(const Spectrum& spec, const PeakOptions& options) {
   return chosen;
 }
 
+void validate(const ExpectedLine& line) {
+  if (!std::isfinite(line.frequency_hz) || line.frequency_hz <= 0)
+    throw std::invalid_argument("expected line '" + line.name + "': frequency_hz = " +
+                                std::to_string(line.frequency_hz) + " must be finite and > 0");
+  if (!(line.relative_window > 0 && line.relative_window < 1))
+    throw std::invalid_argument("expected line '" + line.name + "': relative_window = " +
+                                std::to_string(line.relative_window) + " must be in (0, 1)");
+}
+
+std::vector<LineMatch> match_expected_lines(const Spectrum& spec, std::span<const ExpectedLine> lines) {
+  if (!(spec.resolution_hz > 0))
+    throw std::invalid_argument("match_expected_lines: spectrum resolution_hz must be > 0");
+  constexpr double kMinHalfWidthBins = 2.0;
+  std::vector<LineMatch> out;
+  out.reserve(lines.size());
+  for (const ExpectedLine& line : lines) {
+    validate(line);
+    const double half_hz = std::max(line.relative_window * line.frequency_hz, kMinHalfWidthBins * spec.resolution_hz);
+    LineMatch m{line, std::max(0.0, line.frequency_hz - half_hz), line.frequency_hz + half_hz, std::nullopt};
+    PeakOptions po;
+    po.max_peaks = 1;
+    po.f_min_hz = m.search_lo_hz;
+    po.f_max_hz = m.search_hi_hz;
+    if (const auto found = find_peaks(spec, po); !found.empty()) m.peak = found.front();
+    out.push_back(std::move(m));
+  }
+  return out;
+}
+
 }  // namespace vgdr::dsp

@@ -8,7 +8,9 @@
 #pragma once
 #include <cstddef>
 #include <limits>
+#include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "dsp/fft.h"
@@ -53,5 +55,27 @@ void validate(const PeakOptions& options);
 // frequency in [f_min_hz, f_max_hz], chosen greedily by decreasing power subject to the minimum
 // separation; returned in decreasing power.
 std::vector<Peak> find_peaks(const Spectrum& spec, const PeakOptions& options);
+
+// A line the instrument itself is expected to put into the spectrum (frame mode, base vibration,
+// drum wobble), searched for in a window around its expected frequency.
+struct ExpectedLine {
+  std::string name;              // label, e.g. "frame mode"
+  double frequency_hz = 0.0;     // expected frequency [Hz], finite, > 0
+  double relative_window = 0.1;  // search [f (1 - w), f (1 + w)], at least +-2 bins; w in (0, 1)
+};
+void validate(const ExpectedLine& line);  // throws std::invalid_argument naming the line and field
+
+struct LineMatch {
+  ExpectedLine line;
+  double search_lo_hz = 0.0;  // the window searched [Hz]
+  double search_hi_hz = 0.0;
+  std::optional<Peak> peak;   // strongest local maximum in the window; empty when it has none
+};
+
+// For each expected line, the strongest local maximum of spec.psd in its search window. Ranking
+// peaks by window rather than by power labels a narrow line (180 Hz vibration) that is weaker than
+// the noise on a broad resonance (the frame mode) and would be lost in a global power ranking.
+// Precondition: spec.resolution_hz > 0.
+std::vector<LineMatch> match_expected_lines(const Spectrum& spec, std::span<const ExpectedLine> lines);
 
 }  // namespace vgdr::dsp

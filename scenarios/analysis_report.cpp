@@ -176,7 +176,7 @@ json analysis_summary_json(const dsp::AnalysisResult& r, const dsp::AnalysisOpti
 
 void write_analysis_outputs(const fs::path& folder, const std::string& prefix, const dsp::AnalysisResult& r,
                             const std::vector<double>& raw, json summary,
-                            std::vector<std::string>& warnings) {
+                            std::vector<std::string>& warnings, std::span<const dsp::ExpectedLine> expected_lines) {
   const std::size_t n = r.filtered.size();
   std::vector<double> t(n);
   for (std::size_t i = 0; i < n; ++i) t[i] = r.start_time_s + static_cast<double>(i) / r.sample_rate_hz;
@@ -197,9 +197,26 @@ void write_analysis_outputs(const fs::path& folder, const std::string& prefix, c
   PlotSeries ps = series("PSD (" + std::string(dsp::to_string(r.spectrum_method)) + ")", "lines", "#1f4e9c", 1.0);
   decimate_log(r.spectrum, 3000, ps.x, ps.y);
   spec.series.push_back(std::move(ps));
-  // Label the strongest in-band peaks and the strongest structural peaks outside the band
-  // (frame mode, vibration, drum wobble), keeping labels at least a factor 1.5 apart in frequency.
+  // Label the rig's own lines where they are known (frame mode, vibration, drum wobble: each the
+  // strongest peak in its search window), then the strongest in-band peaks; without known lines, the
+  // strongest peaks above and below the band. Labels stay at least a factor 1.5 apart in frequency.
   PlotSeries pk = series("labelled peaks", "points", "#c0392b", 2.0);
+  const std::vector<dsp::LineMatch> matches = dsp::match_expected_lines(r.spectrum, expected_lines);
+  if (!matches.empty()) {
+    json lines = json::array();
+    for (const auto& m : matches) {
+      lines.push_back({{"name", m.line.name},
+                       {"expected_hz", m.line.frequency_hz},
+                       {"search_hz", {m.search_lo_hz, m.search_hi_hz}},
+                       {"frequency_hz", m.peak ? json(m.peak->frequency_hz) : json()},
+                       {"power", m.peak ? json(m.peak->power) : json()}});
+      if (!m.peak) continue;
+      pk.x.push_back(m.peak->frequency_hz);
+      pk.y.push_back(m.peak->power);
+      spec.labels.push_back({m.peak->frequency_hz, m.peak->power, m.line.name + " " + si(m.peak->frequency_hz) + " Hz"});
+    }
+    summary["expected_lines"] = std::move(lines);
+  }
   auto label_peaks = [&](double f_min_hz, double f_max_hz, std::size_t max_labels) {
     dsp::PeakOptions po;
     po.max_peaks = 60;
@@ -217,9 +234,11 @@ void write_analysis_outputs(const fs::path& folder, const std::string& prefix, c
       ++used;
     }
   };
-  label_peaks(r.band_lo_hz, r.band_hi_hz, 3);                                   // avalanches
-  label_peaks(r.band_hi_hz, std::numeric_limits<double>::infinity(), 3);        // frame mode, vibration
-  label_peaks(0.0, r.band_lo_hz, 1);                                            // slow drift / wobble
+  label_peaks(r.band_lo_hz, r.band_hi_hz, 3);  // avalanches
+  if (matches.empty()) {
+    label_peaks(r.band_hi_hz, std::numeric_limits<double>::infinity(), 3);  // frame mode, vibration
+    label_peaks(0.0, r.band_lo_hz, 1);                                      // slow drift / wobble
+  }
   spec.series.push_back(std::move(pk));
   if (auto w = write_plot(folder, prefix + "spectrum", spec); !w.empty()) warnings.push_back(w);
 

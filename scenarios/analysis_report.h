@@ -6,11 +6,13 @@
 
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "dsp/analysis.h"
 #include "dsp/recording.h"
+#include "dsp/spectrum.h"
 #include "dsp/statistics.h"
 
 namespace vgdr::scenarios {
@@ -27,9 +29,11 @@ nlohmann::json analysis_summary_json(const dsp::AnalysisResult& result, const ds
 // Writes <prefix>summary.json, <prefix>spectrum.csv, <prefix>filtered.csv and the plots
 // <prefix>spectrum.png and <prefix>signal.png into `folder`. `raw_signal` is the analysed signal
 // before filtering (same unit as result.signal_unit). Plot warnings are appended to `warnings`.
+// `expected_lines` (a simulated rig's frame mode, vibration and wobble) are searched for and labelled
+// by name, and reported as summary "expected_lines"; without them the strongest peaks are labelled.
 void write_analysis_outputs(const std::filesystem::path& folder, const std::string& prefix,
                             const dsp::AnalysisResult& result, const std::vector<double>& raw_signal, nlohmann::json summary,
-                            std::vector<std::string>& warnings);
+                            std::vector<std::string>& warnings, std::span<const dsp::ExpectedLine> expected_lines = {});
 
 // The analysed signal before filtering: the load in N (or the density-normalised "volume" in m^3).
 std::vector<double> analysed_raw_signal(const dsp::Recording& recording, const dsp::AnalysisOptions& options);

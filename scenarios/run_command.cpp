@@ -114,6 +114,23 @@ constexpr double kWallLayerSlipRatio = 0.5;
 // at 0.59 and, before its insertion left axial planes, 0.44; docs/dem-model.md, "Bed preparation").
 constexpr double kLooseSettledBedShare = 0.8;
 
+// The rig's own spectral lines, searched for and labelled in the spectrum: the frame mode (computed
+// for the settled bed; avalanches move the bed, so +-25 %), the base vibration (an imposed frequency,
+// +-2 %), the drum-locked wobble at harmonic x rpm / 60 (+-10 %) and the motor's commutator torque
+// ripple at segments x gear ratio x rpm / 60 (+-10 %), each where it is switched on.
+std::vector<dsp::ExpectedLine> rig_lines(const rig::RigParams& p, double mode_frequency_hz, double speed_rpm) {
+  std::vector<dsp::ExpectedLine> lines = {{"frame mode", mode_frequency_hz, 0.25}};
+  const auto& v = p.base_vibration;
+  if (v.enabled && (v.vertical_amplitude_m_s2 != 0 || v.horizontal_amplitude_m_s2 != 0))
+    lines.push_back({"vibration", v.frequency_hz, 0.02});
+  if (p.imperfection.enabled && p.imperfection.unbalance_kg_m != 0 && speed_rpm > 0)
+    lines.push_back({"wobble", p.imperfection.harmonic * speed_rpm / 60.0, 0.1});
+  const auto& d = p.drive;
+  if (d.enabled && d.motor.ripple_relative_amplitude != 0 && speed_rpm > 0)
+    lines.push_back({"commutator ripple", d.motor.n_commutator_segments * d.gear_ratio * speed_rpm / 60.0, 0.1});
+  return lines;
+}
+
 // before + ratio (3 significant digits) + after, for the warnings that quote a ratio.
 std::string with_ratio(const char* before, double ratio, const char* after) {
   char text[32];
@@ -176,7 +193,8 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   }
   summary["wall_time_s"] = wall_s;
   std::vector<std::string> warnings;
-  write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings);
+  const auto lines = rig_lines(rig_params, rig::mode_frequency_hz(rig_params), sc.run.speed_rpm);
+  write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings, lines);
   out.commit();
   print_warnings(summary, {});
   std::printf("empty cylinder at %g rpm: SD %.4g N in %.3g-%.3g Hz; strongest peaks:", sc.run.speed_rpm, result.sd,
@@ -646,7 +664,8 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   if (saturated > 0) summary["warnings"].push_back(std::to_string(saturated) + " load-cell samples saturated");
   std::vector<std::string> warnings;
-  write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings);
+  const auto lines = rig_lines(rig_params, rig::mode_frequency_hz(rig_params, initial), sc.run.speed_rpm);
+  write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings, lines);
 
   // Ground truth vs the filtered load cell on one time axis.
   std::vector<std::string> late_warnings;  // written after summary.json

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "dsp/statistics.h"
 #include "synthetic.h"
@@ -125,6 +126,44 @@ TEST(FindPeaks, MinimumSeparationSuppressesShoulders) {
   EXPECT_EQ(find_peaks(s, p).size(), 1u);
 }
 
+// A 20 s record like the paper-scale load cell: white noise through a resonator at 20 Hz (a broad
+// frame-mode hump, Q ~ 3), a weak 180 Hz vibration line and a 1/3 Hz wobble. The 180 Hz line is weaker
+// than dozens of noise maxima on the hump, so a power ranking misses it; a window search finds it.
+TEST(MatchExpectedLines, FindsANarrowLineThatAPowerRankingMisses) {
+  constexpr std::size_t n = 40000;  // 20 s at 2000 Hz
+  const Tone tones[] = {{180.0, 0.02}, {1.0 / 3.0, 0.5}};
+  const auto excitation = test::make_signal({}, 0.0, 1.0, 11, n);
+  const auto lines_only = test::make_signal(tones, 0.0, 0.0, 0, n);
+  const double r = 0.985, w = 2 * std::numbers::pi * 20.0 / kFs_hz;
+  std::vector<double> x(n, 0.0);
+  for (std::size_t j = 2; j < n; ++j) x[j] = 2 * r * std::cos(w) * x[j - 1] - r * r * x[j - 2] + excitation[j];
+  for (std::size_t j = 0; j < n; ++j) x[j] = 0.01 * x[j] + lines_only[j];
+  FftPlanCache cache;
+  const Spectrum s = periodogram(x, kFs_hz, cache);
+
+  PeakOptions above_band;
+  above_band.max_peaks = 20;
+  above_band.f_min_hz = 5.0;
+  for (const Peak& p : find_peaks(s, above_band)) EXPECT_LT(p.frequency_hz, 60.0) << "the hump holds the top 20";
+
+  const ExpectedLine expected[] = {{"frame mode", 20.0, 0.25}, {"vibration", 180.0, 0.02},
+                                   {"wobble", 1.0 / 3.0, 0.1}, {"beyond Nyquist", 1500.0, 0.1}};
+  const auto m = match_expected_lines(s, expected);
+  ASSERT_EQ(m.size(), 4u);
+  ASSERT_TRUE(m[0].peak.has_value());
+  EXPECT_NEAR(m[0].peak->frequency_hz, 20.0, 5.0);  // the hump's highest bin, within the 25 % window
+  EXPECT_DOUBLE_EQ(m[0].search_lo_hz, 15.0);
+  EXPECT_DOUBLE_EQ(m[0].search_hi_hz, 25.0);
+  ASSERT_TRUE(m[1].peak.has_value());
+  EXPECT_NEAR(m[1].peak->frequency_hz, 180.0, s.resolution_hz / 2);
+  ASSERT_TRUE(m[2].peak.has_value());
+  EXPECT_NEAR(m[2].peak->frequency_hz, 1.0 / 3.0, s.resolution_hz);
+  // The wobble window (+-0.033 Hz) is narrower than 2 bins (0.1 Hz): it is widened to +-2 bins.
+  EXPECT_NEAR(m[2].search_hi_hz - m[2].search_lo_hz, 4 * s.resolution_hz, 1e-12);
+  EXPECT_EQ(m[3].line.name, "beyond Nyquist");
+  EXPECT_FALSE(m[3].peak.has_value());  // no bin in 1350-1650 Hz: not found, not invented
+}
+
 TEST(SpectrumErrors, RejectBadInput) {
   FftPlanCache cache;
   const std::vector<double> one = {1.0};
@@ -137,6 +176,13 @@ TEST(SpectrumErrors, RejectBadInput) {
   p.f_min_hz = 5;
   p.f_max_hz = 1;
   EXPECT_THROW(find_peaks(s, p), std::invalid_argument);
+  const Spectrum bins = periodogram(std::vector<double>{1.0, 2.0, 0.5, 3.0}, kFs_hz, cache);
+  for (const ExpectedLine& bad : {ExpectedLine{"zero", 0.0, 0.1}, ExpectedLine{"nan", std::nan(""), 0.1},
+                                 ExpectedLine{"window 0", 20.0, 0.0}, ExpectedLine{"window 1", 20.0, 1.0}}) {
+    const ExpectedLine one[] = {bad};
+    EXPECT_THROW(match_expected_lines(bins, one), std::invalid_argument) << bad.name;
+  }
+  EXPECT_THROW(match_expected_lines(s, std::span<const ExpectedLine>{}), std::invalid_argument);  // no resolution
 }
 
 }  // namespace

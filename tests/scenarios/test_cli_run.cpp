@@ -39,6 +39,19 @@ TEST(RunCli, EmptyCylinderShowsOnlyStructuralPeaks) {
     vibration = vibration || std::abs(f - 180) < 0.2;
   }
   EXPECT_TRUE(wobble && mode && vibration) << s["peaks"].dump();
+  // The same three lines and the motor's torque ripple, searched for by name around the rig's own frequencies (labelled in spectrum.png).
+  const auto& lines = s["expected_lines"];
+  ASSERT_EQ(lines.size(), 4u) << s.dump();
+  EXPECT_EQ(lines[0]["name"], "frame mode");
+  EXPECT_NEAR(lines[0]["expected_hz"].get<double>(), s["rig"]["mode_frequency_hz"].get<double>(), 1e-9);
+  EXPECT_NEAR(lines[0]["frequency_hz"].get<double>(), 20.0, 3.0);
+  EXPECT_EQ(lines[1]["name"], "vibration");
+  EXPECT_NEAR(lines[1]["frequency_hz"].get<double>(), 180.0, 0.2);
+  EXPECT_EQ(lines[2]["name"], "wobble");
+  EXPECT_NEAR(lines[2]["expected_hz"].get<double>(), 0.5, 1e-12);
+  EXPECT_NEAR(lines[2]["frequency_hz"].get<double>(), 0.5, 0.06);
+  EXPECT_EQ(lines[3]["name"], "commutator ripple");  // 24 segments x gear ratio 80 x 15 rpm / 60
+  EXPECT_NEAR(lines[3]["frequency_hz"].get<double>(), 480.0, 0.1);
   EXPECT_TRUE(fs::exists(tmp / "res" / "record.csv"));
 }
 
@@ -120,6 +133,11 @@ TEST(RunCli, TinyCoupledRunWritesRecordTruthSummaryPlotsAndVtk) {
   const auto s2 = read_json(tmp / "re" / "summary.json");
   EXPECT_NEAR(s2["filtered"]["sd"].get<double>(), s["filtered"]["sd"].get<double>(),
               1e-9 * s["filtered"]["sd"].get<double>());
+  // The run knows its rig's lines; a recording alone does not.
+  ASSERT_TRUE(s.contains("expected_lines"));
+  EXPECT_EQ(s["expected_lines"][0]["name"], "frame mode");
+  EXPECT_EQ(s["expected_lines"][0]["search_hz"].size(), 2u);
+  EXPECT_FALSE(s2.contains("expected_lines"));
 }
 
 // At 7 rpm the conditioning (0.05 rev = 0.428571 s) is not a whole number of 0.5 ms coupling
