@@ -136,7 +136,7 @@ void validate(const ExpectedLine& line) {
 std::vector<LineMatch> match_expected_lines(const Spectrum& spec, std::span<const ExpectedLine> lines) {
   if (!(spec.resolution_hz > 0))
     throw std::invalid_argument("match_expected_lines: spectrum resolution_hz must be > 0");
-  constexpr double kMinHalfWidthBins = 2.0;
+  constexpr double kMinHalfWidthBins = 1.0;  // an off-bin tone peaks within half a bin
   std::vector<LineMatch> out;
   out.reserve(lines.size());
   for (const ExpectedLine& line : lines) {

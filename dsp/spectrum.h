@@ -61,7 +61,7 @@ std::vector<Peak> find_peaks(const Spectrum& spec, const PeakOptions& options);
 struct ExpectedLine {
   std::string name;              // label, e.g. "frame mode"
   double frequency_hz = 0.0;     // expected frequency [Hz], finite, > 0
-  double relative_window = 0.1;  // search [f (1 - w), f (1 + w)], at least +-2 bins; w in (0, 1)
+  double relative_window = 0.1;  // search [f (1 - w), f (1 + w)], at least +-1 bin; w in (0, 1)
 };
 void validate(const ExpectedLine& line);  // throws std::invalid_argument naming the line and field
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <iostream>
 #include <stdexcept>
+#include <string_view>
 
 #include "dsp/statistics.h"
 #include "scenarios/analysis_report.h"
@@ -45,6 +46,43 @@ std::pair<double, double> parse_band(const std::string& text) {
   return {lo, hi};
 }
 
+LineSpec parse_line_spec(const std::string& text) {
+  const std::string usage = "--line '" + text + "': expected NAME=HZ[:WINDOW] or NAME=K/rev[:WINDOW], e.g. "
+                            "vibration=180 or wobble=2/rev:0.1 (WINDOW: relative half-width in (0, 1), default 0.1)";
+  const auto eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) throw std::invalid_argument(usage);
+  LineSpec spec;
+  spec.name = text.substr(0, eq);
+  std::string value = text.substr(eq + 1);
+  if (const auto colon = value.find(':'); colon != std::string::npos) {
+    spec.relative_window = parse_double(value.substr(colon + 1), "--line '" + text + "' window");
+    value = value.substr(0, colon);
+  }
+  constexpr std::string_view per_rev = "/rev";
+  if (value.size() > per_rev.size() && value.ends_with(per_rev)) {
+    spec.per_revolution = true;
+    value.resize(value.size() - per_rev.size());
+  }
+  spec.value = parse_double(value, "--line '" + text + "' frequency");
+  if (!(spec.value > 0)) throw std::invalid_argument("--line '" + text + "': the frequency must be > 0");
+  if (!(spec.relative_window > 0 && spec.relative_window < 1))
+    throw std::invalid_argument("--line '" + text + "': the window must be in (0, 1)");
+  return spec;
+}
+
+std::vector<dsp::ExpectedLine> expected_lines(const std::vector<LineSpec>& specs, std::optional<double> speed_rpm,
+                                              const std::string& source) {
+  std::vector<dsp::ExpectedLine> lines;
+  for (const LineSpec& l : specs) {
+    if (l.per_revolution && !(speed_rpm && *speed_rpm > 0)) {
+      throw std::invalid_argument("--line " + l.name + "=" + std::to_string(l.value) + "/rev: " + source +
+                                  " has no drum speed ('# speed_rpm = ...' line or --rpm)");
+    }
+    lines.push_back({l.name, l.per_revolution ? l.value * *speed_rpm / 60.0 : l.value, l.relative_window});
+  }
+  return lines;
+}
+
 dsp::AnalysisOptions make_analysis_options(const AnalyzeCliOptions& cli) {
   dsp::AnalysisOptions o;
   std::tie(o.band_lo_hz, o.band_hi_hz) = parse_band(cli.band);
@@ -81,6 +119,7 @@ dsp::AnalysisOptions make_analysis_options(const AnalyzeCliOptions& cli) {
     o.counts_calibration = cal;
   }
   o.n_peaks = cli.n_peaks;
+  for (const auto& l : cli.lines) parse_line_spec(l);  // rejects a bad --line before any work
   try {
     dsp::validate(o);
   } catch (const std::invalid_argument& e) {
@@ -112,11 +151,14 @@ int run_analyze(const fs::path& recording_path, const AnalyzeCliOptions& cli, co
   const dsp::AnalysisOptions options = make_analysis_options(cli);
   ResultsDir out(out_dir);  // fails now, before any work, if --out is not writable
   const dsp::Recording rec = dsp::load_recording(recording_path, make_load_options(cli, 1.0 / options.band_lo_hz));
+  std::vector<LineSpec> line_specs;
+  for (const auto& l : cli.lines) line_specs.push_back(parse_line_spec(l));
+  const auto lines = expected_lines(line_specs, rec.speed_rpm, recording_path.string());
   dsp::FftPlanCache cache;
   const dsp::AnalysisResult result = dsp::analyze(rec, options, cache);
   std::vector<std::string> warnings;
   write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, options),
-                         analysis_summary_json(result, options), warnings);
+                         analysis_summary_json(result, options), warnings, lines);
   out.commit();
   print_warnings(result.warnings, recording_path.string());
   print_warnings(warnings, "plots");
@@ -138,6 +180,8 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
   const dsp::AnalysisOptions options = make_analysis_options(cli);
   ResultsDir out(out_dir);
   const dsp::LoadOptions load_options = make_load_options(cli, 1.0 / options.band_lo_hz);
+  std::vector<LineSpec> line_specs;
+  for (const auto& l : cli.lines) line_specs.push_back(parse_line_spec(l));
   dsp::FftPlanCache cache;
   std::vector<dsp::SpeedRsd> rsds;
   std::vector<SpeedResult> curve;
@@ -155,7 +199,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
     std::vector<std::string> warnings;
     json summary = analysis_summary_json(r, options);
     write_analysis_outputs(out.staging_dir(), prefix, r, analysed_raw_signal(rec, options), summary,
-                           warnings);
+                           warnings, expected_lines(line_specs, rec.speed_rpm, recordings[i].string()));
     print_warnings(r.warnings, recordings[i].string());
     rsds.push_back({*rec.speed_rpm, r.rsd_percent, r.rsd_se_percent});
     curve.push_back({*rec.speed_rpm, r.rsd_percent, std::nullopt, r.sd, std::nullopt, r.signal_unit});

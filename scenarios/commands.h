@@ -8,6 +8,7 @@
 
 #include "dsp/analysis.h"
 #include "dsp/recording.h"
+#include "dsp/spectrum.h"
 
 namespace vgdr::scenarios {
 
@@ -24,7 +25,23 @@ struct AnalyzeCliOptions {
   std::string load_column;                    // choose among several load_* columns
   std::string unit;                           // "N" | "kg" | "lbf" | "counts" when the name does not say
   std::size_t n_peaks = 10;
+  std::vector<std::string> lines;             // --line values: the rig's own lines to label (LineSpec)
 };
+
+// One `--line` value: "NAME=HZ[:WINDOW]" (a fixed frequency, e.g. "vibration=180") or
+// "NAME=K/rev[:WINDOW]" (K per drum revolution, e.g. "wobble=2/rev", from the record's speed).
+// WINDOW is the relative search half-width (default 0.1), in (0, 1).
+struct LineSpec {
+  std::string name;
+  double value = 0.0;            // [Hz], or cycles per drum revolution when per_revolution
+  bool per_revolution = false;
+  double relative_window = 0.1;
+};
+// Throws std::invalid_argument naming --line, the value and what is allowed.
+LineSpec parse_line_spec(const std::string& text);
+// The lines for one record at `speed_rpm`; a per-revolution line without a speed throws, naming `source`.
+std::vector<dsp::ExpectedLine> expected_lines(const std::vector<LineSpec>& specs, std::optional<double> speed_rpm,
+                                              const std::string& source);
 
 // Parses "lo:hi" (Hz); throws std::invalid_argument naming `--band` and the value.
 std::pair<double, double> parse_band(const std::string& text);

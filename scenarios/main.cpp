@@ -62,6 +62,10 @@ void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
   cmd.add_option("--unit", o.unit, "unit of the load column when its name does not say (N, kg, lbf, counts)")
       ->check(CLI::IsMember({"N", "kg", "lbf", "counts"}));
   cmd.add_option("--peaks", o.n_peaks, "number of spectral peaks to list")->capture_default_str();
+  cmd.add_option("--line", o.lines,
+                 "a line your rig makes, found (strongest peak within the window) and labelled in the spectrum: "
+                 "NAME=HZ[:WINDOW] or NAME=K/rev[:WINDOW] (K per drum revolution), WINDOW = relative "
+                 "half-width, default 0.1; repeatable, e.g. --line 'frame mode=20:0.25' --line vibration=180:0.02");
 }
 }  // namespace
 

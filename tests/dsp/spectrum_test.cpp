@@ -158,8 +158,8 @@ TEST(MatchExpectedLines, FindsANarrowLineThatAPowerRankingMisses) {
   EXPECT_NEAR(m[1].peak->frequency_hz, 180.0, s.resolution_hz / 2);
   ASSERT_TRUE(m[2].peak.has_value());
   EXPECT_NEAR(m[2].peak->frequency_hz, 1.0 / 3.0, s.resolution_hz);
-  // The wobble window (+-0.033 Hz) is narrower than 2 bins (0.1 Hz): it is widened to +-2 bins.
-  EXPECT_NEAR(m[2].search_hi_hz - m[2].search_lo_hz, 4 * s.resolution_hz, 1e-12);
+  // The wobble window (+-0.033 Hz) is narrower than a bin (0.05 Hz): it is widened to +-1 bin.
+  EXPECT_NEAR(m[2].search_hi_hz - m[2].search_lo_hz, 2 * s.resolution_hz, 1e-12);
   EXPECT_EQ(m[3].line.name, "beyond Nyquist");
   EXPECT_FALSE(m[3].peak.has_value());  // no bin in 1350-1650 Hz: not found, not invented
 }

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "cli_test_util.h"
+#include "scenarios/commands.h"
 
 namespace vgdr::testing {
 namespace {
@@ -63,6 +64,42 @@ TEST(AnalyzeCli, FindsStructuralPeaksOfTheDemoRecording) {
   // Without --bed-mass-kg the RSD falls back to the raw mean, and says so.
   EXPECT_EQ(summary["rsd_reference"]["kind"], "raw_mean");
   EXPECT_FALSE(summary["warnings"].empty());
+}
+
+TEST(AnalyzeCli, LineFlagFindsAndReportsTheRigsOwnLines) {
+  TempDir tmp;
+  const fs::path rec = tmp / "demo.csv";
+  ASSERT_EQ(run_vgdr("demo-recording " + rec.string() + " --duration-s 20 --rpm 10").exit_code, 0);
+  const auto r = run_vgdr("analyze " + rec.string() + " --line 'frame mode=20:0.25' --line vibration=180:0.02" +
+                          " --line wobble=2/rev --line beyond=1500 --out " + (tmp / "res").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto lines = read_json(tmp / "res" / "summary.json")["expected_lines"];
+  ASSERT_EQ(lines.size(), 4u) << lines.dump();
+  EXPECT_EQ(lines[0]["name"], "frame mode");
+  EXPECT_NEAR(lines[0]["frequency_hz"].get<double>(), 20.0, 2.0);
+  EXPECT_NEAR(lines[1]["frequency_hz"].get<double>(), 180.0, 0.1);
+  EXPECT_NEAR(lines[2]["expected_hz"].get<double>(), 2.0 * 10.0 / 60.0, 1e-12);  // 2 per revolution at 10 rpm
+  EXPECT_NEAR(lines[2]["frequency_hz"].get<double>(), 1.0 / 3.0, 0.06);
+  EXPECT_TRUE(lines[3]["frequency_hz"].is_null());  // above Nyquist (1000 Hz): reported as not found
+}
+
+TEST(AnalyzeCli, BadLineIsRejectedNamingTheFlagBeforeWork) {
+  TempDir tmp;
+  const fs::path rec = tmp / "demo.csv";
+  ASSERT_EQ(run_vgdr("demo-recording " + rec.string() + " --duration-s 20").exit_code, 0);
+  for (const char* bad : {"vibration", "=180", "x=0", "x=-3", "x=abc", "x=180:1.5", "x=180:0", "x=2/rev:nan"}) {
+    const auto r = run_vgdr("analyze " + rec.string() + " --line '" + bad + "' --out " + (tmp / "res").string());
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.output.find("--line"), std::string::npos) << bad << ": " << r.output;
+    EXPECT_FALSE(fs::exists(tmp / "res")) << bad;
+  }
+  // A per-revolution line needs the drum speed.
+  EXPECT_THROW(scenarios::expected_lines({scenarios::parse_line_spec("wobble=2/rev")}, std::nullopt, "rec.csv"),
+               std::invalid_argument);
+  const auto fixed = scenarios::expected_lines({scenarios::parse_line_spec("vib=180")}, std::nullopt, "rec.csv");
+  ASSERT_EQ(fixed.size(), 1u);
+  EXPECT_DOUBLE_EQ(fixed[0].frequency_hz, 180.0);
+  EXPECT_DOUBLE_EQ(fixed[0].relative_window, 0.1);
 }
 
 TEST(FlowIndexCli, MeanOfTheFourSpeedRsds) {
