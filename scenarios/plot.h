@@ -25,6 +25,7 @@ struct PlotLabel {
   double x = 0.0;
   double y = 0.0;
   std::string text;
+  bool right_aligned = false;  // text ends at the point (for points near the right edge)
 };
 
 struct PlotSpec {
