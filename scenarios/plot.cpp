@@ -65,7 +65,7 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
   int lab = 1;
   for (const auto& l : spec.labels) {
     g << "set label " << lab++ << " " << quote(l.text) << " at " << l.x << "," << l.y
-      << (l.right_aligned ? " right offset -0.5,0.8" : " offset 0.5,0.8") << " font 'Sans,10'\n";
+      << (l.right_aligned ? " right offset -0.5,0.8" : " offset 0.5,0.8") << " font 'Sans,10' noenhanced\n";
   }
   g << "plot ";
   bool first = true;
