@@ -161,6 +161,7 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
     const BatchMeansSd b = batch_means_sd(r.filtered, block_samples);
     r.rsd_se_percent = r.rsd_percent * b.relative_se;
     r.rsd_se_blocks = b.blocks;
+    for (const double sd_k : b.block_sd) r.rsd_block_percent.push_back(rsd_percent(sd_k, r.rsd_reference_value));
   }
 
   r.spectrum_method = o.spectrum_method;

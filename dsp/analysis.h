@@ -71,6 +71,8 @@ struct AnalysisResult {
   std::optional<double> rsd_se_percent;
   std::size_t rsd_se_blocks = 0;     // blocks it used (its own degrees of freedom + 1)
   double rsd_se_block_s = 0.0;       // their length, s: floor(sample_rate_hz / band_lo_hz) samples
+  std::vector<double> rsd_block_percent;  // each block's RSD, 100 * block SD / reference, in record order
+                                          // (empty with rsd_se_percent): shows a non-stationary record
 
   std::vector<double> filtered;      // the band-passed signal, signal_unit, same length as input
   SpectrumMethod spectrum_method = SpectrumMethod::periodogram;

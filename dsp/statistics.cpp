@@ -45,6 +45,8 @@ BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples
   out.blocks = blocks;
   out.sd = std::sqrt(var);
   out.relative_se = var > 0.0 ? se_var / (2.0 * var) : 0.0;
+  out.block_sd.reserve(blocks);
+  for (const double vk : v) out.block_sd.push_back(std::sqrt(vk));
   return out;
 }
 

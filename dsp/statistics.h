@@ -25,6 +25,8 @@ struct BatchMeansSd {
   std::size_t blocks = 0;
   double sd = 0.0;           // population SD of the samples used, in the signal's unit
   double relative_se = 0.0;  // standard error of sd, divided by sd
+  std::vector<double> block_sd;  // sqrt(v_k) per block, in record order (signal unit): a start-up
+                                 // transient or drift shows as a trend here
 };
 BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples);
 

@@ -148,6 +148,7 @@ json analysis_summary_json(const dsp::AnalysisResult& r, const dsp::AnalysisOpti
   j["rsd_se_percent"] = json_or_null(r.rsd_se_percent);
   j["rsd_se"] = {{"blocks", r.rsd_se_blocks},
                  {"block_length_s", r.rsd_se_block_s},
+                 {"block_rsd_percent", r.rsd_block_percent},
                  {"definition", "record-length standard error of rsd_percent, percentage points: batch means of "
                                 "the band-passed signal's variance over blocks of 1 / band_lo (docs/dsp.md); null "
                                 "below 2 blocks; not the spread between beds (seeds)"}};

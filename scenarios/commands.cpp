@@ -206,6 +206,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
     per_speed.push_back({{"file", recordings[i].string()}, {"speed_rpm", *rec.speed_rpm}, {"sd", r.sd},
                          {"signal_unit", r.signal_unit}, {"rsd_percent", r.rsd_percent},
                          {"rsd_se_percent", json_or_null(r.rsd_se_percent)},
+                         {"rsd_block_percent", r.rsd_block_percent},
                          {"rsd_reference", dsp::to_string(r.rsd_reference)}});
   }
   const dsp::FlowIndex fi = dsp::flow_index(rsds);

@@ -93,6 +93,8 @@ TEST(Analyze, RsdStandardErrorFromBatchMeans) {
   EXPECT_EQ(tones.rsd_se_blocks, 10u);
   ASSERT_TRUE(tones.rsd_se_percent.has_value());
   EXPECT_LT(*tones.rsd_se_percent, 1e-3 * tones.rsd_percent);
+  ASSERT_EQ(tones.rsd_block_percent.size(), 10u);  // stationary: every block has the record's RSD
+  for (const double b : tones.rsd_block_percent) EXPECT_NEAR(b, tones.rsd_percent, 1e-3 * tones.rsd_percent);
 
   Recording noise;
   noise.sample_rate_hz = kFs_hz;
@@ -107,6 +109,27 @@ TEST(Analyze, RsdStandardErrorFromBatchMeans) {
   const AnalysisResult short_record = analyze(paper_recording(30000), o);
   EXPECT_FALSE(short_record.rsd_se_percent.has_value());
   EXPECT_EQ(short_record.rsd_se_blocks, 0u);
+  EXPECT_TRUE(short_record.rsd_block_percent.empty());
+}
+
+// A start-up transient: 30 s of white noise whose first 10 s are 4x louder. The per-block RSDs show
+// it in record order (the whole-record RSD and its SE only say that the blocks disagree).
+TEST(Analyze, BlockRsdsShowAStartUpTransient) {
+  AnalysisOptions o;
+  o.bed_weight_N = kBedWeight_N;
+  Recording rec;
+  rec.sample_rate_hz = kFs_hz;
+  rec.load = test::make_signal({}, 0.0, 1.0, 9, 60000);
+  for (std::size_t j = 0; j < 20000; ++j) rec.load[j] *= 4.0;
+  for (double& v : rec.load) v += kDeadWeight_N + kBedWeight_N;
+  const AnalysisResult r = analyze(rec, o);
+  ASSERT_EQ(r.rsd_block_percent.size(), 3u);
+  EXPECT_NEAR(r.rsd_block_percent[0] / r.rsd_block_percent[1], 4.0, 0.4);
+  // The brick-wall filter is circular: the loud start leaks into the record's end through its long
+  // (1 / 0.1 Hz) impulse response, so the last block reads about 1.3x the middle one, not 1.
+  EXPECT_LT(r.rsd_block_percent[2], 0.4 * r.rsd_block_percent[0]);
+  ASSERT_TRUE(r.rsd_se_percent.has_value());
+  EXPECT_GT(*r.rsd_se_percent, 0.3 * r.rsd_percent);
 }
 
 TEST(Analyze, FallsBackToRawMeanWithAWarning) {

@@ -34,6 +34,9 @@ TEST(BatchMeansSd, HandComputedTwoBlocks) {
   EXPECT_EQ(b.blocks, 2u);
   EXPECT_DOUBLE_EQ(b.sd, std::sqrt(5.0));
   EXPECT_DOUBLE_EQ(b.relative_se, 0.4);
+  ASSERT_EQ(b.block_sd.size(), 2u);
+  EXPECT_DOUBLE_EQ(b.block_sd[0], 1.0);
+  EXPECT_DOUBLE_EQ(b.block_sd[1], 3.0);
 }
 
 // Gaussian white noise: the sample variance of N samples has SE sqrt(2 / N) sigma^2, so the SD's
