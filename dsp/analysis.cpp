@@ -155,7 +155,10 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
     r.rsd_percent = std::numeric_limits<double>::quiet_NaN();
     r.warnings.push_back("RSD reference is zero: rsd_percent is undefined (NaN)");
   }
-  const auto block_samples = static_cast<std::size_t>(std::floor(fs / r.band_lo_hz));
+  // One period of band_lo in samples; the relative 1e-9 keeps a sample rate read from a time column
+  // (1999.9999999 Hz) from losing a sample per block to rounding.
+  const double period_samples = fs / r.band_lo_hz;
+  const auto block_samples = static_cast<std::size_t>(std::floor(period_samples * (1.0 + 1e-9)));
   r.rsd_se_block_s = static_cast<double>(block_samples) / fs;
   if (std::isfinite(r.rsd_percent) && block_samples >= 1 && n / block_samples >= 2) {
     const BatchMeansSd b = batch_means_sd(r.filtered, block_samples);

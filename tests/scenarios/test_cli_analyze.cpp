@@ -125,6 +125,12 @@ TEST(FlowIndexCli, MeanOfTheFourSpeedRsds) {
     EXPECT_GT(s["rsd_se_percent"].get<double>(), 0.0);
     EXPECT_LT(s["rsd_se_percent"].get<double>(), 0.5 * s["rsd_percent"].get<double>());
     se_sq += std::pow(s["rsd_se_percent"].get<double>(), 2);
+    // The two 10 s blocks' RSDs: their mean square is the (exactly two-block) record's RSD squared. The
+    // sample rate comes from the time column, a hair below 2000 Hz; it must not cost a sample per block.
+    const auto& blocks = s["rsd_block_percent"];
+    ASSERT_EQ(blocks.size(), 2u) << s.dump();
+    const double ms = (std::pow(blocks[0].get<double>(), 2) + std::pow(blocks[1].get<double>(), 2)) / 2;
+    EXPECT_NEAR(std::sqrt(ms), s["rsd_percent"].get<double>(), 1e-9 * s["rsd_percent"].get<double>());
   }
   EXPECT_NEAR(j["flow_index"].get<double>(), sum / 4.0, 1e-12);
   ASSERT_TRUE(j["flow_index_record_se"].is_number());
