@@ -70,6 +70,13 @@ LineSpec parse_line_spec(const std::string& text) {
   return spec;
 }
 
+std::vector<LineSpec> parse_line_specs(const std::vector<std::string>& texts) {
+  std::vector<LineSpec> specs;
+  specs.reserve(texts.size());
+  for (const auto& t : texts) specs.push_back(parse_line_spec(t));
+  return specs;
+}
+
 std::vector<dsp::ExpectedLine> expected_lines(const std::vector<LineSpec>& specs, std::optional<double> speed_rpm,
                                               const std::string& source) {
   std::vector<dsp::ExpectedLine> lines;
@@ -119,7 +126,6 @@ dsp::AnalysisOptions make_analysis_options(const AnalyzeCliOptions& cli) {
     o.counts_calibration = cal;
   }
   o.n_peaks = cli.n_peaks;
-  for (const auto& l : cli.lines) parse_line_spec(l);  // rejects a bad --line before any work
   try {
     dsp::validate(o);
   } catch (const std::invalid_argument& e) {
@@ -149,10 +155,9 @@ dsp::LoadOptions make_load_options(const AnalyzeCliOptions& cli, double min_dura
 
 int run_analyze(const fs::path& recording_path, const AnalyzeCliOptions& cli, const fs::path& out_dir) {
   const dsp::AnalysisOptions options = make_analysis_options(cli);
+  const std::vector<LineSpec> line_specs = parse_line_specs(cli.lines);
   ResultsDir out(out_dir);  // fails now, before any work, if --out is not writable
   const dsp::Recording rec = dsp::load_recording(recording_path, make_load_options(cli, 1.0 / options.band_lo_hz));
-  std::vector<LineSpec> line_specs;
-  for (const auto& l : cli.lines) line_specs.push_back(parse_line_spec(l));
   const auto lines = expected_lines(line_specs, rec.speed_rpm, recording_path.string());
   dsp::FftPlanCache cache;
   const dsp::AnalysisResult result = dsp::analyze(rec, options, cache);
@@ -178,10 +183,9 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
                                 std::to_string(recordings.size()) + " recordings");
   }
   const dsp::AnalysisOptions options = make_analysis_options(cli);
+  const std::vector<LineSpec> line_specs = parse_line_specs(cli.lines);
   ResultsDir out(out_dir);
   const dsp::LoadOptions load_options = make_load_options(cli, 1.0 / options.band_lo_hz);
-  std::vector<LineSpec> line_specs;
-  for (const auto& l : cli.lines) line_specs.push_back(parse_line_spec(l));
   dsp::FftPlanCache cache;
   std::vector<dsp::SpeedRsd> rsds;
   std::vector<SpeedResult> curve;

@@ -39,6 +39,8 @@ struct LineSpec {
 };
 // Throws std::invalid_argument naming --line, the value and what is allowed.
 LineSpec parse_line_spec(const std::string& text);
+// Every --line value, parsed once where a command starts (before its results folder exists).
+std::vector<LineSpec> parse_line_specs(const std::vector<std::string>& texts);
 // The lines for one record at `speed_rpm`; a per-revolution line without a speed throws, naming `source`.
 std::vector<dsp::ExpectedLine> expected_lines(const std::vector<LineSpec>& specs, std::optional<double> speed_rpm,
                                               const std::string& source);

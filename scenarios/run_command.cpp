@@ -183,8 +183,9 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   summary["scenario"] = {{"file", sc.file},       {"kind", sc.run.kind},     {"name", sc.run.name},
                          {"seed", sc.run.seed},   {"speed_rpm", sc.run.speed_rpm},
                          {"conditioning_s", conditioning_s}, {"record_duration_s", sc.run.record_duration_s}};
+  const double mode_hz = rig::mode_frequency_hz(rig_params);
   summary["rig"] = {{"frame_inertia_about_pivot_kg_m2", rig::frame_inertia_about_pivot(rig_params)},
-                    {"mode_frequency_hz", rig::mode_frequency_hz(rig_params)},
+                    {"mode_frequency_hz", mode_hz},
                     {"static_load_N", rig::static_load_N(rig_params)},
                     {"counterweight_mass_kg", rig_params.counterweight.body.mass_kg},
                     {"saturated_samples", saturated}};
@@ -193,7 +194,7 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   }
   summary["wall_time_s"] = wall_s;
   std::vector<std::string> warnings;
-  const auto lines = rig_lines(rig_params, rig::mode_frequency_hz(rig_params), sc.run.speed_rpm);
+  const auto lines = rig_lines(rig_params, mode_hz, sc.run.speed_rpm);
   write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings, lines);
   out.commit();
   print_warnings(summary, {});
@@ -648,7 +649,8 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
                          {"dem_steps_per_interval", cosim.steps_per_interval()},
                          {"axial_scale", match.axial_scale},
                          {"periodic_slice", sc.drum.periodic}};
-  summary["rig"] = {{"mode_frequency_hz", rig::mode_frequency_hz(rig_params, initial)},
+  const double mode_hz = rig::mode_frequency_hz(rig_params, initial);  // for the settled bed
+  summary["rig"] = {{"mode_frequency_hz", mode_hz},
                     {"static_load_N", rig::static_load_N(rig_params, initial)},
                     {"counterweight_mass_kg", rig_params.counterweight.body.mass_kg},
                     {"saturated_samples", saturated}};
@@ -664,7 +666,7 @@ int run_gdr(const Scenario& sc, const fs::path& out_dir, const RunOptions& optio
   }
   if (saturated > 0) summary["warnings"].push_back(std::to_string(saturated) + " load-cell samples saturated");
   std::vector<std::string> warnings;
-  const auto lines = rig_lines(rig_params, rig::mode_frequency_hz(rig_params, initial), sc.run.speed_rpm);
+  const auto lines = rig_lines(rig_params, mode_hz, sc.run.speed_rpm);
   write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings, lines);
 
   // Ground truth vs the filtered load cell on one time axis.
