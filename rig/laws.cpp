@@ -68,6 +68,10 @@ double motor_constant_with_ripple(const MotorParams& motor, double rotor_angle_r
                     std::cos(motor.n_commutator_segments * rotor_angle_rad));
 }
 
+double commutator_ripple_frequency_hz(const DriveParams& drive, double drum_speed_rpm) {
+  return drive.motor.n_commutator_segments * drive.gear_ratio * drum_speed_rpm / 60.0;
+}
+
 double armature_current_rate_A_s(const MotorParams& motor, double voltage_V, double current_A,
                                  double back_emf_V) {
   return (voltage_V - motor.armature_resistance_ohm * current_A - back_emf_V) /
@@ -103,6 +107,10 @@ double base_excitation_moment_Nm(const Eigen::Vector2d& current_first_moment_kg_
   // Pseudo-force on mass m at r: F = -m a_base. Summed y-moment r_z F_x - r_x F_z.
   return base_acceleration_m_s2.y() * current_first_moment_kg_m.x() -
          base_acceleration_m_s2.x() * current_first_moment_kg_m.y();
+}
+
+double wobble_frequency_hz(const ImperfectionParams& imperfection, double drum_speed_rpm) {
+  return imperfection.harmonic * drum_speed_rpm / 60.0;
 }
 
 ImperfectionLoad imperfection_load(const ImperfectionParams& imperfection, double gravity_m_s2,

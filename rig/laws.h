@@ -51,6 +51,10 @@ double shaft_torque_Nm(const ShaftParams& shaft, double twist_rad, double twist_
 // in torque and EMF keeps the electromechanical conversion lossless.
 double motor_constant_with_ripple(const MotorParams& motor, double rotor_angle_rad);
 
+// Frequency [Hz] of that ripple at a drum speed relative to the frame [rpm]: segments x gear ratio
+// x rpm / 60 (the rotor turns gear_ratio times per drum revolution). Precondition: speed >= 0.
+double commutator_ripple_frequency_hz(const DriveParams& drive, double drum_speed_rpm);
+
 // Armature: L di/dt = V - R i - K_eff omega_rotor.
 double armature_current_rate_A_s(const MotorParams& motor, double voltage_V, double current_A,
                                  double back_emf_V);
@@ -82,6 +86,10 @@ struct ImperfectionLoad {
   double moment_about_pivot_Nm = 0.0;
   double torque_about_drum_axis_Nm = 0.0;
 };
+// Frequency [Hz] of the imperfection's load at a drum speed [rpm]: harmonic x rpm / 60 (the
+// paper's empty-cylinder "wobble"). Precondition: speed >= 0.
+double wobble_frequency_hz(const ImperfectionParams& imperfection, double drum_speed_rpm);
+
 ImperfectionLoad imperfection_load(const ImperfectionParams& imperfection, double gravity_m_s2,
                                    double frame_angle_rad, double drum_angle_rad,
                                    double drum_omega_rad_s,

@@ -11,6 +11,7 @@
 #include "coupling/exchange.h"
 #include "dsp/filter_study.h"
 #include "dsp/recording.h"
+#include "rig/laws.h"
 #include "rig/statics.h"
 #include "scenarios/filter_study_report.h"
 #include "scenarios/results_dir.h"
@@ -203,7 +204,7 @@ int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCli
                               : bed_weight_N;
       spec.structure.frame_mode_hz = s["rig"]["mode_frequency_hz"].get<double>();
       spec.structure.vibration_hz = base.rig.base_vibration.frequency_hz;
-      spec.structure.wobble_hz = base.rig.imperfection.harmonic * c.rpm / 60.0;
+      spec.structure.wobble_hz = rig::wobble_frequency_hz(base.rig.imperfection, c.rpm);
       runs.push_back(dsp::study_run_from_recording(rec, spec));
     }
     results.push_back({variants[vi].name, variants[vi].description, dsp::run_filter_study(runs, fo, cache)});

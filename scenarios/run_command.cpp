@@ -20,6 +20,7 @@
 #include "coupling/cosim.h"
 #include "coupling/exchange.h"
 #include "particles/bed_preparation.h"
+#include "rig/laws.h"
 #include "rig/rig_model.h"
 #include "rig/statics.h"
 #include "scenarios/analysis_report.h"
@@ -124,10 +125,10 @@ std::vector<dsp::ExpectedLine> rig_lines(const rig::RigParams& p, double mode_fr
   if (v.enabled && (v.vertical_amplitude_m_s2 != 0 || v.horizontal_amplitude_m_s2 != 0))
     lines.push_back({"vibration", v.frequency_hz, 0.02});
   if (p.imperfection.enabled && p.imperfection.unbalance_kg_m != 0 && speed_rpm > 0)
-    lines.push_back({"wobble", p.imperfection.harmonic * speed_rpm / 60.0, 0.1});
+    lines.push_back({"wobble", rig::wobble_frequency_hz(p.imperfection, speed_rpm), 0.1});
   const auto& d = p.drive;
   if (d.enabled && d.motor.ripple_relative_amplitude != 0 && speed_rpm > 0)
-    lines.push_back({"commutator ripple", d.motor.n_commutator_segments * d.gear_ratio * speed_rpm / 60.0, 0.1});
+    lines.push_back({"commutator ripple", rig::commutator_ripple_frequency_hz(d, speed_rpm), 0.1});
   return lines;
 }
 

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <vector>
 
+#include "rig/laws.h"
 #include "rig/rig_model.h"
 
 namespace vgdr::rig {
@@ -69,7 +70,7 @@ TEST(EmptyCylinder, SpectrumShowsWobbleModeAndVibrationPeaksOnly) {
     return best;
   };
 
-  const double wobble_hz = p.imperfection.harmonic * rpm / 60.0;  // 0.5 Hz
+  const double wobble_hz = wobble_frequency_hz(p.imperfection, rpm);  // 0.5 Hz
   double f_wobble = 0.0, f_mode = 0.0, f_vib = 0.0;
   const double a_wobble = band_peak(0.1, 0.9, &f_wobble);
   const double a_mode = band_peak(15.0, 25.0, &f_mode);

@@ -98,6 +98,18 @@ TEST(RigLaws, CommutationRippleModulatesTheMotorConstant) {
   EXPECT_NEAR(motor_constant_with_ripple(m, kPi / 12.0), 0.45 * 0.9, 1e-15);
 }
 
+TEST(RigLaws, LineFrequenciesScaleWithTheDrumSpeed) {
+  ImperfectionParams im;
+  im.harmonic = 2;
+  EXPECT_DOUBLE_EQ(wobble_frequency_hz(im, 15.0), 0.5);  // twice per 4 s revolution
+  EXPECT_DOUBLE_EQ(wobble_frequency_hz(im, 0.0), 0.0);
+  DriveParams drive;
+  drive.gear_ratio = 80.0;
+  drive.motor.n_commutator_segments = 24;
+  EXPECT_DOUBLE_EQ(commutator_ripple_frequency_hz(drive, 15.0), 480.0);  // rotor at 20 rev/s
+  EXPECT_DOUBLE_EQ(commutator_ripple_frequency_hz(drive, 10.0), 320.0);
+}
+
 TEST(RigLaws, ImperfectionAtTwiceTheDrumAngle) {
   ImperfectionParams im;
   im.unbalance_kg_m = 1e-3;
