@@ -7,8 +7,13 @@
       the COM angle from the downward vertical, mean +- SD [deg].
   record_windows.py crop RECORD.csv --last-s T --out OUT.csv
       keeps the header lines and the last T seconds of samples, for `vgdr analyze` / `vgdr flow-index`.
+  record_windows.py line-share SPECTRUM.csv --hz F [--bins 1] [--band-lo-hz 0.1] [--band-hi-hz 5]
+      a line's share of the in-band variance: the periodogram (frequency_hz, psd_N2_per_hz, as a
+      results folder's spectrum.csv) summed times the bin width over the bin nearest F +- bins, against
+      the sum over the band; prints both [N^2], the share, and sqrt(1 - share) (the RSD without it).
 
-Used for docs/validation.md, "The paper-scale sweep" (the start-up transient at 15 / 20 rpm).
+Used for docs/validation.md, "The paper-scale sweep" (the start-up transient at 15 / 20 rpm, the
+wobble's share of the steady 15 / 20 rpm signal).
 """
 import argparse
 import csv
@@ -76,6 +81,17 @@ def cmd_crop(a):
     print(f'{a.out}: {len(kept)} samples, t = {kept[0].split(",", 1)[0]} .. {t_end:g} s')
 
 
+def cmd_line_share(a):
+    rows = [(float(r[0]), float(r[1])) for r in csv.reader(data_lines(a.spectrum)) if r and r[0] != 'frequency_hz']
+    df = rows[1][0] - rows[0][0]
+    band = sum(psd * df for f, psd in rows if a.band_lo_hz <= f <= a.band_hi_hz)
+    line = sum(psd * df for f, psd in rows if abs(f - a.hz) <= (a.bins + 0.01) * df)
+    share = line / band
+    print(f'{a.spectrum}: line {a.hz:g} Hz +- {a.bins} bin(s) of {df:g} Hz: {line:.4g} N^2 of {band:.4g} N^2 '
+          f'in {a.band_lo_hz:g}-{a.band_hi_hz:g} Hz, share {100 * share:.1f} %, RSD factor without it '
+          f'{math.sqrt(max(0.0, 1 - share)):.3f}')
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest='cmd', required=True)
@@ -87,14 +103,24 @@ def main():
     c.add_argument('record')
     c.add_argument('--last-s', type=float, required=True)
     c.add_argument('--out', required=True)
+    s = sub.add_parser('line-share')
+    s.add_argument('spectrum')
+    s.add_argument('--hz', type=float, required=True)
+    s.add_argument('--bins', type=int, default=1)
+    s.add_argument('--band-lo-hz', type=float, default=0.1)
+    s.add_argument('--band-hi-hz', type=float, default=5.0)
     a = p.parse_args()
-    lengths = {'--last-s': a.last_s} if a.cmd == 'crop' else {
-        '--filtered-window-s': a.filtered_window_s, '--truth-window-s': a.truth_window_s}
+    lengths = {'crop': lambda: {'--last-s': a.last_s},
+               'windows': lambda: {'--filtered-window-s': a.filtered_window_s, '--truth-window-s': a.truth_window_s},
+               'line-share': lambda: {'--hz': a.hz}}[a.cmd]()
     for name, value in lengths.items():
         if not value > 0:
             sys.exit(f'record_windows.py: {name} = {value:g} is out of range (> 0 s)')
+    if a.cmd == 'line-share' and not (a.bins >= 0 and 0 <= a.band_lo_hz < a.band_hi_hz):
+        sys.exit(f'record_windows.py: --bins = {a.bins} (>= 0) or --band-lo-hz = {a.band_lo_hz:g} / --band-hi-hz = '
+                 f'{a.band_hi_hz:g} (0 <= lo < hi) is out of range')
     try:
-        cmd_windows(a) if a.cmd == 'windows' else cmd_crop(a)
+        {'windows': cmd_windows, 'crop': cmd_crop, 'line-share': cmd_line_share}[a.cmd](a)
     except (OSError, KeyError, ValueError, IndexError) as e:
         sys.exit(f'record_windows.py: cannot read the run / record ({type(e).__name__}: {e})')
 

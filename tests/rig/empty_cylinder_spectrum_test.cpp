@@ -87,7 +87,7 @@ TEST(EmptyCylinder, SpectrumShowsWobbleModeAndVibrationPeaksOnly) {
   // Imperfection amplitude: m_u r_u |g e_x + w_u^2 (d x e)_y| / L with w_u = 2 phi' and d the
   // drum centre from the pivot -> m_u r_u sqrt((g + w_u^2 d_z)^2 + (w_u^2 d_x)^2) / L.
   const double L = p.load_cell.contact_position_m.x() - p.frame.pivot_position_m.x();
-  const double wu = p.imperfection.harmonic * rpm * 2 * kPi / 60.0;
+  const double wu = 2 * kPi * wobble_hz;
   const Eigen::Vector2d d = -p.frame.pivot_position_m;
   const double expected = p.imperfection.unbalance_kg_m *
                           std::hypot(p.gravity_m_s2 + wu * wu * d.y(), wu * wu * d.x()) / L;
