@@ -19,7 +19,7 @@
 
 #include "particles/bed.h"
 #include "particles/bed_preparation.h"
-#include "tests/particles/test_dem_support.h"
+#include "tests/particles/dem_test_support.h"
 
 namespace vp = vgdr::particles;
 

@@ -1,9 +1,9 @@
 # vgdr_module(<target> [DEPS <public deps>...] [PRIVATE_DEPS <private deps>...])
-# One static library per module directory, from every *.cpp in that directory.
+# One static library per module directory, from every *.cpp in that directory and its subfolders.
 # Headers are included as "module/header.h" from the project root.
 function(vgdr_module target)
   cmake_parse_arguments(A "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  file(GLOB_RECURSE srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   list(FILTER srcs EXCLUDE REGEX ".*/main\\.cpp$")
   if(srcs)
     add_library(${target} STATIC ${srcs})

@@ -1,8 +1,8 @@
 # Build identification recorded in every results summary: regenerated at every build from
 # `git describe` (cmake/WriteVersion.cmake), rewritten only when it changes.
-set(VGDR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/scenarios/version.h)
+set(VGDR_VERSION_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/scenarios/report/version.h)
 add_custom_target(vgdr_version
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.h.in
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/report/version.h.in
           -DOUT=${VGDR_VERSION_HEADER} -DPROJECT_VERSION=${PROJECT_VERSION}
           -P ${PROJECT_SOURCE_DIR}/cmake/WriteVersion.cmake
   BYPRODUCTS ${VGDR_VERSION_HEADER}
@@ -13,7 +13,7 @@ target_include_directories(vgdr_scenarios PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/gen
 add_dependencies(vgdr_scenarios vgdr_version)
 target_compile_definitions(vgdr_scenarios PUBLIC VGDR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(vgdr main.cpp)
+add_executable(vgdr cli/main.cpp)
 target_link_libraries(vgdr PRIVATE vgdr_scenarios CLI11::CLI11 vgdr_warnings)
 # Put the executable at build/vgdr so the README commands stay short.
 set_target_properties(vgdr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

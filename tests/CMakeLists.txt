@@ -1,20 +1,40 @@
-# One GoogleTest executable per module: tests/<module>/*.cpp -> vgdr_<module>_tests.
+# GoogleTest executables mirroring the source tree: tests/<module>/**/<subject>_test.cpp tests
+# <module>/**/<subject>.{h,cpp}. Per module two executables:
+#   vgdr_<module>_tests       every *_test.cpp except the slow ones; label `unit` (library tests) or
+#                             `cli` (scenarios/: end-to-end runs of the vgdr command)
+#   vgdr_<module>_slow_tests  every *_slow_test.cpp (a test that takes more than ~30 s on one core:
+#                             short versions of the long validations); label `slow`
+# `ctest -L unit` is the quick check; `ctest -LE slow` everything but the slow ones.
 include(GoogleTest)
+
+function(vgdr_test_executable target label module)
+  add_executable(${target} ${ARGN})
+  target_link_libraries(${target} PRIVATE vgdr_${module} GTest::gtest_main GTest::gmock vgdr_warnings)
+  target_compile_definitions(${target} PRIVATE
+    VGDR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    VGDR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    VGDR_BINARY="$<TARGET_FILE:vgdr>")
+  if(module STREQUAL "scenarios")
+    add_dependencies(${target} vgdr)
+  endif()
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS ${label})
+endfunction()
+
 foreach(module dsp rig particles coupling scenarios)
-  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
-  if(srcs)
-    add_executable(vgdr_${module}_tests ${srcs})
-    target_link_libraries(vgdr_${module}_tests PRIVATE vgdr_${module} GTest::gtest_main GTest::gmock vgdr_warnings)
-    target_compile_definitions(vgdr_${module}_tests PRIVATE
-      VGDR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
-      VGDR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      VGDR_BINARY="$<TARGET_FILE:vgdr>")
-    if(module STREQUAL "scenarios")
-      set(label cli)  # end-to-end tests of the vgdr command
-      add_dependencies(vgdr_${module}_tests vgdr)
-    else()
-      set(label unit)
-    endif()
-    gtest_discover_tests(vgdr_${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 LABELS ${label})
+  file(GLOB_RECURSE all_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp)
+  set(slow_srcs ${all_srcs})
+  list(FILTER slow_srcs INCLUDE REGEX "_slow_test\\.cpp$")
+  set(fast_srcs ${all_srcs})
+  list(FILTER fast_srcs EXCLUDE REGEX "_slow_test\\.cpp$")
+  if(module STREQUAL "scenarios")
+    set(label cli)
+  else()
+    set(label unit)
+  endif()
+  if(fast_srcs)
+    vgdr_test_executable(vgdr_${module}_tests ${label} ${module} ${fast_srcs})
+  endif()
+  if(slow_srcs)
+    vgdr_test_executable(vgdr_${module}_slow_tests slow ${module} ${slow_srcs})
   endif()
 endforeach()

@@ -1,0 +1,351 @@
+// vgdr command line (CLI11). Every subcommand's work lives in scenarios/cli/commands.h; this file only
+// declares the flags and their help texts.
+#include <CLI/CLI.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <iostream>
+
+#include "scenarios/report/results_dir.h"
+
+#include "scenarios/studies/bond_sweep.h"
+#include "scenarios/cli/commands.h"
+#include "scenarios/run/run_command.h"
+#include "scenarios/schema/scenario.h"
+#include "scenarios/schema/schema.h"
+#include "scenarios/studies/filter_study_command.h"
+#include "scenarios/hopper/hopper.h"
+#include "scenarios/studies/sweep.h"
+#include "scenarios/report/version.h"
+
+namespace {
+// CLI11's PositiveNumber / NonNegativeNumber print their range with DBL_MAX written out in full;
+// these say it plainly: "value -1 is not a number > 0".
+CLI::Validator finite_number_at_least(double min, bool inclusive) {
+  std::string bound = inclusive ? ">= " : "> ";
+  bound.append(std::to_string(static_cast<int>(min)));
+  return CLI::Validator(
+      [min, inclusive, bound](std::string& v) -> std::string {
+        double x = 0.0;
+        if (CLI::detail::lexical_cast(v, x) && std::isfinite(x) && (inclusive ? x >= min : x > min)) return {};
+        return std::string("value ").append(v).append(" is not a number ").append(bound);
+      },
+      std::string("NUMBER ").append(bound));
+}
+const CLI::Validator positive_number = finite_number_at_least(0.0, false);
+const CLI::Validator non_negative_number = finite_number_at_least(0.0, true);
+
+void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
+  cmd.add_option("--band", o.band, "pass band lo:hi in Hz (the GDR method uses 0.1:5)")->capture_default_str();
+  cmd.add_option("--filter", o.filter,
+                 "brick-wall: zero every FFT bin outside the band (the paper's filter); "
+                 "butterworth: zero-phase Butterworth band-pass")
+      ->check(CLI::IsMember({"brick-wall", "butterworth"}))
+      ->capture_default_str();
+  cmd.add_option("--order", o.butterworth_order, "Butterworth prototype order (with --filter butterworth)")
+      ->check(CLI::Range(1, 20))
+      ->capture_default_str();
+  cmd.add_option("--spectrum", o.spectrum, "power spectrum estimate: periodogram or welch (Hann, 50 % overlap)")
+      ->check(CLI::IsMember({"periodogram", "welch"}))
+      ->capture_default_str();
+  cmd.add_option("--density-kg-m3", o.density_kg_m3,
+                 "bulk density: divide the weight signal by density*g to get a 'volume' signal (as the paper)");
+  cmd.add_option("--bed-mass-kg", o.bed_mass_kg,
+                 "mass of powder in the drum; RSD = SD of the filtered signal / bed weight "
+                 "(without it: / mean raw reading, with a warning)");
+  cmd.add_option("--sample-rate", o.sample_rate_hz, "sample rate in Hz, for files without a time_s column");
+  cmd.add_option("--calibration", o.calibration,
+                 "for raw ADC counts: N_per_count[:offset_counts], load_N = (counts - offset) * N_per_count");
+  cmd.add_option("--load-column", o.load_column, "which load column to analyse when the file has several");
+  cmd.add_option("--unit", o.unit, "unit of the load column when its name does not say (N, kg, lbf, counts)")
+      ->check(CLI::IsMember({"N", "kg", "lbf", "counts"}));
+  cmd.add_option("--peaks", o.n_peaks, "number of spectral peaks to list")->capture_default_str();
+  cmd.add_option("--line", o.lines,
+                 "a line your rig makes, found (strongest peak within the window) and labelled in the spectrum: "
+                 "NAME=HZ[:WINDOW] or NAME=K/rev[:WINDOW] (K per drum revolution), WINDOW = relative "
+                 "half-width, default 0.1; repeatable, e.g. --line 'frame mode=20:0.25' --line vibration=180:0.02");
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace vgdr::scenarios;
+  CLI::App app{
+      "vgdr - the virtual gravitational displacement rheometer (GDR).\n"
+      "Analyse load-cell recordings of a rotating drum exactly as the GDR method prescribes\n"
+      "(FFT, keep 0.1-5 Hz, inverse FFT, RSD; flow index = mean RSD over 5, 10, 15, 20 rpm)."};
+  app.set_version_flag("--version", std::string(vgdr::kVersion) + " (" + vgdr::kGitDescribe + ")");
+  app.require_subcommand(1);
+
+  AnalyzeCliOptions an;
+  std::string rec_path;
+  std::string an_out;
+  auto* analyze = app.add_subcommand("analyze",
+                                     "analyse one load-cell recording (CSV: time_s,load_N|load_kg|load_lbf|"
+                                     "load_counts, or one/two columns with --sample-rate)");
+  analyze->add_option("recording", rec_path, "recording file (CSV)")->required()->check(CLI::ExistingFile);
+  analyze->add_option("--out", an_out, "results folder (default: results/analyze-<file name>)");
+  add_analysis_flags(*analyze, an);
+  analyze->footer(
+      "Writes summary.json (SD, RSD, peaks, avalanche statistics, band, sample rate, record length,\n"
+      "warnings), spectrum.csv, filtered.csv, spectrum.png and signal.png. Example:\n"
+      "  vgdr analyze lactose_15rpm.csv --bed-mass-kg 2.0 --out results/lactose15");
+
+  AnalyzeCliOptions fi;
+  std::vector<std::string> fi_files;
+  std::vector<double> fi_rpm;
+  std::string fi_out = "results/flow-index";
+  auto* flow = app.add_subcommand("flow-index", "flow index from recordings at 5, 10, 15 and 20 rpm");
+  flow->add_option("recordings", fi_files, "one recording per speed")->required()->check(CLI::ExistingFile);
+  flow->add_option("--rpm", fi_rpm, "speeds of the recordings, in order (default: '# speed_rpm' in each file)")
+      ->delimiter(',');
+  flow->add_option("--out", fi_out, "results folder")->capture_default_str();
+  add_analysis_flags(*flow, fi);
+
+  std::string demo_out;
+  double demo_rpm = 15.0, demo_duration = 100.0;
+  std::uint64_t demo_seed = 1;
+  auto* demo = app.add_subcommand("demo-recording",
+                                  "write a demonstration recording with known content (avalanche sawtooth, "
+                                  "20 Hz mode, drum wobble, 180 Hz vibration, noise)");
+  demo->add_option("out", demo_out, "CSV file to write")->required();
+  demo->add_option("--rpm", demo_rpm, "drum speed")->check(positive_number)->capture_default_str();
+  demo->add_option("--duration-s", demo_duration, "record length")->check(positive_number)->capture_default_str();
+  demo->add_option("--seed", demo_seed, "random seed")->capture_default_str();
+
+  std::string check_file;
+  auto* check = app.add_subcommand("check", "validate a scenario file (GDR run or [hopper]) without running it");
+  check->add_option("scenario", check_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+
+  std::string run_file, run_out;
+  RunOptions run_opts;
+  auto* run = app.add_subcommand("run", "run a scenario (default: the built-in default virtual GDR experiment)");
+  std::string resume_dir;
+  auto* resume_opt = run->add_option(
+      "--resume", resume_dir,
+      "continue the interrupted run whose results folder is DIR, from DIR.checkpoint/ (bit-identical), with the "
+      "scenario and options it was started with: refused if the scenario's settings changed since, and together "
+      "with a scenario file, --out, --rpm, --seed, --material, --kind or --set");
+  run->add_option("scenario", run_file, "scenario file (TOML; default: scenarios/default.toml); see docs/scenario-reference.md")
+      ->check(CLI::ExistingFile)->excludes(resume_opt);
+  run->add_option("--out", run_out, "results folder (default: results/<scenario name>)")->excludes(resume_opt);
+  run->add_flag("--quiet", run_opts.quiet, "no progress line on stderr");
+  ScenarioOverrides run_over;
+  run->add_option("--rpm", run_over.speed_rpm, "override run.speed_rpm")->excludes(resume_opt);
+  run->add_option("--seed", run_over.seed, "override run.seed")->excludes(resume_opt);
+  run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/")
+      ->excludes(resume_opt);
+  run->add_option("--kind", run_over.kind, "override run.kind (gdr, empty_cylinder)")->excludes(resume_opt);
+  run->add_option("--set", run_over.set,
+                  "override any scenario key: --set section.key=value (repeatable; value in TOML syntax, e.g. "
+                  "--set rig.load_cell.stiffness_N_m=2.5e5; keys in docs/scenario-reference.md)")
+      ->take_all()->expected(1)->allow_extra_args(false)->excludes(resume_opt);
+  run->add_option("--stop-at-s", run_opts.stop_at_s, "write a checkpoint at this simulated time and stop (exit 3)")
+      ->check(positive_number);
+
+  std::string hop_file, hop_out;
+  bool hop_quiet = false;
+  auto* hopper = app.add_subcommand("hopper", "discharge one conical hopper (DEM) and classify the flow "
+                                              "(mass, funnel, intermittent, no flow)");
+  hopper->add_option("scenario", hop_file, "hopper scenario file (TOML, see scenarios/hopper_flow.toml)")
+      ->required()->check(CLI::ExistingFile);
+  hopper->add_option("--out", hop_out, "results folder (default: results/hopper-<scenario name>)");
+  hopper->add_flag("--quiet", hop_quiet, "no progress line");
+
+  std::vector<std::string> hm_materials{"fast_flo_lactose", "avicel_ph102", "avicel_ph101", "regular_lactose"};
+  std::vector<double> hm_angles{35, 45, 55, 65, 75}, hm_orifices{0.5, 0.75, 1.0};
+  std::string hm_base = (std::filesystem::path(VGDR_SOURCE_DIR) / "scenarios" / "hopper_flow.toml").string();
+  std::string hm_out = "results/hopper-matrix";
+  bool hm_quiet = false;
+  auto* hmatrix = app.add_subcommand("hopper-matrix", "the paper's Table 4 grid: materials x cone angles x orifices");
+  hmatrix->add_option("--materials", hm_materials, "material presets")->delimiter(',')->capture_default_str();
+  hmatrix->add_option("--angles", hm_angles, "cone wall angles from the horizontal [deg]")->delimiter(',')
+      ->capture_default_str();
+  hmatrix->add_option("--orifices-in", hm_orifices, "orifice diameters [in.] (mapped to DEM scale, docs/hopper.md)")
+      ->delimiter(',')->capture_default_str();
+  hmatrix->add_option("--scenario", hm_base, "base hopper scenario")->check(CLI::ExistingFile)->capture_default_str();
+  hmatrix->add_option("--out", hm_out, "results folder")->capture_default_str();
+  hmatrix->add_flag("--quiet", hm_quiet, "no progress lines");
+  int hm_seeds = 1;
+  hmatrix
+      ->add_option("--seeds", hm_seeds,
+                   "seeds per cell (hopper.seed of the base scenario, +1, ...): regime counts, majority regime and "
+                   "mean +- SD per cell")
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            int n = 0;
+            std::size_t used = 0;
+            try {
+              n = std::stoi(v, &used);
+            } catch (const std::exception&) {
+              used = 0;
+            }
+            if (used == 0 || used != v.size() || n < 1 || n > kMaxHopperMatrixSeeds) {
+              std::string msg = "--seeds = ";
+              msg.append(v).append(" is outside the allowed range [1, ")
+                  .append(std::to_string(kMaxHopperMatrixSeeds)).append("] (an integer: seeds per cell)");
+              return msg;
+            }
+            return {};
+          },
+          "INT in [1, 100]"))
+      ->capture_default_str();
+
+  std::string fs_file, fs_out;
+  FilterStudyCliOptions fs_opts;
+  auto* fstudy = app.add_subcommand("filter-study",
+                                    "is 0.1-5 Hz the right band? runs the scenario (materials x speeds + empty drum and "
+                                    "glass-bead controls) and scores a grid of bands against the ground truth");
+  fstudy->add_option("scenario", fs_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
+  fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
+  fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
+  fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)")->check(non_negative_number);
+  fstudy->add_option("--out", fs_out, "results folder (default: results/filter-study-<scenario name>)");
+  fstudy->add_flag("--quiet", fs_opts.quiet, "no progress lines");
+  fstudy->add_option("--set", fs_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
+      ->take_all()->expected(1)->allow_extra_args(false);
+  fstudy->add_option("--frame-mode-hz", fs_opts.frame_modes_hz,
+                     "robustness variants: move the loaded frame mode to each frequency (load-cell stiffness per run)")
+      ->delimiter(',');
+  fstudy->add_option("--vibration-scale", fs_opts.vibration_scales,
+                     "robustness variants: multiply the base-vibration amplitude by each factor")
+      ->delimiter(',');
+  fstudy->add_option("--rpm-variants", fs_opts.variant_speeds_rpm,
+                     "robustness variants: the baseline rig at each of these speeds alone")
+      ->delimiter(',');
+
+  std::string sweep_file, sweep_out;
+  SweepOptions sweep_opts;
+  auto* sweep = app.add_subcommand("sweep", "run a scenario at several speeds (seeds, materials): RSD per speed, "
+                                            "flow index with its uncertainty, SD-vs-rpm plot");
+  sweep->add_option("scenario", sweep_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--rpm", sweep_opts.speeds_rpm, "drum speeds")->delimiter(',')->capture_default_str();
+  sweep->add_option("--seeds", sweep_opts.seeds, "seeds per speed (scenario seed, +1, ...)")
+      ->check(positive_number)->capture_default_str();
+  sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
+      ->delimiter(',');
+  sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")
+      ->check(non_negative_number)->capture_default_str();
+  sweep->add_option("--set", sweep_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
+      ->take_all()->expected(1)->allow_extra_args(false);
+  sweep->add_option("--out", sweep_out, "results folder (default: results/sweep-<scenario name>)");
+  sweep->add_flag("--quiet", sweep_opts.quiet, "no progress lines");
+  sweep->add_flag("--resume", sweep_opts.resume,
+                  "continue the interrupted sweep of the same command: finished runs are kept, runs with a "
+                  "checkpoint (output.checkpoint_interval_s) continue from it, the others start again");
+  sweep->add_option("--stop-at-s", sweep_opts.stop_at_s,
+                    "stop every unfinished run at this simulated time with a checkpoint (exit 3; continue with "
+                    "--resume)")
+      ->check(positive_number);
+
+  std::string bond_file, bond_out;
+  BondSweepOptions bond_opts;
+  auto* bond = app.add_subcommand("bond-sweep", "run a scenario at several Bond numbers K: avalanche regime, RSD, SD of "
+                                                "the moment of inertia vs K with its straight-line R^2 (paper Fig. 10)");
+  bond->add_option("scenario", bond_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  bond->add_option("--bond-numbers", bond_opts.bond_numbers,
+                   "values of material.bond_number (vgdr's K at 3 mm grains, = paper K x 2/15; the default is "
+                   "the K sweep of docs/validation.md)")
+      ->delimiter(',')->capture_default_str();
+  bond->add_option("--jobs", bond_opts.jobs, "parallel runs (0: cores/2)")
+      ->check(non_negative_number)->capture_default_str();
+  bond->add_option("--set", bond_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
+      ->take_all()->expected(1)->allow_extra_args(false);
+  bond->add_option("--out", bond_out, "results folder (default: results/bond-sweep-<scenario name>)");
+  bond->add_flag("--quiet", bond_opts.quiet, "no progress lines");
+
+  std::string ref_out;
+  auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
+  ref->add_option("--out", ref_out, "write to this file instead of stdout");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*analyze) {
+      if (an_out.empty()) an_out = "results/analyze-" + std::filesystem::path(rec_path).stem().string();
+      return run_analyze(rec_path, an, an_out);
+    }
+    if (*flow) {
+      std::vector<std::filesystem::path> files(fi_files.begin(), fi_files.end());
+      return run_flow_index(files, fi_rpm, fi, fi_out);
+    }
+    if (*demo) return run_demo_recording(demo_out, demo_rpm, demo_duration, demo_seed);
+    if (*check) {
+      if (const toml::value root = parse_toml_file(check_file); root.is_table() && root.contains("hopper")) {
+        const HopperScenario hs = load_hopper_scenario(check_file);
+        std::printf("%s: ok (hopper, %s, %g deg wall, D/d = %g, %s)\n", check_file.c_str(), hs.hopper.vessel.c_str(),
+                    hs.hopper.wall_angle_deg, hs.hopper.orifice_over_d, hs.material.name.c_str());
+        return 0;
+      }
+      const Scenario sc = read_scenario(check_file);
+      std::printf("%s: ok (%s, %g rpm, %g s record)\n", check_file.c_str(), sc.run.kind.c_str(), sc.run.speed_rpm,
+                  sc.run.record_duration_s);
+      return 0;
+    }
+    if (*run) {
+      if (!resume_dir.empty()) {
+        if (!recover_checkpoint(resume_dir)) {
+          throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(resume_dir).string());
+        }
+        std::ifstream in(checkpoint_folder(resume_dir) / "run.json");
+        const auto id = nlohmann::json::parse(in)["scenario"];
+        run_file = id["file"].get<std::string>();
+        if (id.contains("rpm")) run_over.speed_rpm = id["rpm"].get<double>();
+        if (id.contains("seed")) run_over.seed = id["seed"].get<std::int64_t>();
+        if (id.contains("material")) run_over.material = id["material"].get<std::string>();
+        if (id.contains("kind")) run_over.kind = id["kind"].get<std::string>();
+        if (id.contains("set")) run_over.set = id["set"].get<std::vector<std::string>>();
+        run_out = resume_dir;
+        run_opts.resume = true;
+      }
+      if (run_file.empty()) run_file = default_scenario_file().string();
+      run_file = std::filesystem::absolute(run_file).lexically_normal().string();
+      Scenario sc = read_scenario_with_overrides(run_file, run_over);
+      const std::string values = scenario_values_text(sc);
+      if (run_opts.resume) check_resumed_scenario(resume_dir, run_file, values);
+      auto& id = run_opts.checkpoint_identity;
+      id["file"] = std::filesystem::absolute(run_file).string();
+      if (run_over.speed_rpm) id["rpm"] = *run_over.speed_rpm;
+      if (run_over.seed) id["seed"] = *run_over.seed;
+      if (run_over.material) id["material"] = *run_over.material;
+      if (run_over.kind) id["kind"] = *run_over.kind;
+      if (!run_over.set.empty()) id["set"] = run_over.set;
+      id["scenario_values"] = values;
+      if (run_out.empty()) {
+        run_out = "results/" + std::filesystem::path(run_file).stem().string();
+      }
+      return run_scenario(sc, run_out, run_opts);
+    }
+    if (*hopper) {
+      if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
+      return run_hopper(hop_file, hop_out, hop_quiet);
+    }
+    if (*hmatrix) return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds);
+    if (*fstudy) {
+      if (fs_out.empty()) fs_out = "results/filter-study-" + std::filesystem::path(fs_file).stem().string();
+      return run_filter_study_command(fs_file, fs_opts, fs_out, std::filesystem::read_symlink("/proc/self/exe"));
+    }
+    if (*bond) {
+      if (bond_out.empty()) bond_out = "results/bond-sweep-" + std::filesystem::path(bond_file).stem().string();
+      return run_bond_sweep(bond_file, bond_opts, bond_out, std::filesystem::read_symlink("/proc/self/exe"));
+    }
+    if (*sweep) {
+      if (sweep_out.empty()) sweep_out = "results/sweep-" + std::filesystem::path(sweep_file).stem().string();
+      return run_sweep(sweep_file, sweep_opts, sweep_out, std::filesystem::read_symlink("/proc/self/exe"));
+    }
+    if (*ref) {
+      const std::string md = scenario_reference_markdown();
+      if (ref_out.empty()) {
+        std::fwrite(md.data(), 1, md.size(), stdout);
+      } else {
+        write_file_atomically(ref_out, md);
+      }
+      return 0;
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "vgdr: error: " << e.what() << '\n';
+    return 2;
+  }
+  return 0;
+}

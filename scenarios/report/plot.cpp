@@ -1,0 +1,105 @@
+#include "scenarios/report/plot.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace vgdr::scenarios {
+namespace fs = std::filesystem;
+
+std::string gnuplot_quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+namespace {
+std::string quote(const std::string& s) { return gnuplot_quote(s); }
+}  // namespace
+
+std::string write_plot(const fs::path& folder, const std::string& stem, const PlotSpec& spec) {
+  const fs::path dat = folder / (stem + ".dat");
+  const fs::path gp = folder / (stem + ".gp");
+  const fs::path png = folder / (stem + ".png");
+  {
+    std::ofstream out(dat);
+    if (!out) throw std::runtime_error("cannot write plot data '" + dat.string() + "'");
+    out.precision(10);
+    for (std::size_t s = 0; s < spec.series.size(); ++s) {
+      const auto& ser = spec.series[s];
+      out << "# series " << s << ": " << ser.title << "\n";
+      const bool err = !ser.y_error.empty();
+      for (std::size_t i = 0; i < ser.x.size() && i < ser.y.size(); ++i) {
+        if (!std::isfinite(ser.x[i]) || !std::isfinite(ser.y[i])) continue;
+        if ((spec.log_x && ser.x[i] <= 0) || (spec.log_y && ser.y[i] <= 0)) continue;
+        out << ser.x[i] << ' ' << ser.y[i];
+        if (err) out << ' ' << ser.y_error[i];
+        out << '\n';
+      }
+      out << "\n\n";  // gnuplot data-set separator (index s)
+    }
+  }
+  std::ostringstream g;
+  g << "set terminal pngcairo size " << spec.width_px << "," << spec.height_px
+    << " enhanced font 'Sans,12'\n";
+  g << "set output " << quote(png.filename().string()) << "\n";
+  g << "set title " << quote(spec.title) << " noenhanced\n";
+  g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";
+  if (!spec.y2_label.empty()) g << "set y2label " << quote(spec.y2_label) << "\nset y2tics\nset ytics nomirror\n";
+  g << "set grid\nset key outside bottom center horizontal\n";
+  if (spec.log_x) g << "set logscale x\nset format x '10^{%L}'\n";
+  if (spec.log_y) g << "set logscale y\nset format y '10^{%L}'\n";
+  if (spec.x_range) g << "set xrange [" << spec.x_range->first << ":" << spec.x_range->second << "]\n";
+  if (spec.y_range) g << "set yrange [" << spec.y_range->first << ":" << spec.y_range->second << "]\n";
+  int obj = 1;
+  for (const auto& [lo, hi] : spec.shaded_x_bands) {
+    g << "set object " << obj++ << " rect from " << lo << ", graph 0 to " << hi
+      << ", graph 1 behind fillcolor rgb '#cfe8cf' fillstyle solid 0.6 noborder\n";
+  }
+  int lab = 1;
+  for (const auto& l : spec.labels) {
+    g << "set label " << lab++ << " " << quote(l.text) << " at " << l.x << "," << l.y
+      << (l.right_aligned ? " right offset -0.5,0.8" : " offset 0.5,0.8") << " font 'Sans,10' noenhanced\n";
+  }
+  g << "plot ";
+  bool first = true;
+  if (!spec.shaded_x_bands.empty() && !spec.shaded_band_title.empty()) {
+    // A legend entry for the shaded band (an invisible filled curve).
+    g << "NaN with filledcurves fillcolor rgb '#cfe8cf' title " << quote(spec.shaded_band_title);
+    first = false;
+  }
+  for (std::size_t s = 0; s < spec.series.size(); ++s) {
+    const auto& ser = spec.series[s];
+    if (!first) g << ", \\\n     ";
+    first = false;
+    g << quote(dat.filename().string()) << " index " << s;
+    if (!ser.y_error.empty()) {
+      g << " using 1:2:3 with yerrorlines";
+    } else {
+      g << " using 1:2 with " << ser.style;
+    }
+    g << " lw " << ser.line_width;
+    if (!ser.color.empty()) g << " lc rgb " << quote(ser.color);
+    if (ser.second_y_axis) g << " axes x1y2";
+    g << " title " << quote(ser.title) << " noenhanced";
+  }
+  g << "\n";
+  {
+    std::ofstream out(gp);
+    if (!out) throw std::runtime_error("cannot write plot script '" + gp.string() + "'");
+    out << g.str();
+  }
+  const std::string cmd = "cd " + quote(folder.string()) + " && gnuplot " + quote(gp.filename().string()) +
+                          " > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) return "gnuplot failed or is not installed; plot data and script kept: " + gp.string();
+  return {};
+}
+
+}  // namespace vgdr::scenarios

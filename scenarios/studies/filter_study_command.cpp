@@ -1,0 +1,223 @@
+#include "scenarios/studies/filter_study_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <stdexcept>
+
+#include "coupling/exchange.h"
+#include "dsp/filter_study.h"
+#include "dsp/recording.h"
+#include "rig/laws.h"
+#include "rig/statics.h"
+#include "scenarios/report/filter_study_report.h"
+#include "scenarios/report/results_dir.h"
+#include "scenarios/studies/sweep.h"
+
+namespace vgdr::scenarios {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+dsp::LoadOptions short_record_options(double min_duration_s) {
+  dsp::LoadOptions o;
+  o.min_duration_s = min_duration_s;
+  return o;
+}
+
+// "10", "2.5" -> folder-safe tags ("2.5" -> "2p5").
+std::string tag(double v) {
+  std::string t = format_number(v);
+  std::replace(t.begin(), t.end(), '.', 'p');
+  return t;
+}
+
+// One child run of one variant.
+struct Case {
+  std::size_t variant = 0;
+  std::string material;  // "" = scenario's own; "empty_drum" = rig only
+  double rpm = 0.0;
+  bool control = false;
+  fs::path dir;
+  ScenarioOverrides overrides;
+};
+}  // namespace
+
+std::vector<StudyVariant> study_variants(const FilterStudyCliOptions& o, const Scenario& base) {
+  std::vector<StudyVariant> v;
+  const std::vector<double> speeds = o.speeds_rpm.empty() ? std::vector<double>{base.run.speed_rpm} : o.speeds_rpm;
+  v.push_back({"baseline", "The scenario as given.", speeds, std::nullopt, 1.0});
+  for (double f : o.frame_modes_hz) {
+    if (!(std::isfinite(f) && f > 0.0)) {
+      throw std::invalid_argument("--frame-mode-hz " + format_number(f) + " must be > 0");
+    }
+    v.push_back({"frame_mode_" + tag(f) + "Hz",
+                 "Frame mode moved to " + format_number(f) + " Hz: rig.load_cell.stiffness_N_m chosen per run so that "
+                 "the loaded frame mode (with the nominal bed and its counterweight) is at " + format_number(f) +
+                 " Hz (baseline: " + format_number(base.rig.load_cell.target_mode_frequency_hz.value_or(
+                                         rig::mode_frequency_hz(base.rig))) + " Hz target).",
+                 speeds, f, 1.0});
+  }
+  for (double k : o.vibration_scales) {
+    if (!(std::isfinite(k) && k > 0.0)) {
+      throw std::invalid_argument("--vibration-scale " + format_number(k) + " must be > 0");
+    }
+    v.push_back({"vibration_x" + tag(k),
+                 "Base vibration " + format_number(k) + " x stronger: rig.base_vibration.vertical_amplitude_m_s2 = " +
+                     format_number(k * base.rig.base_vibration.vertical_amplitude_m_s2) + " m/s^2 (baseline " +
+                     format_number(base.rig.base_vibration.vertical_amplitude_m_s2) + ", at " +
+                     format_number(base.rig.base_vibration.frequency_hz) + " Hz).",
+                 speeds, std::nullopt, k});
+  }
+  for (double rpm : o.variant_speeds_rpm) {
+    if (!(rpm > 0.0 && rpm <= 60.0)) {
+      throw std::invalid_argument("--rpm-variants " + format_number(rpm) + " is outside (0, 60]");
+    }
+    v.push_back({"rpm_" + tag(rpm), "The baseline rig at " + format_number(rpm) + " rpm.", {rpm}, std::nullopt, 1.0});
+  }
+  return v;
+}
+
+double segment_centroid_depth_m(double radius_m, double area_fraction) {
+  if (!(radius_m > 0.0) || !(area_fraction > 0.0 && area_fraction < 1.0)) {
+    throw std::invalid_argument("segment_centroid_depth_m: needs radius_m > 0 and 0 < area_fraction < 1");
+  }
+  // (a - sin a) / 2 pi is increasing in a on (0, 2 pi): bisection.
+  double lo = 0.0, hi = 2.0 * std::numbers::pi;
+  for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    ((mid - std::sin(mid)) / (2.0 * std::numbers::pi) < area_fraction ? lo : hi) = mid;
+  }
+  const double a = 0.5 * (lo + hi);
+  const double s = std::sin(0.5 * a);
+  return 4.0 * radius_m * s * s * s / (3.0 * (a - std::sin(a)));
+}
+
+double frame_mode_stiffness_N_m(const Scenario& s, double mode_hz) {
+  rig::RigParams p = s.rig;
+  p.drive.speed_rpm = s.run.speed_rpm;
+  if (s.run.kind != "gdr") return rig::load_cell_stiffness_for_mode_hz(p, mode_hz);
+  const double radius = 0.5 * s.drum.diameter_m;
+  const double scale = coupling::match_bed_to_rig(radius, s.drum.length_m, s.drum.periodic, p).axial_scale;
+  const double bed_mass = scale * s.bed.fill_fraction * s.bed.packing_fraction * s.material.dem.density_kg_m3 *
+                          std::numbers::pi * radius * radius * s.drum.length_m;
+  const Eigen::Vector3d com(0.0, 0.0, -segment_centroid_depth_m(radius, s.bed.fill_fraction));
+  if (s.run.counterweight_preload_fraction) {
+    p.counterweight.body.mass_kg = rig::choose_counterweight(p, bed_mass, com, *s.run.counterweight_preload_fraction);
+  }
+  return rig::load_cell_stiffness_for_mode_hz(p, mode_hz, rig::static_bed_load(p, bed_mass, com));
+}
+
+std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant& v) {
+  std::vector<std::string> items;
+  if (v.vibration_scale != 1.0) {
+    items.push_back("rig.base_vibration.vertical_amplitude_m_s2=" +
+                    format_number(v.vibration_scale * s.rig.base_vibration.vertical_amplitude_m_s2));
+    if (s.rig.base_vibration.horizontal_amplitude_m_s2 != 0.0) {
+      items.push_back("rig.base_vibration.horizontal_amplitude_m_s2=" +
+                      format_number(v.vibration_scale * s.rig.base_vibration.horizontal_amplitude_m_s2));
+    }
+  }
+  if (v.frame_mode_hz) {
+    items.push_back("rig.load_cell.stiffness_N_m=" + format_number(frame_mode_stiffness_N_m(s, *v.frame_mode_hz)));
+  }
+  return items;
+}
+
+int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
+                             const fs::path& exe) {
+  const Scenario base = read_scenario(scenario_file, o.set);
+  const std::vector<StudyVariant> variants = study_variants(o, base);
+  std::vector<std::string> materials = o.materials;
+  if (materials.empty()) materials.push_back("");
+  ResultsDir out(out_dir);
+  // The runs of every variant: materials x speeds + controls, each a child `vgdr run` with overrides.
+  std::vector<Case> cases;
+  for (std::size_t vi = 0; vi < variants.size(); ++vi) {
+    const StudyVariant& v = variants[vi];
+    const fs::path runs_dir = vi == 0 ? out.path("runs") : out.path("variants") / v.name / "runs";
+    fs::create_directories(runs_dir);
+    for (double rpm : v.speeds_rpm) {
+      std::vector<std::pair<std::string, bool>> list;  // material, control
+      for (const auto& m : materials) list.push_back({m, m == "glass_beads"});
+      if (o.controls) {
+        list.push_back({"empty_drum", true});
+        if (std::find(materials.begin(), materials.end(), "glass_beads") == materials.end()) {
+          list.push_back({"glass_beads", true});
+        }
+      }
+      for (const auto& [m, control] : list) {
+        Case c{vi, m, rpm, control, {}, {}};
+        c.overrides.speed_rpm = rpm;
+        if (m == "empty_drum") {
+          c.overrides.kind = "empty_cylinder";
+        } else if (!m.empty()) {
+          c.overrides.material = m;
+        }
+        c.overrides.set = o.set;
+        // The variant's items follow from the run as the baseline would do it (its bed, its rig).
+        const Scenario run_scenario = read_scenario_with_overrides(scenario_file, c.overrides);
+        for (auto& item : variant_set_items(run_scenario, v)) c.overrides.set.push_back(std::move(item));
+        read_scenario_with_overrides(scenario_file, c.overrides);  // reject a bad variant before any run starts
+        c.dir = runs_dir / ((m.empty() ? base.material.name : m) + "_rpm" + format_number(rpm));
+        cases.push_back(std::move(c));
+      }
+    }
+  }
+  std::vector<std::vector<std::string>> args;
+  std::vector<fs::path> logs;
+  for (const auto& c : cases) {
+    args.push_back(child_run_args(scenario_file, c.dir, c.overrides));
+    logs.push_back(c.dir.string() + ".log");
+  }
+  if (run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet) > 0) {
+    throw std::runtime_error("filter-study: some runs failed (see the .log files named above)");
+  }
+
+  dsp::FilterStudyOptions fo;
+  fo.threads = 0;
+  dsp::FftPlanCache cache;
+  std::vector<FilterStudyVariantResult> results;
+  for (std::size_t vi = 0; vi < variants.size(); ++vi) {
+    std::vector<dsp::StudyRun> runs;
+    double bed_weight_N = 0.0;  // the cohesive runs' bed weight is the RSD reference of the empty drum too
+    for (const auto& c : cases) {
+      if (c.variant != vi) continue;
+      std::ifstream in(c.dir / "summary.json");
+      const json s = json::parse(in);
+      if (s.contains("bed")) bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
+    }
+    for (const auto& c : cases) {
+      if (c.variant != vi) continue;
+      std::ifstream in(c.dir / "summary.json");
+      const json s = json::parse(in);
+      const dsp::Recording rec = dsp::load_recording(c.dir / "record.csv", short_record_options(0.0));
+      dsp::StudyRunSpec spec;
+      spec.material = c.material.empty() ? base.material.name : c.material;
+      spec.is_control = c.control;
+      spec.truth_channel = c.material == "empty_drum" ? "" : "truth_weight_moment_about_pivot_Nm";
+      spec.bed_weight_N = s.contains("bed")
+                              ? s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2
+                              : bed_weight_N;
+      spec.structure.frame_mode_hz = s["rig"]["mode_frequency_hz"].get<double>();
+      spec.structure.vibration_hz = base.rig.base_vibration.frequency_hz;
+      spec.structure.wobble_hz = rig::wobble_frequency_hz(base.rig.imperfection, c.rpm);
+      runs.push_back(dsp::study_run_from_recording(rec, spec));
+    }
+    results.push_back({variants[vi].name, variants[vi].description, dsp::run_filter_study(runs, fo, cache)});
+    const fs::path folder = vi == 0 ? out.staging_dir() : out.path("variants") / variants[vi].name;
+    for (const auto& w : write_filter_study(folder, results.back().study)) std::cerr << "vgdr: warning: " << w << '\n';
+  }
+  if (variants.size() > 1) write_filter_study_variants(out.staging_dir(), results);
+  out.commit();
+  std::size_t n_runs = 0;
+  for (const auto& r : results) n_runs += r.study.runs.size();
+  std::printf("filter study of %zu runs (%zu variant%s) written to %s (see report.md)\n", n_runs, variants.size(),
+              variants.size() == 1 ? "" : "s", out.final_dir().string().c_str());
+  return 0;
+}
+
+}  // namespace vgdr::scenarios

@@ -1,0 +1,64 @@
+// `vgdr filter-study`: runs a scenario for several materials and speeds plus the controls (empty
+// drum, glass beads), then evaluates a grid of pass bands against the ground truth (dsp/filter_study.h)
+// and writes tables, heat maps and report.md (docs/filter-study.md). Robustness variants (frame mode
+// moved, stronger vibration, other speeds) repeat the same runs on a changed rig; each variant is its
+// own study, and report.md gets a section per variant and a summary table.
+#pragma once
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scenarios/schema/scenario.h"
+
+namespace vgdr::scenarios {
+
+struct FilterStudyCliOptions {
+  std::vector<std::string> materials;  // cohesive presets; empty: the scenario's material
+  std::vector<double> speeds_rpm;      // empty: the scenario's speed
+  bool controls = true;                // add the empty drum and glass beads at every speed
+  int jobs = 0;                        // parallel runs (0: cores / 2)
+  bool quiet = false;
+  std::vector<std::string> set;        // --set items applied to every run of every variant
+  // Robustness variants, each a set of runs (materials x speeds + controls) evaluated as its own study:
+  std::vector<double> frame_modes_hz;      // loaded frame mode moved to each frequency [Hz], > 0
+  std::vector<double> vibration_scales;    // base-vibration amplitudes multiplied by each factor, > 0
+  std::vector<double> variant_speeds_rpm;  // the baseline rig at each speed alone [rpm], in (0, 60]
+};
+
+// One robustness variant: what changes against the baseline (the scenario as given).
+struct StudyVariant {
+  std::string name;         // folder name: "baseline", "frame_mode_10Hz", "vibration_x10", "rpm_30"
+  std::string description;  // one line for report.md
+  std::vector<double> speeds_rpm;       // drum speeds of its runs [rpm]
+  std::optional<double> frame_mode_hz;  // loaded frame mode [Hz] (load-cell stiffness chosen per run)
+  double vibration_scale = 1.0;         // factor on rig.base_vibration amplitudes
+};
+
+// The baseline (speeds: options.speeds_rpm or the scenario's speed) followed by one variant per
+// frame mode, vibration scale and variant speed, in that order. Throws std::invalid_argument naming the
+// flag (--frame-mode-hz, --vibration-scale, --rpm-variants) for a value out of range.
+std::vector<StudyVariant> study_variants(const FilterStudyCliOptions& options, const Scenario& base);
+
+// Depth [m] below the drum axis of the centroid of a circular segment (a settled bed) that fills
+// area_fraction of a circle of radius_m: 4 R sin^3(a/2) / (3 (a - sin a)) with (a - sin a) / 2 pi =
+// area_fraction. Preconditions: radius_m > 0, 0 < area_fraction < 1.
+double segment_centroid_depth_m(double radius_m, double area_fraction);
+
+// The load-cell stiffness [N/m] that puts the frame mode a run of `s` reports (summary
+// rig.mode_frequency_hz) at mode_hz: for kind gdr with the nominal settled bed (bed.fill_fraction of the
+// drum at bed.packing_fraction and the material density, times the axial scale; centroid of the circular
+// segment), the counterweight chosen for that bed as the run does (run.counterweight_preload_fraction)
+// and its static load; for empty_cylinder the rig as given (rig::load_cell_stiffness_for_mode_hz). The
+// bed's own inertia is not added (the reported mode does not include it either). Throws
+// std::invalid_argument from rig::load_cell_stiffness_for_mode_hz.
+double frame_mode_stiffness_N_m(const Scenario& s, double mode_hz);
+
+// The --set items that turn the baseline run `s` into `variant`'s (vibration amplitudes, load-cell
+// stiffness); empty for the baseline.
+std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant& variant);
+
+int run_filter_study_command(const std::filesystem::path& scenario_file, const FilterStudyCliOptions& options,
+                             const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
+
+}  // namespace vgdr::scenarios

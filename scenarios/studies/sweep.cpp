@@ -1,0 +1,453 @@
+#include "scenarios/studies/sweep.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "dsp/statistics.h"
+#include "rig/params.h"
+#include "scenarios/report/analysis_report.h"
+#include "scenarios/report/results_dir.h"
+#include "scenarios/run/run_command.h"
+
+namespace vgdr::scenarios {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void apply_overrides(Scenario& s, const ScenarioOverrides& o) {
+  if (o.speed_rpm) {
+    if (!(*o.speed_rpm > 0.0 && *o.speed_rpm <= 60.0)) {
+      throw std::invalid_argument("--rpm " + format_number(*o.speed_rpm) + " is outside (0, 60]");
+    }
+    s.run.speed_rpm = *o.speed_rpm;
+    s.rig.drive.speed_rpm = *o.speed_rpm;
+    try {
+      rig::validate(s.rig);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(std::string("--rpm: ") + e.what());
+    }
+  }
+  if (o.seed) {
+    if (*o.seed < 0) throw std::invalid_argument("--seed must be >= 0");
+    s.run.seed = *o.seed;
+  }
+  if (o.kind) {
+    if (*o.kind != "gdr" && *o.kind != "empty_cylinder") {
+      throw std::invalid_argument("--kind \"" + *o.kind + "\": allowed values are gdr, empty_cylinder");
+    }
+    s.run.kind = *o.kind;
+  }
+  if (o.material) {
+    for (const auto& item : o.set) {
+      if (item.rfind("material.", 0) == 0) {
+        throw std::invalid_argument("--set " + item + " cannot be combined with --material " + *o.material +
+                                    " (the preset replaces the whole [material] section)");
+      }
+    }
+    try {
+      s.material = load_material_preset(*o.material);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(std::string("--material: ") + e.what());
+    }
+  }
+}
+
+Scenario read_scenario_with_overrides(const fs::path& file, const ScenarioOverrides& o) {
+  Scenario s = read_scenario(file, o.set);
+  apply_overrides(s, o);
+  return s;
+}
+
+std::vector<std::string> override_args(const ScenarioOverrides& o) {
+  std::vector<std::string> a;
+  if (o.speed_rpm) a.insert(a.end(), {"--rpm", format_number(*o.speed_rpm)});
+  if (o.seed) a.insert(a.end(), {"--seed", std::to_string(*o.seed)});
+  if (o.material) a.insert(a.end(), {"--material", *o.material});
+  if (o.kind) a.insert(a.end(), {"--kind", *o.kind});
+  for (const auto& item : o.set) a.insert(a.end(), {"--set", item});
+  return a;
+}
+
+namespace {
+struct Job {
+  std::string material;  // "" = the scenario's own
+  double rpm = 0.0;
+  std::int64_t seed = 0;
+  fs::path dir;
+};
+
+// Mean and sample standard deviation of a non-empty list; no SD for a single value (not measured).
+std::pair<double, std::optional<double>> mean_sd(const std::vector<double>& v) {
+  double mu = 0.0, var = 0.0;
+  for (double x : v) mu += x;
+  mu /= static_cast<double>(v.size());
+  if (v.size() < 2) return {mu, std::nullopt};
+  for (double x : v) var += (x - mu) * (x - mu);
+  return {mu, std::sqrt(var / static_cast<double>(v.size() - 1))};
+}
+
+// Refuses repeated materials, and distinct ones that name the same runs ("" is the scenario's own).
+void refuse_colliding_materials(const std::vector<std::string>& materials, const std::string& own_name) {
+  auto run_name = [&](const std::string& m) { return m.empty() ? own_name : m; };
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (run_name(materials[j]) != run_name(materials[i])) continue;
+      if (materials[j] == materials[i]) {
+        throw std::invalid_argument("--materials " + materials[i] +
+                                    " is given more than once, so two runs would share one folder; give each "
+                                    "material once");
+      }
+      std::string msg = "--materials: \"";
+      msg.append(materials[j]).append("\" and \"").append(materials[i]);
+      msg.append("\" both name their runs ").append(run_name(materials[i]));
+      msg.append(" (\"\" is the scenario's own material), so two runs would share one folder; give each material once");
+      throw std::invalid_argument(msg);
+    }
+  }
+}
+
+// Runs `argv` as a child process with stdout/stderr to `log`; returns its exit status.
+pid_t spawn(const std::vector<std::string>& args, const fs::path& log, int omp_threads) {
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    std::FILE* f = std::freopen(log.c_str(), "a", stdout);  // a resumed run appends to its log
+    if (f) ::dup2(::fileno(stdout), 2);
+    ::setenv("OMP_NUM_THREADS", std::to_string(omp_threads).c_str(), 1);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(argv[0], argv.data());
+    std::_Exit(127);
+  }
+  return pid;
+}
+
+// An exclusive lock on "<staging>/sweep.lock", held while the sweep runs. The descriptor is inherited
+// by the child runs (no close-on-exec), so the lock stays held while any run of a killed sweep is still
+// alive and a --resume then cannot start the same run twice.
+class SweepLock {
+ public:
+  explicit SweepLock(const fs::path& staging) : file_(staging / "sweep.lock") {
+    fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot create the lock file " + file_.string());
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw std::runtime_error("another sweep, or a run it started, is still working in " + staging.string() +
+                               " (lock " + file_.string() + " held); wait for it or stop it first");
+    }
+  }
+  SweepLock(const SweepLock&) = delete;
+  SweepLock& operator=(const SweepLock&) = delete;
+  ~SweepLock() { ::close(fd_); }
+  const fs::path& file() const { return file_; }
+
+ private:
+  fs::path file_;
+  int fd_ = -1;
+};
+
+// What identifies a sweep request: the runs it makes and the scenario text they read.
+json sweep_request_json(const fs::path& scenario_file, const SweepOptions& o, const std::vector<std::string>& materials) {
+  std::ifstream in(scenario_file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return {{"scenario_file", fs::absolute(scenario_file).lexically_normal().string()},
+          {"scenario_text", text.str()},
+          {"speeds_rpm", o.speeds_rpm},
+          {"seeds", o.seeds},
+          {"materials", materials},
+          {"set", o.set}};
+}
+
+// Stores the request in a new sweep; on --resume refuses a request that differs from the stored one.
+void check_or_store_request(const fs::path& file, const json& request, bool resume) {
+  if (!resume) {
+    write_file_atomically(file, request.dump(2) + "\n");
+    return;
+  }
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("--resume: " + file.string() + " is missing; delete its folder and start again");
+  const json stored = json::parse(in);
+  for (const auto& [key, value] : request.items()) {
+    if (stored.contains(key) && stored[key] == value) continue;
+    if (key == "scenario_text") {
+      throw std::invalid_argument("--resume: the scenario file " + request["scenario_file"].get<std::string>() +
+                                  " changed since the sweep in " + file.parent_path().string() +
+                                  " started; restore it, or delete that folder to start again");
+    }
+    throw std::invalid_argument("--resume: the sweep in " + file.parent_path().string() + " was started with " + key +
+                                " = " + (stored.contains(key) ? stored[key].dump() : std::string("(none)")) +
+                                "; this command gives " + value.dump() + " (resume with the same request)");
+  }
+}
+}  // namespace
+
+std::string sweep_rpm_tag(double speed_rpm) {
+  char b[32];
+  std::snprintf(b, sizeof b, "rpm%04.1f", speed_rpm);
+  return b;
+}
+
+void refuse_colliding_values(const std::string& flag, const std::vector<double>& values, std::string (*tag)(double)) {
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (values[j] == values[i]) {
+        std::string msg = flag;
+        msg.append(" ").append(format_number(values[i]));
+        msg.append(" is given more than once, so two runs would share one folder; give each value once");
+        throw std::invalid_argument(msg);
+      }
+      const std::string t = tag(values[i]);
+      if (tag(values[j]) != t) continue;
+      std::string msg = flag;
+      msg.append(": ").append(format_number(values[j])).append(" and ").append(format_number(values[i]));
+      msg.append(" both give the run folder tag \"").append(t);
+      msg.append("\" (rounded to 0.1), so their runs would share one folder; give values at least 0.1 apart");
+      throw std::invalid_argument(msg);
+    }
+  }
+}
+
+std::vector<std::string> child_run_args(const fs::path& scenario_file, const fs::path& out_dir,
+                                        const ScenarioOverrides& o, bool quiet) {
+  std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", out_dir.string()};
+  if (quiet) a.push_back("--quiet");
+  const std::vector<std::string> flags = override_args(o);
+  a.insert(a.end(), flags.begin(), flags.end());
+  return a;
+}
+
+int parallel_runs(int jobs) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  return jobs > 0 ? jobs : std::max(1, cores / 2);
+}
+
+int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::string>>& args,
+                      const std::vector<fs::path>& logs, int parallel, bool quiet, int* stopped) {
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  parallel = std::max(1, parallel);
+  const int omp = std::max(1, cores / parallel);
+  std::map<pid_t, std::size_t> running;
+  std::size_t next = 0, done = 0;
+  int failures = 0;
+  while (done < args.size()) {
+    while (next < args.size() && static_cast<int>(running.size()) < parallel) {
+      std::vector<std::string> full{exe.string()};
+      full.insert(full.end(), args[next].begin(), args[next].end());
+      running[spawn(full, logs[next], omp)] = next;
+      if (!quiet) std::cerr << "vgdr: started " << logs[next].stem().string() << " (log: " << logs[next].string() << ")\n";
+      ++next;
+    }
+    int status = 0;
+    const pid_t pid = ::wait(&status);
+    if (pid < 0) break;
+    auto it = running.find(pid);
+    if (it == running.end()) continue;
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    const bool stopped_here = stopped && WIFEXITED(status) && WEXITSTATUS(status) == 3;
+    if (stopped_here) {
+      ++*stopped;
+      if (!quiet) std::cerr << "vgdr: stopped " << logs[it->second].stem().string() << " with a checkpoint\n";
+    } else if (!ok) {
+      ++failures;
+      std::cerr << "vgdr: run " << logs[it->second].stem().string() << " failed; see " << logs[it->second].string() << '\n';
+    } else if (!quiet) {
+      std::cerr << "vgdr: finished " << logs[it->second].stem().string() << " (" << done + 1 << "/" << args.size() << ")\n";
+    }
+    running.erase(it);
+    ++done;
+  }
+  return failures;
+}
+
+int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::path& out_dir, const fs::path& exe) {
+  Scenario base = read_scenario(scenario_file, o.set);
+  if (o.speeds_rpm.empty()) throw std::invalid_argument("--rpm: give at least one speed");
+  if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
+  if (o.jobs < 0) {
+    throw std::invalid_argument("--jobs " + std::to_string(o.jobs) +
+                                " is negative; give 0 (cores / 2) or the number of parallel runs");
+  }
+  // Two runs sharing one folder would overwrite each other's checkpoint and results.
+  refuse_colliding_values("--rpm", o.speeds_rpm, sweep_rpm_tag);
+  std::vector<std::string> materials = o.materials.empty() ? std::vector<std::string>{""} : o.materials;
+  refuse_colliding_materials(materials, base.material.name);
+  for (const auto& m : materials) {  // validate every override before any run starts
+    for (double rpm : o.speeds_rpm) {
+      Scenario s = base;
+      ScenarioOverrides ov;
+      ov.speed_rpm = rpm;
+      ov.set = o.set;
+      if (!m.empty()) ov.material = m;
+      apply_overrides(s, ov);
+    }
+  }
+  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
+  const SweepLock lock(out.staging_dir());
+  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials), o.resume);
+  // Staging folders of runs killed with the sweep (no run is alive: the lock is ours).
+  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
+  std::vector<Job> jobs;
+  for (const auto& m : materials) {
+    for (double rpm : o.speeds_rpm) {
+      for (int k = 0; k < o.seeds; ++k) {
+        Job j{m, rpm, base.run.seed + k, {}};
+        j.dir = out.path((m.empty() ? base.material.name : m) + "_" + sweep_rpm_tag(rpm) + "_seed" +
+                         std::to_string(j.seed));
+        jobs.push_back(j);
+      }
+    }
+  }
+  const int parallel = parallel_runs(o.jobs);
+  std::vector<std::vector<std::string>> args;
+  std::vector<fs::path> logs;
+  for (const Job& j : jobs) {
+    if (fs::exists(j.dir / "summary.json")) {  // finished before the interruption: kept as it is
+      if (!o.quiet) std::cerr << "vgdr: kept finished run " << j.dir.filename().string() << '\n';
+      continue;
+    }
+    std::vector<std::string> a;
+    if (recover_checkpoint(j.dir)) {  // continues bit-identically
+      a = {"run", "--resume", j.dir.string()};
+      if (o.quiet) a.push_back("--quiet");
+    } else {
+      ScenarioOverrides ov;
+      ov.speed_rpm = j.rpm;
+      ov.seed = j.seed;
+      if (!j.material.empty()) ov.material = j.material;
+      ov.set = o.set;
+      a = child_run_args(scenario_file, j.dir, ov, o.quiet);  // progress lines go to the run's log
+    }
+    if (o.stop_at_s) a.insert(a.end(), {"--stop-at-s", format_number(*o.stop_at_s)});
+    args.push_back(a);
+    logs.push_back(j.dir.string() + ".log");
+  }
+  int stopped = 0;
+  const int failures = run_vgdr_children(exe, args, logs, parallel, o.quiet, &stopped);
+  if (failures > 0) {
+    throw std::runtime_error(std::to_string(failures) + " sweep runs failed (logs in " + out.staging_dir().string() +
+                             "); after fixing the cause, continue with --resume (finished runs are kept)");
+  }
+  if (stopped > 0) {
+    std::printf("%d of %zu runs stopped at t = %s s with a checkpoint; the runs are in %s; continue with the same "
+                "command and --resume\n",
+                stopped, jobs.size(), format_number(*o.stop_at_s).c_str(), out.staging_dir().string().c_str());
+    return 3;
+  }
+
+  // Aggregate: per material and speed, mean and SD over seeds; flow index per seed and its spread.
+  json result;
+  result["scenario"] = scenario_file.string();
+  result["definition"] = "RSD [%] = 100 SD(band-passed load-cell signal) / bed weight; flow index = mean RSD over "
+                         "5, 10, 15, 20 rpm; spread = SD over seeds (null with one seed: not measured); record_se = the "
+                         "records' own (record-length) standard error of the mean over seeds, from each run's "
+                         "rsd_se_percent (null when a summary lacks it)";
+  result["seeds"] = o.seeds;
+  std::vector<std::pair<std::string, std::vector<SpeedResult>>> curves;
+  std::vector<std::vector<double>> csv_cols(6);
+  double total_run_wall_s = 0.0;  // simulation wall time of every run, summed over their segments
+  for (const auto& m : materials) {
+    const std::string name = m.empty() ? base.material.name : m;
+    std::vector<SpeedResult> curve;
+    std::map<std::int64_t, std::vector<dsp::SpeedRsd>> per_seed;
+    for (double rpm : o.speeds_rpm) {
+      std::vector<double> rsd, sd;
+      std::vector<std::optional<double>> rsd_se;  // the runs' record-length SEs
+      std::string unit;
+      for (const auto& j : jobs) {
+        if (j.material != m || j.rpm != rpm) continue;
+        std::ifstream in(j.dir / "summary.json");
+        const json s = json::parse(in);
+        rsd.push_back(s["rsd_percent"].get<double>());
+        sd.push_back(s["filtered"]["sd"].get<double>());
+        unit = s["signal_unit"].get<std::string>();
+        rsd_se.emplace_back();  // absent from summaries written before vgdr measured it
+        if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) rsd_se.back() = s["rsd_se_percent"].get<double>();
+        per_seed[j.seed].push_back({rpm, rsd.back(), rsd_se.back()});
+        const json& tm = s["timing"];
+        const double run_wall_s = tm.value("simulation_wall_time_s", 0.0);
+        total_run_wall_s += run_wall_s;
+        result["runs"].push_back({{"run", j.dir.filename().string()},
+                                  {"simulation_wall_time_s", run_wall_s},
+                                  {"simulation_cpu_time_s", tm.value("simulation_cpu_time_s", 0.0)},
+                                  {"segments", tm.value("segments", 1)},
+                                  {"particles", s["bed"]["particles"]}});
+      }
+      const auto [r_mu, r_sd] = mean_sd(rsd);
+      const std::optional<double> r_record_se = dsp::standard_error_of_mean(rsd_se);  // the records' own share
+      const auto [s_mu, s_sd] = mean_sd(sd);
+      curve.push_back({rpm, r_mu, r_sd, s_mu, s_sd, unit});
+      result["materials"][name]["speeds"].push_back(
+          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", json_or_null(r_sd)},
+           {"rsd_percent_record_se", json_or_null(r_record_se)}, {"sd_mean", s_mu},
+           {"sd_sd", json_or_null(s_sd)}, {"signal_unit", unit}, {"runs", rsd.size()}});
+      const double not_measured = std::numeric_limits<double>::quiet_NaN();  // an empty CSV field
+      csv_cols[0].push_back(static_cast<double>(&m - materials.data()));
+      csv_cols[1].push_back(rpm);
+      csv_cols[2].push_back(r_mu);
+      csv_cols[3].push_back(r_sd.value_or(not_measured));
+      csv_cols[4].push_back(s_mu);
+      csv_cols[5].push_back(s_sd.value_or(not_measured));
+    }
+    std::vector<double> fis;
+    std::string fi_error;
+    std::vector<std::optional<double>> fi_record_ses;  // each seed's flow-index record-length SE
+    for (const auto& [seed, list] : per_seed) {
+      try {
+        const dsp::FlowIndex fi = dsp::flow_index(list);
+        fis.push_back(fi.value);
+        fi_record_ses.push_back(fi.record_se_percent);
+      } catch (const std::invalid_argument& e) {
+        if (fi_error.empty()) fi_error = e.what();
+      }
+    }
+    if (!fis.empty()) {
+      const auto [mu, sd] = mean_sd(fis);
+      // The records' own share of the SE of the mean over seeds (the seed spread includes it).
+      const std::optional<double> record_se = dsp::standard_error_of_mean(fi_record_ses);
+      result["materials"][name]["flow_index"] = mu;
+      result["materials"][name]["flow_index_sd"] = json_or_null(sd);
+      result["materials"][name]["flow_index_record_se"] = json_or_null(record_se);
+      result["materials"][name]["flow_index_seeds"] = fis.size();
+      char se_text[64] = "";
+      if (record_se) std::snprintf(se_text, sizeof se_text, ", record-length SE %.2g", *record_se);
+      if (sd) {
+        std::printf("%s: flow index %.4g +- %.2g (n = %zu seeds%s)\n", name.c_str(), mu, *sd, fis.size(), se_text);
+      } else {
+        std::printf("%s: flow index %.4g, n = 1 (spread between beds not measured%s)\n", name.c_str(), mu,
+                    se_text);
+      }
+    } else {
+      result["materials"][name]["flow_index"] = nullptr;
+      result["materials"][name]["flow_index_note"] = fi_error;
+    }
+    curves.push_back({name, curve});
+  }
+  result["simulation_wall_time_s_total"] = total_run_wall_s;
+  write_file_atomically(out.path("sweep.json"), result.dump(2) + "\n");
+  write_csv(out.path("sweep.csv"), {"material_index", "speed_rpm", "rsd_percent_mean", "rsd_percent_sd", "sd_mean", "sd_sd"},
+            csv_cols);
+  std::string w = write_sd_vs_rpm_plot(out.staging_dir(), "sd_vs_rpm", curves, false);
+  write_sd_vs_rpm_plot(out.staging_dir(), "rsd_vs_rpm", curves, true);
+  std::error_code ec;
+  fs::remove(lock.file(), ec);  // the flock itself ends with the object
+  out.commit();
+  if (!w.empty()) std::cerr << "vgdr: warning: " << w << '\n';
+  std::printf("results in %s\n", out.final_dir().string().c_str());
+  return 0;
+}
+
+}  // namespace vgdr::scenarios

@@ -1,0 +1,79 @@
+// Atomic results folders and checked file writes (scenarios/report/results_dir.h).
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "tests/scenarios/cli_test_util.h"
+#include "scenarios/report/results_dir.h"
+
+namespace vgdr::scenarios {
+namespace {
+namespace fs = std::filesystem;
+using vgdr::testing::read_text;
+using vgdr::testing::TempDir;
+using vgdr::testing::write_text;
+
+TEST(ResultsDir, CommitReplacesTheOldResultsAndAnAbandonedOneLeavesThemUntouched) {
+  TempDir tmp;
+  {
+    ResultsDir out(tmp / "r");
+    write_text(out.path("a.txt"), "first");
+    EXPECT_FALSE(fs::exists(tmp / "r")) << "nothing appears before commit()";
+    out.commit();
+  }
+  EXPECT_EQ(read_text(tmp / "r" / "a.txt"), "first");
+  {
+    ResultsDir out(tmp / "r");
+    write_text(out.path("a.txt"), "second, never committed");
+  }
+  EXPECT_EQ(read_text(tmp / "r" / "a.txt"), "first");
+  {
+    ResultsDir out(tmp / "r");
+    write_text(out.path("b.txt"), "third");
+    out.commit();
+  }
+  EXPECT_FALSE(fs::exists(tmp / "r" / "a.txt")) << "the old folder is replaced, not merged";
+  EXPECT_EQ(read_text(tmp / "r" / "b.txt"), "third");
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(tmp.path())) ++entries;
+  EXPECT_EQ(entries, 1u) << "no staging or old folders left beside the results";
+}
+
+TEST(ResultsDir, TrailingSeparatorNamesTheFolderItself) {
+  TempDir tmp;
+  for (int round = 0; round < 2; ++round) {  // the second commit replaces an existing folder
+    ResultsDir out(tmp.path() / "r" / "");
+    EXPECT_EQ(out.final_dir().filename(), "r");
+    EXPECT_EQ(out.staging_dir().parent_path(), fs::absolute(tmp.path()));
+    write_text(out.path("a.txt"), "x");
+    out.commit();
+    EXPECT_EQ(read_text(tmp / "r" / "a.txt"), "x");
+  }
+  EXPECT_EQ(partial_dir_for(tmp.path() / "r" / ""), partial_dir_for(tmp.path() / "r"));
+}
+
+TEST(CheckedWrite, AFailedWriteIsAnErrorNamingTheFile) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  try {
+    write_checked_file("/dev/full", [](std::ostream& o) { o << std::string(1 << 16, 'x'); });
+    FAIL() << "a write to a full device did not throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CheckedWrite, WritesAndAtomicWriteLeavesNoTemporaryOnFailure) {
+  TempDir tmp;
+  write_checked_file(tmp / "c.bin", [](std::ostream& o) { o << "checked"; });
+  EXPECT_EQ(read_text(tmp / "c.bin"), "checked");
+  write_file_atomically(tmp / "a.txt", "atomic");
+  EXPECT_EQ(read_text(tmp / "a.txt"), "atomic");
+  EXPECT_THROW(write_file_atomically(tmp / "missing" / "a.txt", "x"), std::runtime_error);
+  std::size_t entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(tmp.path())) ++entries;
+  EXPECT_EQ(entries, 2u);
+  EXPECT_THROW(sync_path(tmp / "missing"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace vgdr::scenarios
