@@ -377,6 +377,172 @@ std::size_t StudyResult::paper_rank(std::size_t filter) const {
   return aggregate_at(filter, grid.paper_index).rank;
 }
 
+namespace {
+
+// A run's description and, when it has a truth channel, its truth-equivalent e (the truth scaled
+// to newtons and centred; empty without truth), with the truth's spectral peak and centroid over
+// (0, grid.hi_max_hz] (Welch, ~peak_segment_s segments).
+RunInfo describe_run(const StudyRun& run, const FilterStudyOptions& options, FftPlanCache& cache,
+                     std::vector<double>& e) {
+  RunInfo info;
+  info.label = label(run);
+  info.material = run.material;
+  info.speed_rpm = run.speed_rpm;
+  info.is_control = run.is_control;
+  info.has_truth = !run.truth.empty();
+  info.truth_name = run.truth_name;
+  info.sample_rate_hz = run.sample_rate_hz;
+  info.n_samples = run.load_N.size();
+  info.bed_weight_N = run.bed_weight_N;
+  info.structure = run.structure;
+  info.truth_to_load_factor = info.regression_slope = info.regression_correlation = kNaN;
+  info.truth_peak_hz = info.truth_centroid_hz = kNaN;
+  info.scaling = run.truth_to_load_factor ? TruthScalingMethod::given_factor : TruthScalingMethod::regression;
+  e.clear();
+  if (!info.has_truth) return info;
+  const double truth_sd = standard_deviation(run.truth);
+  if (truth_sd > 0) {
+    info.regression_slope = linear_fit(run.truth, run.load_N).slope;  // dsp/statistics.h
+    info.regression_correlation = pearson_correlation(run.truth, run.load_N);
+  }
+  info.truth_to_load_factor = run.truth_to_load_factor ? *run.truth_to_load_factor : info.regression_slope;
+  if (!std::isfinite(info.truth_to_load_factor)) info.truth_to_load_factor = 0.0;  // constant truth
+  const double m = mean(run.truth);
+  e.resize(run.truth.size());
+  for (std::size_t i = 0; i < e.size(); ++i) e[i] = info.truth_to_load_factor * (run.truth[i] - m);
+  WelchOptions w;
+  w.segment_samples = std::clamp<std::size_t>(
+      static_cast<std::size_t>(std::llround(options.peak_segment_s * run.sample_rate_hz)), 2, e.size());
+  const Spectrum s = welch(e, run.sample_rate_hz, w, cache);
+  double best = -1.0, sum_p = 0.0, sum_fp = 0.0;
+  for (std::size_t k = 1; k < s.psd.size() && s.frequency_hz[k] <= options.grid.hi_max_hz; ++k) {
+    if (s.psd[k] > best) {
+      best = s.psd[k];
+      info.truth_peak_hz = s.frequency_hz[k];
+    }
+    sum_p += s.psd[k];
+    sum_fp += s.frequency_hz[k] * s.psd[k];
+  }
+  if (sum_p > 0) info.truth_centroid_hz = sum_fp / sum_p;
+  else info.truth_peak_hz = kNaN;
+  return info;
+}
+
+// Every (filter, band) evaluation of one run into out (filter-major, then band; out.size() ==
+// filters x bands), shared out to options.threads workers (0: the hardware's) by an atomic counter.
+// The first exception of any worker stops the others and is rethrown.
+void evaluate_run_bands(const StudyRun& run, const std::vector<double>& e, const FilterStudyOptions& options,
+                        const BandGrid& grid, FftPlanCache& cache, std::span<BandMetrics> out) {
+  const std::size_t n_bands = grid.bands.size(), n_eval = out.size();
+  const RunSpectra spectra = run_spectra(run.load_N, e, run.sample_rate_hz, cache);
+  const LineWindows lines = line_windows(run.structure, options);
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto work = [&] {
+    for (std::size_t i; (i = next.fetch_add(1)) < n_eval;) {
+      try {
+        out[i] = evaluate_band_impl(run.load_N, e, run.sample_rate_hz, run.bed_weight_N, lines, grid.bands[i % n_bands],
+                                    options.filters[i / n_bands], options.butterworth, spectra, cache);
+      } catch (...) {
+        const std::lock_guard lock(error_mutex);
+        if (!error) error = std::current_exception();
+        next = n_eval;  // stop the other workers
+      }
+    }
+  };
+  const unsigned n_threads = std::max<std::size_t>(
+      1, std::min<std::size_t>(n_eval, options.threads ? options.threads : std::thread::hardware_concurrency()));
+  std::vector<std::thread> workers;
+  for (unsigned t = 1; t < n_threads; ++t) workers.emplace_back(work);
+  work();
+  for (auto& w : workers) w.join();
+  if (error) std::rethrow_exception(error);
+}
+
+// One band's aggregate over the runs for filter f: means and extremes over the cohesive runs with
+// truth, the separation from the controls, and whether the ranking rule lets it compete.
+BandAggregate aggregate_band(const StudyResult& result, std::size_t f, std::size_t b, bool any_control,
+                             const RankingOptions& rk) {
+  BandAggregate a;
+  a.band_index = b;
+  a.band = result.grid.bands[b];
+  a.filter = result.options.filters[f];
+  a.max_frame_leakage_db = a.max_vibration_leakage_db = kNaN;
+  std::vector<double> cohesive_sd, control_sd;
+  double sum_cb = 0, sum_cf = 0, sum_tf = 0;
+  a.min_corr_filtered = kInf;
+  a.min_snr_db = kInf;
+  a.max_abs_rsd_error_band = a.max_abs_rsd_error_broadband = 0.0;
+  for (std::size_t r = 0; r < result.runs.size(); ++r) {
+    const BandMetrics& m = result.metrics_at(r, f, b);
+    a.max_frame_leakage_db = max_ignoring_nan(a.max_frame_leakage_db, m.frame_leakage_db);
+    a.max_vibration_leakage_db = max_ignoring_nan(a.max_vibration_leakage_db, m.vibration_leakage_db);
+    if (result.runs[r].is_control) {
+      control_sd.push_back(m.sd_load_N);
+      continue;
+    }
+    cohesive_sd.push_back(m.sd_load_N);
+    if (!result.runs[r].has_truth) continue;
+    ++a.cohesive_runs;
+    // NaN metrics (a flat truth) propagate into the sums and make the band unrankable.
+    sum_cb += m.corr_broadband_truth;
+    sum_cf += m.corr_filtered_truth;
+    sum_tf += m.truth_fraction_in_band;
+    a.min_corr_filtered = std::isnan(m.corr_filtered_truth) ? kNaN : std::min(a.min_corr_filtered, m.corr_filtered_truth);
+    a.min_snr_db = std::isnan(m.snr_db) ? kNaN : std::min(a.min_snr_db, m.snr_db);
+    a.max_abs_rsd_error_band =
+        std::isnan(m.rsd_error_band) ? kNaN : std::max(a.max_abs_rsd_error_band, std::abs(m.rsd_error_band));
+    a.max_abs_rsd_error_broadband = std::isnan(m.rsd_error_broadband)
+                                        ? kNaN
+                                        : std::max(a.max_abs_rsd_error_broadband, std::abs(m.rsd_error_broadband));
+  }
+  a.separation_ratio = separation_ratio(cohesive_sd, control_sd);
+  if (a.cohesive_runs == 0) {
+    a.mean_corr_broadband = a.mean_corr_filtered = a.min_corr_filtered = kNaN;
+    a.max_abs_rsd_error_band = a.max_abs_rsd_error_broadband = a.min_snr_db = a.mean_truth_fraction = kNaN;
+    a.ineligible_reason = "no cohesive run with truth";
+    return a;
+  }
+  const double n = static_cast<double>(a.cohesive_runs);
+  a.mean_corr_broadband = sum_cb / n;
+  a.mean_corr_filtered = sum_cf / n;
+  a.mean_truth_fraction = sum_tf / n;
+  if (!(a.max_abs_rsd_error_band <= rk.max_rsd_error)) {
+    a.ineligible_reason =
+        "max |RSD error| " + percent(a.max_abs_rsd_error_band) + " > " + percent(rk.max_rsd_error);
+  } else if (any_control && !(a.separation_ratio >= rk.min_separation_ratio)) {
+    a.ineligible_reason = "separation ratio " + fmt(a.separation_ratio, 3) + " < " + fmt(rk.min_separation_ratio, 3);
+  } else if (std::isnan(a.mean_corr_broadband)) {
+    a.ineligible_reason = "correlation undefined";
+  } else {
+    a.eligible = true;
+  }
+  return a;
+}
+
+// Ranks filter f's bands that have cohesive runs: eligible first, then by decreasing score (NaN
+// last), ties by lower band index; sets each aggregate's rank and returns the order.
+std::vector<std::size_t> rank_bands(StudyResult& result, std::size_t f) {
+  const std::size_t n_bands = result.grid.bands.size();
+  std::vector<std::size_t> order;
+  for (std::size_t b = 0; b < n_bands; ++b)
+    if (result.aggregates[f * n_bands + b].cohesive_runs > 0) order.push_back(b);
+  auto score = [&](std::size_t b) {
+    const double s = result.aggregates[f * n_bands + b].mean_corr_broadband;
+    return std::isnan(s) ? -kInf : s;
+  };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
+    const bool ex = result.aggregates[f * n_bands + x].eligible, ey = result.aggregates[f * n_bands + y].eligible;
+    if (ex != ey) return ex;
+    return score(x) > score(y);
+  });
+  for (std::size_t i = 0; i < order.size(); ++i) result.aggregates[f * n_bands + order[i]].rank = i + 1;
+  return order;
+}
+
+}  // namespace
+
 StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOptions& options,
                              FftPlanCache& cache) {
   validate(options);
@@ -392,166 +558,24 @@ StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOp
                                   " must be below the Nyquist frequency " + fmt(run.sample_rate_hz / 2) +
                                   " Hz of run '" + label(run) + "'");
   }
-
-  result.metrics.reserve(runs.size() * n_filters * n_bands);
-  for (const StudyRun& run : runs) {
-    RunInfo info;
-    info.label = label(run);
-    info.material = run.material;
-    info.speed_rpm = run.speed_rpm;
-    info.is_control = run.is_control;
-    info.has_truth = !run.truth.empty();
-    info.truth_name = run.truth_name;
-    info.sample_rate_hz = run.sample_rate_hz;
-    info.n_samples = run.load_N.size();
-    info.bed_weight_N = run.bed_weight_N;
-    info.structure = run.structure;
-    info.truth_to_load_factor = info.regression_slope = info.regression_correlation = kNaN;
-    info.truth_peak_hz = info.truth_centroid_hz = kNaN;
-    info.scaling = run.truth_to_load_factor ? TruthScalingMethod::given_factor : TruthScalingMethod::regression;
-
-    std::vector<double> e;
-    if (info.has_truth) {
-      const double truth_sd = standard_deviation(run.truth);
-      if (truth_sd > 0) {
-        info.regression_slope = linear_fit(run.truth, run.load_N).slope;  // dsp/statistics.h
-        info.regression_correlation = pearson_correlation(run.truth, run.load_N);
-      }
-      info.truth_to_load_factor = run.truth_to_load_factor ? *run.truth_to_load_factor : info.regression_slope;
-      if (!std::isfinite(info.truth_to_load_factor)) info.truth_to_load_factor = 0.0;  // constant truth
-      const double m = mean(run.truth);
-      e.resize(run.truth.size());
-      for (std::size_t i = 0; i < e.size(); ++i) e[i] = info.truth_to_load_factor * (run.truth[i] - m);
-      // Peak and centroid of the truth-equivalent over (0, hi_max_hz] (Welch, ~peak_segment_s segments).
-      WelchOptions w;
-      w.segment_samples = std::clamp<std::size_t>(
-          static_cast<std::size_t>(std::llround(options.peak_segment_s * run.sample_rate_hz)), 2, e.size());
-      const Spectrum s = welch(e, run.sample_rate_hz, w, cache);
-      double best = -1.0, sum_p = 0.0, sum_fp = 0.0;
-      for (std::size_t k = 1; k < s.psd.size() && s.frequency_hz[k] <= options.grid.hi_max_hz; ++k) {
-        if (s.psd[k] > best) {
-          best = s.psd[k];
-          info.truth_peak_hz = s.frequency_hz[k];
-        }
-        sum_p += s.psd[k];
-        sum_fp += s.frequency_hz[k] * s.psd[k];
-      }
-      if (sum_p > 0) info.truth_centroid_hz = sum_fp / sum_p;
-      else info.truth_peak_hz = kNaN;
-    }
-    const RunSpectra spectra = run_spectra(run.load_N, e, run.sample_rate_hz, cache);
-    const LineWindows lines = line_windows(run.structure, options);
-    // Evaluations (filter-major, then band) shared out to the workers by an atomic counter.
-    const std::size_t n_eval = n_filters * n_bands, offset = result.metrics.size();
-    result.metrics.resize(offset + n_eval);
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr error;
-    std::mutex error_mutex;
-    auto work = [&] {
-      for (std::size_t i; (i = next.fetch_add(1)) < n_eval;) {
-        try {
-          result.metrics[offset + i] =
-              evaluate_band_impl(run.load_N, e, run.sample_rate_hz, run.bed_weight_N, lines,
-                                 result.grid.bands[i % n_bands], options.filters[i / n_bands], options.butterworth,
-                                 spectra, cache);
-        } catch (...) {
-          const std::lock_guard lock(error_mutex);
-          if (!error) error = std::current_exception();
-          next = n_eval;  // stop the other workers
-        }
-      }
-    };
-    const unsigned n_threads = std::max<std::size_t>(
-        1, std::min<std::size_t>(n_eval, options.threads ? options.threads : std::thread::hardware_concurrency()));
-    std::vector<std::thread> workers;
-    for (unsigned t = 1; t < n_threads; ++t) workers.emplace_back(work);
-    work();
-    for (auto& w : workers) w.join();
-    if (error) std::rethrow_exception(error);
+  result.metrics.resize(runs.size() * n_filters * n_bands);
+  std::vector<double> e;
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    RunInfo info = describe_run(runs[r], options, cache, e);
+    const std::size_t n_eval = n_filters * n_bands;
+    evaluate_run_bands(runs[r], e, options, result.grid, cache,
+                       std::span<BandMetrics>(result.metrics).subspan(r * n_eval, n_eval));
     result.runs.push_back(std::move(info));
   }
-
-  // Aggregates and ranking, per filter.
-  const RankingOptions& rk = options.ranking;
   bool any_control = false;
   for (const RunInfo& r : result.runs) any_control = any_control || r.is_control;
   result.aggregates.resize(n_filters * n_bands);
   result.ranking.resize(n_filters);
   for (std::size_t f = 0; f < n_filters; ++f) {
-    for (std::size_t b = 0; b < n_bands; ++b) {
-      BandAggregate& a = result.aggregates[f * n_bands + b];
-      a.band_index = b;
-      a.band = result.grid.bands[b];
-      a.filter = options.filters[f];
-      a.max_frame_leakage_db = a.max_vibration_leakage_db = kNaN;
-      std::vector<double> cohesive_sd, control_sd;
-      double sum_cb = 0, sum_cf = 0, sum_tf = 0;
-      a.min_corr_filtered = kInf;
-      a.min_snr_db = kInf;
-      a.max_abs_rsd_error_band = a.max_abs_rsd_error_broadband = 0.0;
-      for (std::size_t r = 0; r < result.runs.size(); ++r) {
-        const BandMetrics& m = result.metrics_at(r, f, b);
-        a.max_frame_leakage_db = max_ignoring_nan(a.max_frame_leakage_db, m.frame_leakage_db);
-        a.max_vibration_leakage_db = max_ignoring_nan(a.max_vibration_leakage_db, m.vibration_leakage_db);
-        if (result.runs[r].is_control) {
-          control_sd.push_back(m.sd_load_N);
-          continue;
-        }
-        cohesive_sd.push_back(m.sd_load_N);
-        if (!result.runs[r].has_truth) continue;
-        ++a.cohesive_runs;
-        // NaN metrics (a flat truth) propagate into the sums and make the band unrankable.
-        sum_cb += m.corr_broadband_truth;
-        sum_cf += m.corr_filtered_truth;
-        sum_tf += m.truth_fraction_in_band;
-        a.min_corr_filtered = std::isnan(m.corr_filtered_truth) ? kNaN : std::min(a.min_corr_filtered, m.corr_filtered_truth);
-        a.min_snr_db = std::isnan(m.snr_db) ? kNaN : std::min(a.min_snr_db, m.snr_db);
-        a.max_abs_rsd_error_band = std::isnan(m.rsd_error_band) ? kNaN
-                                   : std::max(a.max_abs_rsd_error_band, std::abs(m.rsd_error_band));
-        a.max_abs_rsd_error_broadband = std::isnan(m.rsd_error_broadband)
-                                            ? kNaN
-                                            : std::max(a.max_abs_rsd_error_broadband, std::abs(m.rsd_error_broadband));
-      }
-      a.separation_ratio = separation_ratio(cohesive_sd, control_sd);
-      if (a.cohesive_runs == 0) {
-        a.mean_corr_broadband = a.mean_corr_filtered = a.min_corr_filtered = kNaN;
-        a.max_abs_rsd_error_band = a.max_abs_rsd_error_broadband = a.min_snr_db = a.mean_truth_fraction = kNaN;
-        a.ineligible_reason = "no cohesive run with truth";
-        continue;
-      }
-      const double n = static_cast<double>(a.cohesive_runs);
-      a.mean_corr_broadband = sum_cb / n;
-      a.mean_corr_filtered = sum_cf / n;
-      a.mean_truth_fraction = sum_tf / n;
-      if (!(a.max_abs_rsd_error_band <= rk.max_rsd_error)) {
-        a.ineligible_reason = "max |RSD error| " + percent(a.max_abs_rsd_error_band) + " > " +
-                              percent(rk.max_rsd_error);
-      } else if (any_control && !(a.separation_ratio >= rk.min_separation_ratio)) {
-        a.ineligible_reason =
-            "separation ratio " + fmt(a.separation_ratio, 3) + " < " + fmt(rk.min_separation_ratio, 3);
-      } else if (std::isnan(a.mean_corr_broadband)) {
-        a.ineligible_reason = "correlation undefined";
-      } else {
-        a.eligible = true;
-      }
-    }
-    // Rank: eligible first, then by decreasing score (NaN last), ties by lower band index.
-    std::vector<std::size_t> order;
     for (std::size_t b = 0; b < n_bands; ++b)
-      if (result.aggregates[f * n_bands + b].cohesive_runs > 0) order.push_back(b);
-    auto score = [&](std::size_t b) {
-      const double s = result.aggregates[f * n_bands + b].mean_corr_broadband;
-      return std::isnan(s) ? -kInf : s;
-    };
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) {
-      const bool ex = result.aggregates[f * n_bands + x].eligible, ey = result.aggregates[f * n_bands + y].eligible;
-      if (ex != ey) return ex;
-      return score(x) > score(y);
-    });
-    for (std::size_t i = 0; i < order.size(); ++i) result.aggregates[f * n_bands + order[i]].rank = i + 1;
-    result.ranking[f] = std::move(order);
+      result.aggregates[f * n_bands + b] = aggregate_band(result, f, b, any_control, options.ranking);
+    result.ranking[f] = rank_bands(result, f);
   }
-
   for (std::size_t r = 0; r < result.runs.size(); ++r) {
     if (result.runs[r].is_control || !result.runs[r].has_truth) continue;
     for (std::size_t f = 0; f < n_filters; ++f)

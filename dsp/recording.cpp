@@ -142,9 +142,10 @@ void validate(const LoadOptions& o) {
                                 " must be in (0, 1)");
 }
 
-Recording load_recording(const std::filesystem::path& path, const LoadOptions& options) {
-  validate(options);
-  const Failer fail(path);
+namespace {
+
+// The whole file as text.
+std::string read_text(const std::filesystem::path& path, const Failer& fail) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail.file("cannot open file");
   std::string text;
@@ -155,22 +156,179 @@ Recording load_recording(const std::filesystem::path& path, const LoadOptions& o
   in.seekg(0);
   in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (!in) fail.file("cannot read file");
+  return text;
+}
 
-  Recording rec;
-  rec.source = path.string();
-  std::vector<std::string_view> fields;
+// A `# key = value` comment line (without the '#'): sets rec.speed_rpm for `speed_rpm`; other
+// comments are ignored.
+void parse_comment(std::string_view body, std::size_t line_no, const Failer& fail, Recording& rec) {
+  body = trim(body);
+  const std::size_t eq = body.find('=');
+  if (eq == std::string_view::npos || trim(body.substr(0, eq)) != "speed_rpm") return;
+  double v = 0;
+  const std::string_view value = trim(body.substr(eq + 1));
+  if (!parse_double(value, v) || !std::isfinite(v))
+    fail.at(line_no, "speed_rpm comment value is not a finite number: '" + std::string(value) + "'");
+  rec.speed_rpm = v;
+}
+
+// Which column holds what, from the header row or the first data row of a headerless file.
+struct CsvLayout {
   std::vector<std::string> names;  // column names (header) or synthesised (headerless)
   int time_col = -1;
   int load_col = -1;
   std::vector<int> extra_cols;
-  bool layout_known = false;
   std::size_t expected_fields = 0;
-  std::vector<double> time;
-  std::vector<std::uint32_t> line_of_sample;  // for time-step errors
+};
+
+// The header row: names the columns, picks the load column and its unit, and adds one extra
+// channel to rec per remaining column.
+CsvLayout layout_from_header(const std::vector<std::string_view>& fields, std::size_t line_no,
+                             const LoadOptions& options, const Failer& fail, Recording& rec) {
+  CsvLayout lay;
+  for (std::size_t c = 0; c < fields.size(); ++c) {
+    const std::string name(fields[c]);
+    if (name.empty()) fail.at(line_no, "header column " + std::to_string(c + 1) + " has no name");
+    for (const auto& prev : lay.names)
+      if (prev == name) fail.at(line_no, "duplicate header column '" + name + "'");
+    lay.names.push_back(name);
+  }
+  std::vector<int> load_candidates;
+  for (std::size_t c = 0; c < lay.names.size(); ++c) {
+    if (lay.names[c] == "time_s") lay.time_col = static_cast<int>(c);
+    else if (options.load_column.empty() ? lay.names[c].rfind("load_", 0) == 0
+                                         : lay.names[c] == options.load_column)
+      load_candidates.push_back(static_cast<int>(c));
+  }
+  if (load_candidates.empty())
+    fail.at(line_no, options.load_column.empty()
+                         ? "header has no load column (expected one of load_N, load_kg, load_lbf, load_counts)"
+                         : "header has no column named '" + options.load_column + "' (load_column)");
+  if (load_candidates.size() > 1) {
+    std::string list;
+    for (int c : load_candidates) list += (list.empty() ? "" : ", ") + lay.names[c];
+    fail.at(line_no, "header has several load columns (" + list + "); choose one with load_column");
+  }
+  lay.load_col = load_candidates[0];
+  auto unit = unit_from_column(lay.names[lay.load_col]);
+  if (!unit && !options.load_column.empty()) unit = options.default_unit;
+  if (!unit)
+    fail.at(line_no, "cannot tell the unit of load column '" + lay.names[lay.load_col] +
+                         "' (name it load_N, load_kg, load_lbf or load_counts)");
+  rec.unit = *unit;
+  rec.load_column_name = lay.names[lay.load_col];
+  for (std::size_t c = 0; c < lay.names.size(); ++c)
+    if (static_cast<int>(c) != lay.time_col && static_cast<int>(c) != lay.load_col) {
+      lay.extra_cols.push_back(static_cast<int>(c));
+      rec.extra_channels.emplace_back(lay.names[c], std::vector<double>{});
+    }
+  lay.expected_fields = lay.names.size();
+  return lay;
+}
+
+// A file without header: (time_s, load) or (load), in options.default_unit.
+CsvLayout headerless_layout(const std::vector<std::string_view>& fields, std::size_t line_no,
+                            const LoadOptions& options, const Failer& fail, Recording& rec) {
+  if (fields.size() > 2)
+    fail.at(line_no, "a file without header must have 1 (load) or 2 (time_s, load) columns, found " +
+                         std::to_string(fields.size()));
+  CsvLayout lay;
+  rec.unit = options.default_unit;
+  rec.load_column_name = std::string("load_") + unit_suffix(rec.unit);
+  if (fields.size() == 2) {
+    lay.time_col = 0;
+    lay.load_col = 1;
+    lay.names = {"time_s", rec.load_column_name};
+  } else {
+    lay.load_col = 0;
+    lay.names = {rec.load_column_name};
+  }
+  lay.expected_fields = fields.size();
+  return lay;
+}
+
+// The samples as read, with the line each time stamp came from (for time-step errors).
+struct TimeColumn {
+  std::vector<double> time_s;
+  std::vector<std::uint32_t> line_of_sample;
+};
+
+// One data row: every field a finite number, time increasing; appends to rec and time.
+void parse_data_row(const std::vector<std::string_view>& fields, std::size_t line_no, const CsvLayout& lay,
+                    const Failer& fail, Recording& rec, TimeColumn& time) {
+  if (fields.size() != lay.expected_fields)
+    fail.at(line_no, "expected " + std::to_string(lay.expected_fields) + " fields, found " +
+                         std::to_string(fields.size()));
+  for (std::size_t c = 0; c < fields.size(); ++c) {
+    double v = 0;
+    if (!parse_double(fields[c], v))
+      fail.at(line_no, "field " + std::to_string(c + 1) + " (" + lay.names[c] + ") is not a number: '" +
+                           std::string(fields[c]) + "'");
+    if (!std::isfinite(v))
+      fail.at(line_no, "field " + std::to_string(c + 1) + " (" + lay.names[c] + ") is not finite: '" +
+                           std::string(fields[c]) + "'");
+    if (static_cast<int>(c) == lay.time_col) {
+      if (!time.time_s.empty() && !(v > time.time_s.back()))
+        fail.at(line_no, "time_s is not increasing: " + fmt(v) + " after " + fmt(time.time_s.back()));
+      time.time_s.push_back(v);
+      time.line_of_sample.push_back(static_cast<std::uint32_t>(line_no));
+    } else if (static_cast<int>(c) == lay.load_col) {
+      rec.load.push_back(v);
+    }
+  }
+  for (std::size_t e = 0; e < lay.extra_cols.size(); ++e) {
+    double v = 0;
+    parse_double(fields[lay.extra_cols[e]], v);  // already checked above
+    rec.extra_channels[e].second.push_back(v);
+  }
+}
+
+// Sample rate and start time from a time column of n >= 1 samples: every step within
+// max_time_jitter of the median step (so one dropped sample is reported at its own line), and the
+// rate agreeing with options.sample_rate_hz when both are given.
+void timing_from_time_column(const TimeColumn& time, const LoadOptions& options, const Failer& fail,
+                             Recording& rec) {
+  const std::size_t n = rec.load.size();
+  const std::vector<double>& t = time.time_s;
+  rec.start_time_s = t.front();
+  if (n < 2) {
+    if (!options.sample_rate_hz) fail.file("a single sample gives no sample rate");
+    rec.sample_rate_hz = *options.sample_rate_hz;
+    return;
+  }
+  std::vector<double> steps(n - 1);
+  for (std::size_t i = 1; i < n; ++i) steps[i - 1] = t[i] - t[i - 1];
+  auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+  std::nth_element(steps.begin(), mid, steps.end());
+  const double ref_step = *mid;
+  for (std::size_t i = 1; i < n; ++i) {
+    const double step = t[i] - t[i - 1];
+    const double dev = std::abs(step - ref_step) / ref_step;
+    if (dev > options.max_time_jitter)
+      fail.at(time.line_of_sample[i], "irregular time step " + fmt(step) + " s (median step " + fmt(ref_step) +
+                                          " s, relative deviation " + fmt(dev) +
+                                          " > max_time_jitter = " + fmt(options.max_time_jitter) + ")");
+  }
+  rec.sample_rate_hz = static_cast<double>(n - 1) / (t.back() - t.front());
+  if (options.sample_rate_hz && std::abs(*options.sample_rate_hz - rec.sample_rate_hz) > 1e-6 * rec.sample_rate_hz)
+    fail.file("sample rate from time_s (" + fmt(rec.sample_rate_hz) + " Hz) disagrees with sample_rate_hz = " +
+              fmt(*options.sample_rate_hz) + " Hz");
+}
+
+}  // namespace
+
+Recording load_recording(const std::filesystem::path& path, const LoadOptions& options) {
+  validate(options);
+  const Failer fail(path);
+  const std::string text = read_text(path, fail);
+  Recording rec;
+  rec.source = path.string();
+  std::vector<std::string_view> fields;
+  std::optional<CsvLayout> layout;
+  TimeColumn time;
   std::size_t line_no = 0;
   std::size_t pos = 0;
   const std::string_view all(text);
-
   while (pos < all.size()) {
     std::size_t eol = all.find('\n', pos);
     if (eol == std::string_view::npos) eol = all.size();
@@ -179,134 +337,24 @@ Recording load_recording(const std::filesystem::path& path, const LoadOptions& o
     ++line_no;
     if (line.empty()) continue;
     if (line.front() == '#') {
-      const std::string_view body = trim(line.substr(1));
-      const std::size_t eq = body.find('=');
-      if (eq != std::string_view::npos && trim(body.substr(0, eq)) == "speed_rpm") {
-        double v = 0;
-        const std::string_view value = trim(body.substr(eq + 1));
-        if (!parse_double(value, v) || !std::isfinite(v))
-          fail.at(line_no, "speed_rpm comment value is not a finite number: '" + std::string(value) + "'");
-        rec.speed_rpm = v;
-      }
+      parse_comment(line.substr(1), line_no, fail, rec);
       continue;
     }
     split(line, fields);
-    if (!layout_known) {
-      layout_known = true;
+    if (!layout) {
       double probe = 0;
       if (!parse_double(fields[0], probe)) {
-        // Header row.
-        for (std::size_t c = 0; c < fields.size(); ++c) {
-          const std::string name(fields[c]);
-          if (name.empty()) fail.at(line_no, "header column " + std::to_string(c + 1) + " has no name");
-          for (const auto& prev : names)
-            if (prev == name) fail.at(line_no, "duplicate header column '" + name + "'");
-          names.push_back(name);
-        }
-        std::vector<int> load_candidates;
-        for (std::size_t c = 0; c < names.size(); ++c) {
-          if (names[c] == "time_s") time_col = static_cast<int>(c);
-          else if (options.load_column.empty() ? names[c].rfind("load_", 0) == 0
-                                               : names[c] == options.load_column)
-            load_candidates.push_back(static_cast<int>(c));
-        }
-        if (load_candidates.empty())
-          fail.at(line_no, options.load_column.empty()
-                               ? "header has no load column (expected one of load_N, load_kg, load_lbf, load_counts)"
-                               : "header has no column named '" + options.load_column + "' (load_column)");
-        if (load_candidates.size() > 1) {
-          std::string list;
-          for (int c : load_candidates) list += (list.empty() ? "" : ", ") + names[c];
-          fail.at(line_no, "header has several load columns (" + list + "); choose one with load_column");
-        }
-        load_col = load_candidates[0];
-        auto unit = unit_from_column(names[load_col]);
-        if (!unit && !options.load_column.empty()) unit = options.default_unit;
-        if (!unit)
-          fail.at(line_no, "cannot tell the unit of load column '" + names[load_col] +
-                               "' (name it load_N, load_kg, load_lbf or load_counts)");
-        rec.unit = *unit;
-        rec.load_column_name = names[load_col];
-        for (std::size_t c = 0; c < names.size(); ++c)
-          if (static_cast<int>(c) != time_col && static_cast<int>(c) != load_col) {
-            extra_cols.push_back(static_cast<int>(c));
-            rec.extra_channels.emplace_back(names[c], std::vector<double>{});
-          }
-        expected_fields = names.size();
+        layout = layout_from_header(fields, line_no, options, fail, rec);
         continue;
       }
-      // Headerless: (time_s, load) or (load).
-      if (fields.size() > 2)
-        fail.at(line_no, "a file without header must have 1 (load) or 2 (time_s, load) columns, found " +
-                             std::to_string(fields.size()));
-      rec.unit = options.default_unit;
-      rec.load_column_name = std::string("load_") + unit_suffix(rec.unit);
-      if (fields.size() == 2) {
-        time_col = 0;
-        load_col = 1;
-        names = {"time_s", rec.load_column_name};
-      } else {
-        load_col = 0;
-        names = {rec.load_column_name};
-      }
-      expected_fields = fields.size();
+      layout = headerless_layout(fields, line_no, options, fail, rec);
     }
-    if (fields.size() != expected_fields)
-      fail.at(line_no, "expected " + std::to_string(expected_fields) + " fields, found " +
-                           std::to_string(fields.size()));
-    for (std::size_t c = 0; c < fields.size(); ++c) {
-      double v = 0;
-      if (!parse_double(fields[c], v))
-        fail.at(line_no, "field " + std::to_string(c + 1) + " (" + names[c] + ") is not a number: '" +
-                             std::string(fields[c]) + "'");
-      if (!std::isfinite(v))
-        fail.at(line_no, "field " + std::to_string(c + 1) + " (" + names[c] + ") is not finite: '" +
-                             std::string(fields[c]) + "'");
-      if (static_cast<int>(c) == time_col) {
-        if (!time.empty() && !(v > time.back()))
-          fail.at(line_no, "time_s is not increasing: " + fmt(v) + " after " + fmt(time.back()));
-        time.push_back(v);
-        line_of_sample.push_back(static_cast<std::uint32_t>(line_no));
-      } else if (static_cast<int>(c) == load_col) {
-        rec.load.push_back(v);
-      }
-    }
-    for (std::size_t e = 0; e < extra_cols.size(); ++e) {
-      double v = 0;
-      parse_double(fields[extra_cols[e]], v);  // already checked above
-      rec.extra_channels[e].second.push_back(v);
-    }
+    parse_data_row(fields, line_no, *layout, fail, rec, time);
   }
-
   const std::size_t n = rec.load.size();
   if (n == 0) fail.file("no data rows");
-  if (time_col >= 0) {
-    rec.start_time_s = time.front();
-    if (n >= 2) {
-      // Reference step: the median, so that one dropped sample is reported at its own line.
-      std::vector<double> steps(n - 1);
-      for (std::size_t i = 1; i < n; ++i) steps[i - 1] = time[i] - time[i - 1];
-      auto mid = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
-      std::nth_element(steps.begin(), mid, steps.end());
-      const double ref_step = *mid;
-      for (std::size_t i = 1; i < n; ++i) {
-        const double step = time[i] - time[i - 1];
-        const double dev = std::abs(step - ref_step) / ref_step;
-        if (dev > options.max_time_jitter)
-          fail.at(line_of_sample[i], "irregular time step " + fmt(step) + " s (median step " + fmt(ref_step) +
-                                         " s, relative deviation " + fmt(dev) +
-                                         " > max_time_jitter = " + fmt(options.max_time_jitter) + ")");
-      }
-      rec.sample_rate_hz = static_cast<double>(n - 1) / (time.back() - time.front());
-      if (options.sample_rate_hz &&
-          std::abs(*options.sample_rate_hz - rec.sample_rate_hz) > 1e-6 * rec.sample_rate_hz)
-        fail.file("sample rate from time_s (" + fmt(rec.sample_rate_hz) +
-                  " Hz) disagrees with sample_rate_hz = " + fmt(*options.sample_rate_hz) + " Hz");
-    } else if (options.sample_rate_hz) {
-      rec.sample_rate_hz = *options.sample_rate_hz;
-    } else {
-      fail.file("a single sample gives no sample rate");
-    }
+  if (layout->time_col >= 0) {
+    timing_from_time_column(time, options, fail, rec);
   } else {
     if (!options.sample_rate_hz)
       fail.file("file has no time_s column: a sample rate is required (sample_rate_hz / --sample-rate)");
