@@ -5,9 +5,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "coupling/cosim.h"
 #include "coupling/exchange.h"
@@ -225,7 +227,12 @@ RecordDifference record_difference(const CoupledRun& a, const CoupledRun& b) {
   return out;
 }
 
-TEST(CoSimulation, DISABLED_CouplingIntervalStudyWritesTheFigureData) {
+// The coupling-interval study behind docs/figures/coupling-convergence (docs/coupling.md): the RMS
+// difference of the load-cell record against a reference coupled every DEM step falls as the
+// interval shrinks, and at 1 ms is already within the rig integrator's own sensitivity (the
+// reference with 1000 x tighter tolerances). Writes convergence.dat to $VGDR_FIGURE_DIR when set
+// (the documented command), else to a scratch folder. ~11 s on one core.
+TEST(CoSimulation, CouplingIntervalStudyConvergesToTheIntegratorFloor) {
   const double duration = 0.15, reference_interval_s = 2e-5;
   double total_cpu_s = 0.0;
   const auto timed = [&](double dtc, double tolerance_factor, double& cpu_s) {
@@ -237,23 +244,27 @@ TEST(CoSimulation, DISABLED_CouplingIntervalStudyWritesTheFigureData) {
   };
   double ref_cpu_s = 0.0;
   const CoupledRun ref = timed(reference_interval_s, 1.0, ref_cpu_s);
-  const std::filesystem::path dir =
-      std::filesystem::path(VGDR_SOURCE_DIR) / "docs" / "figures" / "coupling-convergence";
+  const char* figure_dir = std::getenv("VGDR_FIGURE_DIR");
+  const std::filesystem::path dir = figure_dir ? std::filesystem::path(figure_dir)
+                                               : std::filesystem::temp_directory_path() / "vgdr_coupling_convergence";
   std::filesystem::create_directories(dir);
   std::ofstream out(dir / "convergence.dat");
   ASSERT_TRUE(out) << dir;
   out << "# Coupling-interval convergence of the load-cell record (tests/coupling/cosim_test.cpp,\n"
-         "# CoSimulation.DISABLED_CouplingIntervalStudyWritesTheFigureData): rotating cohesive bed\n"
+         "# CoSimulation.CouplingIntervalStudyConvergesToTheIntegratorFloor): rotating cohesive bed\n"
          "# (~300 x 4 mm, K = 20, 15 rpm, 9 cm x 1 cm drum, noise off), 0.15 s = "
       << ref.samples.size() << " samples at 2000 Hz,\n"
       << "# load_true_N against a reference coupled every DEM step (dt_c = " << reference_interval_s
       << " s, CPU " << ref_cpu_s << " s).\n"
       << "# block 0: interval_s  rms_difference_N  max_difference_N  rms_first_third_N  cpu_s\n";
-  for (double dtc : {5e-3, 3e-3, 2e-3, 1e-3, 5e-4, 1e-4}) {
+  const std::vector<double> intervals_s = {5e-3, 3e-3, 2e-3, 1e-3, 5e-4, 1e-4};
+  std::vector<double> rms_N;
+  for (double dtc : intervals_s) {
     double cpu_s = 0.0;
     const CoupledRun r = timed(dtc, 1.0, cpu_s);
     ASSERT_EQ(r.samples.size(), ref.samples.size());
     const RecordDifference d = record_difference(r, ref);
+    rms_N.push_back(d.rms_N);
     out << dtc << ' ' << d.rms_N << ' ' << d.max_N << ' ' << d.rms_first_third_N << ' ' << cpu_s << '\n';
     std::printf("coupling interval %.1e s: RMS %.3e N, max %.3e N, RMS first third %.3e N (CPU %.2f s)\n", dtc,
                 d.rms_N, d.max_N, d.rms_first_third_N, cpu_s);
@@ -268,6 +279,11 @@ TEST(CoSimulation, DISABLED_CouplingIntervalStudyWritesTheFigureData) {
   std::printf("sensitivity floor (tolerances x 1e-3): RMS %.3e N, max %.3e N, RMS first third %.3e N\n", f.rms_N,
               f.max_N, f.rms_first_third_N);
   out << "# study CPU time " << total_cpu_s << " s (8 runs)\n";
+  // Measured 2026-12-14 (docs/coupling.md): 4.4e-3, 1.3e-3, 6.2e-4, 2.4e-4, 1.7e-4, 6.7e-5 N; floor 2.2e-4 N.
+  for (std::size_t i = 1; i < 4; ++i) EXPECT_LT(rms_N[i], rms_N[i - 1]) << "interval " << intervals_s[i];
+  EXPECT_GT(rms_N[0], 10.0 * rms_N[3]);        // 5 ms -> 1 ms: an order of magnitude
+  EXPECT_LT(rms_N[3], 2.0 * f.rms_N);          // 1 ms: at the integrator's sensitivity floor
+  EXPECT_LT(rms_N[5], rms_N[3]);               // 0.1 ms: below it
   std::printf("study CPU time %.1f s; wrote %s\n", total_cpu_s, (dir / "convergence.dat").string().c_str());
   EXPECT_TRUE(out.good());
 }
