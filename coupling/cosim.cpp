@@ -6,28 +6,27 @@
 
 #include "coupling/bed_metrics.h"
 #include "coupling/exchange.h"
-#include "coupling/format.h"
+#include "dsp/format.h"
 
 namespace vgdr::coupling {
 
 void validate(const CouplingParams& p, double dem_timestep_s, double sample_rate_hz) {
-  using detail::fmt;
   const auto whole = [](double ratio) { return ratio >= 1.0 - 1e-9 && std::abs(ratio - std::round(ratio)) < 1e-6; };
   std::string msg = "coupling.interval_s = ";
-  msg += fmt(p.interval_s);
+  msg += format_number(p.interval_s);
   if (!(p.interval_s > 0.0) || !std::isfinite(p.interval_s)) {
     msg += " s must be > 0";
     throw std::invalid_argument(msg);
   }
   if (!whole(p.interval_s / dem_timestep_s)) {
     msg += " s must be a whole number of DEM steps (dem.timestep_s = ";
-    msg += fmt(dem_timestep_s);
+    msg += format_number(dem_timestep_s);
     msg += " s)";
     throw std::invalid_argument(msg);
   }
   if (!whole((1.0 / sample_rate_hz) / p.interval_s) && !whole(p.interval_s * sample_rate_hz)) {
     msg += " s must divide the sample interval 1/sample_rate_hz = ";
-    msg += fmt(1.0 / sample_rate_hz, 6);
+    msg += format_number(1.0 / sample_rate_hz, 6);
     msg += " s, or be a whole number of them";
     throw std::invalid_argument(msg);
   }

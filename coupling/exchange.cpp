@@ -5,10 +5,9 @@
 #include <stdexcept>
 #include <string>
 
-#include "coupling/format.h"
+#include "dsp/format.h"
 
 namespace vgdr::coupling {
-using detail::fmt;
 
 particles::RigidMotion drum_wall_motion(const rig::DrumPose& pose, double elapsed_s) {
   particles::RigidMotion m;
@@ -85,9 +84,9 @@ BedRigMatch match_bed_to_rig(double bed_radius_m, double bed_length_m, bool peri
   }
   if (std::abs(bed_radius_m - m.rig_inner_radius_m) > radius_tolerance * m.rig_inner_radius_m) {
     std::string msg = "the bed's drum (inner radius ";
-    msg += fmt(bed_radius_m, 6);
+    msg += format_number(bed_radius_m, 6);
     msg += " m = drum.diameter_m/2) does not fit the rig's drum (inner radius ";
-    msg += fmt(m.rig_inner_radius_m, 6);
+    msg += format_number(m.rig_inner_radius_m, 6);
     msg += " m = rig.drum.outer_diameter_m/2 - rig.drum.wall_thickness_m): choose a rig sized for this drum (e.g. "
            "the bench-scale rig preset) or a bed drum of the rig's size";
     throw std::invalid_argument(msg);
@@ -96,11 +95,11 @@ BedRigMatch match_bed_to_rig(double bed_radius_m, double bed_length_m, bool peri
     // A slice stands for a part of the real drum: longer than the drum it would scale the wrench down.
     if (bed_length_m > m.rig_inner_length_m * (1.0 + radius_tolerance)) {
       std::string msg = "the bed's periodic slice (drum.length_m = ";
-      msg += fmt(bed_length_m);
+      msg += format_number(bed_length_m);
       msg += " m) is longer than the rig's drum (inner length ";
-      msg += fmt(m.rig_inner_length_m, 6);
+      msg += format_number(m.rig_inner_length_m, 6);
       msg += " m = rig.drum.depth_m - 2 rig.drum.end_plate_thickness_m): the axial scale would be ";
-      msg += fmt(m.rig_inner_length_m / bed_length_m, 6);
+      msg += format_number(m.rig_inner_length_m / bed_length_m, 6);
       msg += " < 1; a slice may be at most the rig's inner length";
       throw std::invalid_argument(msg);
     }
@@ -108,9 +107,9 @@ BedRigMatch match_bed_to_rig(double bed_radius_m, double bed_length_m, bool peri
   } else {
     if (std::abs(bed_length_m - m.rig_inner_length_m) > radius_tolerance * m.rig_inner_length_m) {
       std::string msg = "the bed's closed drum is ";
-      msg += fmt(bed_length_m);
+      msg += format_number(bed_length_m);
       msg += " m long (drum.length_m) but the rig's drum is ";
-      msg += fmt(m.rig_inner_length_m, 6);
+      msg += format_number(m.rig_inner_length_m, 6);
       msg += " m inside (rig.drum.depth_m - 2 end plates): only a periodic slice (drum.periodic = true) may "
              "stand for a longer drum";
       throw std::invalid_argument(msg);

@@ -12,15 +12,13 @@
 namespace vgdr::dsp {
 namespace {
 
-std::string fmt(double v) { return detail::fmt(v, 6); }
-
 // Runs of >= min_run identical samples equal to the signal's maximum or minimum.
 void clipping_warnings(std::span<const double> x, double fs, double t0, std::size_t min_run,
                        std::vector<std::string>& warnings) {
   const auto [lo_it, hi_it] = std::minmax_element(x.begin(), x.end());
   const double lo = *lo_it, hi = *hi_it;
   if (lo == hi) {
-    warnings.push_back("signal is constant (" + fmt(lo) + "): nothing to analyse");
+    warnings.push_back("signal is constant (" + format_number(lo, 6) + "): nothing to analyse");
     return;
   }
   for (const double level : {hi, lo}) {
@@ -44,9 +42,9 @@ void clipping_warnings(std::span<const double> x, double fs, double t0, std::siz
     if (runs > 0)
       warnings.push_back("possible saturation/clipping: " + std::to_string(runs) + " run(s) of >= " +
                          std::to_string(min_run) + " identical samples at the " +
-                         (level == hi ? "maximum " : "minimum ") + fmt(level) + " (longest " +
+                         (level == hi ? "maximum " : "minimum ") + format_number(level, 6) + " (longest " +
                          std::to_string(longest) + " samples at t = " +
-                         fmt(t0 + static_cast<double>(longest_at) / fs) + " s)");
+                         format_number(t0 + static_cast<double>(longest_at) / fs, 6) + " s)");
   }
 }
 
@@ -61,15 +59,15 @@ const char* to_string(SpectrumMethod method) {
 
 void validate(const AnalysisOptions& o) {
   if (!std::isfinite(o.band_lo_hz) || o.band_lo_hz <= 0)
-    throw std::invalid_argument("band_lo_hz = " + fmt(o.band_lo_hz) + " must be finite and > 0");
+    throw std::invalid_argument("band_lo_hz = " + format_number(o.band_lo_hz, 6) + " must be finite and > 0");
   if (!std::isfinite(o.band_hi_hz) || o.band_hi_hz <= o.band_lo_hz)
-    throw std::invalid_argument("band_hi_hz = " + fmt(o.band_hi_hz) + " must be finite and > band_lo_hz = " +
-                                fmt(o.band_lo_hz));
+    throw std::invalid_argument("band_hi_hz = " + format_number(o.band_hi_hz, 6) + " must be finite and > band_lo_hz = " +
+                                format_number(o.band_lo_hz, 6));
   validate(o.butterworth);
   if (o.density_kg_m3 && (!std::isfinite(*o.density_kg_m3) || *o.density_kg_m3 <= 0))
-    throw std::invalid_argument("density_kg_m3 = " + fmt(*o.density_kg_m3) + " must be finite and > 0");
+    throw std::invalid_argument("density_kg_m3 = " + format_number(*o.density_kg_m3, 6) + " must be finite and > 0");
   if (o.bed_weight_N && (!std::isfinite(*o.bed_weight_N) || *o.bed_weight_N <= 0))
-    throw std::invalid_argument("bed_weight_N = " + fmt(*o.bed_weight_N) + " must be finite and > 0");
+    throw std::invalid_argument("bed_weight_N = " + format_number(*o.bed_weight_N, 6) + " must be finite and > 0");
   if (o.counts_calibration) validate(*o.counts_calibration);
   validate(o.welch);
   if (o.n_peaks < 1) throw std::invalid_argument("n_peaks = 0 must be >= 1");
@@ -101,27 +99,27 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   const double nyquist = fs / 2;
 
   if (o.band_lo_hz >= nyquist)
-    throw std::invalid_argument("band_lo_hz = " + fmt(o.band_lo_hz) + " Hz is not below the Nyquist frequency " +
-                                fmt(nyquist) + " Hz of the recording");
+    throw std::invalid_argument("band_lo_hz = " + format_number(o.band_lo_hz, 6) + " Hz is not below the Nyquist frequency " +
+                                format_number(nyquist, 6) + " Hz of the recording");
   r.band_lo_hz = o.band_lo_hz;
   r.band_hi_hz = o.band_hi_hz;
   if (o.band_hi_hz >= nyquist) {
     if (o.filter == FilterKind::butterworth)
-      throw std::invalid_argument("band_hi_hz = " + fmt(o.band_hi_hz) + " Hz must be below the Nyquist frequency " +
-                                  fmt(nyquist) + " Hz for the butterworth filter");
+      throw std::invalid_argument("band_hi_hz = " + format_number(o.band_hi_hz, 6) + " Hz must be below the Nyquist frequency " +
+                                  format_number(nyquist, 6) + " Hz for the butterworth filter");
     if (o.band_hi_hz > nyquist) {
       r.band_hi_hz = nyquist;
-      r.warnings.push_back("band_hi_hz = " + fmt(o.band_hi_hz) + " Hz is above the Nyquist frequency " +
-                           fmt(nyquist) + " Hz; band clipped to Nyquist");
+      r.warnings.push_back("band_hi_hz = " + format_number(o.band_hi_hz, 6) + " Hz is above the Nyquist frequency " +
+                           format_number(nyquist, 6) + " Hz; band clipped to Nyquist");
     }
   }
   const double period = 1.0 / o.band_lo_hz;
   if (r.duration_s < period)
-    throw std::invalid_argument("record of " + fmt(r.duration_s) + " s is shorter than one period (" + fmt(period) +
-                                " s) of band_lo_hz = " + fmt(o.band_lo_hz) + " Hz");
+    throw std::invalid_argument("record of " + format_number(r.duration_s, 6) + " s is shorter than one period (" + format_number(period, 6) +
+                                " s) of band_lo_hz = " + format_number(o.band_lo_hz, 6) + " Hz");
   if (r.duration_s < 10 * period)
-    r.warnings.push_back("record of " + fmt(r.duration_s) + " s is shorter than 10 periods (" + fmt(10 * period) +
-                         " s) of band_lo_hz = " + fmt(o.band_lo_hz) + " Hz: the low band edge is poorly resolved");
+    r.warnings.push_back("record of " + format_number(r.duration_s, 6) + " s is shorter than 10 periods (" + format_number(10 * period, 6) +
+                         " s) of band_lo_hz = " + format_number(o.band_lo_hz, 6) + " Hz: the low band edge is poorly resolved");
 
   clipping_warnings(rec.load, fs, rec.start_time_s, o.clip_run_min_samples, r.warnings);
 
@@ -147,7 +145,7 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
     r.rsd_reference_value = r.raw_mean;
     r.warnings.push_back(
         "no bed weight given (bed_weight_N / --bed-mass-kg): RSD is relative to the mean of the raw signal (" +
-        fmt(r.raw_mean) + " " + r.signal_unit + "), which includes the drum and frame dead weight");
+        format_number(r.raw_mean, 6) + " " + r.signal_unit + "), which includes the drum and frame dead weight");
   }
   if (r.rsd_reference_value != 0.0 && std::isfinite(r.rsd_reference_value)) {
     r.rsd_percent = rsd_percent(r.sd, r.rsd_reference_value);

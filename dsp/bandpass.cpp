@@ -11,7 +11,6 @@
 namespace vgdr::dsp {
 namespace {
 
-using detail::fmt;
 
 using cd = std::complex<double>;
 
@@ -19,8 +18,8 @@ using cd = std::complex<double>;
 
 BinRange brickwall_bins(std::size_t n, double fs, double f_lo, double f_hi) {
   if (!(f_lo >= 0) || !(f_hi > f_lo) || !std::isfinite(f_lo))
-    throw std::invalid_argument("band: need 0 <= band_lo_hz < band_hi_hz, got band_lo_hz = " + fmt(f_lo) +
-                                ", band_hi_hz = " + fmt(f_hi));
+    throw std::invalid_argument("band: need 0 <= band_lo_hz < band_hi_hz, got band_lo_hz = " + format_number(f_lo) +
+                                ", band_hi_hz = " + format_number(f_hi));
   if (n < 2 || !(fs > 0)) throw std::invalid_argument("brickwall_bins: need n >= 2 and fs > 0");
   const double df = fs / static_cast<double>(n);
   const std::size_t top = n / 2;
@@ -30,9 +29,9 @@ BinRange brickwall_bins(std::size_t n, double fs, double f_lo, double f_hi) {
   r.first = static_cast<std::size_t>(std::max(0.0, lo_bin));
   r.last = static_cast<std::size_t>(std::min(static_cast<double>(top), hi_bin));
   if (lo_bin > static_cast<double>(top) || r.last < r.first)
-    throw std::invalid_argument("band [" + fmt(f_lo) + ", " + fmt(f_hi) + "] Hz contains no FFT bin of a " +
-                                std::to_string(n) + "-sample record at " + fmt(fs) +
-                                " Hz (bin spacing " + fmt(df) + " Hz, Nyquist " + fmt(fs / 2) + " Hz)");
+    throw std::invalid_argument("band [" + format_number(f_lo) + ", " + format_number(f_hi) + "] Hz contains no FFT bin of a " +
+                                std::to_string(n) + "-sample record at " + format_number(fs) +
+                                " Hz (bin spacing " + format_number(df) + " Hz, Nyquist " + format_number(fs / 2) + " Hz)");
   return r;
 }
 
@@ -58,10 +57,10 @@ std::vector<SecondOrderSection> design_butterworth_bandpass(int order, double f_
   if (order < 1 || order > 20)
     throw std::invalid_argument("butterworth.order = " + std::to_string(order) + " must be in [1, 20]");
   if (!(fs > 0) || !std::isfinite(fs))
-    throw std::invalid_argument("sample_rate_hz = " + fmt(fs) + " must be finite and > 0");
+    throw std::invalid_argument("sample_rate_hz = " + format_number(fs) + " must be finite and > 0");
   if (!(f_lo > 0) || !(f_hi > f_lo) || !(f_hi < fs / 2))
-    throw std::invalid_argument("butterworth band: need 0 < band_lo_hz < band_hi_hz < Nyquist (" + fmt(fs / 2) +
-                                " Hz), got band_lo_hz = " + fmt(f_lo) + ", band_hi_hz = " + fmt(f_hi));
+    throw std::invalid_argument("butterworth band: need 0 < band_lo_hz < band_hi_hz < Nyquist (" + format_number(fs / 2) +
+                                " Hz), got band_lo_hz = " + format_number(f_lo) + ", band_hi_hz = " + format_number(f_hi));
   const double pi = std::numbers::pi;
   const double w_lo = 2 * fs * std::tan(pi * f_lo / fs);
   const double w_hi = 2 * fs * std::tan(pi * f_hi / fs);
@@ -161,7 +160,7 @@ void validate(const ButterworthOptions& o) {
   if (o.order < 1 || o.order > 20)
     throw std::invalid_argument("butterworth.order = " + std::to_string(o.order) + " must be in [1, 20]");
   if (!std::isfinite(o.pad_periods) || o.pad_periods < 0)
-    throw std::invalid_argument("butterworth.pad_periods = " + fmt(o.pad_periods) + " must be >= 0");
+    throw std::invalid_argument("butterworth.pad_periods = " + format_number(o.pad_periods) + " must be >= 0");
 }
 
 std::vector<double> butterworth_bandpass(std::span<const double> x, double fs, double f_lo, double f_hi,

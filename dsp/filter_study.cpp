@@ -20,12 +20,10 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-std::string fmt(double v, int precision = 6) { return detail::fmt(v, precision); }
-
 bool positive_finite(double v) { return std::isfinite(v) && v > 0; }
 
 void require(bool ok, const std::string& field, double value, const std::string& allowed) {
-  if (!ok) throw std::invalid_argument(field + " = " + fmt(value) + " must be " + allowed);
+  if (!ok) throw std::invalid_argument(field + " = " + format_number(value, 6) + " must be " + allowed);
 }
 
 // Sorted union of `edges` and `extra`, dropping values within 1e-9 relative of one already kept
@@ -44,14 +42,14 @@ double max_ignoring_nan(double a, double b) {
 }
 
 std::string percent(double fraction, int precision = 3) {
-  return (std::abs(fraction) < 1e-6 ? std::string("0") : fmt(100.0 * fraction, precision)) + " %";
+  return (std::abs(fraction) < 1e-6 ? std::string("0") : format_number(100.0 * fraction, precision)) + " %";
 }
 
 // Below this share of the truth variance the band holds no measurable bed signal (round-off level
 // for the brick-wall): metrics relative to T are then NaN rather than ratios of round-off.
 constexpr double kNegligibleTruthFraction = 1e-12;
 
-std::string band_text(const Band& b) { return fmt(b.lo_hz, 4) + "–" + fmt(b.hi_hz, 4) + " Hz"; }
+std::string band_text(const Band& b) { return format_number(b.lo_hz, 4) + "–" + format_number(b.hi_hz, 4) + " Hz"; }
 
 }  // namespace
 
@@ -61,13 +59,13 @@ const char* to_string(TruthScalingMethod method) {
 
 std::string label(const StudyRun& run) {
   if (!run.speed_rpm) return run.material;
-  return run.material + " " + fmt(*run.speed_rpm) + " rpm";
+  return run.material + " " + format_number(*run.speed_rpm, 6) + " rpm";
 }
 
 void validate(const StudyRun& run) {
   const std::string p = "run '" + label(run) + "': ";
   if (!positive_finite(run.sample_rate_hz))
-    throw std::invalid_argument(p + "sample_rate_hz = " + fmt(run.sample_rate_hz) + " must be finite and > 0");
+    throw std::invalid_argument(p + "sample_rate_hz = " + format_number(run.sample_rate_hz, 6) + " must be finite and > 0");
   if (run.load_N.size() < 2)
     throw std::invalid_argument(p + "load_N has " + std::to_string(run.load_N.size()) +
                                 " samples, needs >= 2");
@@ -80,19 +78,19 @@ void validate(const StudyRun& run) {
   for (double v : run.truth)
     if (!std::isfinite(v)) throw std::invalid_argument(p + "truth contains a non-finite value");
   if (run.truth_to_load_factor && (!std::isfinite(*run.truth_to_load_factor) || *run.truth_to_load_factor == 0))
-    throw std::invalid_argument(p + "truth_to_load_factor = " + fmt(*run.truth_to_load_factor) +
+    throw std::invalid_argument(p + "truth_to_load_factor = " + format_number(*run.truth_to_load_factor, 6) +
                                 " must be finite and != 0");
   if (!std::isfinite(run.bed_weight_N) || run.bed_weight_N < 0)
-    throw std::invalid_argument(p + "bed_weight_N = " + fmt(run.bed_weight_N) + " must be finite and >= 0");
+    throw std::invalid_argument(p + "bed_weight_N = " + format_number(run.bed_weight_N, 6) + " must be finite and >= 0");
   const double nyquist = run.sample_rate_hz / 2;
   if (!positive_finite(run.structure.frame_mode_hz))
-    throw std::invalid_argument(p + "structure.frame_mode_hz = " + fmt(run.structure.frame_mode_hz) +
+    throw std::invalid_argument(p + "structure.frame_mode_hz = " + format_number(run.structure.frame_mode_hz, 6) +
                                 " must be finite and > 0");
   if (!positive_finite(run.structure.vibration_hz) || run.structure.vibration_hz > nyquist)
-    throw std::invalid_argument(p + "structure.vibration_hz = " + fmt(run.structure.vibration_hz) +
-                                " must be in (0, " + fmt(nyquist) + "] (Nyquist)");
+    throw std::invalid_argument(p + "structure.vibration_hz = " + format_number(run.structure.vibration_hz, 6) +
+                                " must be in (0, " + format_number(nyquist, 6) + "] (Nyquist)");
   if (run.structure.wobble_hz && !positive_finite(*run.structure.wobble_hz))
-    throw std::invalid_argument(p + "structure.wobble_hz = " + fmt(*run.structure.wobble_hz) +
+    throw std::invalid_argument(p + "structure.wobble_hz = " + format_number(*run.structure.wobble_hz, 6) +
                                 " must be finite and > 0");
 }
 
@@ -139,15 +137,15 @@ std::vector<double> log_spaced(double min, double max, std::size_t n) {
 BandGrid make_band_grid(const BandGridOptions& o) {
   require(positive_finite(o.lo_min_hz), "grid.lo_min_hz", o.lo_min_hz, "finite and > 0");
   require(std::isfinite(o.lo_max_hz) && o.lo_max_hz >= o.lo_min_hz, "grid.lo_max_hz", o.lo_max_hz,
-          "finite and >= grid.lo_min_hz = " + fmt(o.lo_min_hz));
+          "finite and >= grid.lo_min_hz = " + format_number(o.lo_min_hz, 6));
   require(o.lo_count >= 1, "grid.lo_count", static_cast<double>(o.lo_count), ">= 1");
   require(positive_finite(o.hi_min_hz), "grid.hi_min_hz", o.hi_min_hz, "finite and > 0");
   require(std::isfinite(o.hi_max_hz) && o.hi_max_hz >= o.hi_min_hz, "grid.hi_max_hz", o.hi_max_hz,
-          "finite and >= grid.hi_min_hz = " + fmt(o.hi_min_hz));
+          "finite and >= grid.hi_min_hz = " + format_number(o.hi_min_hz, 6));
   require(o.hi_count >= 1, "grid.hi_count", static_cast<double>(o.hi_count), ">= 1");
   require(positive_finite(o.paper_lo_hz), "grid.paper_lo_hz", o.paper_lo_hz, "finite and > 0");
   require(std::isfinite(o.paper_hi_hz) && o.paper_hi_hz > o.paper_lo_hz, "grid.paper_hi_hz", o.paper_hi_hz,
-          "finite and > grid.paper_lo_hz = " + fmt(o.paper_lo_hz));
+          "finite and > grid.paper_lo_hz = " + format_number(o.paper_lo_hz, 6));
   BandGrid g;
   g.lo_edges_hz = insert_edge(log_spaced(o.lo_min_hz, o.lo_max_hz, o.lo_count), o.paper_lo_hz);
   g.hi_edges_hz = insert_edge(log_spaced(o.hi_min_hz, o.hi_max_hz, o.hi_count), o.paper_hi_hz);
@@ -512,7 +510,7 @@ BandAggregate aggregate_band(const StudyResult& result, std::size_t f, std::size
     a.ineligible_reason =
         "max |RSD error| " + percent(a.max_abs_rsd_error_band) + " > " + percent(rk.max_rsd_error);
   } else if (any_control && !(a.separation_ratio >= rk.min_separation_ratio)) {
-    a.ineligible_reason = "separation ratio " + fmt(a.separation_ratio, 3) + " < " + fmt(rk.min_separation_ratio, 3);
+    a.ineligible_reason = "separation ratio " + format_number(a.separation_ratio, 3) + " < " + format_number(rk.min_separation_ratio, 3);
   } else if (std::isnan(a.mean_corr_broadband)) {
     a.ineligible_reason = "correlation undefined";
   } else {
@@ -554,8 +552,8 @@ StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOp
   for (const StudyRun& run : runs) {
     validate(run);
     if (!(options.grid.hi_max_hz < run.sample_rate_hz / 2))
-      throw std::invalid_argument("grid.hi_max_hz = " + fmt(options.grid.hi_max_hz) +
-                                  " must be below the Nyquist frequency " + fmt(run.sample_rate_hz / 2) +
+      throw std::invalid_argument("grid.hi_max_hz = " + format_number(options.grid.hi_max_hz, 6) +
+                                  " must be below the Nyquist frequency " + format_number(run.sample_rate_hz / 2, 6) +
                                   " Hz of run '" + label(run) + "'");
   }
   result.metrics.resize(runs.size() * n_filters * n_bands);
@@ -602,14 +600,14 @@ BandAssessment assess_band(const StudyResult& study, std::size_t run_index, std:
     return a;
   }
   if (run.truth_peak_hz > b.hi_hz)
-    fail("the bed signal peaks at " + fmt(run.truth_peak_hz, 3) + " Hz, above the band's high edge " +
-         fmt(b.hi_hz, 4) + " Hz");
+    fail("the bed signal peaks at " + format_number(run.truth_peak_hz, 3) + " Hz, above the band's high edge " +
+         format_number(b.hi_hz, 4) + " Hz");
   else if (run.truth_peak_hz < b.lo_hz)
-    fail("the bed signal peaks at " + fmt(run.truth_peak_hz, 3) + " Hz, below the band's low edge " +
-         fmt(b.lo_hz, 4) + " Hz");
+    fail("the bed signal peaks at " + format_number(run.truth_peak_hz, 3) + " Hz, below the band's low edge " +
+         format_number(b.lo_hz, 4) + " Hz");
   if (run.truth_centroid_hz > b.hi_hz)
-    fail("the bed signal's spectral centroid " + fmt(run.truth_centroid_hz, 3) + " Hz lies above the band's high edge " +
-         fmt(b.hi_hz, 4) + " Hz");
+    fail("the bed signal's spectral centroid " + format_number(run.truth_centroid_hz, 3) + " Hz lies above the band's high edge " +
+         format_number(b.hi_hz, 4) + " Hz");
   if (!(m.truth_fraction_in_band >= o.min_truth_fraction))
     fail("only " + percent(m.truth_fraction_in_band) + " of the bed-signal variance lies in " + band_text(b) +
          " (< " + percent(o.min_truth_fraction) + ")");
@@ -617,32 +615,32 @@ BandAssessment assess_band(const StudyResult& study, std::size_t run_index, std:
   if (!truth_in_band) fail("the band holds no measurable bed signal: the filtered load is all contamination");
   const StructuralFrequencies& s = run.structure;
   if (m.frame_leakage_db > o.max_leakage_db)
-    fail("frame mode " + fmt(s.frame_mode_hz, 3) + " Hz " +
+    fail("frame mode " + format_number(s.frame_mode_hz, 3) + " Hz " +
          (s.frame_mode_hz <= b.hi_hz ? "lies inside the band" : "is too close to the high edge") + " (leakage " +
-         fmt(m.frame_leakage_db, 3) + " dB > " + fmt(o.max_leakage_db, 3) + " dB" +
+         format_number(m.frame_leakage_db, 3) + " dB > " + format_number(o.max_leakage_db, 3) + " dB" +
          (std::isfinite(m.frame_residual_fraction)
               ? "; residual power there " + percent(m.frame_residual_fraction) + " of the in-band bed power)"
               : ")"));
   else if (m.frame_residual_fraction > o.max_structural_residual)
-    fail("frame-mode ringing near " + fmt(s.frame_mode_hz, 3) + " Hz adds " + percent(m.frame_residual_fraction) +
+    fail("frame-mode ringing near " + format_number(s.frame_mode_hz, 3) + " Hz adds " + percent(m.frame_residual_fraction) +
          " of the in-band bed power as error (> " + percent(o.max_structural_residual) + ")");
   if (m.vibration_leakage_db > o.max_leakage_db)
-    fail("vibration peak " + fmt(s.vibration_hz, 4) + " Hz leaks through (" + fmt(m.vibration_leakage_db, 3) +
-         " dB > " + fmt(o.max_leakage_db, 3) + " dB)");
+    fail("vibration peak " + format_number(s.vibration_hz, 4) + " Hz leaks through (" + format_number(m.vibration_leakage_db, 3) +
+         " dB > " + format_number(o.max_leakage_db, 3) + " dB)");
   if (!truth_in_band) return a;  // the checks below are relative to the band-limited truth
   if (s.wobble_hz && m.wobble_residual_fraction > o.max_structural_residual)
-    fail("drum wobble at " + fmt(*s.wobble_hz, 3) + " Hz inside the band adds " + percent(m.wobble_residual_fraction) +
+    fail("drum wobble at " + format_number(*s.wobble_hz, 3) + " Hz inside the band adds " + percent(m.wobble_residual_fraction) +
          " of the in-band bed power as error (> " + percent(o.max_structural_residual) + ")");
   if (!(std::abs(m.rsd_error_band) <= o.max_rsd_error))
     fail("RSD off by " + std::string(m.rsd_error_band > 0 ? "+" : "") + percent(m.rsd_error_band) +
          " against the band-limited bed signal (limit " + percent(o.max_rsd_error) + "; the error " +
          (std::abs(m.residual_truth_correlation) >= 0.5
-              ? "correlates with the bed signal, r = " + fmt(m.residual_truth_correlation, 2) +
+              ? "correlates with the bed signal, r = " + format_number(m.residual_truth_correlation, 2) +
                     ": a gain error of the rig's dynamic response)"
-              : "is mostly added contamination, r = " + fmt(m.residual_truth_correlation, 2) + ")"));
+              : "is mostly added contamination, r = " + format_number(m.residual_truth_correlation, 2) + ")"));
   if (!(m.corr_filtered_truth >= o.min_correlation))
-    fail("correlation with the band-limited bed signal " + fmt(m.corr_filtered_truth, 3) + " < " +
-         fmt(o.min_correlation, 3));
+    fail("correlation with the band-limited bed signal " + format_number(m.corr_filtered_truth, 3) + " < " +
+         format_number(o.min_correlation, 3));
   return a;
 }
 

@@ -1,16 +1,33 @@
-// Number formatting for dsp error messages and warnings (internal).
+// How vgdr writes a number into a message, a report or a CSV field: the one formatter every module
+// uses (header-only, no dependencies, so particles/, rig/ and coupling/ may include it too).
 #pragma once
 #include <charconv>
+#include <cmath>
 #include <string>
 
-namespace vgdr::dsp::detail {
+namespace vgdr {
 
-// Shortest round-trip form when precision == 0, else `precision` significant digits.
-inline std::string fmt(double v, int precision = 0) {
+// significant_digits == 0: the shortest text that reads back as the same double (1.25e-05,
+// 0.0005, 2000), for values a user gave; else that many significant digits in the shorter of
+// fixed and scientific notation (0.2413, not 0.24130000000000001), for derived values.
+// Non-finite values: "nan", "inf", "-inf".
+inline std::string format_number(double v, int significant_digits = 0) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   char buf[32];
-  auto r = precision > 0 ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, precision)
-                         : std::to_chars(buf, buf + sizeof buf, v);
+  const auto r = significant_digits > 0
+                     ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, significant_digits)
+                     : std::to_chars(buf, buf + sizeof buf, v);
   return std::string(buf, r.ptr);
 }
 
-}  // namespace vgdr::dsp::detail
+// Fixed notation with `decimals` digits after the point (12.35 for 12.345, 2); non-finite values as
+// format_number.
+inline std::string format_fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return format_number(v);
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
+  return std::string(buf, r.ptr);
+}
+
+}  // namespace vgdr

@@ -14,7 +14,6 @@
 namespace vgdr::dsp {
 namespace {
 
-using detail::fmt;
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -81,10 +80,10 @@ const char* unit_suffix(LoadUnit unit) {
 
 void validate(const CountsCalibration& c) {
   if (!std::isfinite(c.newtons_per_count) || c.newtons_per_count == 0.0)
-    throw std::invalid_argument("counts_calibration.newtons_per_count = " + fmt(c.newtons_per_count) +
+    throw std::invalid_argument("counts_calibration.newtons_per_count = " + format_number(c.newtons_per_count) +
                                 " must be finite and != 0");
   if (!std::isfinite(c.offset_counts))
-    throw std::invalid_argument("counts_calibration.offset_counts = " + fmt(c.offset_counts) +
+    throw std::invalid_argument("counts_calibration.offset_counts = " + format_number(c.offset_counts) +
                                 " must be finite");
 }
 
@@ -113,7 +112,7 @@ std::vector<double> to_newtons(const Recording& recording,
 
 void validate(const Recording& r) {
   if (!std::isfinite(r.sample_rate_hz) || r.sample_rate_hz <= 0)
-    throw std::invalid_argument("recording.sample_rate_hz = " + fmt(r.sample_rate_hz) +
+    throw std::invalid_argument("recording.sample_rate_hz = " + format_number(r.sample_rate_hz) +
                                 " must be finite and > 0");
   if (!std::isfinite(r.start_time_s))
     throw std::invalid_argument("recording.start_time_s must be finite");
@@ -133,12 +132,12 @@ void validate(const Recording& r) {
 
 void validate(const LoadOptions& o) {
   if (o.sample_rate_hz && (!std::isfinite(*o.sample_rate_hz) || *o.sample_rate_hz <= 0))
-    throw std::invalid_argument("sample_rate_hz = " + fmt(*o.sample_rate_hz) +
+    throw std::invalid_argument("sample_rate_hz = " + format_number(*o.sample_rate_hz) +
                                 " must be finite and > 0");
   if (!std::isfinite(o.min_duration_s) || o.min_duration_s < 0)
-    throw std::invalid_argument("min_duration_s = " + fmt(o.min_duration_s) + " must be >= 0");
+    throw std::invalid_argument("min_duration_s = " + format_number(o.min_duration_s) + " must be >= 0");
   if (!std::isfinite(o.max_time_jitter) || o.max_time_jitter <= 0 || o.max_time_jitter >= 1)
-    throw std::invalid_argument("max_time_jitter = " + fmt(o.max_time_jitter) +
+    throw std::invalid_argument("max_time_jitter = " + format_number(o.max_time_jitter) +
                                 " must be in (0, 1)");
 }
 
@@ -269,7 +268,7 @@ void parse_data_row(const std::vector<std::string_view>& fields, std::size_t lin
                            std::string(fields[c]) + "'");
     if (static_cast<int>(c) == lay.time_col) {
       if (!time.time_s.empty() && !(v > time.time_s.back()))
-        fail.at(line_no, "time_s is not increasing: " + fmt(v) + " after " + fmt(time.time_s.back()));
+        fail.at(line_no, "time_s is not increasing: " + format_number(v) + " after " + format_number(time.time_s.back()));
       time.time_s.push_back(v);
       time.line_of_sample.push_back(static_cast<std::uint32_t>(line_no));
     } else if (static_cast<int>(c) == lay.load_col) {
@@ -305,14 +304,14 @@ void timing_from_time_column(const TimeColumn& time, const LoadOptions& options,
     const double step = t[i] - t[i - 1];
     const double dev = std::abs(step - ref_step) / ref_step;
     if (dev > options.max_time_jitter)
-      fail.at(time.line_of_sample[i], "irregular time step " + fmt(step) + " s (median step " + fmt(ref_step) +
-                                          " s, relative deviation " + fmt(dev) +
-                                          " > max_time_jitter = " + fmt(options.max_time_jitter) + ")");
+      fail.at(time.line_of_sample[i], "irregular time step " + format_number(step) + " s (median step " + format_number(ref_step) +
+                                          " s, relative deviation " + format_number(dev) +
+                                          " > max_time_jitter = " + format_number(options.max_time_jitter) + ")");
   }
   rec.sample_rate_hz = static_cast<double>(n - 1) / (t.back() - t.front());
   if (options.sample_rate_hz && std::abs(*options.sample_rate_hz - rec.sample_rate_hz) > 1e-6 * rec.sample_rate_hz)
-    fail.file("sample rate from time_s (" + fmt(rec.sample_rate_hz) + " Hz) disagrees with sample_rate_hz = " +
-              fmt(*options.sample_rate_hz) + " Hz");
+    fail.file("sample rate from time_s (" + format_number(rec.sample_rate_hz) + " Hz) disagrees with sample_rate_hz = " +
+              format_number(*options.sample_rate_hz) + " Hz");
 }
 
 }  // namespace
@@ -362,8 +361,8 @@ Recording load_recording(const std::filesystem::path& path, const LoadOptions& o
   }
   const double duration = static_cast<double>(n) / rec.sample_rate_hz;
   if (duration < options.min_duration_s)
-    fail.file("record too short: " + std::to_string(n) + " samples at " + fmt(rec.sample_rate_hz) +
-              " Hz = " + fmt(duration) + " s < min_duration_s = " + fmt(options.min_duration_s) + " s");
+    fail.file("record too short: " + std::to_string(n) + " samples at " + format_number(rec.sample_rate_hz) +
+              " Hz = " + format_number(duration) + " s < min_duration_s = " + format_number(options.min_duration_s) + " s");
   return rec;
 }
 
@@ -378,7 +377,7 @@ void write_recording_csv(const std::filesystem::path& path, const Recording& r) 
   out += "# vgdr recording\n";
   if (!r.source.empty() && r.source.find_first_of("\n\r") == std::string::npos)
     out += "# source = " + r.source + "\n";
-  if (r.speed_rpm) out += "# speed_rpm = " + fmt(*r.speed_rpm) + "\n";
+  if (r.speed_rpm) out += "# speed_rpm = " + format_number(*r.speed_rpm) + "\n";
   out += "time_s,";
   out += std::string("load_") + unit_suffix(r.unit);
   for (const auto& ch : r.extra_channels) out += "," + ch.first;

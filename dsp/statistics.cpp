@@ -10,7 +10,6 @@
 
 namespace vgdr::dsp {
 namespace {
-using detail::fmt;
 }  // namespace
 
 double variance(std::span<const double> x) {
@@ -70,7 +69,7 @@ const char* to_string(RsdReference reference) {
 
 double rsd_percent(double sd, double reference) {
   if (!std::isfinite(reference) || reference == 0.0)
-    throw std::invalid_argument("rsd reference = " + fmt(reference) + " must be finite and != 0");
+    throw std::invalid_argument("rsd reference = " + format_number(reference) + " must be finite and != 0");
   return 100.0 * sd / std::abs(reference);
 }
 
@@ -82,7 +81,7 @@ FlowIndex flow_index(std::span<const SpeedRsd> measurements) {
     for (const SpeedRsd& m : measurements) {
       if (std::abs(m.speed_rpm - speed) > kFlowIndexSpeedTolerance_rpm) continue;
       if (found != nullptr)
-        throw std::invalid_argument("flow index: speed " + fmt(speed) + " rpm given more than once");
+        throw std::invalid_argument("flow index: speed " + format_number(speed) + " rpm given more than once");
       found = &m;
     }
     if (found == nullptr) {
@@ -90,12 +89,12 @@ FlowIndex flow_index(std::span<const SpeedRsd> measurements) {
       continue;
     }
     if (!std::isfinite(found->rsd_percent))
-      throw std::invalid_argument("flow index: RSD at " + fmt(speed) + " rpm is not finite");
+      throw std::invalid_argument("flow index: RSD at " + format_number(speed) + " rpm is not finite");
     out.used.push_back(*found);
   }
   if (!missing.empty()) {
     std::string list;
-    for (double s : missing) list += (list.empty() ? "" : ", ") + fmt(s);
+    for (double s : missing) list += (list.empty() ? "" : ", ") + format_number(s);
     throw std::invalid_argument("flow index: missing RSD for " + list +
                                 " rpm (needs 5, 10, 15 and 20 rpm)");
   }

@@ -6,14 +6,6 @@
 
 namespace vgdr::scenarios {
 
-std::string format_number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[64];
-  auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
-
 bool Range::contains(double v) const {
   if (std::isnan(v)) return false;
   const bool lo_ok = min_inclusive ? v >= min : v > min;

@@ -6,6 +6,7 @@
 // `finish()` rejects unknown keys. In documenting mode (no table) it records each field's key, type,
 // unit, allowed range, default (the struct's current value) and description.
 #pragma once
+#include "dsp/format.h"
 #include <toml.hpp>
 
 #include <cstdint>
@@ -116,7 +117,6 @@ std::string locate_key(const toml::value& root, const std::string& file, const s
 // The value at a dotted key ("rig.load_cell.stiffness_N_m") in a parsed tree, or nullptr if absent.
 const toml::value* find_dotted(const toml::value& root, const std::string& dotted_key);
 
-// Formats a number for messages and docs (shortest round-trip form).
-std::string format_number(double v);
+// Numbers in messages and docs: vgdr::format_number (dsp/format.h).
 
 }  // namespace vgdr::scenarios

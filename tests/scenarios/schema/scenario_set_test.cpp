@@ -131,7 +131,7 @@ TEST(ScenarioSet, RunCommandAppliesSetAndReportsBadItems) {
   scenarios::Scenario s = read_scenario(tmp / "empty.toml");
   const double k = rig::load_cell_stiffness_for_mode_hz(s.rig, 10.0);
   const auto r = run_vgdr("run " + (tmp / "empty.toml").string() + " --quiet --out " + (tmp / "res").string() +
-                          " --set rig.load_cell.stiffness_N_m=" + scenarios::format_number(k) +
+                          " --set rig.load_cell.stiffness_N_m=" + vgdr::format_number(k) +
                           " --set run.record_duration_s=1");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto summary = read_json(tmp / "res" / "summary.json");
