@@ -1,9 +1,13 @@
-// How vgdr writes a number into a message, a report or a CSV field: the one formatter every module
-// uses (header-only, no dependencies, so particles/, rig/ and coupling/ may include it too).
+// How vgdr writes a number into a message, a report or a CSV field, and the one form of the error
+// for an invalid value that the libraries throw (header-only, no dependencies, so particles/, rig/
+// and coupling/ include it too). The scenario layer adds file, line and key in front
+// (scenarios/schema/schema.h).
 #pragma once
 #include <charconv>
 #include <cmath>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace vgdr {
 
@@ -28,6 +32,12 @@ inline std::string format_fixed(double v, int decimals) {
   char buf[64];
   const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
   return std::string(buf, r.ptr);
+}
+
+// The library error for a value outside its allowed range: std::invalid_argument
+// "<field> = <value> must be <allowed>" (e.g. "drum.depth_m = -0.1 must be finite and > 0").
+[[noreturn]] inline void throw_invalid_value(std::string_view field, double value, std::string_view allowed) {
+  throw std::invalid_argument(std::string(field) + " = " + format_number(value) + " must be " + std::string(allowed));
 }
 
 }  // namespace vgdr

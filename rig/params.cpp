@@ -1,8 +1,9 @@
 #include "rig/params.h"
 
+#include "dsp/format.h"
+
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -10,10 +11,7 @@ namespace vgdr::rig {
 namespace {
 
 [[noreturn]] void fail(const std::string& field, double value, const std::string& allowed) {
-  std::ostringstream msg;
-  msg.precision(17);
-  msg << field << " = " << value << " must be " << allowed;
-  throw std::invalid_argument(msg.str());
+  throw_invalid_value(field, value, allowed);
 }
 
 void positive(const std::string& field, double v) {
@@ -123,17 +121,15 @@ void validate(const RigParams& p) {
   finite("drive.speed_rpm", dr.speed_rpm);
   const double motor_rpm = std::abs(dr.speed_rpm) * dr.gear_ratio;
   if (motor_rpm > m.max_speed_rpm) {
-    std::ostringstream allowed;
-    allowed << "within the motor's reach: |speed_rpm| * drive.gear_ratio (" << motor_rpm
-            << " rpm) <= drive.motor.max_speed_rpm (" << m.max_speed_rpm << " rpm)";
-    fail("drive.speed_rpm", dr.speed_rpm, allowed.str());
+    fail("drive.speed_rpm", dr.speed_rpm,
+         "within the motor's reach: |speed_rpm| * drive.gear_ratio (" + format_number(motor_rpm) +
+             " rpm) <= drive.motor.max_speed_rpm (" + format_number(m.max_speed_rpm) + " rpm)");
   }
   const double omega_motor = motor_rpm * 2.0 * 3.14159265358979323846 / 60.0;
   if (m.torque_constant_Nm_A * omega_motor > c.voltage_limit_V) {
-    std::ostringstream allowed;
-    allowed << "reachable with the supply: back-EMF " << m.torque_constant_Nm_A * omega_motor
-            << " V <= drive.controller.voltage_limit_V (" << c.voltage_limit_V << " V)";
-    fail("drive.speed_rpm", dr.speed_rpm, allowed.str());
+    fail("drive.speed_rpm", dr.speed_rpm,
+         "reachable with the supply: back-EMF " + format_number(m.torque_constant_Nm_A * omega_motor) +
+             " V <= drive.controller.voltage_limit_V (" + format_number(c.voltage_limit_V) + " V)");
   }
 
   const ImperfectionParams& im = p.imperfection;

@@ -1,5 +1,7 @@
 #include "rig/rig_model.h"
 
+#include "dsp/format.h"
+
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
@@ -433,11 +435,8 @@ void RigModel::advance_to(double t_end_s, std::vector<RigSample>& samples_out) {
   Impl& m = *impl_;
   const double eps = 1e-6 * m.sample_period_s;
   if (!(t_end_s >= m.time_s - eps)) {
-    std::ostringstream msg;
-    msg.precision(17);
-    msg << "RigModel::advance_to: t_end_s = " << t_end_s << " is before the current time "
-        << m.time_s;
-    throw std::invalid_argument(msg.str());
+    throw std::invalid_argument("RigModel::advance_to: t_end_s = " + format_number(t_end_s) +
+                                " is before the current time " + format_number(m.time_s));
   }
   const bool floor_noise = m.p.floor_noise.enabled && m.p.floor_noise.sigma_m_s2 > 0.0;
   void* mem = m.cvode.get();
@@ -664,9 +663,7 @@ std::vector<RigSample> run_rig(const RigParams& params, double speed_rpm, double
   RigParams p = params;
   p.drive.speed_rpm = speed_rpm;
   if (!(std::isfinite(duration_s) && duration_s >= 0.0)) {
-    std::ostringstream msg;
-    msg << "run_rig: duration_s = " << duration_s << " must be finite and >= 0";
-    throw std::invalid_argument(msg.str());
+    throw_invalid_value("run_rig: duration_s", duration_s, "finite and >= 0");
   }
   const BedLoad bed = constant_bed.value_or(BedLoad{});
   RigModel model(p, seed, bed);

@@ -1,9 +1,10 @@
 #include "rig/statics.h"
 
+#include "dsp/format.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <stdexcept>
 
 #include "rig/laws.h"
@@ -231,14 +232,10 @@ double mode_frequency_hz(const RigParams& params, const BedLoad& bed) {
 double load_cell_stiffness_for_mode_hz(const RigParams& params, double target_mode_hz, const BedLoad& bed,
                                        double added_inertia_kg_m2) {
   if (!(std::isfinite(target_mode_hz) && target_mode_hz > 0.0)) {
-    std::ostringstream msg;
-    msg << "target_mode_hz = " << target_mode_hz << " must be finite and > 0";
-    throw std::invalid_argument(msg.str());
+    throw_invalid_value("target_mode_hz", target_mode_hz, "finite and > 0");
   }
   if (!(std::isfinite(added_inertia_kg_m2) && added_inertia_kg_m2 >= 0.0)) {
-    std::ostringstream msg;
-    msg << "added_inertia_kg_m2 = " << added_inertia_kg_m2 << " must be finite and >= 0";
-    throw std::invalid_argument(msg.str());
+    throw_invalid_value("added_inertia_kg_m2", added_inertia_kg_m2, "finite and >= 0");
   }
   const FrameMassProperties mp = frame_mass_properties(params);
   const double omega = kTwoPi * target_mode_hz;
@@ -256,10 +253,9 @@ double load_cell_stiffness_for_mode_hz(const RigParams& params, double target_mo
     if (std::abs(step) <= 1e-14 * k) break;
   }
   if (!(k > 0.0) || !std::isfinite(k)) {
-    std::ostringstream msg;
-    msg << "no positive load-cell stiffness puts the frame mode at " << target_mode_hz
-        << " Hz (the rig's gravitational stiffness alone is above the target)";
-    throw std::invalid_argument(msg.str());
+    throw std::invalid_argument("no positive load-cell stiffness puts the frame mode at " +
+                                format_number(target_mode_hz) +
+                                " Hz (the rig's gravitational stiffness alone is above the target)");
   }
   return k;
 }
@@ -280,9 +276,7 @@ double choose_counterweight(const RigParams& params, double bed_mass_kg,
                             const Eigen::Vector3d& bed_com_position_m,
                             double target_fraction_of_range) {
   if (!(target_fraction_of_range > 0.0 && target_fraction_of_range < 1.0)) {
-    std::ostringstream msg;
-    msg << "target_fraction_of_range = " << target_fraction_of_range << " must be in (0, 1)";
-    throw std::invalid_argument(msg.str());
+    throw_invalid_value("target_fraction_of_range", target_fraction_of_range, "in (0, 1)");
   }
   const BedLoad bed = static_bed_load(params, bed_mass_kg, bed_com_position_m);
   const double target_N = target_fraction_of_range * params.load_cell.range_N;
@@ -304,11 +298,9 @@ double choose_counterweight(const RigParams& params, double bed_mass_kg,
     if (std::abs(f1) <= 1e-12 * params.load_cell.range_N) break;
   }
   if (!(m1 >= 0.0) || !std::isfinite(m1)) {
-    std::ostringstream msg;
-    msg << "counterweight.body.mass_kg would have to be " << m1
-        << " kg (must be >= 0) to put the static load at " << target_N
-        << " N: move counterweight.body.position_m";
-    throw std::invalid_argument(msg.str());
+    throw std::invalid_argument("counterweight.body.mass_kg would have to be " + format_number(m1, 6) +
+                                " kg (must be >= 0) to put the static load at " + format_number(target_N, 6) +
+                                " N: move counterweight.body.position_m");
   }
   return m1;
 }
