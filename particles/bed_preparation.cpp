@@ -114,6 +114,29 @@ ParticleState insert_particles(const BedPreparationParams& p, const Material& ma
   return ps;
 }
 
+SettleReport settle_bed(Bed& bed, const SettleParams& p, const Material& material_after) {
+  const double dt = bed.engine().params().timestep_s;
+  const auto block = static_cast<std::size_t>(std::max(1.0, std::round(0.005 / dt)));  // 5 ms
+  const std::size_t n = bed.engine().particles().size();
+  double ke = 0.0;
+  while (true) {
+    bed.run(block);
+    ke = bed.engine().kinetic_energy_J() / double(n);
+    const double t = bed.engine().time_s();
+    if (t >= p.min_settle_time_s && ke < p.settle_ke_per_particle_J) break;
+    if (t >= p.max_settle_time_s) {
+      std::ostringstream os;
+      os << p.key_prefix << ": the bed did not settle within " << p.key_prefix << ".max_settle_time_s = " << p.max_settle_time_s
+         << " s (KE per particle " << ke << " J > " << p.key_prefix << ".settle_ke_per_particle_J = " << p.settle_ke_per_particle_J << ")";
+      throw std::runtime_error(os.str());
+    }
+  }
+  const SettleReport r{bed.engine().time_s(), ke};
+  bed.engine().zero_velocities();
+  bed.engine().set_material(material_after);
+  return r;
+}
+
 Bed prepare_bed(const BedPreparationParams& p, const Material& material, DemParams dem,
                 BedPreparationReport* report) {
   validate(p);
@@ -134,25 +157,10 @@ Bed prepare_bed(const BedPreparationParams& p, const Material& material, DemPara
       if (cap >= 0) engine.set_wall_friction(static_cast<std::uint32_t>(cap), 0.0, 0.0);
   }
   Bed bed(std::move(walls), std::move(engine));
-  const double dt = dem.timestep_s;
-  const auto block = static_cast<std::size_t>(std::max(1.0, std::round(0.005 / dt)));  // 5 ms
   const std::size_t n = bed.engine().particles().size();
-  double ke = 0.0;
-  while (true) {
-    bed.run(block);
-    ke = bed.engine().kinetic_energy_J() / double(n);
-    const double t = bed.engine().time_s();
-    if (t >= p.min_settle_time_s && ke < p.settle_ke_per_particle_J) break;
-    if (t >= p.max_settle_time_s) {
-      std::ostringstream os;
-      os << "prepare_bed: the bed did not settle within bed.max_settle_time_s = " << p.max_settle_time_s
-         << " s (KE per particle " << ke << " J > bed.settle_ke_per_particle_J = " << p.settle_ke_per_particle_J << ")";
-      throw std::runtime_error(os.str());
-    }
-  }
-  const double settle_time = bed.engine().time_s();
-  bed.engine().zero_velocities();
-  bed.engine().set_material(material);
+  const SettleReport settled = settle_bed(bed, {p.settle_ke_per_particle_J, p.min_settle_time_s, p.max_settle_time_s, "bed"}, material);
+  const double settle_time = settled.settle_time_s;
+  const double ke = settled.ke_per_particle_J;
   if (report) {
     const auto& q = bed.engine().particles();
     report->particle_count = n;

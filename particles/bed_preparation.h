@@ -45,6 +45,24 @@ struct BedPreparationReport {
   double free_surface_height_m = 0.0;  // highest particle top (z + r) after settling
 };
 
+// Settling under gravity with the walls at rest: the bed runs in blocks of 5 ms (at least one step)
+// until, after min_settle_time_s, the kinetic energy per particle falls below
+// settle_ke_per_particle_J; then the velocities are zeroed and `material_after` is set (the fill may
+// have settled with another material, e.g. cohesion off). The particle count must not change while
+// settling. Throws std::runtime_error naming <key_prefix>.max_settle_time_s if the bed is not settled
+// by max_settle_time_s.
+struct SettleParams {
+  double settle_ke_per_particle_J = 1e-10;  // J, > 0
+  double min_settle_time_s = 0.05;          // s, >= 0
+  double max_settle_time_s = 3.0;           // s, > min_settle_time_s
+  const char* key_prefix = "bed";           // scenario section the three keys are read from
+};
+struct SettleReport {
+  double settle_time_s = 0.0;      // engine time at the end of settling, s
+  double ke_per_particle_J = 0.0;  // kinetic energy per particle at the last check, J
+};
+SettleReport settle_bed(Bed& bed, const SettleParams& p, const Material& material_after);
+
 // Builds the drum walls and the engine (params.domain_* and periodic_y are set from the drum),
 // inserts, settles with the drum at rest (velocities zeroed at the end) and switches the material's
 // cohesion on. Throws std::runtime_error if the bed does not settle within max_settle_time_s.

@@ -189,7 +189,7 @@ int main(int argc, char** argv) {
             }
             return {};
           },
-          "INT in [1, 100]"))
+          "INT in [1, " + std::to_string(kMaxHopperMatrixSeeds) + "]"))
       ->capture_default_str();
 
   std::string fs_file, fs_out;
@@ -317,11 +317,17 @@ int main(int argc, char** argv) {
       }
       return run_scenario(sc, run_out, run_opts);
     }
-    if (*hopper) {
-      if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
-      return run_hopper(hop_file, hop_out, hop_quiet);
+    if (*hopper || *hmatrix) {
+      if (*hopper && hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
+      try {
+        if (*hopper) run_hopper(hop_file, hop_out, hop_quiet);
+        if (*hmatrix) run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds);
+      } catch (const HopperRunFailure& e) {  // a failed run: exit code 1 (bad input: 2, below)
+        std::cerr << "vgdr: error: " << e.what() << '\n';
+        return 1;
+      }
+      return 0;
     }
-    if (*hmatrix) return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds);
     if (*fstudy) {
       if (fs_out.empty()) fs_out = "results/filter-study-" + std::filesystem::path(fs_file).stem().string();
       return run_filter_study_command(fs_file, fs_opts, fs_out, std::filesystem::read_symlink("/proc/self/exe"));

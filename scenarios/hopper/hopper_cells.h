@@ -8,9 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/hopper/hopper.h"
+#include "particles/hopper/flow.h"
 
 namespace vgdr::scenarios {
+
+using particles::hopper::HopperRegime;
 
 // One seed's run of a cell.
 struct HopperSeedRun {

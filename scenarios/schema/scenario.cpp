@@ -7,7 +7,7 @@
 
 #include "coupling/exchange.h"
 #include "particles/timestep.h"
-#include "scenarios/hopper/hopper.h"
+#include "scenarios/schema/hopper_schema.h"
 #include "scenarios/schema/rig_schema.h"
 
 namespace vgdr::scenarios {

@@ -1,8 +1,7 @@
 // The hopper fill from a drum-discharged bed: the bed file of `vgdr run` (bed_final.csv) written and
-// read back, bad files rejected naming file/key/value, the block transfer (pure: distances within a
-// block kept, every sphere inside the vessel clear of the walls, the target count reached), and a
-// short end-to-end `vgdr hopper` from tests/data/drum_bed_avicel_ph101.csv.
-#include "scenarios/hopper/hopper_drum_fill.h"
+// read back, bad files rejected naming file/key/value, and a short end-to-end `vgdr hopper` from
+// tests/data/drum_bed_avicel_ph101.csv. The block transfer itself: tests/particles/hopper/drum_bed_transfer_test.cpp.
+#include "scenarios/hopper/hopper.h"
 
 #include <gtest/gtest.h>
 
@@ -150,107 +149,6 @@ TEST(DrumBedFill, ScenarioRejectsMissingWrongAndMismatchedBeds) {
   // Blocks wider than half the top diameter.
   m = error_of(drum_bed_scenario(tmp.path(), "bed.csv", "drum_bed_block_over_d = 6.0"));
   EXPECT_NE(m.find("hopper.drum_bed_block_over_d = 6"), std::string::npos) << m;
-}
-
-HopperSpec small_spec() {
-  HopperSpec h;
-  h.wall_angle_deg = 60.0;
-  h.particle_diameter_m = 3e-3;
-  h.orifice_over_d = 6.0;
-  h.top_diameter_over_d = 11.0;
-  h.bin_height_over_d = 8.0;
-  h.fill = "drum_bed";
-  h.drum_bed_file = "bed.csv";
-  return h;
-}
-
-// Checks the transfer's invariants (the properties stated in hopper_drum_fill.h).
-void expect_valid_transfer(const DrumBedTransfer& t, const std::vector<DrumBedGrain>& src, const HopperSpec& h) {
-  const double hc = hopper_cone_height_m(h), top = hc + h.bin_height_over_d * h.particle_diameter_m;
-  ASSERT_EQ(t.centres_m.size(), t.radii_m.size());
-  ASSERT_EQ(t.centres_m.size(), t.source_grain.size());
-  ASSERT_EQ(t.centres_m.size(), t.placement.size());
-  std::map<std::uint32_t, std::vector<std::size_t>> by_placement;
-  for (std::size_t i = 0; i < t.centres_m.size(); ++i) {
-    const Eigen::Vector3d& c = t.centres_m[i];
-    const double r = t.radii_m[i], rho = std::hypot(c.x(), c.y());
-    EXPECT_DOUBLE_EQ(r, src[t.source_grain[i]].radius_m);
-    // Inside the vessel, clear of the cone/bin wall, the gate (z = 0) and the lid (z = top).
-    EXPECT_GE(c.z(), r);
-    EXPECT_LE(c.z(), top - r);
-    EXPECT_GE(hopper_wall_distance_m(h, rho, c.z()), r) << i;
-    EXPECT_GE(hopper_wall_distance_m(h, rho, std::min(c.z(), hc)), r) << i;
-    by_placement[t.placement[i]].push_back(i);
-  }
-  // Within a placed block every distance is the drum bed's (rigid motion); between blocks no overlap.
-  std::size_t pairs = 0;
-  for (const auto& [pid, idx] : by_placement)
-    for (std::size_t a = 0; a < idx.size(); ++a)
-      for (std::size_t b = a + 1; b < idx.size(); ++b) {
-        const DrumBedGrain& ga = src[t.source_grain[idx[a]]];
-        const DrumBedGrain& gb = src[t.source_grain[idx[b]]];
-        const double d_src = std::sqrt((ga.x_m - gb.x_m) * (ga.x_m - gb.x_m) + (ga.y_m - gb.y_m) * (ga.y_m - gb.y_m) +
-                                       (ga.z_m - gb.z_m) * (ga.z_m - gb.z_m));
-        EXPECT_NEAR((t.centres_m[idx[a]] - t.centres_m[idx[b]]).norm(), d_src, 1e-12);
-        ++pairs;
-      }
-  EXPECT_GT(pairs, 1000u);
-  for (std::size_t i = 0; i < t.centres_m.size(); ++i)
-    for (std::size_t j = i + 1; j < t.centres_m.size(); ++j)
-      if (t.placement[i] != t.placement[j]) {
-        EXPECT_GE((t.centres_m[i] - t.centres_m[j]).norm(), t.radii_m[i] + t.radii_m[j]) << i << " " << j;
-      }
-}
-
-TEST(DrumBedFill, TransferKeepsBlocksRigidInsideTheVesselAtTheTargetCount) {
-  const DrumBed bed = read_drum_bed_csv(kBedFile);
-  const HopperSpec h = small_spec();
-  const DrumBedTransfer t = transfer_drum_bed(bed.grains, h, 400);
-  EXPECT_EQ(t.centres_m.size(), 400u);
-  EXPECT_GT(t.dropped_above_target, 0u);
-  EXPECT_GT(t.blocks, 5u);
-  EXPECT_LT(t.blocks, t.cells);          // the cells cut by the drum wall or the free surface are left out
-  EXPECT_GT(t.placements, t.blocks);     // blocks are reused
-  EXPECT_GT(t.dropped_at_walls, 0u);     // the cone cuts the lowest blocks
-  EXPECT_DOUBLE_EQ(t.block_edge_m, 4.0 * 3e-3);
-  expect_valid_transfer(t, bed.grains, h);
-  // Deterministic in the seed, different for another seed.
-  const DrumBedTransfer again = transfer_drum_bed(bed.grains, h, 400);
-  EXPECT_EQ(again.centres_m, t.centres_m);
-  HopperSpec h2 = h;
-  h2.seed = 2;
-  const DrumBedTransfer other = transfer_drum_bed(bed.grains, h2, 400);
-  EXPECT_EQ(other.centres_m.size(), 400u);
-  EXPECT_NE(other.source_grain, t.source_grain);
-  expect_valid_transfer(other, bed.grains, h2);
-}
-
-TEST(DrumBedFill, VesselFullBeforeTheTargetStopsWithWhatFits) {
-  const DrumBed bed = read_drum_bed_csv(kBedFile);
-  const HopperSpec h = small_spec();
-  const DrumBedTransfer t = transfer_drum_bed(bed.grains, h, 100000);
-  EXPECT_LT(t.centres_m.size(), 100000u);
-  EXPECT_GT(t.centres_m.size(), 400u);
-  EXPECT_EQ(t.dropped_above_target, 0u);
-  expect_valid_transfer(t, bed.grains, h);
-}
-
-TEST(DrumBedFill, SyntheticCubicBedIsTiledAndFlippedRigidly) {
-  // A simple cubic bed, spacing 1.02 d, 12 x 3 x 12 grains (a 'drum bed' of one material, any frame):
-  // every cell is full, so every cell is a block, and the transfer stays rigid per block.
-  const double d = 3e-3, s = 1.02 * d;
-  std::vector<DrumBedGrain> g;
-  for (int i = 0; i < 12; ++i)
-    for (int j = 0; j < 3; ++j)
-      for (int k = 0; k < 12; ++k) g.push_back({0.1 + i * s, -0.004 + j * s, -0.05 + k * s, 0.5 * d});
-  HopperSpec h = small_spec();
-  h.vessel = "flat_bottom";
-  h.top_diameter_over_d = 14.0;
-  const DrumBedTransfer t = transfer_drum_bed(g, h, 600);
-  EXPECT_EQ(t.centres_m.size(), 600u);
-  EXPECT_EQ(t.cells, 9u);   // 3 x 3 cells of 4 x 3 x 4 grains in x-z, the whole y extent
-  EXPECT_EQ(t.blocks, 9u);  // all full
-  expect_valid_transfer(t, g, h);
 }
 
 }  // namespace

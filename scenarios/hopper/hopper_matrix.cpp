@@ -1,0 +1,307 @@
+// `vgdr hopper-matrix`: the paper's Table 4 grid (materials x cone angles x orifices, seeds per cell).
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "scenarios/hopper/hopper.h"
+#include "scenarios/hopper/hopper_cells.h"
+#include "scenarios/hopper/hopper_output.h"
+#include "scenarios/report/heatmap.h"
+#include "scenarios/report/results_dir.h"
+
+namespace vgdr::scenarios {
+namespace fs = std::filesystem;
+namespace ph = particles::hopper;
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The grid, checked before any run.
+struct Matrix {
+  HopperScenario base;
+  std::vector<MaterialSpec> mats;
+  std::vector<double> angles_deg, orifices_in;
+  int seeds = 1;
+  std::size_t n_cols() const { return angles_deg.size() * orifices_in.size(); }
+  double orifice_over_d(std::size_t o) const { return orifices_in[o] * base.hopper.particle_diameters_per_inch; }
+  // The paper's MEASURED GDR flow index (Faqih et al. 2006, Table 3) carried by the preset
+  // (MaterialSpec::paper_flow_index, -1 = not measured: empty cell), not a simulated one.
+  std::string flow_index_text(std::size_t m) const {
+    return mats[m].paper_flow_index >= 0.0 ? format_number(mats[m].paper_flow_index) : std::string();
+  }
+};
+
+// Job j = cell * seeds + k runs cell (m, a, o) with hopper.seed = base seed + k; with one seed the
+// job (and run_<j> folder) numbering is the single-seed matrix's.
+struct Job {
+  std::size_t m, a, o;
+  int k;
+  HopperRunResult r;
+  std::string error;
+};
+
+Matrix checked_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
+                      const std::vector<double>& orifices_in, const fs::path& base_scenario, int seeds) {
+  if (seeds < 1 || seeds > kMaxHopperMatrixSeeds) {
+    std::ostringstream os;
+    os << "hopper-matrix: seeds = " << seeds << " is outside the allowed range [1, " << kMaxHopperMatrixSeeds << "]";
+    throw std::invalid_argument(os.str());
+  }
+  Matrix x{load_hopper_scenario(base_scenario), {}, angles_deg, orifices_in, seeds};
+  if (x.base.hopper.seed > std::numeric_limits<std::int64_t>::max() - (seeds - 1)) {
+    std::ostringstream os;
+    os << base_scenario.string() << ": hopper.seed = " << x.base.hopper.seed << " + " << seeds - 1
+       << " (the last seed of --seeds " << seeds << ") overflows a 64-bit integer";
+    throw std::invalid_argument(os.str());
+  }
+  if (materials.empty() || angles_deg.empty() || orifices_in.empty())
+    throw std::invalid_argument("hopper-matrix: materials, angles and orifices must not be empty");
+  for (const auto& m : materials) {
+    x.mats.push_back(load_material_preset(m));
+    if (fill_kind(x.base.hopper) == ph::FillKind::drum_bed) check_drum_bed_material(x.base.drum_bed, x.mats.back(), x.base.hopper);
+  }
+  for (double a : angles_deg) {
+    HopperSpec h = x.base.hopper;
+    h.wall_angle_deg = a;
+    validate(h);
+  }
+  for (std::size_t o = 0; o < orifices_in.size(); ++o) {
+    HopperSpec h = x.base.hopper;
+    h.orifice_over_d = x.orifice_over_d(o);
+    validate(h);
+  }
+  return x;
+}
+
+std::int64_t seed_of(const Matrix& x, const Job& job) { return x.base.hopper.seed + job.k; }
+
+// Runs every job, two at a time; a run that throws keeps its message in Job::error.
+void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& staging, bool quiet) {
+  std::atomic<std::size_t> next{0};
+  std::mutex io;
+  auto worker = [&] {
+    for (std::size_t j; (j = next.fetch_add(1)) < jobs.size();) {
+      Job& job = jobs[j];
+      HopperScenario s = x.base;
+      s.material = x.mats[job.m];
+      s.hopper.wall_angle_deg = x.angles_deg[job.a];
+      s.hopper.orifice_over_d = x.orifice_over_d(job.o);
+      s.hopper.seed = seed_of(x, job);
+      s.dem.threads = 1;
+      try {
+        job.r = simulate_hopper(s, {}, true);
+        const fs::path run_dir = staging / ("run_" + std::to_string(j));
+        fs::create_directories(run_dir);
+        write_hopper_outputs(s, job.r, run_dir, true);
+      } catch (const std::exception& e) {
+        job.error = e.what();
+      }
+      if (!quiet) {
+        std::lock_guard<std::mutex> lock(io);
+        std::cerr << "hopper-matrix: " << x.mats[job.m].name << " " << x.angles_deg[job.a] << " deg " << x.orifices_in[job.o]
+                  << " in";
+        if (x.seeds > 1) std::cerr << " seed " << seed_of(x, job);
+        std::cerr << ": " << (job.error.empty() ? ph::regime_code(job.r.stats.regime) : "error: " + job.error) << "\n";
+      }
+    }
+  };
+  std::thread t1(worker), t2(worker);
+  t1.join();
+  t2.join();
+}
+
+void write_regimes_csv(const Matrix& x, const std::vector<Job>& jobs, const fs::path& file) {
+  std::ofstream csv(file);
+  csv << "run,seed,material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,regime,steady_rate_kg_s,discharged_fraction,wall_to_core_speed_ratio,stagnant_fraction,section_stagnant_fraction,error\n";
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const Job& b = jobs[j];
+    csv << j << ',' << seed_of(x, b) << ',' << x.mats[b.m].name << ',' << x.flow_index_text(b.m) << ',' << x.angles_deg[b.a]
+        << ',' << x.orifices_in[b.o] << ',' << x.orifice_over_d(b.o) << ','
+        << (b.error.empty() ? ph::regime_code(b.r.stats.regime) : "ERR") << ',' << b.r.stats.steady_rate_kg_s << ','
+        << b.r.stats.discharged_fraction << ',' << b.r.stats.wall_to_core_speed_ratio << ',' << b.r.stats.stagnant_fraction
+        << ',' << b.r.stats.section_stagnant_fraction << ",\"" << b.error << "\"\n";
+  }
+}
+
+// Per cell: the seeds aggregated (scenarios/hopper/hopper_cells.h), cell = (m * n_angles + a) * n_orifices + o.
+std::vector<HopperCellSummary> summarize_cells(const Matrix& x, const std::vector<Job>& jobs) {
+  const auto n_seeds = static_cast<std::size_t>(x.seeds);
+  std::vector<HopperCellSummary> cells;
+  for (std::size_t c = 0; c * n_seeds < jobs.size(); ++c) {
+    std::vector<HopperSeedRun> runs;
+    for (std::size_t k = 0; k < n_seeds; ++k) {
+      const Job& b = jobs[c * n_seeds + k];
+      runs.push_back({b.error.empty(), b.r.stats.regime, b.r.stats.discharged_fraction, b.r.stats.steady_rate_kg_s});
+    }
+    cells.push_back(summarize_hopper_cell(runs));
+  }
+  return cells;
+}
+
+void write_cells_csv(const Matrix& x, const std::vector<Job>& jobs, const std::vector<HopperCellSummary>& cells,
+                     const fs::path& file) {
+  std::ofstream ccsv(file);
+  ccsv << "material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,seeds,first_seed,majority_regime,tie,"
+          "label,MF,FF,IF,NF,ERR,flowed_fraction,discharged_fraction_mean,discharged_fraction_sd,"
+          "steady_rate_mean_kg_s,steady_rate_sd_kg_s\n";
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const Job& b = jobs[c * static_cast<std::size_t>(x.seeds)];
+    const HopperCellSummary& s = cells[c];
+    ccsv << x.mats[b.m].name << ',' << x.flow_index_text(b.m) << ',' << x.angles_deg[b.a] << ',' << x.orifices_in[b.o] << ','
+         << x.orifice_over_d(b.o) << ',' << x.seeds << ',' << x.base.hopper.seed << ','
+         << (s.majority ? ph::regime_code(*s.majority) : "ERR") << ',' << (s.tie ? 1 : 0) << ",\"" << hopper_cell_label(s)
+         << "\"," << s.counts[0] << ',' << s.counts[1] << ',' << s.counts[2] << ',' << s.counts[3] << ',' << s.errors
+         << ',' << s.flowed_fraction << ',' << s.discharged_fraction_mean << ',' << s.discharged_fraction_sd << ','
+         << s.steady_rate_mean_kg_s << ',' << s.steady_rate_sd_kg_s << '\n';
+  }
+}
+
+// The header rows of a regimes.md table (one column per angle x orifice).
+void write_md_header(const Matrix& x, std::ostream& md) {
+  for (double a : x.angles_deg)
+    for (double o : x.orifices_in) md << ' ' << a << " deg / " << o << " in |";
+  md << "\n|---|---|";
+  for (std::size_t i = 0; i < x.n_cols(); ++i) md << "---|";
+  md << '\n';
+}
+
+// The regime figure: colour = majority regime; text = its code, with several seeds the majority
+// count and the fraction of seeds that flowed (not NF).
+HeatmapSpec regime_heatmap(const Matrix& x, const std::vector<HopperCellSummary>& cells) {
+  HeatmapSpec hm;
+  hm.title = "hopper regime";
+  if (x.seeds > 1) hm.title.append(", majority of ").append(std::to_string(x.seeds)).append(" seeds");
+  hm.title.append(" (0 MF, 1 FF, 2 IF, 3 NF)");
+  hm.x_label = "cone wall angle from the horizontal [deg] / orifice [in.]";
+  hm.y_label = "material";
+  hm.x_tic_rotate_deg = 45.0;
+  hm.value_label = "regime";
+  hm.log_x = hm.log_y = false;
+  hm.value_range = std::make_pair(0.0, 3.0);
+  for (std::size_t a = 0; a < x.angles_deg.size(); ++a)
+    for (std::size_t o = 0; o < x.orifices_in.size(); ++o) {
+      hm.x_tics.push_back(double(a * x.orifices_in.size() + o) + 0.5);
+      std::string label = format_number(x.angles_deg[a]);
+      label.append("/").append(format_number(x.orifices_in[o]));
+      hm.x_tic_labels.push_back(label);
+    }
+  for (std::size_t m = 0; m < x.mats.size(); ++m) {
+    hm.y_tics.push_back(double(m) + 0.5);
+    hm.y_tic_labels.push_back(x.mats[m].name);
+  }
+  // Wide enough for each cell's text ("NF 3/3, flow 0/3" needs ~110 px at 9 pt).
+  const std::size_t px_per_col = x.seeds > 1 ? 110 : 60;
+  hm.width_px = std::max(hm.width_px, static_cast<int>(300 + px_per_col * x.n_cols()));
+  for (std::size_t m = 0; m < x.mats.size(); ++m)
+    for (std::size_t col = 0; col < x.n_cols(); ++col) {
+      const HopperCellSummary& c = cells[m * x.n_cols() + col];
+      std::string text = c.majority ? ph::regime_code(*c.majority) : "ERR";
+      if (x.seeds > 1 && c.majority) {
+        std::ostringstream t;
+        t << ' ' << c.counts[static_cast<std::size_t>(*c.majority)] << '/' << x.seeds << ", flow "
+          << (c.runs - c.errors - c.counts[static_cast<std::size_t>(ph::HopperRegime::no_flow)]) << '/' << x.seeds;
+        text += t.str();
+      }
+      hm.cells.push_back({double(col), double(col + 1), double(m), double(m + 1),
+                          c.majority ? double(static_cast<int>(*c.majority)) : kNaN, text});
+    }
+  return hm;
+}
+
+// With several seeds: discharged fraction and steady rate, mean +- sample SD per cell.
+void write_md_spread_table(const Matrix& x, const std::vector<HopperCellSummary>& cells, std::ostream& md) {
+  md << "\n## Discharged fraction and steady rate over the seeds (mean ± sample SD)\n\n"
+        "Each cell: discharged fraction; steady mass flow rate in g/s (least-squares slope between 20 % and 80 % "
+        "of the discharged mass; 0 for a run that discharged nothing).\n\n| material | flow index (paper) |";
+  write_md_header(x, md);
+  auto pm = [](double mean, double sd, double scale, int digits) {
+    std::ostringstream t;
+    t.setf(std::ios::fixed);
+    t.precision(digits);
+    t << mean * scale;
+    if (std::isfinite(sd)) t << " ± " << sd * scale;
+    return t.str();
+  };
+  for (std::size_t m = 0; m < x.mats.size(); ++m) {
+    md << "| " << x.mats[m].name << " | " << x.flow_index_text(m) << " |";
+    for (std::size_t col = 0; col < x.n_cols(); ++col) {
+      const HopperCellSummary& c = cells[m * x.n_cols() + col];
+      if (c.runs == c.errors) {
+        md << " ERR |";
+        continue;
+      }
+      md << ' ' << pm(c.discharged_fraction_mean, c.discharged_fraction_sd, 1.0, 2) << "; "
+         << pm(c.steady_rate_mean_kg_s, c.steady_rate_sd_kg_s, 1e3, 1) << " g/s |";
+    }
+    md << '\n';
+  }
+}
+
+void write_regimes_md(const Matrix& x, const std::vector<HopperCellSummary>& cells, const fs::path& file) {
+  std::ofstream md(file);
+  md << "# Hopper regimes (MF mass flow, FF funnel flow, IF intermittent, NF no flow)\n\n"
+        "DEM regimes of `vgdr hopper-matrix` (columns: cone wall angle from the horizontal / orifice; "
+        "D/d = orifice_in x " << format_number(x.base.hopper.particle_diameters_per_inch) << "). The flow index is the "
+        "paper's measured GDR flow index (Faqih et al. 2006, Table 3; RSD %, from the material preset's "
+        "paper_flow_index), not a simulated one; blank: not measured in the paper.";
+  if (x.seeds > 1)
+    md << " Each cell ran " << x.seeds << " seeds (hopper.seed = " << x.base.hopper.seed << " .. "
+       << x.base.hopper.seed + x.seeds - 1 << "): the majority regime with its count, the other regimes seen in "
+          "brackets; a tie goes to the less-flowing regime (NF > IF > FF > MF). Per-seed rows: regimes.csv; per "
+          "cell: cells.csv.";
+  md << "\n\n| material | flow index (paper) |";
+  write_md_header(x, md);
+  for (std::size_t m = 0; m < x.mats.size(); ++m) {
+    md << "| " << x.mats[m].name << " | " << x.flow_index_text(m) << " |";
+    for (std::size_t col = 0; col < x.n_cols(); ++col) md << ' ' << hopper_cell_label(cells[m * x.n_cols() + col]) << " |";
+    md << '\n';
+  }
+  if (x.seeds > 1) write_md_spread_table(x, cells, md);
+}
+
+}  // namespace
+
+void run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
+                       const std::vector<double>& orifices_in, const fs::path& base_scenario, const fs::path& out_dir,
+                       bool quiet, int seeds) {
+  const Matrix x = checked_matrix(materials, angles_deg, orifices_in, base_scenario, seeds);
+  std::vector<Job> jobs;
+  for (std::size_t m = 0; m < x.mats.size(); ++m)
+    for (std::size_t a = 0; a < angles_deg.size(); ++a)
+      for (std::size_t o = 0; o < orifices_in.size(); ++o)
+        for (int k = 0; k < seeds; ++k) jobs.push_back({m, a, o, k, {}, {}});
+  try {
+    ResultsDir out(out_dir);
+    run_jobs(x, jobs, out.staging_dir(), quiet);
+    const std::vector<HopperCellSummary> cells = summarize_cells(x, jobs);
+    write_regimes_csv(x, jobs, out.path("regimes.csv"));
+    write_cells_csv(x, jobs, cells, out.path("cells.csv"));
+    write_regimes_md(x, cells, out.path("regimes.md"));
+    const std::string w = write_heatmap(out.staging_dir(), "regimes", regime_heatmap(x, cells));
+    if (!w.empty() && !quiet) std::cerr << "warning: " << w << "\n";
+    out.commit();
+  } catch (const std::exception& e) {
+    throw HopperRunFailure(e.what());
+  }
+  std::size_t failed = 0;
+  const Job* first = nullptr;
+  for (const Job& b : jobs)
+    if (!b.error.empty() && failed++ == 0) first = &b;
+  if (failed > 0) {
+    std::ostringstream os;
+    os << "hopper-matrix: " << failed << " of " << jobs.size() << " runs failed (ERR rows in "
+       << (out_dir / "regimes.csv").string() << "); the first: " << x.mats[first->m].name << " "
+       << angles_deg[first->a] << " deg " << orifices_in[first->o] << " in seed " << seed_of(x, *first) << ": "
+       << first->error;
+    throw HopperRunFailure(os.str());
+  }
+}
+
+}  // namespace vgdr::scenarios
