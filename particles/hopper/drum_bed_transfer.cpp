@@ -147,7 +147,7 @@ void keep_lowest_of_last_layer(DrumBedTransfer& out, std::size_t layer_begin, st
                    [&](std::size_t u, std::size_t v) { return out.centres_m[u].z() < out.centres_m[v].z(); });
   idx.resize(target - layer_begin);
   std::sort(idx.begin(), idx.end());
-  out.dropped_above_target = out.centres_m.size() - target;
+  out.counts.dropped_above_target = out.centres_m.size() - target;
   DrumBedTransfer kept = out;
   kept.centres_m.resize(layer_begin);
   kept.radii_m.resize(layer_begin);
@@ -169,13 +169,13 @@ DrumBedTransfer transfer_drum_bed(const std::vector<SourceGrain>& grains, const 
   if (grains.empty()) throw std::invalid_argument("transfer_drum_bed: no grains");
   if (!(b > 0.0)) throw std::invalid_argument("transfer_drum_bed: block_edge_m must be > 0");
   DrumBedTransfer out;
-  out.target = target;
+  out.counts.target = target;
   const double d = g.particle_diameter_m();
   const double gap = 0.05 * d, margin = 0.05 * d;
-  out.block_edge_m = b;
+  out.counts.block_edge_m = b;
   const BlockCut cut = cut_into_blocks(grains, b);
-  out.cells = cut.cells;
-  out.blocks = cut.blocks.size();
+  out.counts.cells = cut.cells;
+  out.counts.blocks = cut.blocks.size();
 
   const double px = b + gap;
   const double py = cut.whole_y ? cut.span_y_m + 2.0 * cut.rmax_m + gap : cut.cell_y_m + gap;
@@ -192,17 +192,17 @@ DrumBedTransfer transfer_drum_bed(const std::vector<SourceGrain>& grains, const 
     for (const Spot& spot : layer_spots(g.top_radius_m(), R_layer, px, py, layer % 2 != 0)) {
       const Block& blk = cut.blocks[deck.next()];
       const double turn = rng.uniform() < 0.5 ? 1.0 : -1.0;  // 0 or 180 deg about the vertical
-      const auto pid = static_cast<std::uint32_t>(out.placements++);
+      const auto pid = static_cast<std::uint32_t>(out.counts.placements++);
       for (std::size_t k = 0; k < blk.grains.size(); ++k) {
         const std::uint32_t src = blk.grains[k];
         const double r = grains[src].radius_m;
         const Eigen::Vector3d p(spot.x + turn * blk.local[k].x(), spot.y + turn * blk.local[k].y(), zb + blk.local[k].z());
         if (!sphere_inside_vessel(g, p, r, margin)) {
-          ++out.dropped_at_walls;
+          ++out.counts.dropped_at_walls;
           continue;
         }
         if (seams.conflicts(p, r, pid)) {
-          ++out.dropped_at_seams;
+          ++out.counts.dropped_at_seams;
           continue;
         }
         const auto q = static_cast<std::uint32_t>(out.centres_m.size());

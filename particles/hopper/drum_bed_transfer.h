@@ -18,12 +18,8 @@ struct SourceGrain {
   double radius_m = 0.0;
 };
 
-// The result of the transfer: sphere centres in the hopper frame (z up, orifice plane z = 0, axis z).
-struct DrumBedTransfer {
-  std::vector<Eigen::Vector3d> centres_m;
-  std::vector<double> radii_m;              // the drum grains' radii, unchanged
-  std::vector<std::uint32_t> source_grain;  // index of each placed grain in the input
-  std::vector<std::uint32_t> placement;     // which placed block it belongs to (0, 1, ...)
+// What the transfer did (counts; reported in a hopper run's summary.json).
+struct DrumBedTransferCounts {
   std::size_t cells = 0;                    // non-empty cells the drum bed was cut into
   std::size_t blocks = 0;                   // of those, the full ones used as blocks
   std::size_t placements = 0;               // blocks placed (a block is reused when needed)
@@ -33,6 +29,15 @@ struct DrumBedTransfer {
   std::size_t dropped_above_target = 0;     // grains of the last layer above the target count
   std::size_t target = 0;                   // the count asked for
   double block_edge_m = 0.0;                // block edge in x and z
+};
+
+// The result of the transfer: sphere centres in the hopper frame (z up, orifice plane z = 0, axis z).
+struct DrumBedTransfer {
+  std::vector<Eigen::Vector3d> centres_m;
+  std::vector<double> radii_m;              // the drum grains' radii, unchanged
+  std::vector<std::uint32_t> source_grain;  // index of each placed grain in the input
+  std::vector<std::uint32_t> placement;     // which placed block it belongs to (0, 1, ...)
+  DrumBedTransferCounts counts;
 };
 
 // Moves a drum bed into the vessel `g` (pure, deterministic in `seed`):

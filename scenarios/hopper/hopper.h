@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "particles/hopper/discharge_laws.h"
+#include "particles/hopper/drum_bed_transfer.h"
 #include "particles/hopper/flow.h"
 #include "scenarios/schema/hopper_schema.h"
 
@@ -34,13 +35,11 @@ struct HopperRunResult {
   double bulk_density_kg_m3 = 0.0;     // particles::hopper::FillDensities
   double interior_bulk_density_kg_m3 = 0.0;  // the density Beverloo's law is used with
   double fill_height_m = 0.0;          // highest particle top above the orifice plane after settling
-  // fill = "drum_bed": the counts of particles::hopper::transfer_drum_bed; zeros otherwise.
+  // fill = "drum_bed": the counts of particles::hopper::transfer_drum_bed (target: the lattice fill's
+  // count, capped by max_particles); zeros otherwise.
   struct DrumFill {
     std::size_t source_grains = 0;     // grains in the drum-bed file
-    std::size_t cells = 0, blocks = 0, placements = 0;
-    std::size_t dropped_at_walls = 0, dropped_at_seams = 0, dropped_above_target = 0;
-    std::size_t target = 0;            // the lattice fill's count (capped by max_particles)
-    double block_edge_m = 0.0;
+    particles::hopper::DrumBedTransferCounts transfer;
   } drum_fill;
   particles::hopper::JenikeExpectation jenike;
   // Velocity map: mean |v| on an r-z grid over the flowing samples (NaN where empty).

@@ -40,14 +40,7 @@ particles::ParticleState drum_bed_fill(const HopperScenario& s, const ph::Hopper
   particles::ParticleState ps;
   for (std::size_t i = 0; i < tr.centres_m.size(); ++i) ps.add(tr.centres_m[i], tr.radii_m[i], density_kg_m3);
   f.source_grains = s.drum_bed.grains.size();
-  f.cells = tr.cells;
-  f.blocks = tr.blocks;
-  f.placements = tr.placements;
-  f.dropped_at_walls = tr.dropped_at_walls;
-  f.dropped_at_seams = tr.dropped_at_seams;
-  f.dropped_above_target = tr.dropped_above_target;
-  f.target = tr.target;
-  f.block_edge_m = tr.block_edge_m;
+  f.transfer = tr.counts;
   return ps;
 }
 

@@ -1,5 +1,5 @@
 // The drum bed at the end of a `vgdr run` as a file (`bed_final.csv` in the run's results folder),
-// read back by the hopper's `fill = "drum_bed"` (scenarios/hopper/hopper_drum_fill.h) to pour the powder
+// read back by the hopper's `fill = "drum_bed"` (particles/hopper/drum_bed_transfer.h) to pour the powder
 // discharged from the GDR into a hopper, as Faqih et al. (2006, Sec. 5.5) did.
 //
 // Format (CSV, SI units):

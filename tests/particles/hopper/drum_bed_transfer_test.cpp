@@ -96,12 +96,12 @@ TEST(DrumBedTransfer, TransferKeepsBlocksRigidInsideTheVesselAtTheTargetCount) {
   const HopperGeometry g = small_vessel();
   const DrumBedTransfer t = transfer_drum_bed(bed, g, kBlockEdge, 1, 400);
   EXPECT_EQ(t.centres_m.size(), 400u);
-  EXPECT_GT(t.dropped_above_target, 0u);
-  EXPECT_GT(t.blocks, 5u);
-  EXPECT_LT(t.blocks, t.cells);          // the cells cut by the drum wall or the free surface are left out
-  EXPECT_GT(t.placements, t.blocks);     // blocks are reused
-  EXPECT_GT(t.dropped_at_walls, 0u);     // the cone cuts the lowest blocks
-  EXPECT_DOUBLE_EQ(t.block_edge_m, 4.0 * 3e-3);
+  EXPECT_GT(t.counts.dropped_above_target, 0u);
+  EXPECT_GT(t.counts.blocks, 5u);
+  EXPECT_LT(t.counts.blocks, t.counts.cells);          // the cells cut by the drum wall or the free surface are left out
+  EXPECT_GT(t.counts.placements, t.counts.blocks);     // blocks are reused
+  EXPECT_GT(t.counts.dropped_at_walls, 0u);     // the cone cuts the lowest blocks
+  EXPECT_DOUBLE_EQ(t.counts.block_edge_m, 4.0 * 3e-3);
   expect_valid_transfer(t, bed, g);
   // Deterministic in the seed, different for another seed.
   const DrumBedTransfer again = transfer_drum_bed(bed, g, kBlockEdge, 1, 400);
@@ -118,7 +118,7 @@ TEST(DrumBedTransfer, VesselFullBeforeTheTargetStopsWithWhatFits) {
   const DrumBedTransfer t = transfer_drum_bed(bed, g, kBlockEdge, 1, 100000);
   EXPECT_LT(t.centres_m.size(), 100000u);
   EXPECT_GT(t.centres_m.size(), 400u);
-  EXPECT_EQ(t.dropped_above_target, 0u);
+  EXPECT_EQ(t.counts.dropped_above_target, 0u);
   expect_valid_transfer(t, bed, g);
 }
 
@@ -136,8 +136,8 @@ TEST(DrumBedTransfer, SyntheticCubicBedIsTiledAndFlippedRigidly) {
   const HopperGeometry g(v);
   const DrumBedTransfer t = transfer_drum_bed(src, g, kBlockEdge, 1, 600);
   EXPECT_EQ(t.centres_m.size(), 600u);
-  EXPECT_EQ(t.cells, 9u);   // 3 x 3 cells of 4 x 3 x 4 grains in x-z, the whole y extent
-  EXPECT_EQ(t.blocks, 9u);  // all full
+  EXPECT_EQ(t.counts.cells, 9u);   // 3 x 3 cells of 4 x 3 x 4 grains in x-z, the whole y extent
+  EXPECT_EQ(t.counts.blocks, 9u);  // all full
   expect_valid_transfer(t, src, g);
 }
 
