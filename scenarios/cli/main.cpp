@@ -1,10 +1,11 @@
-// vgdr command line (CLI11). Every subcommand's work lives in scenarios/cli/commands.h; this file only
-// declares the flags and their help texts.
+// vgdr command line (CLI11). Every subcommand's work lives in scenarios/cli/commands.h and the command
+// modules; this file only declares each subcommand's flags and help texts and hands its values over.
 #include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <iostream>
 
@@ -12,6 +13,7 @@
 
 #include "scenarios/studies/bond_sweep.h"
 #include "scenarios/cli/commands.h"
+#include "scenarios/run/gdr_checkpoint.h"
 #include "scenarios/run/run_command.h"
 #include "scenarios/schema/scenario.h"
 #include "scenarios/schema/schema.h"
@@ -67,71 +69,106 @@ void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
                  "NAME=HZ[:WINDOW] or NAME=K/rev[:WINDOW] (K per drum revolution), WINDOW = relative "
                  "half-width, default 0.1; repeatable, e.g. --line 'frame mode=20:0.25' --line vibration=180:0.02");
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  using namespace vgdr::scenarios;
-  CLI::App app{
-      "vgdr - the virtual gravitational displacement rheometer (GDR).\n"
-      "Analyse load-cell recordings of a rotating drum exactly as the GDR method prescribes\n"
-      "(FFT, keep 0.1-5 Hz, inverse FFT, RSD; flow index = mean RSD over 5, 10, 15, 20 rpm)."};
-  app.set_version_flag("--version", std::string(vgdr::kVersion) + " (" + vgdr::kGitDescribe + ")");
-  app.require_subcommand(1);
+// One struct per subcommand holds the values its flags set; add_<command> declares the subcommand
+// and its flags on `app`, <command>_command runs it.
+using namespace vgdr::scenarios;
 
+struct AnalyzeArgs {
   AnalyzeCliOptions an;
   std::string rec_path;
   std::string an_out;
+};
+CLI::App* add_analyze(CLI::App& app, AnalyzeArgs& a) {
   auto* analyze = app.add_subcommand("analyze",
                                      "analyse one load-cell recording (CSV: time_s,load_N|load_kg|load_lbf|"
                                      "load_counts, or one/two columns with --sample-rate)");
-  analyze->add_option("recording", rec_path, "recording file (CSV)")->required()->check(CLI::ExistingFile);
-  analyze->add_option("--out", an_out, "results folder (default: results/analyze-<file name>)");
-  add_analysis_flags(*analyze, an);
+  analyze->add_option("recording", a.rec_path, "recording file (CSV)")->required()->check(CLI::ExistingFile);
+  analyze->add_option("--out", a.an_out, "results folder (default: results/analyze-<file name>)");
+  add_analysis_flags(*analyze, a.an);
   analyze->footer(
       "Writes summary.json (SD, RSD, peaks, avalanche statistics, band, sample rate, record length,\n"
       "warnings), spectrum.csv, filtered.csv, spectrum.png and signal.png. Example:\n"
       "  vgdr analyze lactose_15rpm.csv --bed-mass-kg 2.0 --out results/lactose15");
+  return analyze;
+}
+int analyze_command(AnalyzeArgs& a) {
+  if (a.an_out.empty()) a.an_out = "results/analyze-" + std::filesystem::path(a.rec_path).stem().string();
+  return run_analyze(a.rec_path, a.an, a.an_out);
+}
 
+struct FlowIndexArgs {
   AnalyzeCliOptions fi;
   std::vector<std::string> fi_files;
   std::vector<double> fi_rpm;
   std::string fi_out = "results/flow-index";
+};
+CLI::App* add_flow_index(CLI::App& app, FlowIndexArgs& a) {
   auto* flow = app.add_subcommand("flow-index", "flow index from recordings at 5, 10, 15 and 20 rpm");
-  flow->add_option("recordings", fi_files, "one recording per speed")->required()->check(CLI::ExistingFile);
-  flow->add_option("--rpm", fi_rpm, "speeds of the recordings, in order (default: '# speed_rpm' in each file)")
+  flow->add_option("recordings", a.fi_files, "one recording per speed")->required()->check(CLI::ExistingFile);
+  flow->add_option("--rpm", a.fi_rpm, "speeds of the recordings, in order (default: '# speed_rpm' in each file)")
       ->delimiter(',');
-  flow->add_option("--out", fi_out, "results folder")->capture_default_str();
-  add_analysis_flags(*flow, fi);
+  flow->add_option("--out", a.fi_out, "results folder")->capture_default_str();
+  add_analysis_flags(*flow, a.fi);
+  return flow;
+}
+int flow_index_command(const FlowIndexArgs& a) {
+  std::vector<std::filesystem::path> files(a.fi_files.begin(), a.fi_files.end());
+  return run_flow_index(files, a.fi_rpm, a.fi, a.fi_out);
+}
 
+struct DemoArgs {
   std::string demo_out;
   double demo_rpm = 15.0, demo_duration = 100.0;
   std::uint64_t demo_seed = 1;
+};
+CLI::App* add_demo_recording(CLI::App& app, DemoArgs& a) {
   auto* demo = app.add_subcommand("demo-recording",
                                   "write a demonstration recording with known content (avalanche sawtooth, "
                                   "20 Hz mode, drum wobble, 180 Hz vibration, noise)");
-  demo->add_option("out", demo_out, "CSV file to write")->required();
-  demo->add_option("--rpm", demo_rpm, "drum speed")->check(positive_number)->capture_default_str();
-  demo->add_option("--duration-s", demo_duration, "record length")->check(positive_number)->capture_default_str();
-  demo->add_option("--seed", demo_seed, "random seed")->capture_default_str();
+  demo->add_option("out", a.demo_out, "CSV file to write")->required();
+  demo->add_option("--rpm", a.demo_rpm, "drum speed")->check(positive_number)->capture_default_str();
+  demo->add_option("--duration-s", a.demo_duration, "record length")->check(positive_number)->capture_default_str();
+  demo->add_option("--seed", a.demo_seed, "random seed")->capture_default_str();
+  return demo;
+}
 
-  std::string check_file;
+CLI::App* add_check(CLI::App& app, std::string& check_file) {
   auto* check = app.add_subcommand("check", "validate a scenario file (GDR run or [hopper]) without running it");
   check->add_option("scenario", check_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  return check;
+}
+int check_command(const std::string& check_file) {
+  if (const toml::value root = parse_toml_file(check_file); root.is_table() && root.contains("hopper")) {
+    const HopperScenario hs = load_hopper_scenario(check_file);
+    std::printf("%s: ok (hopper, %s, %g deg wall, D/d = %g, %s)\n", check_file.c_str(), hs.hopper.vessel.c_str(),
+                hs.hopper.wall_angle_deg, hs.hopper.orifice_over_d, hs.material.name.c_str());
+    return 0;
+  }
+  const Scenario sc = read_scenario(check_file);
+  std::printf("%s: ok (%s, %g rpm, %g s record)\n", check_file.c_str(), sc.run.kind.c_str(), sc.run.speed_rpm,
+              sc.run.record_duration_s);
+  return 0;
+}
 
+struct RunArgs {
   std::string run_file, run_out;
   RunOptions run_opts;
-  auto* run = app.add_subcommand("run", "run a scenario (default: the built-in default virtual GDR experiment)");
   std::string resume_dir;
+  ScenarioOverrides run_over;
+};
+CLI::App* add_run(CLI::App& app, RunArgs& a) {
+  auto* run = app.add_subcommand("run", "run a scenario (default: the built-in default virtual GDR experiment)");
   auto* resume_opt = run->add_option(
-      "--resume", resume_dir,
+      "--resume", a.resume_dir,
       "continue the interrupted run whose results folder is DIR, from DIR.checkpoint/ (bit-identical), with the "
       "scenario and options it was started with: refused if the scenario's settings changed since, and together "
       "with a scenario file, --out, --rpm, --seed, --material, --kind or --set");
-  run->add_option("scenario", run_file, "scenario file (TOML; default: scenarios/default.toml); see docs/scenario-reference.md")
+  run->add_option("scenario", a.run_file, "scenario file (TOML; default: scenarios/default.toml); see docs/scenario-reference.md")
       ->check(CLI::ExistingFile)->excludes(resume_opt);
-  run->add_option("--out", run_out, "results folder (default: results/<scenario name>)")->excludes(resume_opt);
-  run->add_flag("--quiet", run_opts.quiet, "no progress line on stderr");
-  ScenarioOverrides run_over;
+  run->add_option("--out", a.run_out, "results folder (default: results/<scenario name>)")->excludes(resume_opt);
+  run->add_flag("--quiet", a.run_opts.quiet, "no progress line on stderr");
+  ScenarioOverrides& run_over = a.run_over;
   run->add_option("--rpm", run_over.speed_rpm, "override run.speed_rpm")->excludes(resume_opt);
   run->add_option("--seed", run_over.seed, "override run.seed")->excludes(resume_opt);
   run->add_option("--material", run_over.material, "override [material] with a preset from scenarios/materials/")
@@ -141,23 +178,78 @@ int main(int argc, char** argv) {
                   "override any scenario key: --set section.key=value (repeatable; value in TOML syntax, e.g. "
                   "--set rig.load_cell.stiffness_N_m=2.5e5; keys in docs/scenario-reference.md)")
       ->take_all()->expected(1)->allow_extra_args(false)->excludes(resume_opt);
-  run->add_option("--stop-at-s", run_opts.stop_at_s, "write a checkpoint at this simulated time and stop (exit 3)")
+  run->add_option("--stop-at-s", a.run_opts.stop_at_s, "write a checkpoint at this simulated time and stop (exit 3)")
       ->check(positive_number);
+  return run;
+}
+// --resume DIR: the scenario file and overrides the run was started with, from its checkpoint.
+void take_resumed_run(RunArgs& a) {
+  if (!recover_checkpoint(a.resume_dir)) {
+    throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(a.resume_dir).string());
+  }
+  const nlohmann::json id = read_gdr_checkpoint(checkpoint_folder(a.resume_dir) / "run.json").scenario;
+  a.run_file = id.at("file").get<std::string>();
+  if (id.contains("rpm")) a.run_over.speed_rpm = id["rpm"].get<double>();
+  if (id.contains("seed")) a.run_over.seed = id["seed"].get<std::int64_t>();
+  if (id.contains("material")) a.run_over.material = id["material"].get<std::string>();
+  if (id.contains("kind")) a.run_over.kind = id["kind"].get<std::string>();
+  if (id.contains("set")) a.run_over.set = id["set"].get<std::vector<std::string>>();
+  a.run_out = a.resume_dir;
+  a.run_opts.resume = true;
+}
+int run_command(RunArgs& a) {
+  if (!a.resume_dir.empty()) take_resumed_run(a);
+  if (a.run_file.empty()) a.run_file = default_scenario_file().string();
+  a.run_file = std::filesystem::absolute(a.run_file).lexically_normal().string();
+  Scenario sc = read_scenario_with_overrides(a.run_file, a.run_over);
+  const std::string values = scenario_values_text(sc);
+  if (a.run_opts.resume) check_resumed_scenario(a.resume_dir, a.run_file, values);
+  // What the checkpoint stores to resume the run with the same scenario and overrides.
+  const ScenarioOverrides& run_over = a.run_over;
+  auto& id = a.run_opts.checkpoint_identity;
+  id["file"] = std::filesystem::absolute(a.run_file).string();
+  if (run_over.speed_rpm) id["rpm"] = *run_over.speed_rpm;
+  if (run_over.seed) id["seed"] = *run_over.seed;
+  if (run_over.material) id["material"] = *run_over.material;
+  if (run_over.kind) id["kind"] = *run_over.kind;
+  if (!run_over.set.empty()) id["set"] = run_over.set;
+  id["scenario_values"] = values;
+  if (a.run_out.empty()) {
+    a.run_out = "results/" + std::filesystem::path(a.run_file).stem().string();
+  }
+  return run_scenario(sc, a.run_out, a.run_opts);
+}
 
+struct HopperArgs {
   std::string hop_file, hop_out;
   bool hop_quiet = false;
+};
+CLI::App* add_hopper(CLI::App& app, HopperArgs& a) {
+  auto& [hop_file, hop_out, hop_quiet] = a;
   auto* hopper = app.add_subcommand("hopper", "discharge one conical hopper (DEM) and classify the flow "
                                               "(mass, funnel, intermittent, no flow)");
   hopper->add_option("scenario", hop_file, "hopper scenario file (TOML, see scenarios/hopper_flow.toml)")
       ->required()->check(CLI::ExistingFile);
   hopper->add_option("--out", hop_out, "results folder (default: results/hopper-<scenario name>)");
   hopper->add_flag("--quiet", hop_quiet, "no progress line");
+  return hopper;
+}
+int hopper_command(HopperArgs& a) {
+  auto& [hop_file, hop_out, hop_quiet] = a;
+  if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
+  return run_hopper(hop_file, hop_out, hop_quiet);
+}
 
+struct HopperMatrixArgs {
   std::vector<std::string> hm_materials{"fast_flo_lactose", "avicel_ph102", "avicel_ph101", "regular_lactose"};
   std::vector<double> hm_angles{35, 45, 55, 65, 75}, hm_orifices{0.5, 0.75, 1.0};
   std::string hm_base = (std::filesystem::path(VGDR_SOURCE_DIR) / "scenarios" / "hopper_flow.toml").string();
   std::string hm_out = "results/hopper-matrix";
   bool hm_quiet = false;
+  int hm_seeds = 1;
+};
+CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds] = a;
   auto* hmatrix = app.add_subcommand("hopper-matrix", "the paper's Table 4 grid: materials x cone angles x orifices");
   hmatrix->add_option("--materials", hm_materials, "material presets")->delimiter(',')->capture_default_str();
   hmatrix->add_option("--angles", hm_angles, "cone wall angles from the horizontal [deg]")->delimiter(',')
@@ -167,7 +259,6 @@ int main(int argc, char** argv) {
   hmatrix->add_option("--scenario", hm_base, "base hopper scenario")->check(CLI::ExistingFile)->capture_default_str();
   hmatrix->add_option("--out", hm_out, "results folder")->capture_default_str();
   hmatrix->add_flag("--quiet", hm_quiet, "no progress lines");
-  int hm_seeds = 1;
   hmatrix
       ->add_option("--seeds", hm_seeds,
                    "seeds per cell (hopper.seed of the base scenario, +1, ...): regime counts, majority regime and "
@@ -191,18 +282,28 @@ int main(int argc, char** argv) {
           },
           "INT in [1, 100]"))
       ->capture_default_str();
+  return hmatrix;
+}
+int hopper_matrix_command(HopperMatrixArgs& a) {
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds] = a;
+  return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds);
+}
 
+struct FilterStudyArgs {
   std::string fs_file, fs_out;
   FilterStudyCliOptions fs_opts;
+};
+CLI::App* add_filter_study(CLI::App& app, FilterStudyArgs& a) {
+  FilterStudyCliOptions& fs_opts = a.fs_opts;
   auto* fstudy = app.add_subcommand("filter-study",
                                     "is 0.1-5 Hz the right band? runs the scenario (materials x speeds + empty drum and "
                                     "glass-bead controls) and scores a grid of bands against the ground truth");
-  fstudy->add_option("scenario", fs_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  fstudy->add_option("scenario", a.fs_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
   fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
   fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
   fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
   fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)")->check(non_negative_number);
-  fstudy->add_option("--out", fs_out, "results folder (default: results/filter-study-<scenario name>)");
+  fstudy->add_option("--out", a.fs_out, "results folder (default: results/filter-study-<scenario name>)");
   fstudy->add_flag("--quiet", fs_opts.quiet, "no progress lines");
   fstudy->add_option("--set", fs_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
@@ -215,12 +316,22 @@ int main(int argc, char** argv) {
   fstudy->add_option("--rpm-variants", fs_opts.variant_speeds_rpm,
                      "robustness variants: the baseline rig at each of these speeds alone")
       ->delimiter(',');
+  return fstudy;
+}
+int filter_study_command(FilterStudyArgs& a) {
+  if (a.fs_out.empty()) a.fs_out = "results/filter-study-" + std::filesystem::path(a.fs_file).stem().string();
+  return run_filter_study_command(a.fs_file, a.fs_opts, a.fs_out, std::filesystem::read_symlink("/proc/self/exe"));
+}
 
+struct SweepArgs {
   std::string sweep_file, sweep_out;
   SweepOptions sweep_opts;
+};
+CLI::App* add_sweep(CLI::App& app, SweepArgs& a) {
+  SweepOptions& sweep_opts = a.sweep_opts;
   auto* sweep = app.add_subcommand("sweep", "run a scenario at several speeds (seeds, materials): RSD per speed, "
                                             "flow index with its uncertainty, SD-vs-rpm plot");
-  sweep->add_option("scenario", sweep_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  sweep->add_option("scenario", a.sweep_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
   sweep->add_option("--rpm", sweep_opts.speeds_rpm, "drum speeds")->delimiter(',')->capture_default_str();
   sweep->add_option("--seeds", sweep_opts.seeds, "seeds per speed (scenario seed, +1, ...)")
       ->check(positive_number)->capture_default_str();
@@ -230,7 +341,7 @@ int main(int argc, char** argv) {
       ->check(non_negative_number)->capture_default_str();
   sweep->add_option("--set", sweep_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
-  sweep->add_option("--out", sweep_out, "results folder (default: results/sweep-<scenario name>)");
+  sweep->add_option("--out", a.sweep_out, "results folder (default: results/sweep-<scenario name>)");
   sweep->add_flag("--quiet", sweep_opts.quiet, "no progress lines");
   sweep->add_flag("--resume", sweep_opts.resume,
                   "continue the interrupted sweep of the same command: finished runs are kept, runs with a "
@@ -239,12 +350,22 @@ int main(int argc, char** argv) {
                     "stop every unfinished run at this simulated time with a checkpoint (exit 3; continue with "
                     "--resume)")
       ->check(positive_number);
+  return sweep;
+}
+int sweep_command(SweepArgs& a) {
+  if (a.sweep_out.empty()) a.sweep_out = "results/sweep-" + std::filesystem::path(a.sweep_file).stem().string();
+  return run_sweep(a.sweep_file, a.sweep_opts, a.sweep_out, std::filesystem::read_symlink("/proc/self/exe"));
+}
 
+struct BondSweepArgs {
   std::string bond_file, bond_out;
   BondSweepOptions bond_opts;
+};
+CLI::App* add_bond_sweep(CLI::App& app, BondSweepArgs& a) {
+  BondSweepOptions& bond_opts = a.bond_opts;
   auto* bond = app.add_subcommand("bond-sweep", "run a scenario at several Bond numbers K: avalanche regime, RSD, SD of "
                                                 "the moment of inertia vs K with its straight-line R^2 (paper Fig. 10)");
-  bond->add_option("scenario", bond_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  bond->add_option("scenario", a.bond_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
   bond->add_option("--bond-numbers", bond_opts.bond_numbers,
                    "values of material.bond_number (vgdr's K at 3 mm grains, = paper K x 2/15; the default is "
                    "the K sweep of docs/validation.md)")
@@ -253,95 +374,68 @@ int main(int argc, char** argv) {
       ->check(non_negative_number)->capture_default_str();
   bond->add_option("--set", bond_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
-  bond->add_option("--out", bond_out, "results folder (default: results/bond-sweep-<scenario name>)");
+  bond->add_option("--out", a.bond_out, "results folder (default: results/bond-sweep-<scenario name>)");
   bond->add_flag("--quiet", bond_opts.quiet, "no progress lines");
+  return bond;
+}
+int bond_sweep_command(BondSweepArgs& a) {
+  if (a.bond_out.empty()) a.bond_out = "results/bond-sweep-" + std::filesystem::path(a.bond_file).stem().string();
+  return run_bond_sweep(a.bond_file, a.bond_opts, a.bond_out, std::filesystem::read_symlink("/proc/self/exe"));
+}
 
-  std::string ref_out;
+CLI::App* add_scenario_reference(CLI::App& app, std::string& ref_out) {
   auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
   ref->add_option("--out", ref_out, "write to this file instead of stdout");
+  return ref;
+}
+int scenario_reference_command(const std::string& ref_out) {
+  const std::string md = scenario_reference_markdown();
+  if (ref_out.empty()) {
+    std::fwrite(md.data(), 1, md.size(), stdout);
+  } else {
+    write_file_atomically(ref_out, md);
+  }
+  return 0;
+}
+}  // namespace
 
+int main(int argc, char** argv) {
+  CLI::App app{
+      "vgdr - the virtual gravitational displacement rheometer (GDR).\n"
+      "Analyse load-cell recordings of a rotating drum exactly as the GDR method prescribes\n"
+      "(FFT, keep 0.1-5 Hz, inverse FFT, RSD; flow index = mean RSD over 5, 10, 15, 20 rpm)."};
+  app.set_version_flag("--version", std::string(vgdr::kVersion) + " (" + vgdr::kGitDescribe + ")");
+  app.require_subcommand(1);
+  // The subcommands in the order `vgdr --help` lists them, each with what runs it.
+  AnalyzeArgs analyze;
+  FlowIndexArgs flow;
+  DemoArgs demo;
+  std::string check_file;
+  RunArgs run;
+  HopperArgs hopper;
+  HopperMatrixArgs hmatrix;
+  FilterStudyArgs fstudy;
+  SweepArgs sweep;
+  BondSweepArgs bond;
+  std::string ref_out;
+  const std::vector<std::pair<CLI::App*, std::function<int()>>> commands = {
+      {add_analyze(app, analyze), [&] { return analyze_command(analyze); }},
+      {add_flow_index(app, flow), [&] { return flow_index_command(flow); }},
+      {add_demo_recording(app, demo),
+       [&] { return run_demo_recording(demo.demo_out, demo.demo_rpm, demo.demo_duration, demo.demo_seed); }},
+      {add_check(app, check_file), [&] { return check_command(check_file); }},
+      {add_run(app, run), [&] { return run_command(run); }},
+      {add_hopper(app, hopper), [&] { return hopper_command(hopper); }},
+      {add_hopper_matrix(app, hmatrix), [&] { return hopper_matrix_command(hmatrix); }},
+      {add_filter_study(app, fstudy), [&] { return filter_study_command(fstudy); }},
+      {add_sweep(app, sweep), [&] { return sweep_command(sweep); }},
+      {add_bond_sweep(app, bond), [&] { return bond_sweep_command(bond); }},
+      {add_scenario_reference(app, ref_out), [&] { return scenario_reference_command(ref_out); }},
+  };
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*analyze) {
-      if (an_out.empty()) an_out = "results/analyze-" + std::filesystem::path(rec_path).stem().string();
-      return run_analyze(rec_path, an, an_out);
-    }
-    if (*flow) {
-      std::vector<std::filesystem::path> files(fi_files.begin(), fi_files.end());
-      return run_flow_index(files, fi_rpm, fi, fi_out);
-    }
-    if (*demo) return run_demo_recording(demo_out, demo_rpm, demo_duration, demo_seed);
-    if (*check) {
-      if (const toml::value root = parse_toml_file(check_file); root.is_table() && root.contains("hopper")) {
-        const HopperScenario hs = load_hopper_scenario(check_file);
-        std::printf("%s: ok (hopper, %s, %g deg wall, D/d = %g, %s)\n", check_file.c_str(), hs.hopper.vessel.c_str(),
-                    hs.hopper.wall_angle_deg, hs.hopper.orifice_over_d, hs.material.name.c_str());
-        return 0;
-      }
-      const Scenario sc = read_scenario(check_file);
-      std::printf("%s: ok (%s, %g rpm, %g s record)\n", check_file.c_str(), sc.run.kind.c_str(), sc.run.speed_rpm,
-                  sc.run.record_duration_s);
-      return 0;
-    }
-    if (*run) {
-      if (!resume_dir.empty()) {
-        if (!recover_checkpoint(resume_dir)) {
-          throw std::runtime_error("--resume: no checkpoint in " + checkpoint_folder(resume_dir).string());
-        }
-        std::ifstream in(checkpoint_folder(resume_dir) / "run.json");
-        const auto id = nlohmann::json::parse(in)["scenario"];
-        run_file = id["file"].get<std::string>();
-        if (id.contains("rpm")) run_over.speed_rpm = id["rpm"].get<double>();
-        if (id.contains("seed")) run_over.seed = id["seed"].get<std::int64_t>();
-        if (id.contains("material")) run_over.material = id["material"].get<std::string>();
-        if (id.contains("kind")) run_over.kind = id["kind"].get<std::string>();
-        if (id.contains("set")) run_over.set = id["set"].get<std::vector<std::string>>();
-        run_out = resume_dir;
-        run_opts.resume = true;
-      }
-      if (run_file.empty()) run_file = default_scenario_file().string();
-      run_file = std::filesystem::absolute(run_file).lexically_normal().string();
-      Scenario sc = read_scenario_with_overrides(run_file, run_over);
-      const std::string values = scenario_values_text(sc);
-      if (run_opts.resume) check_resumed_scenario(resume_dir, run_file, values);
-      auto& id = run_opts.checkpoint_identity;
-      id["file"] = std::filesystem::absolute(run_file).string();
-      if (run_over.speed_rpm) id["rpm"] = *run_over.speed_rpm;
-      if (run_over.seed) id["seed"] = *run_over.seed;
-      if (run_over.material) id["material"] = *run_over.material;
-      if (run_over.kind) id["kind"] = *run_over.kind;
-      if (!run_over.set.empty()) id["set"] = run_over.set;
-      id["scenario_values"] = values;
-      if (run_out.empty()) {
-        run_out = "results/" + std::filesystem::path(run_file).stem().string();
-      }
-      return run_scenario(sc, run_out, run_opts);
-    }
-    if (*hopper) {
-      if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
-      return run_hopper(hop_file, hop_out, hop_quiet);
-    }
-    if (*hmatrix) return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds);
-    if (*fstudy) {
-      if (fs_out.empty()) fs_out = "results/filter-study-" + std::filesystem::path(fs_file).stem().string();
-      return run_filter_study_command(fs_file, fs_opts, fs_out, std::filesystem::read_symlink("/proc/self/exe"));
-    }
-    if (*bond) {
-      if (bond_out.empty()) bond_out = "results/bond-sweep-" + std::filesystem::path(bond_file).stem().string();
-      return run_bond_sweep(bond_file, bond_opts, bond_out, std::filesystem::read_symlink("/proc/self/exe"));
-    }
-    if (*sweep) {
-      if (sweep_out.empty()) sweep_out = "results/sweep-" + std::filesystem::path(sweep_file).stem().string();
-      return run_sweep(sweep_file, sweep_opts, sweep_out, std::filesystem::read_symlink("/proc/self/exe"));
-    }
-    if (*ref) {
-      const std::string md = scenario_reference_markdown();
-      if (ref_out.empty()) {
-        std::fwrite(md.data(), 1, md.size(), stdout);
-      } else {
-        write_file_atomically(ref_out, md);
-      }
-      return 0;
+    for (const auto& [subcommand, run_it] : commands) {
+      if (*subcommand) return run_it();
     }
   } catch (const std::exception& e) {
     std::cerr << "vgdr: error: " << e.what() << '\n';
