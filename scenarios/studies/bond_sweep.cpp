@@ -12,6 +12,7 @@
 #include "scenarios/report/analysis_report.h"
 #include "scenarios/report/plot.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/schema/schema.h"
 #include "scenarios/studies/sweep.h"
 
 namespace vgdr::scenarios {
@@ -47,20 +48,12 @@ std::string k_tag(double K) {
   return b;
 }
 
-std::string number_text(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-}  // namespace
-
-int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, const fs::path& out_dir,
-                   const fs::path& exe) {
+// The child runs' overrides, one per K, each checked by reading its scenario before any run starts.
+std::vector<ScenarioOverrides> checked_overrides(const fs::path& scenario_file, const BondSweepOptions& o) {
   if (o.bond_numbers.size() < 2) throw std::invalid_argument("--bond-numbers: give at least two values");
   for (double K : o.bond_numbers) {
     if (!(K >= 0.0) || K > 1000.0)
-      throw std::invalid_argument("--bond-numbers: " + number_text(K) + " is outside [0, 1000]");
+      throw std::invalid_argument("--bond-numbers: " + format_number(K) + " is outside [0, 1000]");
   }
   // Two runs sharing one folder would overwrite each other's results.
   refuse_colliding_values("--bond-numbers", o.bond_numbers, k_tag);
@@ -69,55 +62,44 @@ int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, con
                                 " is negative; give 0 (cores / 2) or the number of parallel runs");
   }
   std::vector<ScenarioOverrides> overrides;
-  for (double K : o.bond_numbers) {  // validate every run's scenario before any run starts
+  for (double K : o.bond_numbers) {
     ScenarioOverrides ov;
     ov.set = o.set;
-    ov.set.push_back("material.bond_number=" + number_text(K));
+    ov.set.push_back("material.bond_number=" + format_number(K));
     (void)read_scenario_with_overrides(scenario_file, ov);
     overrides.push_back(std::move(ov));
   }
-  ResultsDir out(out_dir);
-  std::vector<fs::path> dirs;
-  std::vector<std::vector<std::string>> args;
-  std::vector<fs::path> logs;
-  for (std::size_t i = 0; i < o.bond_numbers.size(); ++i) {
-    dirs.push_back(out.path(k_tag(o.bond_numbers[i])));
-    args.push_back(child_run_args(scenario_file, dirs.back(), overrides[i]));
-    logs.push_back(dirs.back().string() + ".log");
-  }
-  const int failures = run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet);
-  if (failures > 0) throw std::runtime_error(std::to_string(failures) + " bond-sweep runs failed (see the logs in " +
-                                             out.staging_dir().string() + ")");
+  return overrides;
+}
 
-  std::vector<Row> rows;
-  for (std::size_t i = 0; i < dirs.size(); ++i) {
-    std::ifstream in(dirs[i] / "summary.json");
-    const json s = json::parse(in);
-    const json& t = s.at("truth");
-    Row r;
-    r.K = o.bond_numbers[i];
-    r.K_used = s.at("material").at("bond_number_used").get<double>();
-    r.rsd_percent = s.at("rsd_percent").get<double>();
-    r.avalanches = t.at("avalanches").get<double>();
-    r.mean_drop_deg = t.at("avalanche_mean_drop_deg").get<double>();
-    r.avalanche_rate_hz = t.at("avalanche_rate_hz").get<double>();
-    r.com_angle_mean_deg = t.at("com_angle_mean_deg").get<double>();
-    r.com_angle_sd_deg = t.at("com_angle_sd_deg").get<double>();
-    r.inertia_sd_kg_m2 = t.at("moment_of_inertia_sd_kg_m2").get<double>();
-    r.inertia_rsd_percent = t.at("moment_of_inertia_rsd_percent").get<double>();
-    r.dilation_percent = s.at("bed").at("dilation_percent").get<double>();
-    r.regime = bond_regime(static_cast<std::size_t>(r.avalanches), r.mean_drop_deg);
-    rows.push_back(r);
-  }
-  std::vector<double> Ks, sdI, rsd;
-  for (const Row& r : rows) {
-    Ks.push_back(r.K);
-    sdI.push_back(r.inertia_sd_kg_m2);
-    rsd.push_back(r.rsd_percent);
-  }
-  const dsp::LinearFit fit_inertia = dsp::linear_fit(Ks, sdI);
-  const dsp::LinearFit fit_rsd = dsp::linear_fit(Ks, rsd);
+// The row of the run at Bond number K from its summary.json.
+Row read_row(const fs::path& run_dir, double K) {
+  std::ifstream in(run_dir / "summary.json");
+  const json s = json::parse(in);
+  const json& t = s.at("truth");
+  Row r;
+  r.K = K;
+  r.K_used = s.at("material").at("bond_number_used").get<double>();
+  r.rsd_percent = s.at("rsd_percent").get<double>();
+  r.avalanches = t.at("avalanches").get<double>();
+  r.mean_drop_deg = t.at("avalanche_mean_drop_deg").get<double>();
+  r.avalanche_rate_hz = t.at("avalanche_rate_hz").get<double>();
+  r.com_angle_mean_deg = t.at("com_angle_mean_deg").get<double>();
+  r.com_angle_sd_deg = t.at("com_angle_sd_deg").get<double>();
+  r.inertia_sd_kg_m2 = t.at("moment_of_inertia_sd_kg_m2").get<double>();
+  r.inertia_rsd_percent = t.at("moment_of_inertia_rsd_percent").get<double>();
+  r.dilation_percent = s.at("bed").at("dilation_percent").get<double>();
+  r.regime = bond_regime(static_cast<std::size_t>(r.avalanches), r.mean_drop_deg);
+  return r;
+}
 
+json fit_json(const dsp::LinearFit& fit, const std::string& unit) {
+  return {{"slope_" + unit, fit.slope}, {"intercept_" + unit, fit.intercept}, {"r_squared", fit.r_squared}};
+}
+
+// bond_sweep.json: the runs, the regime rule and both straight-line fits.
+json bond_sweep_json(const fs::path& scenario_file, const std::vector<Row>& rows, const dsp::LinearFit& fit_inertia,
+                     const dsp::LinearFit& fit_rsd) {
   json result;
   result["scenario"] = scenario_file.string();
   result["avalanche_definition"] = "drop of the bed's centre-of-mass angle about the drum axis by >= 1 deg";
@@ -132,12 +114,12 @@ int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, con
                               {"moment_of_inertia_rsd_percent", r.inertia_rsd_percent},
                               {"dilation_percent", r.dilation_percent}, {"regime", r.regime}});
   }
-  result["fit_inertia_sd_vs_K"] = {{"slope_kg_m2", fit_inertia.slope}, {"intercept_kg_m2", fit_inertia.intercept},
-                                   {"r_squared", fit_inertia.r_squared}};
-  result["fit_rsd_vs_K"] = {{"slope_percent", fit_rsd.slope}, {"intercept_percent", fit_rsd.intercept},
-                            {"r_squared", fit_rsd.r_squared}};
-  write_file_atomically(out.path("bond_sweep.json"), result.dump(2) + "\n");
+  result["fit_inertia_sd_vs_K"] = fit_json(fit_inertia, "kg_m2");
+  result["fit_rsd_vs_K"] = fit_json(fit_rsd, "percent");
+  return result;
+}
 
+void write_bond_sweep_csv(const fs::path& file, const std::vector<Row>& rows) {
   std::vector<std::vector<double>> cols(11);
   for (const Row& r : rows) {
     const double v[] = {r.K, r.K_used, r.rsd_percent, r.avalanches, r.mean_drop_deg, r.avalanche_rate_hz,
@@ -145,12 +127,17 @@ int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, con
                         r.dilation_percent};
     for (std::size_t c = 0; c < cols.size(); ++c) cols[c].push_back(v[c]);
   }
-  write_csv(out.path("bond_sweep.csv"),
+  write_csv(file,
             {"bond_number", "bond_number_used", "rsd_percent", "avalanches", "avalanche_mean_drop_deg",
              "avalanche_rate_hz", "com_angle_mean_deg", "com_angle_sd_deg", "moment_of_inertia_sd_kg_m2",
              "moment_of_inertia_rsd_percent", "dilation_percent"},
             cols);
+}
 
+// bond_sweep.md (also printed): the rule, one table row per run, the two fits.
+std::string bond_sweep_markdown(const fs::path& scenario_file, const std::vector<Row>& rows,
+                                const dsp::LinearFit& fit_inertia, const dsp::LinearFit& fit_rsd) {
+  const BondRegimeRule rule;
   std::ostringstream md;
   md << "# Bond-number sweep: " << scenario_file.filename().string() << "\n\n"
      << "Avalanche = a drop of the bed's centre-of-mass angle about the drum axis by at least 1 deg (ground truth). "
@@ -170,37 +157,78 @@ int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, con
                 "RSD vs K: slope %.4g %% per unit K, R^2 = %.3f.\n",
                 fit_inertia.slope, fit_inertia.intercept, fit_inertia.r_squared, fit_rsd.slope, fit_rsd.r_squared);
   md << line;
-  write_file_atomically(out.path("bond_sweep.md"), md.str());
+  return md.str();
+}
+
+// <stem>.png: the runs' y against K with the least-squares line; returns the plot's warning (or "").
+std::string plot_vs_k(const fs::path& folder, const std::string& stem, const std::string& title,
+                      const std::string& y_label, const std::vector<double>& Ks, const std::vector<double>& y,
+                      const dsp::LinearFit& fit) {
+  PlotSpec spec;
+  spec.title = title;
+  spec.x_label = "Bond number K";
+  spec.y_label = y_label;
+  PlotSeries pts;
+  pts.title = "runs";
+  pts.x = Ks;
+  pts.y = y;
+  pts.style = "linespoints";
+  pts.color = "#1f4e9c";
+  PlotSeries line_fit;
+  char t[96];
+  std::snprintf(t, sizeof t, "least-squares line, R^2 = %.3f", fit.r_squared);
+  line_fit.title = t;
+  line_fit.x = {Ks.front(), Ks.back()};
+  line_fit.y = {fit.slope * Ks.front() + fit.intercept, fit.slope * Ks.back() + fit.intercept};
+  line_fit.color = "#d62728";
+  spec.series = {pts, line_fit};
+  return write_plot(folder, stem, spec);
+}
+
+}  // namespace
+
+int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, const fs::path& out_dir,
+                   const fs::path& exe) {
+  const std::vector<ScenarioOverrides> overrides = checked_overrides(scenario_file, o);
+  ResultsDir out(out_dir);
+  std::vector<fs::path> dirs;
+  std::vector<std::vector<std::string>> args;
+  std::vector<fs::path> logs;
+  for (std::size_t i = 0; i < o.bond_numbers.size(); ++i) {
+    dirs.push_back(out.path(k_tag(o.bond_numbers[i])));
+    args.push_back(child_run_args(scenario_file, dirs.back(), overrides[i]));
+    logs.push_back(dirs.back().string() + ".log");
+  }
+  const int failures = run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet);
+  if (failures > 0) throw std::runtime_error(std::to_string(failures) + " bond-sweep runs failed (see the logs in " +
+                                             out.staging_dir().string() + ")");
+
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < dirs.size(); ++i) rows.push_back(read_row(dirs[i], o.bond_numbers[i]));
+  std::vector<double> Ks, sdI, rsd;
+  for (const Row& r : rows) {
+    Ks.push_back(r.K);
+    sdI.push_back(r.inertia_sd_kg_m2);
+    rsd.push_back(r.rsd_percent);
+  }
+  const dsp::LinearFit fit_inertia = dsp::linear_fit(Ks, sdI);
+  const dsp::LinearFit fit_rsd = dsp::linear_fit(Ks, rsd);
+  write_file_atomically(out.path("bond_sweep.json"), bond_sweep_json(scenario_file, rows, fit_inertia, fit_rsd).dump(2) + "\n");
+  write_bond_sweep_csv(out.path("bond_sweep.csv"), rows);
+  const std::string md = bond_sweep_markdown(scenario_file, rows, fit_inertia, fit_rsd);
+  write_file_atomically(out.path("bond_sweep.md"), md);
 
   std::vector<std::string> warnings;
-  auto plot_vs_k = [&](const std::string& stem, const std::string& title, const std::string& y_label,
-                       const std::vector<double>& y, const dsp::LinearFit& fit) {
-    PlotSpec spec;
-    spec.title = title;
-    spec.x_label = "Bond number K";
-    spec.y_label = y_label;
-    PlotSeries pts;
-    pts.title = "runs";
-    pts.x = Ks;
-    pts.y = y;
-    pts.style = "linespoints";
-    pts.color = "#1f4e9c";
-    PlotSeries line_fit;
-    char t[96];
-    std::snprintf(t, sizeof t, "least-squares line, R^2 = %.3f", fit.r_squared);
-    line_fit.title = t;
-    line_fit.x = {Ks.front(), Ks.back()};
-    line_fit.y = {fit.slope * Ks.front() + fit.intercept, fit.slope * Ks.back() + fit.intercept};
-    line_fit.color = "#d62728";
-    spec.series = {pts, line_fit};
-    if (auto w = write_plot(out.staging_dir(), stem, spec); !w.empty()) warnings.push_back(w);
-  };
-  plot_vs_k("sd_inertia_vs_K", "SD of the moment of inertia of the particle assembly vs K (paper Fig. 10)",
-            "SD of moment of inertia about the drum axis [kg m^2]", sdI, fit_inertia);
-  plot_vs_k("rsd_vs_K", "Filtered load-cell RSD vs K", "RSD [%]", rsd, fit_rsd);
+  for (const std::string& w :
+       {plot_vs_k(out.staging_dir(), "sd_inertia_vs_K",
+                  "SD of the moment of inertia of the particle assembly vs K (paper Fig. 10)",
+                  "SD of moment of inertia about the drum axis [kg m^2]", Ks, sdI, fit_inertia),
+        plot_vs_k(out.staging_dir(), "rsd_vs_K", "Filtered load-cell RSD vs K", "RSD [%]", Ks, rsd, fit_rsd)}) {
+    if (!w.empty()) warnings.push_back(w);
+  }
   out.commit();
   for (const auto& w : warnings) std::fprintf(stderr, "vgdr: warning: %s\n", w.c_str());
-  std::fputs(md.str().c_str(), stdout);
+  std::fputs(md.c_str(), stdout);
   std::printf("results in %s\n", out.final_dir().string().c_str());
   return 0;
 }

@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -14,7 +13,6 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "dsp/statistics.h"
 #include "rig/params.h"
@@ -25,60 +23,6 @@
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-void apply_overrides(Scenario& s, const ScenarioOverrides& o) {
-  if (o.speed_rpm) {
-    if (!(*o.speed_rpm > 0.0 && *o.speed_rpm <= 60.0)) {
-      throw std::invalid_argument("--rpm " + format_number(*o.speed_rpm) + " is outside (0, 60]");
-    }
-    s.run.speed_rpm = *o.speed_rpm;
-    s.rig.drive.speed_rpm = *o.speed_rpm;
-    try {
-      rig::validate(s.rig);
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument(std::string("--rpm: ") + e.what());
-    }
-  }
-  if (o.seed) {
-    if (*o.seed < 0) throw std::invalid_argument("--seed must be >= 0");
-    s.run.seed = *o.seed;
-  }
-  if (o.kind) {
-    if (*o.kind != "gdr" && *o.kind != "empty_cylinder") {
-      throw std::invalid_argument("--kind \"" + *o.kind + "\": allowed values are gdr, empty_cylinder");
-    }
-    s.run.kind = *o.kind;
-  }
-  if (o.material) {
-    for (const auto& item : o.set) {
-      if (item.rfind("material.", 0) == 0) {
-        throw std::invalid_argument("--set " + item + " cannot be combined with --material " + *o.material +
-                                    " (the preset replaces the whole [material] section)");
-      }
-    }
-    try {
-      s.material = load_material_preset(*o.material);
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(std::string("--material: ") + e.what());
-    }
-  }
-}
-
-Scenario read_scenario_with_overrides(const fs::path& file, const ScenarioOverrides& o) {
-  Scenario s = read_scenario(file, o.set);
-  apply_overrides(s, o);
-  return s;
-}
-
-std::vector<std::string> override_args(const ScenarioOverrides& o) {
-  std::vector<std::string> a;
-  if (o.speed_rpm) a.insert(a.end(), {"--rpm", format_number(*o.speed_rpm)});
-  if (o.seed) a.insert(a.end(), {"--seed", std::to_string(*o.seed)});
-  if (o.material) a.insert(a.end(), {"--material", *o.material});
-  if (o.kind) a.insert(a.end(), {"--kind", *o.kind});
-  for (const auto& item : o.set) a.insert(a.end(), {"--set", item});
-  return a;
-}
 
 namespace {
 struct Job {
@@ -116,23 +60,6 @@ void refuse_colliding_materials(const std::vector<std::string>& materials, const
       throw std::invalid_argument(msg);
     }
   }
-}
-
-// Runs `argv` as a child process with stdout/stderr to `log`; returns its exit status.
-pid_t spawn(const std::vector<std::string>& args, const fs::path& log, int omp_threads) {
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("fork failed");
-  if (pid == 0) {
-    std::FILE* f = std::freopen(log.c_str(), "a", stdout);  // a resumed run appends to its log
-    if (f) ::dup2(::fileno(stdout), 2);
-    ::setenv("OMP_NUM_THREADS", std::to_string(omp_threads).c_str(), 1);
-    std::vector<char*> argv;
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    std::_Exit(127);
-  }
-  return pid;
 }
 
 // An exclusive lock on "<staging>/sweep.lock", held while the sweep runs. The descriptor is inherited
@@ -221,60 +148,11 @@ void refuse_colliding_values(const std::string& flag, const std::vector<double>&
   }
 }
 
-std::vector<std::string> child_run_args(const fs::path& scenario_file, const fs::path& out_dir,
-                                        const ScenarioOverrides& o, bool quiet) {
-  std::vector<std::string> a{"run", fs::absolute(scenario_file).string(), "--out", out_dir.string()};
-  if (quiet) a.push_back("--quiet");
-  const std::vector<std::string> flags = override_args(o);
-  a.insert(a.end(), flags.begin(), flags.end());
-  return a;
-}
+namespace {
 
-int parallel_runs(int jobs) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  return jobs > 0 ? jobs : std::max(1, cores / 2);
-}
-
-int run_vgdr_children(const fs::path& exe, const std::vector<std::vector<std::string>>& args,
-                      const std::vector<fs::path>& logs, int parallel, bool quiet, int* stopped) {
-  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  parallel = std::max(1, parallel);
-  const int omp = std::max(1, cores / parallel);
-  std::map<pid_t, std::size_t> running;
-  std::size_t next = 0, done = 0;
-  int failures = 0;
-  while (done < args.size()) {
-    while (next < args.size() && static_cast<int>(running.size()) < parallel) {
-      std::vector<std::string> full{exe.string()};
-      full.insert(full.end(), args[next].begin(), args[next].end());
-      running[spawn(full, logs[next], omp)] = next;
-      if (!quiet) std::cerr << "vgdr: started " << logs[next].stem().string() << " (log: " << logs[next].string() << ")\n";
-      ++next;
-    }
-    int status = 0;
-    const pid_t pid = ::wait(&status);
-    if (pid < 0) break;
-    auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    const bool stopped_here = stopped && WIFEXITED(status) && WEXITSTATUS(status) == 3;
-    if (stopped_here) {
-      ++*stopped;
-      if (!quiet) std::cerr << "vgdr: stopped " << logs[it->second].stem().string() << " with a checkpoint\n";
-    } else if (!ok) {
-      ++failures;
-      std::cerr << "vgdr: run " << logs[it->second].stem().string() << " failed; see " << logs[it->second].string() << '\n';
-    } else if (!quiet) {
-      std::cerr << "vgdr: finished " << logs[it->second].stem().string() << " (" << done + 1 << "/" << args.size() << ")\n";
-    }
-    running.erase(it);
-    ++done;
-  }
-  return failures;
-}
-
-int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::path& out_dir, const fs::path& exe) {
-  Scenario base = read_scenario(scenario_file, o.set);
+// The sweep's materials ("" = the scenario's own) once every flag and every run's overrides are
+// checked: nothing is written before.
+std::vector<std::string> checked_materials(const Scenario& base, const SweepOptions& o) {
   if (o.speeds_rpm.empty()) throw std::invalid_argument("--rpm: give at least one speed");
   if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
   if (o.jobs < 0) {
@@ -295,11 +173,12 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
       apply_overrides(s, ov);
     }
   }
-  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
-  const SweepLock lock(out.staging_dir());
-  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials), o.resume);
-  // Staging folders of runs killed with the sweep (no run is alive: the lock is ours).
-  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
+  return materials;
+}
+
+// The sweep's runs, per material, speed and seed, in the staging folder of `out`.
+std::vector<Job> sweep_jobs(const Scenario& base, const std::vector<std::string>& materials, const SweepOptions& o,
+                            const ResultsDir& out) {
   std::vector<Job> jobs;
   for (const auto& m : materials) {
     for (double rpm : o.speeds_rpm) {
@@ -311,7 +190,13 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
       }
     }
   }
-  const int parallel = parallel_runs(o.jobs);
+  return jobs;
+}
+
+// Runs the jobs not finished yet (a run with a checkpoint continues from it) as child processes.
+// Throws std::runtime_error when any failed; returns how many stopped at --stop-at-s.
+int run_unfinished(const std::vector<Job>& jobs, const fs::path& scenario_file, const SweepOptions& o,
+                   const ResultsDir& out, const fs::path& exe) {
   std::vector<std::vector<std::string>> args;
   std::vector<fs::path> logs;
   for (const Job& j : jobs) {
@@ -336,112 +221,150 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
     logs.push_back(j.dir.string() + ".log");
   }
   int stopped = 0;
-  const int failures = run_vgdr_children(exe, args, logs, parallel, o.quiet, &stopped);
+  const int failures = run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet, &stopped);
   if (failures > 0) {
     throw std::runtime_error(std::to_string(failures) + " sweep runs failed (logs in " + out.staging_dir().string() +
                              "); after fixing the cause, continue with --resume (finished runs are kept)");
   }
-  if (stopped > 0) {
+  return stopped;
+}
+
+// What the finished runs add up to: sweep.json's object, the curves of the plots, sweep.csv's columns.
+struct SweepTables {
+  json result;
+  std::vector<std::pair<std::string, std::vector<SpeedResult>>> curves;
+  std::vector<std::vector<double>> csv_cols = std::vector<std::vector<double>>(6);
+  double total_run_wall_s = 0.0;  // simulation wall time of every run, summed over their segments
+};
+
+// The runs of material `m` at `rpm`: mean and SD over seeds into `t` (the material's speeds, the runs'
+// timing and the CSV row of material number `material_index`), each seed's RSD into `per_seed`.
+SpeedResult add_speed(const std::vector<Job>& jobs, const std::string& m, const std::string& name,
+                      std::size_t material_index, double rpm,
+                      std::map<std::int64_t, std::vector<dsp::SpeedRsd>>& per_seed, SweepTables& t) {
+  std::vector<double> rsd, sd;
+  std::vector<std::optional<double>> rsd_se;  // the runs' record-length SEs
+  std::string unit;
+  for (const auto& j : jobs) {
+    if (j.material != m || j.rpm != rpm) continue;
+    std::ifstream in(j.dir / "summary.json");
+    const json s = json::parse(in);
+    rsd.push_back(s["rsd_percent"].get<double>());
+    sd.push_back(s["filtered"]["sd"].get<double>());
+    unit = s["signal_unit"].get<std::string>();
+    rsd_se.emplace_back();  // absent from summaries written before vgdr measured it
+    if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) rsd_se.back() = s["rsd_se_percent"].get<double>();
+    per_seed[j.seed].push_back({rpm, rsd.back(), rsd_se.back()});
+    const json& tm = s["timing"];
+    const double run_wall_s = tm.value("simulation_wall_time_s", 0.0);
+    t.total_run_wall_s += run_wall_s;
+    t.result["runs"].push_back({{"run", j.dir.filename().string()},
+                                {"simulation_wall_time_s", run_wall_s},
+                                {"simulation_cpu_time_s", tm.value("simulation_cpu_time_s", 0.0)},
+                                {"segments", tm.value("segments", 1)},
+                                {"particles", s["bed"]["particles"]}});
+  }
+  const auto [r_mu, r_sd] = mean_sd(rsd);
+  const std::optional<double> r_record_se = dsp::standard_error_of_mean(rsd_se);  // the records' own share
+  const auto [s_mu, s_sd] = mean_sd(sd);
+  t.result["materials"][name]["speeds"].push_back(
+      {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", json_or_null(r_sd)},
+       {"rsd_percent_record_se", json_or_null(r_record_se)}, {"sd_mean", s_mu},
+       {"sd_sd", json_or_null(s_sd)}, {"signal_unit", unit}, {"runs", rsd.size()}});
+  const double not_measured = std::numeric_limits<double>::quiet_NaN();  // an empty CSV field
+  t.csv_cols[0].push_back(static_cast<double>(material_index));
+  t.csv_cols[1].push_back(rpm);
+  t.csv_cols[2].push_back(r_mu);
+  t.csv_cols[3].push_back(r_sd.value_or(not_measured));
+  t.csv_cols[4].push_back(s_mu);
+  t.csv_cols[5].push_back(s_sd.value_or(not_measured));
+  return {rpm, r_mu, r_sd, s_mu, s_sd, unit};
+}
+
+// The flow index of material `name` per seed, its mean and SD over seeds into `material` (sweep.json's
+// entry), and its line on stdout; a note instead when no seed has the speeds it needs.
+void add_flow_index(const std::string& name, const std::map<std::int64_t, std::vector<dsp::SpeedRsd>>& per_seed,
+                    json& material) {
+  std::vector<double> fis;
+  std::string fi_error;
+  std::vector<std::optional<double>> fi_record_ses;  // each seed's flow-index record-length SE
+  for (const auto& [seed, list] : per_seed) {
+    try {
+      const dsp::FlowIndex fi = dsp::flow_index(list);
+      fis.push_back(fi.value);
+      fi_record_ses.push_back(fi.record_se_percent);
+    } catch (const std::invalid_argument& e) {
+      if (fi_error.empty()) fi_error = e.what();
+    }
+  }
+  if (fis.empty()) {
+    material["flow_index"] = nullptr;
+    material["flow_index_note"] = fi_error;
+    return;
+  }
+  const auto [mu, sd] = mean_sd(fis);
+  // The records' own share of the SE of the mean over seeds (the seed spread includes it).
+  const std::optional<double> record_se = dsp::standard_error_of_mean(fi_record_ses);
+  material["flow_index"] = mu;
+  material["flow_index_sd"] = json_or_null(sd);
+  material["flow_index_record_se"] = json_or_null(record_se);
+  material["flow_index_seeds"] = fis.size();
+  char se_text[64] = "";
+  if (record_se) std::snprintf(se_text, sizeof se_text, ", record-length SE %.2g", *record_se);
+  if (sd) {
+    std::printf("%s: flow index %.4g +- %.2g (n = %zu seeds%s)\n", name.c_str(), mu, *sd, fis.size(), se_text);
+  } else {
+    std::printf("%s: flow index %.4g, n = 1 (spread between beds not measured%s)\n", name.c_str(), mu, se_text);
+  }
+}
+
+// Aggregates the finished runs: per material and speed, mean and SD over seeds; flow index per seed
+// and its spread.
+SweepTables sweep_tables(const fs::path& scenario_file, const Scenario& base, const SweepOptions& o,
+                         const std::vector<std::string>& materials, const std::vector<Job>& jobs) {
+  SweepTables t;
+  t.result["scenario"] = scenario_file.string();
+  t.result["definition"] = "RSD [%] = 100 SD(band-passed load-cell signal) / bed weight; flow index = mean RSD over "
+                           "5, 10, 15, 20 rpm; spread = SD over seeds (null with one seed: not measured); record_se = "
+                           "the records' own (record-length) standard error of the mean over seeds, from each run's "
+                           "rsd_se_percent (null when a summary lacks it)";
+  t.result["seeds"] = o.seeds;
+  for (std::size_t mi = 0; mi < materials.size(); ++mi) {
+    const std::string& m = materials[mi];
+    const std::string name = m.empty() ? base.material.name : m;
+    std::vector<SpeedResult> curve;
+    std::map<std::int64_t, std::vector<dsp::SpeedRsd>> per_seed;
+    for (double rpm : o.speeds_rpm) curve.push_back(add_speed(jobs, m, name, mi, rpm, per_seed, t));
+    add_flow_index(name, per_seed, t.result["materials"][name]);
+    t.curves.push_back({name, curve});
+  }
+  t.result["simulation_wall_time_s_total"] = t.total_run_wall_s;
+  return t;
+}
+
+}  // namespace
+
+int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::path& out_dir, const fs::path& exe) {
+  const Scenario base = read_scenario(scenario_file, o.set);
+  const std::vector<std::string> materials = checked_materials(base, o);
+  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
+  const SweepLock lock(out.staging_dir());
+  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials), o.resume);
+  // Staging folders of runs killed with the sweep (no run is alive: the lock is ours).
+  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
+  const std::vector<Job> jobs = sweep_jobs(base, materials, o, out);
+  if (const int stopped = run_unfinished(jobs, scenario_file, o, out, exe); stopped > 0) {
     std::printf("%d of %zu runs stopped at t = %s s with a checkpoint; the runs are in %s; continue with the same "
                 "command and --resume\n",
                 stopped, jobs.size(), format_number(*o.stop_at_s).c_str(), out.staging_dir().string().c_str());
     return 3;
   }
-
-  // Aggregate: per material and speed, mean and SD over seeds; flow index per seed and its spread.
-  json result;
-  result["scenario"] = scenario_file.string();
-  result["definition"] = "RSD [%] = 100 SD(band-passed load-cell signal) / bed weight; flow index = mean RSD over "
-                         "5, 10, 15, 20 rpm; spread = SD over seeds (null with one seed: not measured); record_se = the "
-                         "records' own (record-length) standard error of the mean over seeds, from each run's "
-                         "rsd_se_percent (null when a summary lacks it)";
-  result["seeds"] = o.seeds;
-  std::vector<std::pair<std::string, std::vector<SpeedResult>>> curves;
-  std::vector<std::vector<double>> csv_cols(6);
-  double total_run_wall_s = 0.0;  // simulation wall time of every run, summed over their segments
-  for (const auto& m : materials) {
-    const std::string name = m.empty() ? base.material.name : m;
-    std::vector<SpeedResult> curve;
-    std::map<std::int64_t, std::vector<dsp::SpeedRsd>> per_seed;
-    for (double rpm : o.speeds_rpm) {
-      std::vector<double> rsd, sd;
-      std::vector<std::optional<double>> rsd_se;  // the runs' record-length SEs
-      std::string unit;
-      for (const auto& j : jobs) {
-        if (j.material != m || j.rpm != rpm) continue;
-        std::ifstream in(j.dir / "summary.json");
-        const json s = json::parse(in);
-        rsd.push_back(s["rsd_percent"].get<double>());
-        sd.push_back(s["filtered"]["sd"].get<double>());
-        unit = s["signal_unit"].get<std::string>();
-        rsd_se.emplace_back();  // absent from summaries written before vgdr measured it
-        if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) rsd_se.back() = s["rsd_se_percent"].get<double>();
-        per_seed[j.seed].push_back({rpm, rsd.back(), rsd_se.back()});
-        const json& tm = s["timing"];
-        const double run_wall_s = tm.value("simulation_wall_time_s", 0.0);
-        total_run_wall_s += run_wall_s;
-        result["runs"].push_back({{"run", j.dir.filename().string()},
-                                  {"simulation_wall_time_s", run_wall_s},
-                                  {"simulation_cpu_time_s", tm.value("simulation_cpu_time_s", 0.0)},
-                                  {"segments", tm.value("segments", 1)},
-                                  {"particles", s["bed"]["particles"]}});
-      }
-      const auto [r_mu, r_sd] = mean_sd(rsd);
-      const std::optional<double> r_record_se = dsp::standard_error_of_mean(rsd_se);  // the records' own share
-      const auto [s_mu, s_sd] = mean_sd(sd);
-      curve.push_back({rpm, r_mu, r_sd, s_mu, s_sd, unit});
-      result["materials"][name]["speeds"].push_back(
-          {{"speed_rpm", rpm}, {"rsd_percent_mean", r_mu}, {"rsd_percent_sd", json_or_null(r_sd)},
-           {"rsd_percent_record_se", json_or_null(r_record_se)}, {"sd_mean", s_mu},
-           {"sd_sd", json_or_null(s_sd)}, {"signal_unit", unit}, {"runs", rsd.size()}});
-      const double not_measured = std::numeric_limits<double>::quiet_NaN();  // an empty CSV field
-      csv_cols[0].push_back(static_cast<double>(&m - materials.data()));
-      csv_cols[1].push_back(rpm);
-      csv_cols[2].push_back(r_mu);
-      csv_cols[3].push_back(r_sd.value_or(not_measured));
-      csv_cols[4].push_back(s_mu);
-      csv_cols[5].push_back(s_sd.value_or(not_measured));
-    }
-    std::vector<double> fis;
-    std::string fi_error;
-    std::vector<std::optional<double>> fi_record_ses;  // each seed's flow-index record-length SE
-    for (const auto& [seed, list] : per_seed) {
-      try {
-        const dsp::FlowIndex fi = dsp::flow_index(list);
-        fis.push_back(fi.value);
-        fi_record_ses.push_back(fi.record_se_percent);
-      } catch (const std::invalid_argument& e) {
-        if (fi_error.empty()) fi_error = e.what();
-      }
-    }
-    if (!fis.empty()) {
-      const auto [mu, sd] = mean_sd(fis);
-      // The records' own share of the SE of the mean over seeds (the seed spread includes it).
-      const std::optional<double> record_se = dsp::standard_error_of_mean(fi_record_ses);
-      result["materials"][name]["flow_index"] = mu;
-      result["materials"][name]["flow_index_sd"] = json_or_null(sd);
-      result["materials"][name]["flow_index_record_se"] = json_or_null(record_se);
-      result["materials"][name]["flow_index_seeds"] = fis.size();
-      char se_text[64] = "";
-      if (record_se) std::snprintf(se_text, sizeof se_text, ", record-length SE %.2g", *record_se);
-      if (sd) {
-        std::printf("%s: flow index %.4g +- %.2g (n = %zu seeds%s)\n", name.c_str(), mu, *sd, fis.size(), se_text);
-      } else {
-        std::printf("%s: flow index %.4g, n = 1 (spread between beds not measured%s)\n", name.c_str(), mu,
-                    se_text);
-      }
-    } else {
-      result["materials"][name]["flow_index"] = nullptr;
-      result["materials"][name]["flow_index_note"] = fi_error;
-    }
-    curves.push_back({name, curve});
-  }
-  result["simulation_wall_time_s_total"] = total_run_wall_s;
-  write_file_atomically(out.path("sweep.json"), result.dump(2) + "\n");
+  const SweepTables t = sweep_tables(scenario_file, base, o, materials, jobs);
+  write_file_atomically(out.path("sweep.json"), t.result.dump(2) + "\n");
   write_csv(out.path("sweep.csv"), {"material_index", "speed_rpm", "rsd_percent_mean", "rsd_percent_sd", "sd_mean", "sd_sd"},
-            csv_cols);
-  std::string w = write_sd_vs_rpm_plot(out.staging_dir(), "sd_vs_rpm", curves, false);
-  write_sd_vs_rpm_plot(out.staging_dir(), "rsd_vs_rpm", curves, true);
+            t.csv_cols);
+  std::string w = write_sd_vs_rpm_plot(out.staging_dir(), "sd_vs_rpm", t.curves, false);
+  write_sd_vs_rpm_plot(out.staging_dir(), "rsd_vs_rpm", t.curves, true);
   std::error_code ec;
   fs::remove(lock.file(), ec);  // the flock itself ends with the object
   out.commit();
