@@ -112,4 +112,19 @@ double wall_layer_speed_over_drum(std::span<const double> wall_layer_omega_rad_s
   return drum != 0.0 ? dsp::mean(wall_layer_omega_rad_s) / drum : std::numeric_limits<double>::quiet_NaN();
 }
 
+double circular_segment_centroid_depth_m(double radius_m, double area_fraction) {
+  if (!(radius_m > 0.0) || !(area_fraction > 0.0 && area_fraction < 1.0)) {
+    throw std::invalid_argument("circular_segment_centroid_depth_m: needs radius_m > 0 and 0 < area_fraction < 1");
+  }
+  // (a - sin a) / 2 pi is increasing in a on (0, 2 pi): bisection.
+  double lo = 0.0, hi = 2.0 * std::numbers::pi;
+  for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    ((mid - std::sin(mid)) / (2.0 * std::numbers::pi) < area_fraction ? lo : hi) = mid;
+  }
+  const double a = 0.5 * (lo + hi);
+  const double s = std::sin(0.5 * a);
+  return 4.0 * radius_m * s * s * s / (3.0 * (a - std::sin(a)));
+}
+
 }  // namespace vgdr::coupling

@@ -16,6 +16,13 @@ namespace vgdr::coupling {
 // Dilation (the paper's Table 3) = area / area_settled - 1. Preconditions: cell_m > 0, equal spans.
 double occupied_area_m2(std::span<const double> x_m, std::span<const double> z_m, double cell_m);
 
+// Depth [m] below the drum axis of the centroid of a circular segment that fills area_fraction of a
+// circle of radius_m [m] (the cross-section of a settled bed with a flat, level surface):
+// 4 R sin^3(a/2) / (3 (a - sin a)), with the segment's central angle a [rad] from
+// (a - sin a) / 2 pi = area_fraction (bisection to 1e-15 rad). Throws std::invalid_argument unless
+// radius_m > 0 and 0 < area_fraction < 1.
+double circular_segment_centroid_depth_m(double radius_m, double area_fraction);
+
 // Angle of the bed's centre of mass about the drum axis, deg: the angle between the downward
 // vertical and the line from the drum centre to the centre of mass, in the x-z plane (0: COM straight
 // below the axis; its magnitude grows as the drum carries the bed up). com_* relative to the drum

@@ -313,4 +313,15 @@ double choose_counterweight(const RigParams& params, double bed_mass_kg,
   return m1;
 }
 
+double load_cell_stiffness_for_loaded_mode_hz(RigParams params, double target_mode_hz, double bed_mass_kg,
+                                              const Eigen::Vector3d& bed_com_position_m,
+                                              std::optional<double> counterweight_preload_fraction) {
+  if (counterweight_preload_fraction) {
+    params.counterweight.body.mass_kg =
+        choose_counterweight(params, bed_mass_kg, bed_com_position_m, *counterweight_preload_fraction);
+  }
+  return load_cell_stiffness_for_mode_hz(params, target_mode_hz,
+                                         static_bed_load(params, bed_mass_kg, bed_com_position_m));
+}
+
 }  // namespace vgdr::rig

@@ -4,6 +4,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Dense>
+#include <optional>
 
 #include "rig/params.h"
 #include "rig/types.h"
@@ -80,6 +81,17 @@ double mode_frequency_hz(const RigParams& params, const BedLoad& bed = {});
 // no positive stiffness reaches the target (gravity alone already stiffer than the target).
 double load_cell_stiffness_for_mode_hz(const RigParams& params, double target_mode_hz, const BedLoad& bed = {},
                                        double added_inertia_kg_m2 = 0.0);
+
+// Load-cell stiffness [N/m] that puts the loaded frame mode (what mode_frequency_hz reports with the
+// bed's static load, static_bed_load) at target_mode_hz for the rig carrying a rigid bed of
+// bed_mass_kg [kg] with its centre of mass at bed_com_position_m (world) [m]. With
+// counterweight_preload_fraction the counterweight is first chosen for that bed as a run chooses it
+// (choose_counterweight); without, params' counterweight is kept. The bed's own inertia is not added
+// (mode_frequency_hz does not include it either). Throws std::invalid_argument from
+// choose_counterweight and load_cell_stiffness_for_mode_hz.
+double load_cell_stiffness_for_loaded_mode_hz(RigParams params, double target_mode_hz, double bed_mass_kg,
+                                              const Eigen::Vector3d& bed_com_position_m,
+                                              std::optional<double> counterweight_preload_fraction);
 
 // Counterweight mass (kg, at counterweight.body.position_m) that puts the static load with a bed
 // of bed_mass_kg whose centre of mass is at bed_com_position_m (world; y ignored) at

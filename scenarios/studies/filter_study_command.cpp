@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "coupling/bed_metrics.h"
 #include "coupling/exchange.h"
 #include "dsp/filter_study.h"
 #include "dsp/recording.h"
@@ -81,21 +82,6 @@ std::vector<StudyVariant> study_variants(const FilterStudyCliOptions& o, const S
   return v;
 }
 
-double segment_centroid_depth_m(double radius_m, double area_fraction) {
-  if (!(radius_m > 0.0) || !(area_fraction > 0.0 && area_fraction < 1.0)) {
-    throw std::invalid_argument("segment_centroid_depth_m: needs radius_m > 0 and 0 < area_fraction < 1");
-  }
-  // (a - sin a) / 2 pi is increasing in a on (0, 2 pi): bisection.
-  double lo = 0.0, hi = 2.0 * std::numbers::pi;
-  for (int it = 0; it < 200 && hi - lo > 1e-15; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    ((mid - std::sin(mid)) / (2.0 * std::numbers::pi) < area_fraction ? lo : hi) = mid;
-  }
-  const double a = 0.5 * (lo + hi);
-  const double s = std::sin(0.5 * a);
-  return 4.0 * radius_m * s * s * s / (3.0 * (a - std::sin(a)));
-}
-
 double frame_mode_stiffness_N_m(const Scenario& s, double mode_hz) {
   rig::RigParams p = s.rig;
   p.drive.speed_rpm = s.run.speed_rpm;
@@ -104,11 +90,8 @@ double frame_mode_stiffness_N_m(const Scenario& s, double mode_hz) {
   const double scale = coupling::match_bed_to_rig(radius, s.drum.length_m, s.drum.periodic, p).axial_scale;
   const double bed_mass = scale * s.bed.fill_fraction * s.bed.packing_fraction * s.material.dem.density_kg_m3 *
                           std::numbers::pi * radius * radius * s.drum.length_m;
-  const Eigen::Vector3d com(0.0, 0.0, -segment_centroid_depth_m(radius, s.bed.fill_fraction));
-  if (s.run.counterweight_preload_fraction) {
-    p.counterweight.body.mass_kg = rig::choose_counterweight(p, bed_mass, com, *s.run.counterweight_preload_fraction);
-  }
-  return rig::load_cell_stiffness_for_mode_hz(p, mode_hz, rig::static_bed_load(p, bed_mass, com));
+  const Eigen::Vector3d com(0.0, 0.0, -coupling::circular_segment_centroid_depth_m(radius, s.bed.fill_fraction));
+  return rig::load_cell_stiffness_for_loaded_mode_hz(p, mode_hz, bed_mass, com, s.run.counterweight_preload_fraction);
 }
 
 std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant& v) {

@@ -40,18 +40,13 @@ struct StudyVariant {
 // flag (--frame-mode-hz, --vibration-scale, --rpm-variants) for a value out of range.
 std::vector<StudyVariant> study_variants(const FilterStudyCliOptions& options, const Scenario& base);
 
-// Depth [m] below the drum axis of the centroid of a circular segment (a settled bed) that fills
-// area_fraction of a circle of radius_m: 4 R sin^3(a/2) / (3 (a - sin a)) with (a - sin a) / 2 pi =
-// area_fraction. Preconditions: radius_m > 0, 0 < area_fraction < 1.
-double segment_centroid_depth_m(double radius_m, double area_fraction);
-
 // The load-cell stiffness [N/m] that puts the frame mode a run of `s` reports (summary
 // rig.mode_frequency_hz) at mode_hz: for kind gdr with the nominal settled bed (bed.fill_fraction of the
-// drum at bed.packing_fraction and the material density, times the axial scale; centroid of the circular
-// segment), the counterweight chosen for that bed as the run does (run.counterweight_preload_fraction)
-// and its static load; for empty_cylinder the rig as given (rig::load_cell_stiffness_for_mode_hz). The
-// bed's own inertia is not added (the reported mode does not include it either). Throws
-// std::invalid_argument from rig::load_cell_stiffness_for_mode_hz.
+// drum at bed.packing_fraction and the material density, times the axial scale; its centre of mass at
+// the centroid of the circular segment, coupling::circular_segment_centroid_depth_m), the counterweight
+// chosen for that bed as the run does (run.counterweight_preload_fraction) and its static load
+// (rig::load_cell_stiffness_for_loaded_mode_hz); for empty_cylinder the rig as given
+// (rig::load_cell_stiffness_for_mode_hz). Throws std::invalid_argument from those.
 double frame_mode_stiffness_N_m(const Scenario& s, double mode_hz);
 
 // The --set items that turn the baseline run `s` into `variant`'s (vibration amplitudes, load-cell

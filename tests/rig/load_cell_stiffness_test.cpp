@@ -85,5 +85,25 @@ TEST(LoadCellStiffnessForMode, RejectsBadTargetsAndUnreachableModes) {
   }
 }
 
+// With a rigid bed: the stiffness puts the mode the rig reports with that bed's static load at the
+// target; with a preload fraction the counterweight is chosen for the bed first.
+TEST(LoadCellStiffnessForLoadedMode, RoundTripsWithTheBedAndItsCounterweight) {
+  const RigParams p;
+  const double bed_kg = 1.5;
+  const Eigen::Vector3d com(0.0, 0.0, -0.03);
+  const double k = load_cell_stiffness_for_loaded_mode_hz(p, 10.0, bed_kg, com, std::nullopt);
+  EXPECT_DOUBLE_EQ(k, load_cell_stiffness_for_mode_hz(p, 10.0, static_bed_load(p, bed_kg, com)));
+  EXPECT_NEAR(mode_frequency_hz(with_stiffness(p, k), static_bed_load(p, bed_kg, com)), 10.0, 1e-9);
+
+  RigParams balanced = p;
+  balanced.counterweight.body.mass_kg = choose_counterweight(p, bed_kg, com, 0.5);
+  const double k_balanced = load_cell_stiffness_for_loaded_mode_hz(p, 10.0, bed_kg, com, 0.5);
+  EXPECT_DOUBLE_EQ(k_balanced,
+                   load_cell_stiffness_for_mode_hz(balanced, 10.0, static_bed_load(balanced, bed_kg, com)));
+  EXPECT_NEAR(mode_frequency_hz(with_stiffness(balanced, k_balanced), static_bed_load(balanced, bed_kg, com)), 10.0,
+              1e-9);
+  EXPECT_THROW(load_cell_stiffness_for_loaded_mode_hz(p, 10.0, bed_kg, com, 1.5), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vgdr::rig

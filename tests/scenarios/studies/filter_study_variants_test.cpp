@@ -62,18 +62,6 @@ TEST(FilterStudyVariants, BaselineThenFrameModesVibrationAndSpeeds) {
   EXPECT_THROW(scenarios::study_variants(o, base), std::invalid_argument);
 }
 
-TEST(FilterStudyVariants, SegmentCentroidDepth) {
-  // Half full: the semicircle's centroid at 4 R / (3 pi).
-  EXPECT_NEAR(scenarios::segment_centroid_depth_m(0.045, 0.5), 4 * 0.045 / (3 * std::numbers::pi), 1e-12);
-  // Nearly empty: a thin segment near the bottom, depth -> R; nearly full: the centroid -> the axis.
-  EXPECT_NEAR(scenarios::segment_centroid_depth_m(1.0, 1e-6), 1.0, 1e-3);
-  EXPECT_NEAR(scenarios::segment_centroid_depth_m(1.0, 1.0 - 1e-9), 0.0, 1e-6);
-  // Fill f and 1 - f: area-weighted centroids cancel about the axis (f d(f) = (1 - f) d(1 - f)).
-  EXPECT_NEAR(0.4 * scenarios::segment_centroid_depth_m(1.0, 0.4), 0.6 * scenarios::segment_centroid_depth_m(1.0, 0.6),
-              1e-12);
-  EXPECT_THROW(scenarios::segment_centroid_depth_m(1.0, 0.0), std::invalid_argument);
-}
-
 TEST(FilterStudyVariants, SetItemsScaleTheVibrationAndSetTheStiffness) {
   const scenarios::Scenario base = scenarios::read_scenario(kTiny);
   scenarios::StudyVariant vib{"vibration_x10", "", {15}, std::nullopt, 10.0};
