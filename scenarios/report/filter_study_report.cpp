@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "scenarios/report/heatmap.h"
+#include "scenarios/schema/schema.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -18,15 +19,6 @@ using dsp::BandMetrics;
 using dsp::StudyResult;
 
 namespace {
-
-// Shortest round-trip text; "nan", "inf", "-inf" for non-finite values.
-std::string num(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
 
 // Fixed number of significant digits for prose and tables.
 std::string sig(double v, int digits = 3) {
@@ -294,123 +286,148 @@ std::string filter_study_report_markdown(const StudyResult& s) {
   return md.str();
 }
 
+namespace {
+
+// bands.csv: one row per run x filter x band with every metric.
+std::string bands_csv(const StudyResult& s) {
+  const std::size_t n_bands = s.grid.bands.size();
+  std::ostringstream csv;
+  const auto& cols = filter_study_band_columns();
+  for (std::size_t i = 0; i < cols.size(); ++i) csv << (i ? "," : "") << cols[i];
+  csv << "\n";
+  for (std::size_t r = 0; r < s.runs.size(); ++r) {
+    const dsp::RunInfo& run = s.runs[r];
+    for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+      for (std::size_t b = 0; b < n_bands; ++b) {
+        const BandMetrics& m = s.metrics_at(r, f, b);
+        csv << csv_field(run.label) << ',' << csv_field(run.material) << ','
+            << (run.speed_rpm ? format_number(*run.speed_rpm) : "") << ',' << (run.is_control ? 1 : 0) << ','
+            << dsp::to_string(m.filter) << ',' << format_number(m.band.lo_hz) << ',' << format_number(m.band.hi_hz) << ','
+            << (is_paper(s, b) ? 1 : 0);
+        for (double v : {m.sd_load_N, m.sd_truth_band_N, m.sd_truth_broadband_N, m.corr_filtered_truth,
+                         m.corr_broadband_truth, m.rsd_load_percent, m.rsd_truth_band_percent,
+                         m.rsd_truth_broadband_percent, m.rsd_error_band, m.rsd_error_broadband, m.snr_db,
+                         m.truth_fraction_in_band, m.residual_truth_correlation, m.frame_leakage_db,
+                         m.vibration_leakage_db, m.wobble_leakage_db, m.frame_residual_fraction,
+                         m.vibration_residual_fraction, m.wobble_residual_fraction})
+          csv << ',' << format_number(v);
+        csv << "\n";
+      }
+    }
+  }
+  return csv.str();
+}
+
+// aggregates.csv: one row per filter x band, with its rank.
+std::string aggregates_csv(const StudyResult& s) {
+  const std::size_t n_bands = s.grid.bands.size();
+  std::ostringstream csv;
+  csv << "filter,lo_hz,hi_hz,is_paper_band,rank,eligible,cohesive_runs,mean_corr_broadband,mean_corr_filtered,"
+         "min_corr_filtered,max_abs_rsd_error_band,max_abs_rsd_error_broadband,min_snr_db,mean_truth_fraction,"
+         "max_frame_leakage_db,max_vibration_leakage_db,separation_ratio,ineligible_reason\n";
+  for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+    for (std::size_t b = 0; b < n_bands; ++b) {
+      const BandAggregate& a = s.aggregate_at(f, b);
+      csv << dsp::to_string(a.filter) << ',' << format_number(a.band.lo_hz) << ',' << format_number(a.band.hi_hz) << ','
+          << (is_paper(s, b) ? 1 : 0) << ',' << a.rank << ',' << (a.eligible ? 1 : 0) << ',' << a.cohesive_runs;
+      for (double v : {a.mean_corr_broadband, a.mean_corr_filtered, a.min_corr_filtered, a.max_abs_rsd_error_band,
+                       a.max_abs_rsd_error_broadband, a.min_snr_db, a.mean_truth_fraction, a.max_frame_leakage_db,
+                       a.max_vibration_leakage_db, a.separation_ratio})
+        csv << ',' << format_number(v);
+      csv << ',' << csv_field(a.ineligible_reason) << "\n";
+    }
+  }
+  return csv.str();
+}
+
+// runs.csv: one row per run.
+std::string runs_csv(const StudyResult& s) {
+  std::ostringstream csv;
+  csv << "run,material,speed_rpm,is_control,has_truth,truth_name,sample_rate_hz,n_samples,bed_weight_N,"
+         "truth_scaling,truth_to_load_factor,regression_slope,regression_correlation,truth_peak_hz,"
+         "truth_centroid_hz,frame_mode_hz,vibration_hz,wobble_hz\n";
+  for (const auto& r : s.runs) {
+    csv << csv_field(r.label) << ',' << csv_field(r.material) << ',' << (r.speed_rpm ? format_number(*r.speed_rpm) : "") << ','
+        << (r.is_control ? 1 : 0) << ',' << (r.has_truth ? 1 : 0) << ',' << csv_field(r.truth_name) << ','
+        << format_number(r.sample_rate_hz) << ',' << r.n_samples << ',' << format_number(r.bed_weight_N) << ','
+        << dsp::to_string(r.scaling) << ',' << format_number(r.truth_to_load_factor) << ',' << format_number(r.regression_slope) << ','
+        << format_number(r.regression_correlation) << ',' << format_number(r.truth_peak_hz) << ',' << format_number(r.truth_centroid_hz) << ','
+        << format_number(r.structure.frame_mode_hz) << ',' << format_number(r.structure.vibration_hz) << ','
+        << (r.structure.wobble_hz ? format_number(*r.structure.wobble_hz) : "") << "\n";
+  }
+  return csv.str();
+}
+
+// The heat-map cell of band b on the (low edge, high edge) grid of log cells.
+struct BandCells {
+  std::vector<std::pair<double, double>> x, y;
+  std::pair<std::pair<double, double>, std::pair<double, double>> of(const StudyResult& s, const dsp::Band& b) const {
+    return {x[edge_index(s.grid.lo_edges_hz, b.lo_hz)], y[edge_index(s.grid.hi_edges_hz, b.hi_hz)]};
+  }
+};
+
+// The heat map of `metric` for filter f over (low edge, high edge), the paper band outlined in red and
+// the best band in orange; none when no band has a value (e.g. separation without controls).
+std::optional<HeatmapSpec> band_heatmap(const StudyResult& s, std::size_t f, const HeatmapMetric& metric,
+                                        const BandCells& cells) {
+  const char* filter = dsp::to_string(s.options.filters[f]);
+  const BandAggregate* best = best_of(s, f);
+  HeatmapSpec spec;
+  spec.title = std::string(filter) + ": " + metric.title;
+  spec.x_label = "low band edge [Hz]";
+  spec.y_label = "high band edge [Hz]";
+  spec.value_label = metric.value_label;
+  spec.value_range = metric.range;
+  spec.reverse_palette = metric.reverse;
+  spec.value_format = metric.format;
+  spec.x_tics = s.grid.lo_edges_hz;
+  spec.y_tics = s.grid.hi_edges_hz;
+  bool any_value = false;
+  for (std::size_t b = 0; b < s.grid.bands.size(); ++b) {
+    const BandAggregate& a = s.aggregate_at(f, b);
+    const auto [x, y] = cells.of(s, a.band);
+    HeatmapCell c{x.first, x.second, y.first, y.second, metric.value(a), {}};
+    any_value = any_value || !std::isnan(c.value);
+    if (metric.stem == "score" && !a.eligible && !std::isnan(c.value)) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "(%.3f)", c.value);
+      c.text = buf;
+    }
+    spec.cells.push_back(std::move(c));
+  }
+  if (!any_value) return std::nullopt;
+  const auto [px, py] = cells.of(s, s.grid.bands[s.grid.paper_index]);
+  const bool paper_is_best = best && best->band_index == s.grid.paper_index;
+  spec.markers.push_back({px.first, px.second, py.first, py.second,
+                          (paper_is_best ? "paper band = best band " : "paper band ") +
+                              band_name(s.grid.bands[s.grid.paper_index]),
+                          "#e41a1c"});
+  if (best && !paper_is_best) {
+    const auto [bx, by] = cells.of(s, best->band);
+    spec.markers.push_back({bx.first, bx.second, by.first, by.second,
+                            "best band " + band_name(best->band) + (best->eligible ? "" : " (none eligible)"),
+                            "#ff7f00"});
+  }
+  return spec;
+}
+
+}  // namespace
+
 std::vector<std::string> write_filter_study(const fs::path& folder, const StudyResult& s) {
   std::vector<std::string> warnings;
   fs::create_directories(folder);
-  const std::size_t n_bands = s.grid.bands.size();
-
-  {  // bands.csv
-    std::ostringstream csv;
-    const auto& cols = filter_study_band_columns();
-    for (std::size_t i = 0; i < cols.size(); ++i) csv << (i ? "," : "") << cols[i];
-    csv << "\n";
-    for (std::size_t r = 0; r < s.runs.size(); ++r) {
-      const dsp::RunInfo& run = s.runs[r];
-      for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
-        for (std::size_t b = 0; b < n_bands; ++b) {
-          const BandMetrics& m = s.metrics_at(r, f, b);
-          csv << csv_field(run.label) << ',' << csv_field(run.material) << ','
-              << (run.speed_rpm ? num(*run.speed_rpm) : "") << ',' << (run.is_control ? 1 : 0) << ','
-              << dsp::to_string(m.filter) << ',' << num(m.band.lo_hz) << ',' << num(m.band.hi_hz) << ','
-              << (is_paper(s, b) ? 1 : 0);
-          for (double v : {m.sd_load_N, m.sd_truth_band_N, m.sd_truth_broadband_N, m.corr_filtered_truth,
-                           m.corr_broadband_truth, m.rsd_load_percent, m.rsd_truth_band_percent,
-                           m.rsd_truth_broadband_percent, m.rsd_error_band, m.rsd_error_broadband, m.snr_db,
-                           m.truth_fraction_in_band, m.residual_truth_correlation, m.frame_leakage_db,
-                           m.vibration_leakage_db, m.wobble_leakage_db, m.frame_residual_fraction,
-                           m.vibration_residual_fraction, m.wobble_residual_fraction})
-            csv << ',' << num(v);
-          csv << "\n";
-        }
-      }
-    }
-    write_text(folder / "bands.csv", csv.str());
-  }
-  {  // aggregates.csv
-    std::ostringstream csv;
-    csv << "filter,lo_hz,hi_hz,is_paper_band,rank,eligible,cohesive_runs,mean_corr_broadband,mean_corr_filtered,"
-           "min_corr_filtered,max_abs_rsd_error_band,max_abs_rsd_error_broadband,min_snr_db,mean_truth_fraction,"
-           "max_frame_leakage_db,max_vibration_leakage_db,separation_ratio,ineligible_reason\n";
-    for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
-      for (std::size_t b = 0; b < n_bands; ++b) {
-        const BandAggregate& a = s.aggregate_at(f, b);
-        csv << dsp::to_string(a.filter) << ',' << num(a.band.lo_hz) << ',' << num(a.band.hi_hz) << ','
-            << (is_paper(s, b) ? 1 : 0) << ',' << a.rank << ',' << (a.eligible ? 1 : 0) << ',' << a.cohesive_runs;
-        for (double v : {a.mean_corr_broadband, a.mean_corr_filtered, a.min_corr_filtered, a.max_abs_rsd_error_band,
-                         a.max_abs_rsd_error_broadband, a.min_snr_db, a.mean_truth_fraction, a.max_frame_leakage_db,
-                         a.max_vibration_leakage_db, a.separation_ratio})
-          csv << ',' << num(v);
-        csv << ',' << csv_field(a.ineligible_reason) << "\n";
-      }
-    }
-    write_text(folder / "aggregates.csv", csv.str());
-  }
-  {  // runs.csv
-    std::ostringstream csv;
-    csv << "run,material,speed_rpm,is_control,has_truth,truth_name,sample_rate_hz,n_samples,bed_weight_N,"
-           "truth_scaling,truth_to_load_factor,regression_slope,regression_correlation,truth_peak_hz,"
-           "truth_centroid_hz,frame_mode_hz,vibration_hz,wobble_hz\n";
-    for (const auto& r : s.runs) {
-      csv << csv_field(r.label) << ',' << csv_field(r.material) << ',' << (r.speed_rpm ? num(*r.speed_rpm) : "") << ','
-          << (r.is_control ? 1 : 0) << ',' << (r.has_truth ? 1 : 0) << ',' << csv_field(r.truth_name) << ','
-          << num(r.sample_rate_hz) << ',' << r.n_samples << ',' << num(r.bed_weight_N) << ','
-          << dsp::to_string(r.scaling) << ',' << num(r.truth_to_load_factor) << ',' << num(r.regression_slope) << ','
-          << num(r.regression_correlation) << ',' << num(r.truth_peak_hz) << ',' << num(r.truth_centroid_hz) << ','
-          << num(r.structure.frame_mode_hz) << ',' << num(r.structure.vibration_hz) << ','
-          << (r.structure.wobble_hz ? num(*r.structure.wobble_hz) : "") << "\n";
-    }
-    write_text(folder / "runs.csv", csv.str());
-  }
+  write_text(folder / "bands.csv", bands_csv(s));
+  write_text(folder / "aggregates.csv", aggregates_csv(s));
+  write_text(folder / "runs.csv", runs_csv(s));
   write_text(folder / "bands.md", filter_study_bands_markdown(s));
   write_text(folder / "report.md", filter_study_report_markdown(s));
-
-  // Heat maps over (low edge, high edge).
-  const auto x_cells = log_cells(s.grid.lo_edges_hz);
-  const auto y_cells = log_cells(s.grid.hi_edges_hz);
-  auto cell_of = [&](const dsp::Band& b) {
-    const auto& x = x_cells[edge_index(s.grid.lo_edges_hz, b.lo_hz)];
-    const auto& y = y_cells[edge_index(s.grid.hi_edges_hz, b.hi_hz)];
-    return std::make_pair(x, y);
-  };
+  const BandCells cells{log_cells(s.grid.lo_edges_hz), log_cells(s.grid.hi_edges_hz)};
   for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
     const char* filter = dsp::to_string(s.options.filters[f]);
-    const BandAggregate* best = best_of(s, f);
     for (const HeatmapMetric& metric : heatmap_metrics()) {
-      HeatmapSpec spec;
-      spec.title = std::string(filter) + ": " + metric.title;
-      spec.x_label = "low band edge [Hz]";
-      spec.y_label = "high band edge [Hz]";
-      spec.value_label = metric.value_label;
-      spec.value_range = metric.range;
-      spec.reverse_palette = metric.reverse;
-      spec.value_format = metric.format;
-      spec.x_tics = s.grid.lo_edges_hz;
-      spec.y_tics = s.grid.hi_edges_hz;
-      bool any_value = false;
-      for (std::size_t b = 0; b < n_bands; ++b) {
-        const BandAggregate& a = s.aggregate_at(f, b);
-        const auto [x, y] = cell_of(a.band);
-        HeatmapCell c{x.first, x.second, y.first, y.second, metric.value(a), {}};
-        any_value = any_value || !std::isnan(c.value);
-        if (metric.stem == "score" && !a.eligible && !std::isnan(c.value)) {
-          char buf[32];
-          std::snprintf(buf, sizeof buf, "(%.3f)", c.value);
-          c.text = buf;
-        }
-        spec.cells.push_back(std::move(c));
-      }
-      if (!any_value) continue;  // e.g. separation without controls
-      const auto [px, py] = cell_of(s.grid.bands[s.grid.paper_index]);
-      const bool paper_is_best = best && best->band_index == s.grid.paper_index;
-      spec.markers.push_back({px.first, px.second, py.first, py.second,
-                              (paper_is_best ? "paper band = best band " : "paper band ") +
-                                  band_name(s.grid.bands[s.grid.paper_index]),
-                              "#e41a1c"});
-      if (best && !paper_is_best) {
-        const auto [bx, by] = cell_of(best->band);
-        spec.markers.push_back({bx.first, bx.second, by.first, by.second, "best band " + band_name(best->band) + (best->eligible ? "" : " (none eligible)"), "#ff7f00"});
-      }
-      const std::string w = write_heatmap(folder, std::string("heatmap_") + filter + "_" + metric.stem, spec);
+      const std::optional<HeatmapSpec> spec = band_heatmap(s, f, metric, cells);
+      if (!spec) continue;
+      const std::string w = write_heatmap(folder, std::string("heatmap_") + filter + "_" + metric.stem, *spec);
       if (!w.empty()) warnings.push_back(w);
     }
   }
@@ -549,12 +566,12 @@ void write_filter_study_variants(const fs::path& folder, const std::vector<Filte
          "best_max_abs_rsd_error_band,best_adequate_runs,paper_rank,paper_eligible,paper_adequate_runs,"
          "assessed_runs,paper_score,paper_min_corr_filtered,paper_max_abs_rsd_error_band\n";
   for (const auto& r : filter_study_variant_summary(variants)) {
-    csv << csv_field(r.variant) << ',' << r.filter << ',' << num(r.frame_mode_min_hz) << ','
-        << num(r.frame_mode_max_hz) << ',' << num(r.best_band.lo_hz) << ',' << num(r.best_band.hi_hz) << ','
-        << (r.best_eligible ? 1 : 0) << ',' << num(r.best_score) << ',' << num(r.best_max_abs_rsd_error) << ','
+    csv << csv_field(r.variant) << ',' << r.filter << ',' << format_number(r.frame_mode_min_hz) << ','
+        << format_number(r.frame_mode_max_hz) << ',' << format_number(r.best_band.lo_hz) << ',' << format_number(r.best_band.hi_hz) << ','
+        << (r.best_eligible ? 1 : 0) << ',' << format_number(r.best_score) << ',' << format_number(r.best_max_abs_rsd_error) << ','
         << r.best_adequate_runs << ',' << r.paper_rank << ',' << (r.paper_eligible ? 1 : 0) << ','
-        << r.paper_adequate_runs << ',' << r.assessed_runs << ',' << num(r.paper_score) << ','
-        << num(r.paper_min_corr_filtered) << ',' << num(r.paper_max_abs_rsd_error) << "\n";
+        << r.paper_adequate_runs << ',' << r.assessed_runs << ',' << format_number(r.paper_score) << ','
+        << format_number(r.paper_min_corr_filtered) << ',' << format_number(r.paper_max_abs_rsd_error) << "\n";
   }
   fs::create_directories(folder);
   write_text(folder / "variants.csv", csv.str());

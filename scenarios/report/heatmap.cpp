@@ -28,13 +28,13 @@ double centre(double lo, double hi, bool log_axis) { return log_axis ? std::sqrt
 
 // Viridis stops (matplotlib), used for the palette and for choosing a readable text colour.
 constexpr const char* kViridis = "0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 '#fde725'";
-}  // namespace
 
-std::string write_heatmap(const fs::path& folder, const std::string& stem, const HeatmapSpec& spec) {
-  const fs::path dat = folder / (stem + ".dat");
-  const fs::path gp = folder / (stem + ".gp");
-  const fs::path png = folder / (stem + ".png");
-
+// The extent of the cells on both axes and the colour range: spec.value_range or min..max of the
+// finite values (0..1 when there is none), widened when it is a single value.
+struct HeatmapRanges {
+  double vmin, vmax, xmin, xmax, ymin, ymax;
+};
+HeatmapRanges heatmap_ranges(const HeatmapSpec& spec) {
   double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
   double xmin = vmin, xmax = -vmin, ymin = vmin, ymax = -vmin;
   for (const HeatmapCell& c : spec.cells) {
@@ -54,49 +54,53 @@ std::string write_heatmap(const fs::path& folder, const std::string& stem, const
     vmin -= pad;
     vmax += pad;
   }
+  return {vmin, vmax, xmin, xmax, ymin, ymax};
+}
 
-  {
-    std::ofstream out(dat);
-    if (!out) throw std::runtime_error("cannot write heat-map data '" + dat.string() + "'");
-    out.precision(10);
-    out << "# index 0: coloured cells: x y x_lo x_hi y_lo y_hi value(clamped to the colour range)\n";
-    for (const HeatmapCell& c : spec.cells) {
-      if (std::isnan(c.value)) continue;
-      const double v = std::clamp(c.value, vmin, vmax);
-      out << centre(c.x_lo, c.x_hi, spec.log_x) << ' ' << centre(c.y_lo, c.y_hi, spec.log_y) << ' ' << c.x_lo << ' '
-          << c.x_hi << ' ' << c.y_lo << ' ' << c.y_hi << ' ' << v << '\n';
-    }
-    out << "\n\n# index 1: cells without a value (NaN)\n";
-    bool any_nan = false;
-    for (const HeatmapCell& c : spec.cells) {
-      if (!std::isnan(c.value)) continue;
-      any_nan = true;
-      out << centre(c.x_lo, c.x_hi, spec.log_x) << ' ' << centre(c.y_lo, c.y_hi, spec.log_y) << ' ' << c.x_lo << ' '
-          << c.x_hi << ' ' << c.y_lo << ' ' << c.y_hi << '\n';
-    }
-    if (!any_nan) out << "NaN NaN NaN NaN NaN NaN\n";  // keep the index non-empty
-    out << "\n\n# index 2: annotations: x y text rgb\n";
-    for (const HeatmapCell& c : spec.cells) {
-      std::string text = c.text.empty() ? format_value(spec.value_format, c.value) : c.text;
-      std::replace(text.begin(), text.end(), '"', '\'');
-      double t = std::isnan(c.value) ? 1.0 : (std::clamp(c.value, vmin, vmax) - vmin) / (vmax - vmin);
-      if (spec.reverse_palette) t = 1.0 - t;
-      const int rgb = t < 0.45 ? 0xffffff : 0x000000;  // white on dark viridis, black on bright
-      out << centre(c.x_lo, c.x_hi, spec.log_x) << ' ' << centre(c.y_lo, c.y_hi, spec.log_y) << ' ' << quote(text)
-          << ' ' << rgb << '\n';
-    }
+// <stem>.dat: the coloured cells (index 0), the cells without a value (index 1), the annotations (2).
+void write_heatmap_data(const fs::path& dat, const HeatmapSpec& spec, double vmin, double vmax) {
+  std::ofstream out(dat);
+  if (!out) throw std::runtime_error("cannot write heat-map data '" + dat.string() + "'");
+  out.precision(10);
+  out << "# index 0: coloured cells: x y x_lo x_hi y_lo y_hi value(clamped to the colour range)\n";
+  for (const HeatmapCell& c : spec.cells) {
+    if (std::isnan(c.value)) continue;
+    const double v = std::clamp(c.value, vmin, vmax);
+    out << centre(c.x_lo, c.x_hi, spec.log_x) << ' ' << centre(c.y_lo, c.y_hi, spec.log_y) << ' ' << c.x_lo << ' '
+        << c.x_hi << ' ' << c.y_lo << ' ' << c.y_hi << ' ' << v << '\n';
   }
+  out << "\n\n# index 1: cells without a value (NaN)\n";
+  bool any_nan = false;
+  for (const HeatmapCell& c : spec.cells) {
+    if (!std::isnan(c.value)) continue;
+    any_nan = true;
+    out << centre(c.x_lo, c.x_hi, spec.log_x) << ' ' << centre(c.y_lo, c.y_hi, spec.log_y) << ' ' << c.x_lo << ' '
+        << c.x_hi << ' ' << c.y_lo << ' ' << c.y_hi << '\n';
+  }
+  if (!any_nan) out << "NaN NaN NaN NaN NaN NaN\n";  // keep the index non-empty
+  out << "\n\n# index 2: annotations: x y text rgb\n";
+  for (const HeatmapCell& c : spec.cells) {
+    std::string text = c.text.empty() ? format_value(spec.value_format, c.value) : c.text;
+    std::replace(text.begin(), text.end(), '"', '\'');
+    double t = std::isnan(c.value) ? 1.0 : (std::clamp(c.value, vmin, vmax) - vmin) / (vmax - vmin);
+    if (spec.reverse_palette) t = 1.0 - t;
+    const int rgb = t < 0.45 ? 0xffffff : 0x000000;  // white on dark viridis, black on bright
+    out << centre(c.x_lo, c.x_hi, spec.log_x) << ' ' << centre(c.y_lo, c.y_hi, spec.log_y) << ' ' << quote(text)
+        << ' ' << rgb << '\n';
+  }
+}
 
+// The gnuplot script of the heat map, drawing <dat_name> into <png_name>.
+std::string heatmap_script(const HeatmapSpec& spec, const HeatmapRanges& r, const std::string& png_name,
+                           const std::string& dat_name) {
   std::ostringstream g;
-  g << "set terminal pngcairo size " << spec.width_px << "," << spec.height_px << " enhanced font 'Sans,12'\n";
-  g << "set output " << quote(png.filename().string()) << "\n";
-  g << "set title " << quote(spec.title) << " noenhanced\n";
+  g << gnuplot_png_header(png_name, spec.width_px, spec.height_px, spec.title);
   g << "set xlabel " << quote(spec.x_label) << " noenhanced\nset ylabel " << quote(spec.y_label) << " noenhanced\n";
   g << "set cblabel " << quote(spec.value_label) << " noenhanced\n";
   if (spec.log_x) g << "set logscale x\n";
   if (spec.log_y) g << "set logscale y\n";
-  g << "set xrange [" << xmin << ":" << xmax << "]\nset yrange [" << ymin << ":" << ymax << "]\n";
-  g << "set cbrange [" << vmin << ":" << vmax << "]\n";
+  g << "set xrange [" << r.xmin << ":" << r.xmax << "]\nset yrange [" << r.ymin << ":" << r.ymax << "]\n";
+  g << "set cbrange [" << r.vmin << ":" << r.vmax << "]\n";
   g << "set palette defined (" << kViridis << ")" << (spec.reverse_palette ? " negative" : "") << "\n";
   g << "set style textbox opaque fillcolor rgb 'white' noborder\n";
   g << "set tics front\nset bmargin 5\nset key at screen 0.5, screen 0.01 center bottom horizontal noenhanced\n";
@@ -118,7 +122,7 @@ std::string write_heatmap(const fs::path& folder, const std::string& stem, const
   for (const HeatmapMarker& m : spec.markers)
     g << "set object " << obj++ << " rect from " << m.x_lo << "," << m.y_lo << " to " << m.x_hi << "," << m.y_hi
       << " front fillstyle empty border lc rgb " << quote(m.color) << " lw 3\n";
-  const std::string d = quote(dat.filename().string());
+  const std::string d = quote(dat_name);
   g << "plot " << d << " index 0 using 1:2:3:4:5:6:7 with boxxyerror fillstyle solid 1.0 noborder fc palette notitle, \\\n"
     << "     " << d << " index 1 using 1:2:3:4:5:6 with boxxyerror fillstyle pattern 4 fc rgb '#999999' notitle";
   if (spec.annotate)
@@ -127,16 +131,18 @@ std::string write_heatmap(const fs::path& folder, const std::string& stem, const
     if (!m.text.empty())
       g << ", \\\n     NaN with boxes fillstyle empty lc rgb " << quote(m.color) << " lw 3 title " << quote(m.text);
   g << "\n";
-  {
-    std::ofstream out(gp);
-    if (!out) throw std::runtime_error("cannot write heat-map script '" + gp.string() + "'");
-    out << g.str();
-  }
-  const std::string cmd =
-      "cd " + quote(folder.string()) + " && gnuplot " + quote(gp.filename().string()) + " > /dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) return "gnuplot failed or is not installed; heat-map data and script kept: " + gp.string();
-  return {};
+  return g.str();
+}
+
+}  // namespace
+
+std::string write_heatmap(const fs::path& folder, const std::string& stem, const HeatmapSpec& spec) {
+  const fs::path dat = folder / (stem + ".dat");
+  const fs::path png = folder / (stem + ".png");
+  const HeatmapRanges r = heatmap_ranges(spec);
+  write_heatmap_data(dat, spec, r.vmin, r.vmax);
+  return render_gnuplot_script(folder, stem, heatmap_script(spec, r, png.filename().string(), dat.filename().string()),
+                               "heat-map");
 }
 
 }  // namespace vgdr::scenarios

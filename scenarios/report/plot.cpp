@@ -23,9 +23,31 @@ namespace {
 std::string quote(const std::string& s) { return gnuplot_quote(s); }
 }  // namespace
 
+std::string gnuplot_png_header(const std::string& png_name, int width_px, int height_px, const std::string& title) {
+  std::ostringstream g;
+  g << "set terminal pngcairo size " << width_px << "," << height_px << " enhanced font 'Sans,12'\n";
+  g << "set output " << quote(png_name) << "\n";
+  g << "set title " << quote(title) << " noenhanced\n";
+  return g.str();
+}
+
+std::string render_gnuplot_script(const fs::path& folder, const std::string& stem, const std::string& script,
+                                  const std::string& what) {
+  const fs::path gp = folder / (stem + ".gp");
+  {
+    std::ofstream out(gp);
+    if (!out) throw std::runtime_error("cannot write " + what + " script '" + gp.string() + "'");
+    out << script;
+  }
+  const std::string cmd = "cd " + quote(folder.string()) + " && gnuplot " + quote(gp.filename().string()) +
+                          " > /dev/null 2>&1";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) return "gnuplot failed or is not installed; " + what + " data and script kept: " + gp.string();
+  return {};
+}
+
 std::string write_plot(const fs::path& folder, const std::string& stem, const PlotSpec& spec) {
   const fs::path dat = folder / (stem + ".dat");
-  const fs::path gp = folder / (stem + ".gp");
   const fs::path png = folder / (stem + ".png");
   {
     std::ofstream out(dat);
@@ -46,10 +68,7 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
     }
   }
   std::ostringstream g;
-  g << "set terminal pngcairo size " << spec.width_px << "," << spec.height_px
-    << " enhanced font 'Sans,12'\n";
-  g << "set output " << quote(png.filename().string()) << "\n";
-  g << "set title " << quote(spec.title) << " noenhanced\n";
+  g << gnuplot_png_header(png.filename().string(), spec.width_px, spec.height_px, spec.title);
   g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";
   if (!spec.y2_label.empty()) g << "set y2label " << quote(spec.y2_label) << "\nset y2tics\nset ytics nomirror\n";
   g << "set grid\nset key outside bottom center horizontal\n";
@@ -90,16 +109,7 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
     g << " title " << quote(ser.title) << " noenhanced";
   }
   g << "\n";
-  {
-    std::ofstream out(gp);
-    if (!out) throw std::runtime_error("cannot write plot script '" + gp.string() + "'");
-    out << g.str();
-  }
-  const std::string cmd = "cd " + quote(folder.string()) + " && gnuplot " + quote(gp.filename().string()) +
-                          " > /dev/null 2>&1";
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) return "gnuplot failed or is not installed; plot data and script kept: " + gp.string();
-  return {};
+  return render_gnuplot_script(folder, stem, g.str(), "plot");
 }
 
 }  // namespace vgdr::scenarios

@@ -1,5 +1,6 @@
-// A small writer of gnuplot data + script that renders PNG plots (pngcairo terminal).
-// The data file and the script are kept beside the PNG so a user can restyle a figure.
+// A small writer of gnuplot data + script that renders PNG plots (pngcairo terminal), and the gnuplot
+// runner every figure goes through (plots here, heat maps in heatmap.h). The data file and the script
+// are kept beside the PNG so a user can restyle a figure.
 #pragma once
 #include <filesystem>
 #include <optional>
@@ -47,6 +48,17 @@ struct PlotSpec {
 
 // A gnuplot string literal: "text" with quotes and backslashes escaped.
 std::string gnuplot_quote(const std::string& text);
+
+// The first lines of every PNG script: the pngcairo terminal of width_px x height_px, the output file
+// png_name (relative to the script's folder) and the title (not enhanced).
+std::string gnuplot_png_header(const std::string& png_name, int width_px, int height_px, const std::string& title);
+
+// The one place that runs gnuplot: writes `script` as <stem>.gp in `folder` and runs gnuplot on it in
+// that folder. `what` names the figure in the messages ("plot", "heat-map"). Returns an empty string on
+// success, else a warning (gnuplot missing or failed; the data and script are kept). Throws
+// std::runtime_error when the script cannot be written.
+std::string render_gnuplot_script(const std::filesystem::path& folder, const std::string& stem,
+                                  const std::string& script, const std::string& what);
 
 // Writes <stem>.dat, <stem>.gp and renders <stem>.png in `folder`. Returns an empty string on
 // success, else a warning (gnuplot missing or failed) — the data and script are written anyway.
