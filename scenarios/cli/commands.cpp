@@ -11,6 +11,7 @@
 #include "scenarios/report/analysis_report.h"
 #include "scenarios/report/demo_recording.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/schema/schema.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -82,7 +83,7 @@ std::vector<dsp::ExpectedLine> expected_lines(const std::vector<LineSpec>& specs
   std::vector<dsp::ExpectedLine> lines;
   for (const LineSpec& l : specs) {
     if (l.per_revolution && !(speed_rpm && *speed_rpm > 0)) {
-      throw std::invalid_argument("--line " + l.name + "=" + std::to_string(l.value) + "/rev: " + source +
+      throw std::invalid_argument("--line " + l.name + "=" + format_number(l.value) + "/rev: " + source +
                                   " has no drum speed ('# speed_rpm = ...' line or --rpm)");
     }
     lines.push_back({l.name, l.per_revolution ? l.value * *speed_rpm / 60.0 : l.value, l.relative_window});

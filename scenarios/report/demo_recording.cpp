@@ -6,12 +6,14 @@
 #include <stdexcept>
 #include <string>
 
+#include "scenarios/schema/schema.h"
+
 namespace vgdr::scenarios {
 
 namespace {
 void require_positive(double v, const char* name) {
   if (!(v > 0.0) || !std::isfinite(v)) {
-    throw std::invalid_argument(std::string(name) + " = " + std::to_string(v) + " must be > 0 and finite");
+    throw std::invalid_argument(std::string(name) + " = " + format_number(v) + " must be > 0 and finite");
   }
 }
 }  // namespace

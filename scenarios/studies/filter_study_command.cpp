@@ -110,14 +110,14 @@ std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant
   return items;
 }
 
-int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
-                             const fs::path& exe) {
-  const Scenario base = read_scenario(scenario_file, o.set);
-  const std::vector<StudyVariant> variants = study_variants(o, base);
+namespace {
+
+// The runs of every variant: materials x speeds + controls, each a child `vgdr run` with overrides,
+// each read once here so that a bad variant is refused before any run starts.
+std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCliOptions& o, const Scenario& base,
+                              const std::vector<StudyVariant>& variants, const ResultsDir& out) {
   std::vector<std::string> materials = o.materials;
   if (materials.empty()) materials.push_back("");
-  ResultsDir out(out_dir);
-  // The runs of every variant: materials x speeds + controls, each a child `vgdr run` with overrides.
   std::vector<Case> cases;
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
     const StudyVariant& v = variants[vi];
@@ -150,6 +150,48 @@ int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCli
       }
     }
   }
+  return cases;
+}
+
+// The finished runs of variant `vi` as the filter study's inputs (record, truth channel, bed weight,
+// structural lines).
+std::vector<dsp::StudyRun> variant_study_runs(const std::vector<Case>& cases, std::size_t vi, const Scenario& base) {
+  std::vector<dsp::StudyRun> runs;
+  double bed_weight_N = 0.0;  // the cohesive runs' bed weight is the RSD reference of the empty drum too
+  for (const auto& c : cases) {
+    if (c.variant != vi) continue;
+    std::ifstream in(c.dir / "summary.json");
+    const json s = json::parse(in);
+    if (s.contains("bed")) bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
+  }
+  for (const auto& c : cases) {
+    if (c.variant != vi) continue;
+    std::ifstream in(c.dir / "summary.json");
+    const json s = json::parse(in);
+    const dsp::Recording rec = dsp::load_recording(c.dir / "record.csv", short_record_options(0.0));
+    dsp::StudyRunSpec spec;
+    spec.material = c.material.empty() ? base.material.name : c.material;
+    spec.is_control = c.control;
+    spec.truth_channel = c.material == "empty_drum" ? "" : "truth_weight_moment_about_pivot_Nm";
+    spec.bed_weight_N = s.contains("bed")
+                            ? s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2
+                            : bed_weight_N;
+    spec.structure.frame_mode_hz = s["rig"]["mode_frequency_hz"].get<double>();
+    spec.structure.vibration_hz = base.rig.base_vibration.frequency_hz;
+    spec.structure.wobble_hz = rig::wobble_frequency_hz(base.rig.imperfection, c.rpm);
+    runs.push_back(dsp::study_run_from_recording(rec, spec));
+  }
+  return runs;
+}
+
+}  // namespace
+
+int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
+                             const fs::path& exe) {
+  const Scenario base = read_scenario(scenario_file, o.set);
+  const std::vector<StudyVariant> variants = study_variants(o, base);
+  ResultsDir out(out_dir);
+  const std::vector<Case> cases = study_cases(scenario_file, o, base, variants, out);
   std::vector<std::vector<std::string>> args;
   std::vector<fs::path> logs;
   for (const auto& c : cases) {
@@ -165,32 +207,8 @@ int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCli
   dsp::FftPlanCache cache;
   std::vector<FilterStudyVariantResult> results;
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
-    std::vector<dsp::StudyRun> runs;
-    double bed_weight_N = 0.0;  // the cohesive runs' bed weight is the RSD reference of the empty drum too
-    for (const auto& c : cases) {
-      if (c.variant != vi) continue;
-      std::ifstream in(c.dir / "summary.json");
-      const json s = json::parse(in);
-      if (s.contains("bed")) bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
-    }
-    for (const auto& c : cases) {
-      if (c.variant != vi) continue;
-      std::ifstream in(c.dir / "summary.json");
-      const json s = json::parse(in);
-      const dsp::Recording rec = dsp::load_recording(c.dir / "record.csv", short_record_options(0.0));
-      dsp::StudyRunSpec spec;
-      spec.material = c.material.empty() ? base.material.name : c.material;
-      spec.is_control = c.control;
-      spec.truth_channel = c.material == "empty_drum" ? "" : "truth_weight_moment_about_pivot_Nm";
-      spec.bed_weight_N = s.contains("bed")
-                              ? s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2
-                              : bed_weight_N;
-      spec.structure.frame_mode_hz = s["rig"]["mode_frequency_hz"].get<double>();
-      spec.structure.vibration_hz = base.rig.base_vibration.frequency_hz;
-      spec.structure.wobble_hz = rig::wobble_frequency_hz(base.rig.imperfection, c.rpm);
-      runs.push_back(dsp::study_run_from_recording(rec, spec));
-    }
-    results.push_back({variants[vi].name, variants[vi].description, dsp::run_filter_study(runs, fo, cache)});
+    results.push_back({variants[vi].name, variants[vi].description,
+                       dsp::run_filter_study(variant_study_runs(cases, vi, base), fo, cache)});
     const fs::path folder = vi == 0 ? out.staging_dir() : out.path("variants") / variants[vi].name;
     for (const auto& w : write_filter_study(folder, results.back().study)) std::cerr << "vgdr: warning: " << w << '\n';
   }
