@@ -70,6 +70,45 @@ void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
                  "half-width, default 0.1; repeatable, e.g. --line 'frame mode=20:0.25' --line vibration=180:0.02");
 }
 
+// A study command's values: its scenario file, its results folder (--out) and its options.
+template <class Options>
+struct StudyArgs {
+  std::string file, out;
+  Options opts;
+};
+
+// A study subcommand with its scenario-file argument.
+CLI::App* add_study_subcommand(CLI::App& app, const std::string& name, const std::string& description,
+                               std::string& file) {
+  auto* cmd = app.add_subcommand(name, description);
+  cmd->add_option("scenario", file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  return cmd;
+}
+
+// The flags sweep and bond-sweep share, in this order: --jobs, --set, --out (default
+// results/<command>-<scenario name>), --quiet.
+void add_study_flags(CLI::App& cmd, int& jobs, std::vector<std::string>& set, std::string& out, bool& quiet) {
+  cmd.add_option("--jobs", jobs, "parallel runs (0: cores/2)")->check(non_negative_number)->capture_default_str();
+  cmd.add_option("--set", set, "override a scenario key in every run: --set section.key=value (repeatable)")
+      ->take_all()->expected(1)->allow_extra_args(false);
+  cmd.add_option("--out", out, "results folder (default: results/" + cmd.get_name() + "-<scenario name>)");
+  cmd.add_flag("--quiet", quiet, "no progress lines");
+}
+
+// A study's results folder: `out`, or results/<prefix>-<scenario name> when not given.
+std::string study_out(const std::string& out, const std::string& prefix, const std::string& scenario_file) {
+  return out.empty() ? "results/" + prefix + "-" + std::filesystem::path(scenario_file).stem().string() : out;
+}
+
+// This vgdr, which the studies start as their child runs.
+std::filesystem::path this_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }
+
+// Runs a study command `name`: run(scenario file, options, results folder, this vgdr).
+template <class Options, class Run>
+int study_command(const StudyArgs<Options>& a, const std::string& name, Run run) {
+  return run(a.file, a.opts, study_out(a.out, name, a.file), this_executable());
+}
+
 // One struct per subcommand holds the values its flags set; add_<command> declares the subcommand
 // and its flags on `app`, <command>_command runs it.
 using namespace vgdr::scenarios;
@@ -289,21 +328,18 @@ int hopper_matrix_command(HopperMatrixArgs& a) {
   return run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds);
 }
 
-struct FilterStudyArgs {
-  std::string fs_file, fs_out;
-  FilterStudyCliOptions fs_opts;
-};
+using FilterStudyArgs = StudyArgs<FilterStudyCliOptions>;
 CLI::App* add_filter_study(CLI::App& app, FilterStudyArgs& a) {
-  FilterStudyCliOptions& fs_opts = a.fs_opts;
-  auto* fstudy = app.add_subcommand("filter-study",
-                                    "is 0.1-5 Hz the right band? runs the scenario (materials x speeds + empty drum and "
-                                    "glass-bead controls) and scores a grid of bands against the ground truth");
-  fstudy->add_option("scenario", a.fs_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  FilterStudyCliOptions& fs_opts = a.opts;
+  auto* fstudy = add_study_subcommand(app, "filter-study",
+                                      "is 0.1-5 Hz the right band? runs the scenario (materials x speeds + empty drum "
+                                      "and glass-bead controls) and scores a grid of bands against the ground truth",
+                                      a.file);
   fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
   fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
   fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
   fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)")->check(non_negative_number);
-  fstudy->add_option("--out", a.fs_out, "results folder (default: results/filter-study-<scenario name>)");
+  fstudy->add_option("--out", a.out, "results folder (default: results/filter-study-<scenario name>)");
   fstudy->add_flag("--quiet", fs_opts.quiet, "no progress lines");
   fstudy->add_option("--set", fs_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
@@ -318,31 +354,19 @@ CLI::App* add_filter_study(CLI::App& app, FilterStudyArgs& a) {
       ->delimiter(',');
   return fstudy;
 }
-int filter_study_command(FilterStudyArgs& a) {
-  if (a.fs_out.empty()) a.fs_out = "results/filter-study-" + std::filesystem::path(a.fs_file).stem().string();
-  return run_filter_study_command(a.fs_file, a.fs_opts, a.fs_out, std::filesystem::read_symlink("/proc/self/exe"));
-}
-
-struct SweepArgs {
-  std::string sweep_file, sweep_out;
-  SweepOptions sweep_opts;
-};
+using SweepArgs = StudyArgs<SweepOptions>;
 CLI::App* add_sweep(CLI::App& app, SweepArgs& a) {
-  SweepOptions& sweep_opts = a.sweep_opts;
-  auto* sweep = app.add_subcommand("sweep", "run a scenario at several speeds (seeds, materials): RSD per speed, "
-                                            "flow index with its uncertainty, SD-vs-rpm plot");
-  sweep->add_option("scenario", a.sweep_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  SweepOptions& sweep_opts = a.opts;
+  auto* sweep = add_study_subcommand(app, "sweep",
+                                     "run a scenario at several speeds (seeds, materials): RSD per speed, "
+                                     "flow index with its uncertainty, SD-vs-rpm plot",
+                                     a.file);
   sweep->add_option("--rpm", sweep_opts.speeds_rpm, "drum speeds")->delimiter(',')->capture_default_str();
   sweep->add_option("--seeds", sweep_opts.seeds, "seeds per speed (scenario seed, +1, ...)")
       ->check(positive_number)->capture_default_str();
   sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
       ->delimiter(',');
-  sweep->add_option("--jobs", sweep_opts.jobs, "parallel runs (0: cores/2)")
-      ->check(non_negative_number)->capture_default_str();
-  sweep->add_option("--set", sweep_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
-      ->take_all()->expected(1)->allow_extra_args(false);
-  sweep->add_option("--out", a.sweep_out, "results folder (default: results/sweep-<scenario name>)");
-  sweep->add_flag("--quiet", sweep_opts.quiet, "no progress lines");
+  add_study_flags(*sweep, sweep_opts.jobs, sweep_opts.set, a.out, sweep_opts.quiet);
   sweep->add_flag("--resume", sweep_opts.resume,
                   "continue the interrupted sweep of the same command: finished runs are kept, runs with a "
                   "checkpoint (output.checkpoint_interval_s) continue from it, the others start again");
@@ -352,37 +376,20 @@ CLI::App* add_sweep(CLI::App& app, SweepArgs& a) {
       ->check(positive_number);
   return sweep;
 }
-int sweep_command(SweepArgs& a) {
-  if (a.sweep_out.empty()) a.sweep_out = "results/sweep-" + std::filesystem::path(a.sweep_file).stem().string();
-  return run_sweep(a.sweep_file, a.sweep_opts, a.sweep_out, std::filesystem::read_symlink("/proc/self/exe"));
-}
-
-struct BondSweepArgs {
-  std::string bond_file, bond_out;
-  BondSweepOptions bond_opts;
-};
+using BondSweepArgs = StudyArgs<BondSweepOptions>;
 CLI::App* add_bond_sweep(CLI::App& app, BondSweepArgs& a) {
-  BondSweepOptions& bond_opts = a.bond_opts;
-  auto* bond = app.add_subcommand("bond-sweep", "run a scenario at several Bond numbers K: avalanche regime, RSD, SD of "
-                                                "the moment of inertia vs K with its straight-line R^2 (paper Fig. 10)");
-  bond->add_option("scenario", a.bond_file, "scenario file (TOML)")->required()->check(CLI::ExistingFile);
+  BondSweepOptions& bond_opts = a.opts;
+  auto* bond = add_study_subcommand(app, "bond-sweep",
+                                    "run a scenario at several Bond numbers K: avalanche regime, RSD, SD of the "
+                                    "moment of inertia vs K with its straight-line R^2 (paper Fig. 10)",
+                                    a.file);
   bond->add_option("--bond-numbers", bond_opts.bond_numbers,
                    "values of material.bond_number (vgdr's K at 3 mm grains, = paper K x 2/15; the default is "
                    "the K sweep of docs/validation.md)")
       ->delimiter(',')->capture_default_str();
-  bond->add_option("--jobs", bond_opts.jobs, "parallel runs (0: cores/2)")
-      ->check(non_negative_number)->capture_default_str();
-  bond->add_option("--set", bond_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
-      ->take_all()->expected(1)->allow_extra_args(false);
-  bond->add_option("--out", a.bond_out, "results folder (default: results/bond-sweep-<scenario name>)");
-  bond->add_flag("--quiet", bond_opts.quiet, "no progress lines");
+  add_study_flags(*bond, bond_opts.jobs, bond_opts.set, a.out, bond_opts.quiet);
   return bond;
 }
-int bond_sweep_command(BondSweepArgs& a) {
-  if (a.bond_out.empty()) a.bond_out = "results/bond-sweep-" + std::filesystem::path(a.bond_file).stem().string();
-  return run_bond_sweep(a.bond_file, a.bond_opts, a.bond_out, std::filesystem::read_symlink("/proc/self/exe"));
-}
-
 CLI::App* add_scenario_reference(CLI::App& app, std::string& ref_out) {
   auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
   ref->add_option("--out", ref_out, "write to this file instead of stdout");
@@ -427,9 +434,9 @@ int main(int argc, char** argv) {
       {add_run(app, run), [&] { return run_command(run); }},
       {add_hopper(app, hopper), [&] { return hopper_command(hopper); }},
       {add_hopper_matrix(app, hmatrix), [&] { return hopper_matrix_command(hmatrix); }},
-      {add_filter_study(app, fstudy), [&] { return filter_study_command(fstudy); }},
-      {add_sweep(app, sweep), [&] { return sweep_command(sweep); }},
-      {add_bond_sweep(app, bond), [&] { return bond_sweep_command(bond); }},
+      {add_filter_study(app, fstudy), [&] { return study_command(fstudy, "filter-study", run_filter_study_command); }},
+      {add_sweep(app, sweep), [&] { return study_command(sweep, "sweep", run_sweep); }},
+      {add_bond_sweep(app, bond), [&] { return study_command(bond, "bond-sweep", run_bond_sweep); }},
       {add_scenario_reference(app, ref_out), [&] { return scenario_reference_command(ref_out); }},
   };
   CLI11_PARSE(app, argc, argv);

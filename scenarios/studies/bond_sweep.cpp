@@ -213,7 +213,8 @@ int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, con
   }
   const dsp::LinearFit fit_inertia = dsp::linear_fit(Ks, sdI);
   const dsp::LinearFit fit_rsd = dsp::linear_fit(Ks, rsd);
-  write_file_atomically(out.path("bond_sweep.json"), bond_sweep_json(scenario_file, rows, fit_inertia, fit_rsd).dump(2) + "\n");
+  write_file_atomically(out.path("bond_sweep.json"),
+                        bond_sweep_json(scenario_file, rows, fit_inertia, fit_rsd).dump(2) + "\n");
   write_bond_sweep_csv(out.path("bond_sweep.csv"), rows);
   const std::string md = bond_sweep_markdown(scenario_file, rows, fit_inertia, fit_rsd);
   write_file_atomically(out.path("bond_sweep.md"), md);
