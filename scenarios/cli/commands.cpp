@@ -12,6 +12,7 @@
 #include "scenarios/report/demo_recording.h"
 #include "scenarios/report/results_dir.h"
 #include "scenarios/schema/schema.h"
+#include "scenarios/studies/sweep.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -199,8 +200,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
                                   ": no drum speed: add a '# speed_rpm = ...' line to the file or pass --rpm");
     }
     const dsp::AnalysisResult r = dsp::analyze(rec, options, cache);
-    char prefix[32];
-    std::snprintf(prefix, sizeof prefix, "rpm%04.1f_", *rec.speed_rpm);
+    const std::string prefix = sweep_rpm_tag(*rec.speed_rpm) + "_";
     std::vector<std::string> warnings;
     json summary = analysis_summary_json(r, options);
     write_analysis_outputs(out.staging_dir(), prefix, r, analysed_raw_signal(rec, options), summary,
