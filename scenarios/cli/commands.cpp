@@ -11,6 +11,8 @@
 #include "scenarios/report/analysis_report.h"
 #include "scenarios/report/demo_recording.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/schema/schema.h"
+#include "scenarios/studies/sweep.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -82,7 +84,7 @@ std::vector<dsp::ExpectedLine> expected_lines(const std::vector<LineSpec>& specs
   std::vector<dsp::ExpectedLine> lines;
   for (const LineSpec& l : specs) {
     if (l.per_revolution && !(speed_rpm && *speed_rpm > 0)) {
-      throw std::invalid_argument("--line " + l.name + "=" + std::to_string(l.value) + "/rev: " + source +
+      throw std::invalid_argument("--line " + l.name + "=" + format_number(l.value) + "/rev: " + source +
                                   " has no drum speed ('# speed_rpm = ...' line or --rpm)");
     }
     lines.push_back({l.name, l.per_revolution ? l.value * *speed_rpm / 60.0 : l.value, l.relative_window});
@@ -198,8 +200,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
                                   ": no drum speed: add a '# speed_rpm = ...' line to the file or pass --rpm");
     }
     const dsp::AnalysisResult r = dsp::analyze(rec, options, cache);
-    char prefix[32];
-    std::snprintf(prefix, sizeof prefix, "rpm%04.1f_", *rec.speed_rpm);
+    const std::string prefix = sweep_rpm_tag(*rec.speed_rpm) + "_";
     std::vector<std::string> warnings;
     json summary = analysis_summary_json(r, options);
     write_analysis_outputs(out.staging_dir(), prefix, r, analysed_raw_signal(rec, options), summary,
