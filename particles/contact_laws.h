@@ -37,7 +37,7 @@ double unloading_stiffness(double K1_N_m, double restitution);
 // e = sqrt(K1/K2).
 inline double restitution_from_stiffness(double K1_N_m, double K2_N_m) { return std::sqrt(K1_N_m / K2_N_m); }
 
-// ---- Normal: Walton–Braun latching spring ------------------------------------------------------
+// Normal: Walton–Braun latching spring.
 struct NormalForce {
   double force_N = 0.0;       // repulsive elastic force magnitude, >= 0
   double max_overlap_m = 0.0;  // history: largest overlap alpha_max of this contact so far
@@ -66,7 +66,7 @@ inline NormalForce latching_spring_force_fast(double overlap_m, double max_overl
   return {std::max(0.0, f), alpha_max};
 }
 
-// ---- Tangential: Walton's incrementally slipping friction --------------------------------------
+// Tangential: Walton's incrementally slipping friction.
 struct TangentialForce {
   Eigen::Vector3d force_N = Eigen::Vector3d::Zero();  // history: tangential force on particle i
   bool sliding = false;                                // history: contact is slipping
@@ -119,15 +119,92 @@ inline TangentialForce incremental_slip_force(const TangentialForce& history, co
   return {trial, false};
 }
 
-// ---- Cohesion: square well ---------------------------------------------------------------------
+// Cohesion: square well.
+// Whether the surface gap is within the well: overlap_m > -range_m (range 0: only while overlapping).
+inline bool in_square_well(double overlap_m, double range_m) { return overlap_m > -range_m; }
+
 // Attractive normal force magnitude: `well_depth_N` (= K m g) while the surface gap is within the
-// well (overlap_m > -range_m; range 0 means only while overlapping), else 0.
+// well (in_square_well), else 0.
 inline double square_well_cohesion_force(double overlap_m, double range_m, double well_depth_N) {
-  return overlap_m > -range_m ? well_depth_N : 0.0;
+  return in_square_well(overlap_m, range_m) ? well_depth_N : 0.0;
 }
 
 // Mass entering K m g for a pair of unequal particles: the lighter particle's mass (K is then the
 // ratio of the bond to the weight of the particle it can hold up). For a wall, the particle's own mass.
 inline double pair_cohesion_mass(double mass_i_kg, double mass_j_kg) { return std::min(mass_i_kg, mass_j_kg); }
+
+
+// Per-contact-type constants of the assembled contact law (one for particle–particle contacts, one
+// per wall friction for particle–wall contacts). SI units.
+struct ContactLaw {
+  double K1_N_m = 0.0;         // loading stiffness, > 0
+  double K2_N_m = 0.0;         // unloading stiffness, >= K1
+  double set_factor = 0.0;     // 1 - K1/K2 (permanent-set factor of latching_spring_force_fast)
+  FrictionParams friction;     // k_T, mu_s, mu_d of this contact type
+  bool cohesion = false;       // square well on (the contact acts inside the well even when apart)
+  double cohesion_range_m = 0.0;      // square-well width as a surface gap, >= 0
+  double well_depth_per_kg_N_kg = 0.0;  // K |g|: the well depth is this times ContactInput::cohesion_mass_kg
+};
+
+// History of one contact, carried from step to step (zero for a new or separated contact).
+struct ContactHistory {
+  Eigen::Vector3d tangential_force_N = Eigen::Vector3d::Zero();  // tangential force on particle i
+  double max_overlap_m = 0.0;  // largest overlap so far (latching spring), 0 while apart
+  bool sliding = false;        // the tangential force is at the dynamic limit
+};
+
+// The geometry and kinematics of one contact between particle i and a particle j or a wall.
+struct ContactInput {
+  double overlap_m = 0.0;  // r_i + r_j - distance (pair) or r_i - distance to the wall; < 0: surface gap
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, from j (or the wall) towards i
+  // Velocity of i's surface relative to j's (or the wall's) at the contact point, m/s. Read only
+  // while overlapping; its normal part is ignored.
+  Eigen::Vector3d relative_velocity_m_s = Eigen::Vector3d::Zero();
+  double slip_dt_s = 0.0;         // time over which the tangential slip accumulates, s (0: re-evaluation)
+  double cohesion_mass_kg = 0.0;  // mass m of K m g: pair_cohesion_mass for pairs, the particle's for walls
+};
+
+struct ContactForce {
+  // false: apart and outside the well (or no cohesion): no force at all; the history is reset.
+  bool acts = false;
+  bool touching = false;   // overlap_m > 0
+  bool cohesive = false;   // the square well pulls (inside the well with a well depth > 0)
+  Eigen::Vector3d force_N = Eigen::Vector3d::Zero();  // on particle i; the partner gets -force_N
+  // T x n: the torque on i is lever_i * this, on j lever_j * this (N; levers in m).
+  Eigen::Vector3d torque_per_lever_N = Eigen::Vector3d::Zero();
+  ContactHistory history;  // the contact's history after this evaluation
+};
+
+// The contact force of one particle–particle or particle–wall contact (LAMMPS GRANULAR style: plain
+// inputs, plain outputs, no engine state). Overlapping: latching spring F_N, incremental slip T over
+// ds = (v_rel - (v_rel.n) n) dt, force (F_N - F_c) n + T with F_c the square-well cohesion. Apart:
+// -F_c n inside the well, nothing outside; the history is reset. Preconditions: |normal| = 1,
+// 0 < K1 <= K2, law.friction as in incremental_slip_force.
+inline ContactForce contact_force(const ContactLaw& law, const ContactInput& in, const ContactHistory& before) {
+  ContactForce out;
+  const Eigen::Vector3d& n = in.normal;
+  double fc = 0.0;
+  if (law.cohesion) {
+    fc = square_well_cohesion_force(in.overlap_m, law.cohesion_range_m, law.well_depth_per_kg_N_kg * in.cohesion_mass_kg);
+    out.cohesive = fc > 0.0;
+  }
+  if (!(in.overlap_m > 0.0)) {
+    out.acts = law.cohesion && in_square_well(in.overlap_m, law.cohesion_range_m);
+    if (out.acts) out.force_N = -fc * n;
+    return out;
+  }
+  out.acts = true;
+  out.touching = true;
+  const NormalForce nf =
+      latching_spring_force_fast(in.overlap_m, before.max_overlap_m, law.K1_N_m, law.K2_N_m, law.set_factor);
+  const Eigen::Vector3d& vrel = in.relative_velocity_m_s;
+  const Eigen::Vector3d ds = (vrel - vrel.dot(n) * n) * in.slip_dt_s;
+  const TangentialForce tf =
+      incremental_slip_force({before.tangential_force_N, before.sliding}, n, ds, nf.force_N, law.friction);
+  out.force_N = (nf.force_N - fc) * n + tf.force_N;
+  out.torque_per_lever_N = tf.force_N.cross(n);
+  out.history = ContactHistory{tf.force_N, nf.max_overlap_m, tf.sliding};
+  return out;
+}
 
 }  // namespace vgdr::particles

@@ -441,6 +441,25 @@ void DemEngine::match_wall_histories() {
   }
 }
 
+namespace {
+
+// The assembled contact law of a material for one contact type: the given friction, cohesion on
+// when the cohesive kernel runs (well width `range_m`, depth K |g| per kg of the cohesion mass).
+ContactLaw material_contact_law(const Material& m, double K2_N_m, double set_factor, const FrictionParams& friction,
+                                bool cohesive, double range_m, double g_mag_m_s2) {
+  ContactLaw law;
+  law.K1_N_m = m.K1_N_m;
+  law.K2_N_m = K2_N_m;
+  law.set_factor = set_factor;
+  law.friction = friction;
+  law.cohesion = cohesive;
+  law.cohesion_range_m = range_m;
+  law.well_depth_per_kg_N_kg = m.bond_number * g_mag_m_s2;
+  return law;
+}
+
+}  // namespace
+
 template <bool Cohesive, bool PeriodicY>
 void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const double* __restrict x = p_.x.data();
@@ -465,11 +484,11 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   PairHistory* __restrict hist = pair_hist_.data();
   std::uint8_t* __restrict sliding = pair_sliding_.data();
 
-  const double K1 = material_.K1_N_m, K2 = K2_N_m_, setf = set_factor_;
-  const double dt = slip_dt_;
-  const FrictionParams fp{kT_N_m_, material_.mu_s_pp, material_.mu_d_pp};
   const double range = Cohesive ? material_.cohesion_range_m : 0.0;
-  const double bond_g = material_.bond_number * g_mag_;
+  const ContactLaw law = material_contact_law(material_, K2_N_m_, set_factor_,
+                                              FrictionParams{kT_N_m_, material_.mu_s_pp, material_.mu_d_pp},
+                                              Cohesive, range, g_mag_);
+  const double dt = slip_dt_;
   const double L = params_.domain_hi_m.y() - params_.domain_lo_m.y(), half_L = 0.5 * L;
 
   std::size_t contacts = 0, cohesive = 0, slide = 0;
@@ -498,44 +517,39 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
         continue;
       }
       const double dist = std::sqrt(r2);
-      const double overlap = rsum - dist;
-      const Eigen::Vector3d n = d * (1.0 / dist);  // from j to i
-      Eigen::Vector3d fpair;
-      Eigen::Vector3d tpair_unit = Eigen::Vector3d::Zero();  // torque on i per unit lever: T x n
-      double lever_i = 0.0, lever_j = 0.0;
-      double fc = 0.0;
-      if constexpr (Cohesive) {
-        fc = bond_g * std::min(mass[i], mass[j]);
-        if (bond_g > 0.0) ++cohesive;
-      }
-      if (!(overlap > 0.0)) {
-        if (h.max_overlap_m != 0.0) { h = PairHistory{0.0, 0.0, 0.0, 0.0}; sliding[k] = 0; }
-        if constexpr (!Cohesive) continue;
-        fpair = -fc * n;
-      } else {
-        ++contacts;
-        if (overlap > max_ov * rsum) max_ov = overlap / rsum;  // divides only when the maximum grows
-        const NormalForce nf = latching_spring_force_fast(overlap, h.max_overlap_m, K1, K2, setf);
+      ContactInput in;
+      in.overlap_m = rsum - dist;
+      in.normal = d * (1.0 / dist);  // from j to i
+      in.slip_dt_s = dt;
+      if constexpr (Cohesive) in.cohesion_mass_kg = pair_cohesion_mass(mass[i], mass[j]);
+      // Lever arms to the contact point at the middle of the overlap: a_i + a_j = dist, so the pair
+      // exerts no net torque about any point (angular momentum is conserved exactly).
+      double ai = 0.0, aj = 0.0;
+      if (in.overlap_m > 0.0) {
+        ai = ri - 0.5 * in.overlap_m;
+        aj = rj - 0.5 * in.overlap_m;
         const Eigen::Vector3d vj(vx[j], vy[j], vz[j]), wj(wx[j], wy[j], wz[j]);
-        // Lever arms to the contact point at the middle of the overlap: a_i + a_j = dist, so the pair
-        // exerts no net torque about any point (angular momentum is conserved exactly).
-        const double ai = ri - 0.5 * overlap, aj = rj - 0.5 * overlap;
-        const Eigen::Vector3d vrel = (vi - vj) - (ai * wi + aj * wj).cross(n);
-        const Eigen::Vector3d ds = (vrel - vrel.dot(n) * n) * dt;
-        const TangentialForce tf =
-            incremental_slip_force({Eigen::Vector3d(h.tx, h.ty, h.tz), sliding[k] != 0}, n, ds, nf.force_N, fp);
-        h = PairHistory{tf.force_N.x(), tf.force_N.y(), tf.force_N.z(), nf.max_overlap_m};
-        sliding[k] = tf.sliding ? 1 : 0;
-        slide += tf.sliding ? 1u : 0u;
-        fpair = (nf.force_N - fc) * n + tf.force_N;
-        tpair_unit = tf.force_N.cross(n);
-        lever_i = ai;
-        lever_j = aj;
+        in.relative_velocity_m_s = (vi - vj) - (ai * wi + aj * wj).cross(in.normal);
       }
+      const ContactForce cf =
+          contact_force(law, in, ContactHistory{Eigen::Vector3d(h.tx, h.ty, h.tz), h.max_overlap_m, sliding[k] != 0});
+      const ContactHistory& after = cf.history;
+      h = PairHistory{after.tangential_force_N.x(), after.tangential_force_N.y(), after.tangential_force_N.z(),
+                      after.max_overlap_m};
+      sliding[k] = after.sliding ? 1 : 0;
+      cohesive += cf.cohesive ? 1u : 0u;
+      if (!cf.acts) continue;
+      if (cf.touching) {
+        ++contacts;
+        if (in.overlap_m > max_ov * rsum) max_ov = in.overlap_m / rsum;  // divides only when the maximum grows
+        slide += after.sliding ? 1u : 0u;
+      }
+      const Eigen::Vector3d& fpair = cf.force_N;
+      const Eigen::Vector3d& tpair_unit = cf.torque_per_lever_N;
       fi += fpair;
-      ti += lever_i * tpair_unit;
+      ti += ai * tpair_unit;
       fx[j] -= fpair.x(); fy[j] -= fpair.y(); fz[j] -= fpair.z();
-      tx[j] += lever_j * tpair_unit.x(); ty[j] += lever_j * tpair_unit.y(); tz[j] += lever_j * tpair_unit.z();
+      tx[j] += aj * tpair_unit.x(); ty[j] += aj * tpair_unit.y(); tz[j] += aj * tpair_unit.z();
     }
     fx[i] += fi.x(); fy[i] += fi.y(); fz[i] += fi.z();
     tx[i] += ti.x(); ty[i] += ti.y(); tz[i] += ti.z();
@@ -548,11 +562,10 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
 
 template <bool Cohesive>
 void DemEngine::wall_forces(int chunk, double* f[6], ChunkStats& s, std::vector<WallLoad>& loads) {
-  const double K1 = material_.K1_N_m, K2 = K2_N_m_, setf = set_factor_;
+  const ContactLaw material_law = material_contact_law(
+      material_, K2_N_m_, set_factor_, FrictionParams{kT_N_m_, material_.mu_s_pw, material_.mu_d_pw}, Cohesive,
+      material_.cohesion_range_m, g_mag_);
   const double dt = slip_dt_;
-  const FrictionParams fp_material{kT_N_m_, material_.mu_s_pw, material_.mu_d_pw};
-  const double range = material_.cohesion_range_m;
-  const double bond_g = material_.bond_number * g_mag_;
   const std::uint32_t kb = chunk_wall_begin_[static_cast<std::size_t>(chunk)];
   const std::uint32_t ke = chunk_wall_begin_[static_cast<std::size_t>(chunk) + 1];
   for (std::uint32_t k = kb; k < ke; ++k) {
@@ -560,42 +573,35 @@ void DemEngine::wall_forces(int chunk, double* f[6], ChunkStats& s, std::vector<
     WallHistory& h = wall_hist_[k];
     const std::uint32_t i = c.particle;
     const double ri = p_.radius[i];
-    const Eigen::Vector3d& n = c.normal;
-    FrictionParams fp = fp_material;
+    ContactLaw law = material_law;
     if (c.wall < wall_mu_s_.size() && !std::isnan(wall_mu_s_[c.wall])) {
-      fp.mu_static = wall_mu_s_[c.wall];
-      fp.mu_dynamic = wall_mu_d_[c.wall];
+      law.friction.mu_static = wall_mu_s_[c.wall];
+      law.friction.mu_dynamic = wall_mu_d_[c.wall];
     }
-    double fc = 0.0;
-    if constexpr (Cohesive) {
-      if (c.overlap_m > -range) {
-        fc = bond_g * p_.mass[i];
-        if (bond_g > 0.0) ++s.cohesive_walls;
-      }
+    ContactInput in;
+    in.overlap_m = c.overlap_m;
+    in.normal = c.normal;
+    in.slip_dt_s = dt;
+    if constexpr (Cohesive) in.cohesion_mass_kg = p_.mass[i];
+    if (c.overlap_m > 0.0) {
+      const Eigen::Vector3d vi(p_.vx[i], p_.vy[i], p_.vz[i]), wi(p_.wx[i], p_.wy[i], p_.wz[i]);
+      in.relative_velocity_m_s = vi - ri * wi.cross(c.normal) - c.wall_velocity_m_s;
     }
-    Eigen::Vector3d F;
-    Eigen::Vector3d T = Eigen::Vector3d::Zero();
-    if (!(c.overlap_m > 0.0)) {
-      h.tx = h.ty = h.tz = h.max_overlap_m = 0.0;
-      h.sliding = 0;
-      if constexpr (!Cohesive) continue;
-      F = -fc * n;
-    } else {
+    const ContactForce cf =
+        contact_force(law, in, ContactHistory{Eigen::Vector3d(h.tx, h.ty, h.tz), h.max_overlap_m, h.sliding != 0});
+    const ContactHistory& after = cf.history;
+    h.tx = after.tangential_force_N.x(); h.ty = after.tangential_force_N.y(); h.tz = after.tangential_force_N.z();
+    h.max_overlap_m = after.max_overlap_m;
+    h.sliding = after.sliding ? 1 : 0;
+    s.cohesive_walls += cf.cohesive ? 1u : 0u;
+    if (!cf.acts) continue;
+    if (cf.touching) {
       ++s.wall_contacts;
       if (c.overlap_m > s.max_overlap * (2.0 * ri)) s.max_overlap = c.overlap_m / (2.0 * ri);
-      const NormalForce nf = latching_spring_force_fast(c.overlap_m, h.max_overlap_m, K1, K2, setf);
-      const Eigen::Vector3d vi(p_.vx[i], p_.vy[i], p_.vz[i]), wi(p_.wx[i], p_.wy[i], p_.wz[i]);
-      const Eigen::Vector3d vrel = vi - ri * wi.cross(n) - c.wall_velocity_m_s;
-      const Eigen::Vector3d ds = (vrel - vrel.dot(n) * n) * dt;
-      const TangentialForce tf =
-          incremental_slip_force({Eigen::Vector3d(h.tx, h.ty, h.tz), h.sliding != 0}, n, ds, nf.force_N, fp);
-      h.tx = tf.force_N.x(); h.ty = tf.force_N.y(); h.tz = tf.force_N.z();
-      h.max_overlap_m = nf.max_overlap_m;
-      h.sliding = tf.sliding ? 1 : 0;
-      s.sliding += tf.sliding ? 1u : 0u;
-      F = (nf.force_N - fc) * n + tf.force_N;
-      T = ri * tf.force_N.cross(n);
+      s.sliding += after.sliding ? 1u : 0u;
     }
+    const Eigen::Vector3d& F = cf.force_N;
+    const Eigen::Vector3d T = ri * cf.torque_per_lever_N;
     f[0][i] += F.x(); f[1][i] += F.y(); f[2][i] += F.z();
     f[3][i] += T.x(); f[4][i] += T.y(); f[5][i] += T.z();
     WallLoad& L = loads[c.wall];

@@ -175,6 +175,125 @@ TEST(SquareWell, ConstantInsideTheWellZeroOutside) {
   EXPECT_EQ(square_well_cohesion_force(-1e-4, 2e-4, 0.3), 0.3);  // gap inside the well
   EXPECT_EQ(square_well_cohesion_force(-3e-4, 2e-4, 0.3), 0.0);  // gap beyond the well
   EXPECT_EQ(pair_cohesion_mass(2.0, 3.0), 2.0);
+  EXPECT_TRUE(in_square_well(-1e-4, 2e-4));
+  EXPECT_FALSE(in_square_well(-2e-4, 2e-4));  // the well's edge is outside
+}
+
+// The assembled law of one contact type: K1 = 1000, K2 = 4000 N/m, k_T = 500 N/m, mu_s/mu_d as given,
+// square well of width 1e-4 m and depth K |g| m = 2 N/kg * m.
+ContactLaw test_law(double mu_s, double mu_d, bool cohesion) {
+  ContactLaw law;
+  law.K1_N_m = 1000.0;
+  law.K2_N_m = 4000.0;
+  law.set_factor = 1.0 - law.K1_N_m / law.K2_N_m;
+  law.friction = FrictionParams{500.0, mu_s, mu_d};
+  law.cohesion = cohesion;
+  law.cohesion_range_m = 1e-4;
+  law.well_depth_per_kg_N_kg = 2.0;
+  return law;
+}
+
+ContactInput test_input(double overlap_m, const Eigen::Vector3d& v_rel, double mass_kg) {
+  ContactInput in;
+  in.overlap_m = overlap_m;
+  in.normal = Eigen::Vector3d::UnitZ();
+  in.relative_velocity_m_s = v_rel;
+  in.slip_dt_s = 1e-3;
+  in.cohesion_mass_kg = mass_kg;
+  return in;
+}
+
+TEST(ContactForce, PairOverlapAssemblesSpringFrictionAndCohesion) {
+  // Particle–particle: the cohesion mass is the lighter particle's (0.1 kg -> F_c = 0.2 N).
+  const ContactLaw law = test_law(0.5, 0.4, true);
+  const ContactInput in = test_input(1e-4, Eigen::Vector3d(1e-3, 0.0, 5.0), pair_cohesion_mass(0.1, 0.3));
+  const ContactForce f = contact_force(law, in, ContactHistory{});
+  EXPECT_TRUE(f.acts);
+  EXPECT_TRUE(f.touching);
+  EXPECT_TRUE(f.cohesive);
+  // F_N = K1 alpha = 0.1 N; slip ds = 1e-6 m along x (the normal part of v_rel is ignored):
+  // T = -k_T ds = -5e-4 N, below mu_s F_N = 0.05 N: sticking.
+  EXPECT_FALSE(f.history.sliding);
+  EXPECT_NEAR(f.force_N.z(), 0.1 - 0.2, 1e-15);
+  EXPECT_NEAR(f.force_N.x(), -5e-4, 1e-15);
+  EXPECT_EQ(f.force_N.y(), 0.0);
+  EXPECT_NEAR(f.torque_per_lever_N.y(), 5e-4, 1e-15);  // T x n = (-5e-4, 0, 0) x z
+  EXPECT_EQ(f.history.max_overlap_m, 1e-4);
+  EXPECT_NEAR(f.history.tangential_force_N.x(), -5e-4, 1e-15);
+  // The very sub-laws it assembles.
+  const NormalForce nf = latching_spring_force(1e-4, 0.0, law.K1_N_m, law.K2_N_m);
+  EXPECT_EQ(f.force_N.z(), nf.force_N - square_well_cohesion_force(1e-4, 1e-4, 0.2));
+}
+
+TEST(ContactForce, WallContactSlipsAtTheDynamicLimit) {
+  // Particle–wall: the cohesion mass is the particle's own; large slip -> sliding at mu_d F_N.
+  const ContactLaw law = test_law(0.5, 0.4, true);
+  const ContactInput in = test_input(2e-4, Eigen::Vector3d(0.0, 1.0, 0.0), 0.05);
+  const ContactForce f = contact_force(law, in, ContactHistory{});
+  EXPECT_TRUE(f.touching);
+  EXPECT_TRUE(f.history.sliding);
+  // F_N = 0.2 N (elastic part only), T = mu_d F_N = 0.08 N against the slip (-y).
+  EXPECT_NEAR(f.force_N.y(), -0.4 * 0.2, 1e-15);
+  EXPECT_NEAR(f.force_N.z(), 0.2 - 2.0 * 0.05, 1e-15);
+  EXPECT_NEAR(f.history.tangential_force_N.norm(), 0.08, 1e-15);
+  // Same slip from a sliding history with a smaller reverse increment: the spring unloads, sticks.
+  const ContactInput back = test_input(2e-4, Eigen::Vector3d(0.0, -1e-2, 0.0), 0.05);
+  const ContactForce g = contact_force(law, back, f.history);
+  EXPECT_FALSE(g.history.sliding);
+  EXPECT_NEAR(g.force_N.y(), -0.08 + 500.0 * 1e-5, 1e-15);
+  EXPECT_EQ(g.history.max_overlap_m, 2e-4);
+}
+
+TEST(ContactForce, StickThenSlipFollowsTheStaticLimit) {
+  const ContactLaw law = test_law(0.5, 0.4, false);
+  ContactHistory h;
+  // F_N = 0.1 N, static limit 0.05 N; slip increments of 6e-7 m load the spring by 3e-4 N a step
+  // (k_T = 500 N/m): it sticks for 166 steps and slips at the 167th.
+  int first_slip = -1;
+  for (int k = 1; k <= 200 && first_slip < 0; ++k) {
+    const ContactForce f = contact_force(law, test_input(1e-4, Eigen::Vector3d(6e-4, 0.0, 0.0), 0.0), h);
+    if (!f.history.sliding) {
+      EXPECT_NEAR(f.force_N.x(), -3e-4 * k, 1e-12);
+    }
+    h = f.history;
+    if (h.sliding) first_slip = k;
+  }
+  EXPECT_EQ(first_slip, 167);
+  EXPECT_NEAR(h.tangential_force_N.x(), -0.4 * 0.1, 1e-15);
+}
+
+TEST(ContactForce, CohesionInsideTheWellOnlyWhenApart) {
+  const ContactLaw law = test_law(0.5, 0.4, true);
+  const ContactHistory loaded{Eigen::Vector3d(0.01, 0.0, 0.0), 3e-4, true};
+  // Gap of 5e-5 m inside the 1e-4 m well: pulls with K |g| m = 0.2 N along -n, history reset.
+  const ContactForce in_well = contact_force(law, test_input(-5e-5, Eigen::Vector3d::Zero(), 0.1), loaded);
+  EXPECT_TRUE(in_well.acts);
+  EXPECT_FALSE(in_well.touching);
+  EXPECT_TRUE(in_well.cohesive);
+  EXPECT_EQ(in_well.force_N, Eigen::Vector3d(0.0, 0.0, -0.2));
+  EXPECT_EQ(in_well.torque_per_lever_N, Eigen::Vector3d::Zero());
+  EXPECT_EQ(in_well.history.max_overlap_m, 0.0);
+  EXPECT_EQ(in_well.history.tangential_force_N, Eigen::Vector3d::Zero());
+  EXPECT_FALSE(in_well.history.sliding);
+  // Beyond the well: no force at all.
+  const ContactForce beyond = contact_force(law, test_input(-2e-4, Eigen::Vector3d::Zero(), 0.1), loaded);
+  EXPECT_FALSE(beyond.acts);
+  EXPECT_FALSE(beyond.cohesive);
+  EXPECT_EQ(beyond.force_N, Eigen::Vector3d::Zero());
+  // Without cohesion a gap inside the would-be well does nothing either.
+  const ContactForce dry = contact_force(test_law(0.5, 0.4, false), test_input(-5e-5, Eigen::Vector3d::Zero(), 0.1), loaded);
+  EXPECT_FALSE(dry.acts);
+  EXPECT_EQ(dry.history.max_overlap_m, 0.0);
+}
+
+TEST(ContactForce, LatchingHistoryCarriesThePermanentSet) {
+  // Load to 4e-4 m, unload to 3.5e-4 m: K2 line with alpha0 = 4e-4 (1 - 1/4) = 3e-4 m -> 0.2 N.
+  const ContactLaw law = test_law(0.5, 0.4, false);
+  const ContactForce loaded = contact_force(law, test_input(4e-4, Eigen::Vector3d::Zero(), 0.0), ContactHistory{});
+  EXPECT_NEAR(loaded.force_N.z(), 0.4, 1e-15);
+  const ContactForce unloaded = contact_force(law, test_input(3.5e-4, Eigen::Vector3d::Zero(), 0.0), loaded.history);
+  EXPECT_NEAR(unloaded.force_N.z(), 4000.0 * (3.5e-4 - 3e-4), 1e-14);
+  EXPECT_EQ(unloaded.history.max_overlap_m, 4e-4);
 }
 
 TEST(MaterialValidation, AcceptsDefaults) { EXPECT_NO_THROW(validate(Material{})); }
