@@ -4,6 +4,9 @@
 // The engine does not know wall geometry: each step it asks a WallContactSource for the particle–wall
 // contacts at the current positions (particles/bed.h adapts the Bullet-backed WallSet).
 // SI units, world frame z up. Model and formulas: docs/dem-model.md.
+// Code (particles/dem/): engine.cpp (set-up, observers), validation.cpp, neighbors.cpp (list rebuild,
+// work chunks), wall_contacts.cpp, forces.cpp (contact loops), integration.cpp (step),
+// checkpoint_io.cpp (save/load).
 #pragma once
 #include <Eigen/Core>
 #include <cstddef>
@@ -208,12 +211,27 @@ class DemEngine {
   void compute_chunk_rows();
   // From chunk_row_begin_: each chunk's write range and force buffers.
   void partition_chunks();
+  // Forces and torques at the current state (particles/dem/forces.cpp), in steps: the wall contacts
+  // (query_wall_contacts, match_wall_histories, assign_wall_contacts_to_chunks), each chunk's pair and
+  // wall forces into its buffer (chunk_forces), the fixed-order sum of the buffers, the diagnostics.
   void compute_forces(WallContactSource& walls);
+  // The contacts from `walls` with the motion hint, sorted by (particle, wall) and checked; sizes
+  // the wall loads (particles/dem/wall_contacts.cpp).
+  void query_wall_contacts(WallContactSource& walls);
+  // wall_hist_ from wall_hist_prev_: each contact takes the history of the same (particle, wall)
+  // contact whose normal turned least (by less than 60 degrees).
+  void match_wall_histories();
+  // chunk_wall_begin_: the wall contacts of each chunk's rows.
+  void assign_wall_contacts_to_chunks();
+  void chunk_forces(int chunk, ChunkStats& s);
   template <bool Cohesive, bool PeriodicY>
   void pair_forces(int chunk, double* f[6], ChunkStats& s);
   template <bool Cohesive>
   void wall_forces(int chunk, double* f[6], ChunkStats& s, std::vector<WallLoad>& loads);
-  void match_wall_histories();
+  // F += F_c for chunks c = 1, 2, ... in order (threads split the rows when par).
+  void reduce_chunk_forces(bool par);
+  // diag_, wall_loads_ and peak_overlap_ from the chunks' statistics and loads.
+  void collect_contact_diagnostics(const std::vector<ChunkStats>& stats);
   // Calls f(begin, end, thread) over a static split of [0, n): threads when par, else f(0, n, 0).
   template <class F>
   void for_ranges(bool par, std::size_t n, F&& f) const;

@@ -1,0 +1,276 @@
+// The contact force evaluation: per chunk the particle–particle and particle–wall loops, both
+// calling contact_force (particles/contact_laws.h), then the fixed-order reduction and diagnostics.
+#include "particles/dem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "particles/dem/engine_internal.h"
+
+namespace vgdr::particles {
+
+namespace {
+
+// The assembled contact law of a material for one contact type: the given friction, cohesion on
+// when the cohesive kernel runs (well width `range_m`, depth K |g| per kg of the cohesion mass).
+ContactLaw material_contact_law(const Material& m, double K2_N_m, double set_factor, const FrictionParams& friction,
+                                bool cohesive, double range_m, double g_mag_m_s2) {
+  ContactLaw law;
+  law.K1_N_m = m.K1_N_m;
+  law.K2_N_m = K2_N_m;
+  law.set_factor = set_factor;
+  law.friction = friction;
+  law.cohesion = cohesive;
+  law.cohesion_range_m = range_m;
+  law.well_depth_per_kg_N_kg = m.bond_number * g_mag_m_s2;
+  return law;
+}
+
+}  // namespace
+
+template <bool Cohesive, bool PeriodicY>
+void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
+  const double* __restrict x = p_.x.data();
+  const double* __restrict y = p_.y.data();
+  const double* __restrict z = p_.z.data();
+  const double* __restrict vx = p_.vx.data();
+  const double* __restrict vy = p_.vy.data();
+  const double* __restrict vz = p_.vz.data();
+  const double* __restrict wx = p_.wx.data();
+  const double* __restrict wy = p_.wy.data();
+  const double* __restrict wz = p_.wz.data();
+  const double* __restrict rad = p_.radius.data();
+  const double* __restrict mass = p_.mass.data();
+  double* __restrict fx = f[0];
+  double* __restrict fy = f[1];
+  double* __restrict fz = f[2];
+  double* __restrict tx = f[3];
+  double* __restrict ty = f[4];
+  double* __restrict tz = f[5];
+  const std::uint32_t* __restrict off = list_.offsets.data();
+  const std::uint32_t* __restrict nbr = list_.neighbors.data();
+  PairHistory* __restrict hist = pair_hist_.data();
+  std::uint8_t* __restrict sliding = pair_sliding_.data();
+
+  const double range = Cohesive ? material_.cohesion_range_m : 0.0;
+  const ContactLaw law = material_contact_law(material_, K2_N_m_, set_factor_,
+                                              FrictionParams{kT_N_m_, material_.mu_s_pp, material_.mu_d_pp},
+                                              Cohesive, range, g_mag_);
+  const double dt = slip_dt_;
+  const double L = params_.domain_hi_m.y() - params_.domain_lo_m.y(), half_L = 0.5 * L;
+
+  std::size_t contacts = 0, cohesive = 0, slide = 0;
+  double max_ov = 0.0;
+  const std::uint32_t rb = chunk_row_begin_[static_cast<std::size_t>(chunk)];
+  const std::uint32_t re = chunk_row_begin_[static_cast<std::size_t>(chunk) + 1];
+  for (std::uint32_t i = rb; i < re; ++i) {
+    const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
+    const Eigen::Vector3d vi(vx[i], vy[i], vz[i]), wi(wx[i], wy[i], wz[i]);
+    Eigen::Vector3d fi = Eigen::Vector3d::Zero(), ti = Eigen::Vector3d::Zero();
+    for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+      const std::uint32_t j = nbr[k];
+      double dy = yi - y[j];
+      if constexpr (PeriodicY) {
+        if (dy > half_L) dy -= L;
+        else if (dy < -half_L) dy += L;
+      }
+      const Eigen::Vector3d d(xi - x[j], dy, zi - z[j]);
+      const double r2 = d.squaredNorm();
+      const double rj = rad[j];
+      const double rsum = ri + rj;
+      const double cut = rsum + range;
+      PairHistory& h = hist[k];
+      if (r2 >= cut * cut) {
+        if (h.max_overlap_m != 0.0) { h = PairHistory{0.0, 0.0, 0.0, 0.0}; sliding[k] = 0; }
+        continue;
+      }
+      const double dist = std::sqrt(r2);
+      ContactInput in;
+      in.overlap_m = rsum - dist;
+      in.normal = d * (1.0 / dist);  // from j to i
+      in.slip_dt_s = dt;
+      if constexpr (Cohesive) in.cohesion_mass_kg = pair_cohesion_mass(mass[i], mass[j]);
+      // Lever arms to the contact point at the middle of the overlap: a_i + a_j = dist, so the pair
+      // exerts no net torque about any point (angular momentum is conserved exactly).
+      double ai = 0.0, aj = 0.0;
+      if (in.overlap_m > 0.0) {
+        ai = ri - 0.5 * in.overlap_m;
+        aj = rj - 0.5 * in.overlap_m;
+        const Eigen::Vector3d vj(vx[j], vy[j], vz[j]), wj(wx[j], wy[j], wz[j]);
+        in.relative_velocity_m_s = (vi - vj) - (ai * wi + aj * wj).cross(in.normal);
+      }
+      const ContactForce cf =
+          contact_force(law, in, ContactHistory{Eigen::Vector3d(h.tx, h.ty, h.tz), h.max_overlap_m, sliding[k] != 0});
+      const ContactHistory& after = cf.history;
+      h = PairHistory{after.tangential_force_N.x(), after.tangential_force_N.y(), after.tangential_force_N.z(),
+                      after.max_overlap_m};
+      sliding[k] = after.sliding ? 1 : 0;
+      cohesive += cf.cohesive ? 1u : 0u;
+      if (!cf.acts) continue;
+      if (cf.touching) {
+        ++contacts;
+        if (in.overlap_m > max_ov * rsum) max_ov = in.overlap_m / rsum;  // divides only when the maximum grows
+        slide += after.sliding ? 1u : 0u;
+      }
+      const Eigen::Vector3d& fpair = cf.force_N;
+      const Eigen::Vector3d& tpair_unit = cf.torque_per_lever_N;
+      fi += fpair;
+      ti += ai * tpair_unit;
+      fx[j] -= fpair.x(); fy[j] -= fpair.y(); fz[j] -= fpair.z();
+      tx[j] += aj * tpair_unit.x(); ty[j] += aj * tpair_unit.y(); tz[j] += aj * tpair_unit.z();
+    }
+    fx[i] += fi.x(); fy[i] += fi.y(); fz[i] += fi.z();
+    tx[i] += ti.x(); ty[i] += ti.y(); tz[i] += ti.z();
+  }
+  s.pair_contacts += contacts;
+  s.cohesive_pairs += cohesive;
+  s.sliding += slide;
+  s.max_overlap = std::max(s.max_overlap, max_ov);
+}
+
+template <bool Cohesive>
+void DemEngine::wall_forces(int chunk, double* f[6], ChunkStats& s, std::vector<WallLoad>& loads) {
+  const ContactLaw material_law = material_contact_law(
+      material_, K2_N_m_, set_factor_, FrictionParams{kT_N_m_, material_.mu_s_pw, material_.mu_d_pw}, Cohesive,
+      material_.cohesion_range_m, g_mag_);
+  const double dt = slip_dt_;
+  const std::uint32_t kb = chunk_wall_begin_[static_cast<std::size_t>(chunk)];
+  const std::uint32_t ke = chunk_wall_begin_[static_cast<std::size_t>(chunk) + 1];
+  for (std::uint32_t k = kb; k < ke; ++k) {
+    const WallContact& c = wall_contacts_[k];
+    WallHistory& h = wall_hist_[k];
+    const std::uint32_t i = c.particle;
+    const double ri = p_.radius[i];
+    ContactLaw law = material_law;
+    if (c.wall < wall_mu_s_.size() && !std::isnan(wall_mu_s_[c.wall])) {
+      law.friction.mu_static = wall_mu_s_[c.wall];
+      law.friction.mu_dynamic = wall_mu_d_[c.wall];
+    }
+    ContactInput in;
+    in.overlap_m = c.overlap_m;
+    in.normal = c.normal;
+    in.slip_dt_s = dt;
+    if constexpr (Cohesive) in.cohesion_mass_kg = p_.mass[i];
+    if (c.overlap_m > 0.0) {
+      const Eigen::Vector3d vi(p_.vx[i], p_.vy[i], p_.vz[i]), wi(p_.wx[i], p_.wy[i], p_.wz[i]);
+      in.relative_velocity_m_s = vi - ri * wi.cross(c.normal) - c.wall_velocity_m_s;
+    }
+    const ContactForce cf =
+        contact_force(law, in, ContactHistory{Eigen::Vector3d(h.tx, h.ty, h.tz), h.max_overlap_m, h.sliding != 0});
+    const ContactHistory& after = cf.history;
+    h.tx = after.tangential_force_N.x(); h.ty = after.tangential_force_N.y(); h.tz = after.tangential_force_N.z();
+    h.max_overlap_m = after.max_overlap_m;
+    h.sliding = after.sliding ? 1 : 0;
+    s.cohesive_walls += cf.cohesive ? 1u : 0u;
+    if (!cf.acts) continue;
+    if (cf.touching) {
+      ++s.wall_contacts;
+      if (c.overlap_m > s.max_overlap * (2.0 * ri)) s.max_overlap = c.overlap_m / (2.0 * ri);
+      s.sliding += after.sliding ? 1u : 0u;
+    }
+    const Eigen::Vector3d& F = cf.force_N;
+    const Eigen::Vector3d T = ri * cf.torque_per_lever_N;
+    f[0][i] += F.x(); f[1][i] += F.y(); f[2][i] += F.z();
+    f[3][i] += T.x(); f[4][i] += T.y(); f[5][i] += T.z();
+    WallLoad& L = loads[c.wall];
+    L.force_N -= F;
+    L.moment_origin_N_m -= c.point_m.cross(F);
+  }
+}
+
+void DemEngine::compute_forces(WallContactSource& walls) {
+  query_wall_contacts(walls);
+  match_wall_histories();
+  assign_wall_contacts_to_chunks();
+  std::vector<ChunkStats> stats(static_cast<std::size_t>(chunks_), ChunkStats{0, 0, 0, 0, 0, 0.0});
+  if (chunks_ == 1) {
+    chunk_forces(0, stats[0]);
+  } else {
+    // The chunk decomposition (not the team) fixes the result, so small systems run the chunks
+    // serially: OpenMP fork/join would cost more than the work.
+    const bool par = use_threads();
+    if (par) {
+#pragma omp parallel for num_threads(chunks_) schedule(static, 1)
+      for (int c = 0; c < chunks_; ++c) chunk_forces(c, stats[static_cast<std::size_t>(c)]);
+    } else {
+      for (int c = 0; c < chunks_; ++c) chunk_forces(c, stats[static_cast<std::size_t>(c)]);
+    }
+    reduce_chunk_forces(par);
+  }
+  collect_contact_diagnostics(stats);
+  std::swap(wall_hist_, wall_hist_prev_);
+  forces_valid_ = true;
+}
+
+void DemEngine::chunk_forces(int c, ChunkStats& stats) {
+  const std::size_t n = p_.size();
+  const auto cu = static_cast<std::size_t>(c);
+  double* f[6];
+  std::uint32_t zero_begin = 0, zero_end = static_cast<std::uint32_t>(n);
+  if (c == 0) {
+    f[0] = p_.fx.data(); f[1] = p_.fy.data(); f[2] = p_.fz.data();
+    f[3] = p_.tx.data(); f[4] = p_.ty.data(); f[5] = p_.tz.data();
+  } else {
+    for (int a = 0; a < 6; ++a) f[a] = buffers_[cu].data() + static_cast<std::size_t>(a) * n;
+    zero_begin = chunk_row_begin_[cu];
+    zero_end = chunk_write_end_[cu];
+  }
+  for (int a = 0; a < 6; ++a) std::fill(f[a] + zero_begin, f[a] + zero_end, 0.0);
+  auto& loads = chunk_wall_loads_[cu];
+  loads.assign(wall_loads_.size(), WallLoad{});
+  const bool periodic = params_.periodic_y;
+  if (cohesive_kernel()) {
+    if (periodic) pair_forces<true, true>(c, f, stats);
+    else pair_forces<true, false>(c, f, stats);
+    wall_forces<true>(c, f, stats, loads);
+  } else {
+    if (periodic) pair_forces<false, true>(c, f, stats);
+    else pair_forces<false, false>(c, f, stats);
+    wall_forces<false>(c, f, stats, loads);
+  }
+}
+
+void DemEngine::reduce_chunk_forces(bool par) {
+  // Fixed-order reduction: F = F_0 + F_1 + ... + F_{chunks-1}.
+  const std::size_t n = p_.size();
+  for (int c = 1; c < chunks_; ++c) {
+    const auto cu = static_cast<std::size_t>(c);
+    const std::size_t b = chunk_row_begin_[cu], e = chunk_write_end_[cu];
+    double* dst[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+    const double* src = buffers_[cu].data();
+    for_ranges(par, e - b, [&](std::size_t lo, std::size_t hi, int) {
+      for (int a = 0; a < 6; ++a) {
+        const double* sa = src + static_cast<std::size_t>(a) * n + b;
+        double* da = dst[a] + b;
+        for (std::size_t i = lo; i < hi; ++i) da[i] += sa[i];
+      }
+    });
+  }
+}
+
+void DemEngine::collect_contact_diagnostics(const std::vector<ChunkStats>& stats) {
+  const std::size_t n = p_.size();
+  ContactDiagnostics d;
+  for (std::size_t w = 0; w < wall_loads_.size(); ++w) wall_loads_[w] = WallLoad{};
+  for (int c = 0; c < chunks_; ++c) {
+    const auto& s = stats[static_cast<std::size_t>(c)];
+    d.pair_contacts += s.pair_contacts;
+    d.wall_contacts += s.wall_contacts;
+    d.cohesive_pair_contacts += s.cohesive_pairs;
+    d.cohesive_wall_contacts += s.cohesive_walls;
+    d.sliding_contacts += s.sliding;
+    d.max_overlap_over_diameter = std::max(d.max_overlap_over_diameter, s.max_overlap);
+    const auto& loads = chunk_wall_loads_[static_cast<std::size_t>(c)];
+    for (std::size_t w = 0; w < wall_loads_.size(); ++w) {
+      wall_loads_[w].force_N += loads[w].force_N;
+      wall_loads_[w].moment_origin_N_m += loads[w].moment_origin_N_m;
+    }
+  }
+  d.coordination_number = n > 0 ? 2.0 * double(d.pair_contacts) / double(n) : 0.0;
+  diag_ = d;
+  peak_overlap_ = std::max(peak_overlap_, d.max_overlap_over_diameter);
+}
+
+}  // namespace vgdr::particles
