@@ -231,7 +231,23 @@ struct ChunkScratch {
   std::vector<std::size_t> n_awake;           // [frame]
   std::vector<std::uint8_t> mark;             // [k]: some group screens row k
   std::vector<std::uint32_t> rows;            // rows with any group awake, ascending
+  // Sizes the per-chunk arrays for `walls` walls and `chunk` particles per chunk.
+  void resize(std::size_t walls, std::size_t chunk);
 };
+
+void ChunkScratch::resize(std::size_t walls, std::size_t chunk) {
+  pb_x.resize(walls * chunk);
+  pb_y.resize(walls * chunk);
+  pb_z.resize(walls * chunk);
+  displacement2_m2.resize(walls * chunk);
+  valid.resize(walls * chunk);
+  cube_slack_m.resize(walls * chunk);
+  action.resize(walls * chunk);
+  awake.resize(walls * chunk);
+  n_awake.resize(walls);
+  mark.resize(chunk);
+  rows.resize(chunk);
+}
 
 // Exact tests over `tris`, then the contact-set reduction; appends reduced contacts to `out`.
 void evaluate(const Wall& w, std::uint32_t wall_id, std::uint32_t particle, const Eigen::Vector3d& p_b,
@@ -347,6 +363,32 @@ struct WallSet::Impl {
   std::vector<double> travelled_m;
   std::vector<double> permute_scratch;
 
+  // find_contacts in named steps. One call's particle arrays and constants, shared by its chunks.
+  struct Search {
+    const double *x, *y, *z, *radius;  // particle centres and radii, m
+    std::size_t n;                     // particle count
+    double range_m;                    // cohesion range, m
+    std::size_t chunk;                 // particles per work chunk
+    bool continuous;                   // the motion hint continues the previous call
+  };
+  // frame_of: each wall's frame leader (the first wall with the same pose).
+  void group_frames();
+  // Sizes the caches for n particles; true if they were rebuilt (invalid).
+  bool fit_caches(std::size_t n);
+  // Advances the motion-hint state; true if this call continues the previous one.
+  bool advance_motion_hint(const ParticleMotionHint* hint, bool rebuilt, std::size_t n);
+  // One chunk of particles: the steps below, into chunk_out[ch] and chunk_stats[ch].
+  void search_chunk(const Search& q, std::size_t ch, ChunkScratch& s);
+  std::size_t select_awake_rows(const Search& q, std::size_t b, std::size_t m, ChunkScratch& s, WallStats& st) const;
+  void body_frame_centres(const Search& q, std::size_t b, ChunkScratch& s) const;
+  void check_frame_caches(const Search& q, std::size_t b, ChunkScratch& s) const;
+  void choose_cache_actions(const Search& q, std::size_t b, std::size_t m, ChunkScratch& s, WallStats& st) const;
+  void schedule_sleeps(const Search& q, std::size_t b, ChunkScratch& s);
+  void query_and_test(const Search& q, std::size_t b, std::size_t n_rows, ChunkScratch& s,
+                      std::vector<WallContact>& co, WallStats& st);
+  // Concatenates the chunks' contacts in chunk order into out and adds their stats.
+  void gather_chunks(std::size_t n_chunks, std::vector<WallContact>& out);
+
   const Wall& wall(std::uint32_t id) const {
     if (id >= walls.size()) {
       bad("wall", std::to_string(id), "an id < wall_count() = " + std::to_string(walls.size()));
@@ -451,256 +493,298 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
   Impl& im = *impl_;
   const std::size_t nw = im.walls.size();
   if (n == 0 || nw == 0) return;
-  const double skin = im.params.skin_m;
   const std::size_t chunk = im.params.chunk_particles;
   const std::size_t n_chunks = (n + chunk - 1) / chunk;
   im.chunk_out.resize(std::max(im.chunk_out.size(), n_chunks));
   im.chunk_stats.assign(n_chunks, WallStats{});
+  im.group_frames();
+  const bool rebuilt = im.fit_caches(n);
+  const Impl::Search q{x, y, z, radius, n, cohesion_range_m, chunk, im.advance_motion_hint(hint, rebuilt, n)};
+#pragma omp parallel if (n_chunks > 1)
+  {
+    ChunkScratch s;
+    s.resize(nw, chunk);
+#pragma omp for schedule(dynamic, 1)
+    for (std::size_t ch = 0; ch < n_chunks; ++ch) im.search_chunk(q, ch, s);
+  }
+  im.gather_chunks(n_chunks, out);
+}
+
+void WallSet::Impl::group_frames() {
   // Walls with the same pose (e.g. a drum's shell and end caps) share one body-frame transform and
   // one cache validity: the group's first wall (its frame leader) holds the query point and cube for
-  // all of them, and they are queried together. A change of the grouping invalidates every cache.
-  std::vector<std::uint32_t>& frame_of = im.frame_of;
+  // all of them, and they are queried together.
+  const std::size_t nw = walls.size();
   frame_of.resize(nw);
   for (std::size_t wi = 0; wi < nw; ++wi) {
     frame_of[wi] = static_cast<std::uint32_t>(wi);
     for (std::size_t wj = 0; wj < wi; ++wj) {
-      const RigidMotion& a = im.walls[wi]->motion;
-      const RigidMotion& b = im.walls[wj]->motion;
+      const RigidMotion& a = walls[wi]->motion;
+      const RigidMotion& b = walls[wj]->motion;
       if (a.rotation == b.rotation && a.translation_m == b.translation_m) {
         frame_of[wi] = frame_of[wj];
         break;
       }
     }
   }
-  const bool regrouped = frame_of != im.cached_frame_of;
-  const bool rebuilt = regrouped || im.cache_particles != n || im.cache.size() != nw;
-  if (rebuilt) {
-    im.cache.resize(nw);
-    im.frames.resize(nw);
-    for (std::size_t wi = 0; wi < nw; ++wi) {
-      im.cache[wi].resize(n);
-      im.frames[wi].resize(frame_of[wi] == wi ? n : 0);
-      std::vector<double>& half = im.frames[wi].query_half_extent_m;
-      if (regrouped) std::fill(half.begin(), half.end(), -1.0);
-    }
-    im.cached_frame_of = frame_of;
-    im.cache_particles = n;
+}
+
+bool WallSet::Impl::fit_caches(std::size_t n) {
+  // A change of the frame grouping invalidates every cache.
+  const std::size_t nw = walls.size();
+  const bool regrouped = frame_of != cached_frame_of;
+  const bool rebuilt = regrouped || cache_particles != n || cache.size() != nw;
+  if (!rebuilt) return false;
+  cache.resize(nw);
+  frames.resize(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    cache[wi].resize(n);
+    frames[wi].resize(frame_of[wi] == wi ? n : 0);
+    std::vector<double>& half = frames[wi].query_half_extent_m;
+    if (regrouped) std::fill(half.begin(), half.end(), -1.0);
   }
-  // Motion hint: a call that continues the previous one advances each group's displacement bound
-  // (sleeps permuted with the particles, jumped particles woken); any other call wakes everything.
-  const bool continuous = hint != nullptr && hint->source != nullptr && !rebuilt && im.last_source == hint->source &&
-                          im.last_call == hint->previous_call && im.previous_motion.size() == nw &&
+  cached_frame_of = frame_of;
+  cache_particles = n;
+  return true;
+}
+
+bool WallSet::Impl::advance_motion_hint(const ParticleMotionHint* hint, bool rebuilt, std::size_t n) {
+  // A call that continues the previous one advances each group's displacement bound (sleeps permuted
+  // with the particles, jumped particles woken); any other call wakes everything.
+  const std::size_t nw = walls.size();
+  const bool continuous = hint != nullptr && hint->source != nullptr && !rebuilt && last_source == hint->source &&
+                          last_call == hint->previous_call && previous_motion.size() == nw &&
                           std::isfinite(hint->max_displacement_m) && hint->max_displacement_m >= 0.0;
-  im.travelled_m.resize(nw, 0.0);
+  travelled_m.resize(nw, 0.0);
   for (std::size_t wi = 0; wi < nw; ++wi) {
     if (frame_of[wi] != wi) continue;
-    std::vector<double>& wake = im.frames[wi].wake_at_m;
+    std::vector<double>& wake = frames[wi].wake_at_m;
     if (!continuous) {
-      im.travelled_m[wi] = 0.0;
+      travelled_m[wi] = 0.0;
       std::fill(wake.begin(), wake.end(), 0.0);
       continue;
     }
     if (hint->order != nullptr) {
-      im.permute_scratch.assign(wake.begin(), wake.end());
-      for (std::size_t k = 0; k < n; ++k) wake[k] = im.permute_scratch[hint->order[k]];
+      permute_scratch.assign(wake.begin(), wake.end());
+      for (std::size_t k = 0; k < n; ++k) wake[k] = permute_scratch[hint->order[k]];
     }
     if (hint->jumped != nullptr) {
       for (std::size_t k = 0; k < n; ++k)
         if (hint->jumped[k] != 0) wake[k] = 0.0;
     }
-    im.travelled_m[wi] += body_frame_displacement_bound(im.previous_motion[wi], im.walls[wi]->motion,
-                                                        hint->max_displacement_m, hint->box_lo_m, hint->box_hi_m);
+    travelled_m[wi] += body_frame_displacement_bound(previous_motion[wi], walls[wi]->motion, hint->max_displacement_m,
+                                                     hint->box_lo_m, hint->box_hi_m);
   }
-  im.previous_motion.resize(nw);
-  for (std::size_t wi = 0; wi < nw; ++wi) im.previous_motion[wi] = im.walls[wi]->motion;
-  im.last_source = hint != nullptr ? hint->source : nullptr;
-  im.last_call = hint != nullptr ? hint->call : 0;
+  previous_motion.resize(nw);
+  for (std::size_t wi = 0; wi < nw; ++wi) previous_motion[wi] = walls[wi]->motion;
+  last_source = hint != nullptr ? hint->source : nullptr;
+  last_call = hint != nullptr ? hint->call : 0;
+  return continuous;
+}
 
-#pragma omp parallel if (n_chunks > 1)
-  {
-    ChunkScratch s;
-    s.pb_x.resize(nw * chunk);
-    s.pb_y.resize(nw * chunk);
-    s.pb_z.resize(nw * chunk);
-    s.displacement2_m2.resize(nw * chunk);
-    s.valid.resize(nw * chunk);
-    s.cube_slack_m.resize(nw * chunk);
-    s.action.resize(nw * chunk);
-    s.awake.resize(nw * chunk);
-    s.n_awake.resize(nw);
-    s.mark.resize(chunk);
-    s.rows.resize(chunk);
-#pragma omp for schedule(dynamic, 1)
-    for (std::size_t ch = 0; ch < n_chunks; ++ch) {
-      // Filled in a thread-local vector and swapped in at the end: the chunks' vector headers share
-      // cache lines, so pushing into them directly would false-share between threads.
-      std::vector<WallContact> co;
-      co.swap(im.chunk_out[ch]);
-      co.clear();
-      WallStats st;  // local: chunks' stats share cache lines (false sharing between threads)
-      const std::size_t b = ch * chunk, m = std::min(n, b + chunk) - b;
-      // Pass 0: per frame group, the rows it screens (those whose sleep ended).
-      std::fill(s.mark.begin(), s.mark.begin() + static_cast<std::ptrdiff_t>(m), std::uint8_t{0});
-      for (std::size_t wi = 0; wi < nw; ++wi) {
-        if (frame_of[wi] != wi) continue;
-        std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
-        std::uint8_t* __restrict mark = s.mark.data();
-        const double travelled = im.travelled_m[wi];
-        const double* __restrict wake = im.frames[wi].wake_at_m.data() + b;
-        std::size_t na = 0;
-        for (std::size_t k = 0; k < m; ++k) {
-          const bool screen = !(travelled < wake[k]);
-          aw[na] = static_cast<std::uint32_t>(k);
-          na += screen ? 1u : 0u;
-          mark[k] |= screen ? 1u : 0u;
-        }
-        s.n_awake[wi] = na;
-        st.skipped += m - na;
-      }
-      std::size_t n_rows = 0;
-      for (std::size_t k = 0; k < m; ++k) {
-        s.rows[n_rows] = static_cast<std::uint32_t>(k);
-        n_rows += s.mark[k];
-      }
-      // Pass 1: body-frame centres, once per distinct wall pose.
-      for (std::size_t wi = 0; wi < nw; ++wi) {
-        if (frame_of[wi] != wi) continue;
-        const Wall& w = *im.walls[wi];
-        double* __restrict bx = s.pb_x.data() + wi * chunk;
-        double* __restrict by = s.pb_y.data() + wi * chunk;
-        double* __restrict bz = s.pb_z.data() + wi * chunk;
-        const std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
-        for (std::size_t q = 0, na = s.n_awake[wi]; q < na; ++q) {
-          const std::size_t k = aw[q];
-          const Eigen::Vector3d p_b = to_body(w, Eigen::Vector3d(x[b + k], y[b + k], z[b + k]));
-          bx[k] = p_b.x(), by[k] = p_b.y(), bz[k] = p_b.z();
-        }
-      }
-      // Pass 2 (screening over arrays): per frame group the cache validity and the squared body-frame
-      // displacement since the group's query; per wall whether any candidate can be within reach.
-      for (std::size_t wi = 0; wi < nw; ++wi) {
-        if (frame_of[wi] != wi) continue;
-        const FrameCache& c = im.frames[wi];
-        const double* __restrict bx = s.pb_x.data() + wi * chunk;
-        const double* __restrict by = s.pb_y.data() + wi * chunk;
-        const double* __restrict bz = s.pb_z.data() + wi * chunk;
-        const double* __restrict rx = c.ref_x.data() + b;
-        const double* __restrict ry = c.ref_y.data() + b;
-        const double* __restrict rz = c.ref_z.data() + b;
-        const double* __restrict half = c.query_half_extent_m.data() + b;
-        const double* __restrict rad = radius + b;
-        double* __restrict d2 = s.displacement2_m2.data() + wi * chunk;
-        std::uint8_t* __restrict valid = s.valid.data() + wi * chunk;
-        double* __restrict cube_slack = s.cube_slack_m.data() + wi * chunk;
-        const std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
-        for (std::size_t q = 0, na = s.n_awake[wi]; q < na; ++q) {
-          const std::size_t k = aw[q];
-          const double reach = rad[k] + cohesion_range_m;
-          const double dx = bx[k] - rx[k], dy = by[k] - ry[k], dz = bz[k] - rz[k];
-          const double linf = std::max(std::max(std::abs(dx), std::abs(dy)), std::abs(dz));
-          // Valid iff the ball B(p_b, reach) lies inside the cube queried last time.
-          valid[k] = skin > 0.0 && half[k] >= 0.0 && linf + reach <= half[k];
-          cube_slack[k] = half[k] - reach - linf;
-          d2[k] = dx * dx + dy * dy + dz * dz;
-        }
-      }
-      for (std::size_t wi = 0; wi < nw; ++wi) {
-        const std::size_t f = frame_of[wi] * chunk;
-        const double* __restrict near = im.cache[wi].nearest_m.data() + b;
-        const double* __restrict rad = radius + b;
-        const double* __restrict d2 = s.displacement2_m2.data() + f;
-        const std::uint8_t* __restrict valid = s.valid.data() + f;
-        CacheAction* __restrict act = s.action.data() + wi * chunk;
-        std::fill(act, act + m, CacheAction::kNothing);  // sleeping rows
-        const std::uint32_t* __restrict aw = s.awake.data() + f;
-        std::uint64_t hits = 0;
-        for (std::size_t q = 0, na = s.n_awake[frame_of[wi]]; q < na; ++q) {
-          const std::size_t k = aw[q];
-          const double reach = rad[k] + cohesion_range_m;
-          // Nothing within reach unless nearest_m - |p_b - p_ref_b| <= reach (+ slack).
-          const double margin = near[k] - reach - distance_slack(reach);
-          const bool far = margin > 0.0 && margin * margin > d2[k];
-          act[k] = !valid[k] ? CacheAction::kQuery : (far ? CacheAction::kNothing : CacheAction::kEvaluate);
-          hits += valid[k];
-        }
-        st.cache_hits += hits;
-      }
-      // Sleeps (with a continuing hint): a screened row whose group has every wall out of reach and a
-      // valid cube may skip screening until the group's displacement bound grows by its margin: the
-      // smaller of the cube slack (half - reach - |d|_inf) and, per wall, nearest - reach - |d|.
-      if (continuous) {
-        for (std::size_t wi = 0; wi < nw; ++wi) {
-          if (frame_of[wi] != wi) continue;
-          FrameCache& fc = im.frames[wi];
-          const double travelled = im.travelled_m[wi];
-          const std::uint32_t* __restrict aw = s.awake.data() + wi * chunk;
-          for (std::size_t q = 0, na = s.n_awake[wi]; q < na; ++q) {
-            const std::size_t k = aw[q], i = b + k, f = wi * chunk + k;
-            if (!s.valid[f]) continue;
-            const double reach = radius[i] + cohesion_range_m;
-            double slack = s.cube_slack_m[f];
-            const double d = std::sqrt(s.displacement2_m2[f]);
-            for (std::size_t wj = wi; wj < nw && slack > 0.0; ++wj) {
-              if (frame_of[wj] != wi) continue;
-              if (s.action[wj * chunk + k] != CacheAction::kNothing) slack = 0.0;
-              else slack = std::min(slack, im.cache[wj].nearest_m[i] - reach - distance_slack(reach) - d);
-            }
-            slack -= distance_slack(reach);
-            if (slack > 0.0) fc.wake_at_m[i] = travelled + slack;
-          }
-        }
-      }
-      // Pass 3: queries and exact tests, in particle-then-wall order (the output order).
-      for (std::size_t r = 0; r < n_rows; ++r) {
-        const std::size_t k = s.rows[r];
-        const std::size_t i = b + k;
-        const double reach = radius[i] + cohesion_range_m;
-        for (std::size_t wi = 0; wi < nw; ++wi) {
-          const CacheAction a = s.action[wi * chunk + k];
-          if (a == CacheAction::kNothing) continue;
-          const Wall& w = *im.walls[wi];
-          const std::size_t f = frame_of[wi] * chunk + k;
-          const Eigen::Vector3d p_b(s.pb_x[f], s.pb_y[f], s.pb_z[f]);
-          WallCache& c = im.cache[wi];
-          CacheHead& head = c.heads[i];
-          double displacement = 0.0;
-          if (a == CacheAction::kQuery) {
-            if (frame_of[wi] == wi) {  // the leader records the group's query point and cube
-              FrameCache& fc = im.frames[wi];
-              fc.ref_x[i] = p_b.x(), fc.ref_y[i] = p_b.y(), fc.ref_z[i] = p_b.z();
-              fc.query_half_extent_m[i] = reach + skin;
-            }
-            CacheList& list = c.lists[i];
-            w.query(p_b, reach + skin, list.candidates);
-            c.nearest_m[i] = rank_candidates(w, p_b, list, head, s.ranked);
-            ++st.bvh_queries;
-          } else {
-            displacement = std::sqrt(s.displacement2_m2[f]);
-          }
-          if (head.size == 0) continue;
-          const std::size_t in_reach = candidates_in_reach(head, c.lists[i], displacement, reach);
-          if (in_reach == 0) continue;
-          const std::uint32_t* ids = in_reach <= CacheHead::kHead ? head.candidates : c.lists[i].candidates.data();
-          const std::size_t before = co.size();
-          evaluate(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, radius[i],
-                   cohesion_range_m, ids, in_reach, s, co, st.triangle_tests);
-          st.contacts += co.size() - before;
-        }
-      }
-      im.chunk_stats[ch] = st;
-      im.chunk_out[ch].swap(co);
+void WallSet::Impl::search_chunk(const Search& q, std::size_t ch, ChunkScratch& s) {
+  // Filled in a thread-local vector and swapped in at the end: the chunks' vector headers share
+  // cache lines, so pushing into them directly would false-share between threads.
+  std::vector<WallContact> co;
+  co.swap(chunk_out[ch]);
+  co.clear();
+  WallStats st;  // local: chunks' stats share cache lines (false sharing between threads)
+  const std::size_t b = ch * q.chunk, m = std::min(q.n, b + q.chunk) - b;
+  const std::size_t n_rows = select_awake_rows(q, b, m, s, st);
+  body_frame_centres(q, b, s);
+  check_frame_caches(q, b, s);
+  choose_cache_actions(q, b, m, s, st);
+  if (q.continuous) schedule_sleeps(q, b, s);
+  query_and_test(q, b, n_rows, s, co, st);
+  chunk_stats[ch] = st;
+  chunk_out[ch].swap(co);
+}
+
+std::size_t WallSet::Impl::select_awake_rows(const Search& q, std::size_t b, std::size_t m, ChunkScratch& s,
+                                             WallStats& st) const {
+  // Per frame group, the rows it screens (those whose sleep ended); returns the number of rows any
+  // group screens (listed in s.rows).
+  std::fill(s.mark.begin(), s.mark.begin() + static_cast<std::ptrdiff_t>(m), std::uint8_t{0});
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    if (frame_of[wi] != wi) continue;
+    std::uint32_t* __restrict aw = s.awake.data() + wi * q.chunk;
+    std::uint8_t* __restrict mark = s.mark.data();
+    const double travelled = travelled_m[wi];
+    const double* __restrict wake = frames[wi].wake_at_m.data() + b;
+    std::size_t na = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      const bool screen = !(travelled < wake[k]);
+      aw[na] = static_cast<std::uint32_t>(k);
+      na += screen ? 1u : 0u;
+      mark[k] |= screen ? 1u : 0u;
+    }
+    s.n_awake[wi] = na;
+    st.skipped += m - na;
+  }
+  std::size_t n_rows = 0;
+  for (std::size_t k = 0; k < m; ++k) {
+    s.rows[n_rows] = static_cast<std::uint32_t>(k);
+    n_rows += s.mark[k];
+  }
+  return n_rows;
+}
+
+void WallSet::Impl::body_frame_centres(const Search& q, std::size_t b, ChunkScratch& s) const {
+  // Once per distinct wall pose, for the rows the group screens.
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    if (frame_of[wi] != wi) continue;
+    const Wall& w = *walls[wi];
+    double* __restrict bx = s.pb_x.data() + wi * q.chunk;
+    double* __restrict by = s.pb_y.data() + wi * q.chunk;
+    double* __restrict bz = s.pb_z.data() + wi * q.chunk;
+    const std::uint32_t* __restrict aw = s.awake.data() + wi * q.chunk;
+    for (std::size_t r = 0, na = s.n_awake[wi]; r < na; ++r) {
+      const std::size_t k = aw[r];
+      const Eigen::Vector3d p_b = to_body(w, Eigen::Vector3d(q.x[b + k], q.y[b + k], q.z[b + k]));
+      bx[k] = p_b.x(), by[k] = p_b.y(), bz[k] = p_b.z();
     }
   }
+}
+
+void WallSet::Impl::check_frame_caches(const Search& q, std::size_t b, ChunkScratch& s) const {
+  // Per frame group (screening over arrays): the cache validity, the cube slack and the squared
+  // body-frame displacement since the group's query.
+  const double skin = params.skin_m;
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    if (frame_of[wi] != wi) continue;
+    const FrameCache& c = frames[wi];
+    const double* __restrict bx = s.pb_x.data() + wi * q.chunk;
+    const double* __restrict by = s.pb_y.data() + wi * q.chunk;
+    const double* __restrict bz = s.pb_z.data() + wi * q.chunk;
+    const double* __restrict rx = c.ref_x.data() + b;
+    const double* __restrict ry = c.ref_y.data() + b;
+    const double* __restrict rz = c.ref_z.data() + b;
+    const double* __restrict half = c.query_half_extent_m.data() + b;
+    const double* __restrict rad = q.radius + b;
+    double* __restrict d2 = s.displacement2_m2.data() + wi * q.chunk;
+    std::uint8_t* __restrict valid = s.valid.data() + wi * q.chunk;
+    double* __restrict cube_slack = s.cube_slack_m.data() + wi * q.chunk;
+    const std::uint32_t* __restrict aw = s.awake.data() + wi * q.chunk;
+    for (std::size_t r = 0, na = s.n_awake[wi]; r < na; ++r) {
+      const std::size_t k = aw[r];
+      const double reach = rad[k] + q.range_m;
+      const double dx = bx[k] - rx[k], dy = by[k] - ry[k], dz = bz[k] - rz[k];
+      const double linf = std::max(std::max(std::abs(dx), std::abs(dy)), std::abs(dz));
+      // Valid iff the ball B(p_b, reach) lies inside the cube queried last time.
+      valid[k] = skin > 0.0 && half[k] >= 0.0 && linf + reach <= half[k];
+      cube_slack[k] = half[k] - reach - linf;
+      d2[k] = dx * dx + dy * dy + dz * dz;
+    }
+  }
+}
+
+void WallSet::Impl::choose_cache_actions(const Search& q, std::size_t b, std::size_t m, ChunkScratch& s,
+                                         WallStats& st) const {
+  // Per wall whether any candidate can be within reach (kNothing, kEvaluate) or the cache must be
+  // queried again (kQuery).
+  for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+    const std::size_t f = frame_of[wi] * q.chunk;
+    const double* __restrict near = cache[wi].nearest_m.data() + b;
+    const double* __restrict rad = q.radius + b;
+    const double* __restrict d2 = s.displacement2_m2.data() + f;
+    const std::uint8_t* __restrict valid = s.valid.data() + f;
+    CacheAction* __restrict act = s.action.data() + wi * q.chunk;
+    std::fill(act, act + m, CacheAction::kNothing);  // sleeping rows
+    const std::uint32_t* __restrict aw = s.awake.data() + f;
+    std::uint64_t hits = 0;
+    for (std::size_t r = 0, na = s.n_awake[frame_of[wi]]; r < na; ++r) {
+      const std::size_t k = aw[r];
+      const double reach = rad[k] + q.range_m;
+      // Nothing within reach unless nearest_m - |p_b - p_ref_b| <= reach (+ slack).
+      const double margin = near[k] - reach - distance_slack(reach);
+      const bool far = margin > 0.0 && margin * margin > d2[k];
+      act[k] = !valid[k] ? CacheAction::kQuery : (far ? CacheAction::kNothing : CacheAction::kEvaluate);
+      hits += valid[k];
+    }
+    st.cache_hits += hits;
+  }
+}
+
+void WallSet::Impl::schedule_sleeps(const Search& q, std::size_t b, ChunkScratch& s) {
+  // With a continuing hint: a screened row whose group has every wall out of reach and a valid cube
+  // may skip screening until the group's displacement bound grows by its margin: the smaller of the
+  // cube slack (half - reach - |d|_inf) and, per wall, nearest - reach - |d|.
+  const std::size_t nw = walls.size();
+  for (std::size_t wi = 0; wi < nw; ++wi) {
+    if (frame_of[wi] != wi) continue;
+    FrameCache& fc = frames[wi];
+    const double travelled = travelled_m[wi];
+    const std::uint32_t* __restrict aw = s.awake.data() + wi * q.chunk;
+    for (std::size_t r = 0, na = s.n_awake[wi]; r < na; ++r) {
+      const std::size_t k = aw[r], i = b + k, f = wi * q.chunk + k;
+      if (!s.valid[f]) continue;
+      const double reach = q.radius[i] + q.range_m;
+      double slack = s.cube_slack_m[f];
+      const double d = std::sqrt(s.displacement2_m2[f]);
+      for (std::size_t wj = wi; wj < nw && slack > 0.0; ++wj) {
+        if (frame_of[wj] != wi) continue;
+        if (s.action[wj * q.chunk + k] != CacheAction::kNothing) slack = 0.0;
+        else slack = std::min(slack, cache[wj].nearest_m[i] - reach - distance_slack(reach) - d);
+      }
+      slack -= distance_slack(reach);
+      if (slack > 0.0) fc.wake_at_m[i] = travelled + slack;
+    }
+  }
+}
+
+void WallSet::Impl::query_and_test(const Search& q, std::size_t b, std::size_t n_rows, ChunkScratch& s,
+                                   std::vector<WallContact>& co, WallStats& st) {
+  // BVH queries and exact tests, in particle-then-wall order (the output order).
+  const double skin = params.skin_m;
+  for (std::size_t r = 0; r < n_rows; ++r) {
+    const std::size_t k = s.rows[r];
+    const std::size_t i = b + k;
+    const double reach = q.radius[i] + q.range_m;
+    for (std::size_t wi = 0; wi < walls.size(); ++wi) {
+      const CacheAction a = s.action[wi * q.chunk + k];
+      if (a == CacheAction::kNothing) continue;
+      const Wall& w = *walls[wi];
+      const std::size_t f = frame_of[wi] * q.chunk + k;
+      const Eigen::Vector3d p_b(s.pb_x[f], s.pb_y[f], s.pb_z[f]);
+      WallCache& c = cache[wi];
+      CacheHead& head = c.heads[i];
+      double displacement = 0.0;
+      if (a == CacheAction::kQuery) {
+        if (frame_of[wi] == wi) {  // the leader records the group's query point and cube
+          FrameCache& fc = frames[wi];
+          fc.ref_x[i] = p_b.x(), fc.ref_y[i] = p_b.y(), fc.ref_z[i] = p_b.z();
+          fc.query_half_extent_m[i] = reach + skin;
+        }
+        CacheList& list = c.lists[i];
+        w.query(p_b, reach + skin, list.candidates);
+        c.nearest_m[i] = rank_candidates(w, p_b, list, head, s.ranked);
+        ++st.bvh_queries;
+      } else {
+        displacement = std::sqrt(s.displacement2_m2[f]);
+      }
+      if (head.size == 0) continue;
+      const std::size_t in_reach = candidates_in_reach(head, c.lists[i], displacement, reach);
+      if (in_reach == 0) continue;
+      const std::uint32_t* ids = in_reach <= CacheHead::kHead ? head.candidates : c.lists[i].candidates.data();
+      const std::size_t before = co.size();
+      evaluate(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, q.radius[i], q.range_m, ids,
+               in_reach, s, co, st.triangle_tests);
+      st.contacts += co.size() - before;
+    }
+  }
+}
+
+void WallSet::Impl::gather_chunks(std::size_t n_chunks, std::vector<WallContact>& out) {
   std::size_t total = 0;
-  for (std::size_t ch = 0; ch < n_chunks; ++ch) total += im.chunk_out[ch].size();
+  for (std::size_t ch = 0; ch < n_chunks; ++ch) total += chunk_out[ch].size();
   out.reserve(total);
   for (std::size_t ch = 0; ch < n_chunks; ++ch) {
-    out.insert(out.end(), im.chunk_out[ch].begin(), im.chunk_out[ch].end());
-    im.stats.bvh_queries += im.chunk_stats[ch].bvh_queries;
-    im.stats.cache_hits += im.chunk_stats[ch].cache_hits;
-    im.stats.triangle_tests += im.chunk_stats[ch].triangle_tests;
-    im.stats.contacts += im.chunk_stats[ch].contacts;
-    im.stats.skipped += im.chunk_stats[ch].skipped;
+    out.insert(out.end(), chunk_out[ch].begin(), chunk_out[ch].end());
+    stats.bvh_queries += chunk_stats[ch].bvh_queries;
+    stats.cache_hits += chunk_stats[ch].cache_hits;
+    stats.triangle_tests += chunk_stats[ch].triangle_tests;
+    stats.contacts += chunk_stats[ch].contacts;
+    stats.skipped += chunk_stats[ch].skipped;
   }
 }
 
