@@ -1,5 +1,7 @@
 #include "particles/contact_laws.h"
 
+#include "particles/field_error.h"
+
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -7,12 +9,7 @@
 namespace vgdr::particles {
 namespace {
 
-[[noreturn]] void fail(const char* prefix, const char* field, double value, const char* allowed) {
-  std::ostringstream os;
-  os.precision(17);
-  os << prefix << '.' << field << " = " << value << " is invalid: must be " << allowed;
-  throw std::invalid_argument(os.str());
-}
+using detail::fail;
 
 void require_positive(const char* prefix, const char* field, double v) {
   if (!(v > 0.0) || !std::isfinite(v)) fail(prefix, field, v, "finite and > 0");

@@ -11,17 +11,12 @@
 #include <string>
 
 #include "particles/dem.h"
+#include "particles/field_error.h"
 
 namespace vgdr::particles {
 namespace dem_detail {
 
-// Throws std::invalid_argument "<prefix>.<field> = <v> is invalid: must be <allowed>".
-[[noreturn]] inline void fail(const char* prefix, const char* field, double v, const std::string& allowed) {
-  std::ostringstream os;
-  os.precision(17);
-  os << prefix << '.' << field << " = " << v << " is invalid: must be " << allowed;
-  throw std::invalid_argument(os.str());
-}
+using detail::fail;
 
 // "(x, y, z)" with 9 significant digits, for error messages.
 inline std::string vec_str(const Eigen::Vector3d& v) {
