@@ -179,8 +179,9 @@ struct ContactForce {
 // inputs, plain outputs, no engine state). Overlapping: latching spring F_N, incremental slip T over
 // ds = (v_rel - (v_rel.n) n) dt, force (F_N - F_c) n + T with F_c the square-well cohesion. Apart:
 // -F_c n inside the well, nothing outside; the history is reset. Preconditions: |normal| = 1,
-// 0 < K1 <= K2, law.friction as in incremental_slip_force.
-inline ContactForce contact_force(const ContactLaw& law, const ContactInput& in, const ContactHistory& before) {
+// 0 < K1 <= K2, law.friction as in incremental_slip_force. Always inlined: the engine's contact loops
+// run it millions of times a second (GCC would otherwise call it out of line from some of them).
+[[gnu::always_inline]] inline ContactForce contact_force(const ContactLaw& law, const ContactInput& in, const ContactHistory& before) {
   ContactForce out;
   const Eigen::Vector3d& n = in.normal;
   double fc = 0.0;
