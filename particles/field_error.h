@@ -1,27 +1,24 @@
-// Validation messages of particles/ (internal). Wall geometry: "field = value is invalid; allowed:
-// range"; material and engine: "prefix.field = value is invalid: must be range".
+// Validation messages of particles/ (internal), in the libraries' one form
+// "<field> = <value> must be <allowed>" (dsp/format.h).
 #pragma once
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "dsp/format.h"
+
 namespace vgdr::particles::detail {
 
-// A double in full precision, for messages.
-inline std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+// A double for messages: the shortest text that reads back as the same value.
+inline std::string num(double v) { return format_number(v); }
 
+// For values that are not one double (an id, "non-finite", a triangle): "<field> = <value> must be <allowed>".
 [[noreturn]] inline void bad(const std::string& field, const std::string& value, const std::string& allowed) {
-  throw std::invalid_argument(field + " = " + value + " is invalid; allowed: " + allowed);
+  throw std::invalid_argument(field + " = " + value + " must be " + allowed);
 }
 
-// Throws std::invalid_argument "<prefix>.<field> = <v> is invalid: must be <allowed>", v in full precision.
+// "<prefix>.<field> = <v> must be <allowed>".
 [[noreturn]] inline void fail(const char* prefix, const char* field, double v, const std::string& allowed) {
-  throw std::invalid_argument(std::string(prefix) + '.' + field + " = " + num(v) + " is invalid: must be " + allowed);
+  throw_invalid_value(std::string(prefix) + '.' + field, v, allowed);
 }
 
 }  // namespace vgdr::particles::detail

@@ -262,7 +262,7 @@ TriangleMesh make_annulus(const AnnulusSpec& s) {
 
 void validate(const ConeHopperSpec& s) {
   const double a = s.wall_angle_from_horizontal_deg;
-  if (!(std::isfinite(a) && a > 0.0 && a < 90.0)) bad("wall_angle_from_horizontal_deg", num(a), "(0, 90)");
+  if (!(std::isfinite(a) && a > 0.0 && a < 90.0)) bad("wall_angle_from_horizontal_deg", num(a), "in (0, 90)");
   if (!(std::isfinite(s.orifice_diameter_m) && s.orifice_diameter_m >= 0.0)) {
     bad("orifice_diameter_m", num(s.orifice_diameter_m), "finite and >= 0");
   }

@@ -80,7 +80,7 @@ ClosestPointOnTriangle closest_point_on_triangle(const Eigen::Vector3d& p, const
 
 void validate(const WallOptions& o) {
   if (!(std::isfinite(o.merge_angle_deg) && o.merge_angle_deg >= 0.0 && o.merge_angle_deg <= 90.0)) {
-    bad("merge_angle_deg", num(o.merge_angle_deg), "[0, 90]");
+    bad("merge_angle_deg", num(o.merge_angle_deg), "in [0, 90]");
   }
 }
 
