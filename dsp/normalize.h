@@ -1,5 +1,6 @@
 // Normalisation of a load signal before analysis.
 #pragma once
+#include "dsp/units.h"
 #include <span>
 #include <vector>
 
@@ -17,6 +18,6 @@ void remove_mean_in_place(std::span<double> x);
 // Preconditions: bulk_density_kg_m3 > 0 and gravity_m_s2 > 0 (throws std::invalid_argument naming
 // `density_kg_m3` / `gravity_m_s2`).
 std::vector<double> weight_to_volume_m3(std::span<const double> weight_N, double bulk_density_kg_m3,
-                                        double gravity_m_s2 = 9.80665);
+                                        double gravity_m_s2 = kStandardGravity_m_s2);
 
 }  // namespace vgdr::dsp

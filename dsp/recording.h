@@ -8,12 +8,9 @@
 #include <utility>
 #include <vector>
 
-namespace vgdr::dsp {
+#include "dsp/units.h"
 
-// Standard gravity [m/s^2] (CGPM 1901), used for kilogram-force readings and weight <-> mass.
-inline constexpr double kStandardGravity_m_s2 = 9.80665;
-// One pound-force in newtons (exact by definition: 0.45359237 kg * 9.80665 m/s^2).
-inline constexpr double kNewtonsPerPoundForce = 4.4482216152605;
+namespace vgdr::dsp {
 
 // Unit of Recording::load. `kilogram` means the instrument reports a mass-equivalent reading
 // (kilogram-force: N = kg * g0); `counts` are raw ADC counts and need a CountsCalibration.

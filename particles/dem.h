@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "dsp/units.h"
 #include "particles/contact_laws.h"
 #include "particles/neighbor_list.h"
 #include "particles/particle_state.h"
@@ -50,7 +51,8 @@ class NoWalls final : public WallContactSource {
 
 struct DemParams {
   double timestep_s = 1e-5;                                    // fixed dt, > 0
-  Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, 0, -9.81);  // also sets the well depth K m |g|
+  Eigen::Vector3d gravity_m_s2 = Eigen::Vector3d(0, 0, -kStandardGravity_m_s2);  // also sets the well
+                                                  // depth K m |g|; a scenario sets it from dem.gravity_m_s2
   double skin_m = 0.5e-3;                                      // Verlet skin, > 0
   // Bounding box; a particle centre leaving it stops the run. Along y it is the periodic slice
   // [domain_lo_m.y, domain_hi_m.y) when periodic_y.

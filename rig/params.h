@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <optional>
 
+#include "dsp/units.h"
+
 namespace vgdr::rig {
 
 // A rectangular solid carried by the frame: mass, cross-section in the x-z plane, centre position.
@@ -165,7 +167,7 @@ struct RigParams {
   FloorNoiseParams floor_noise;
   LumpedBedParams lumped_bed;
   IntegratorParams integrator;
-  double gravity_m_s2 = 9.80665;
+  double gravity_m_s2 = kStandardGravity_m_s2;  // a scenario sets it from dem.gravity_m_s2
 };
 
 // Throws std::invalid_argument naming the first offending field (e.g. "load_cell.stiffness_N_m =

@@ -9,11 +9,11 @@
 
 namespace vgdr::particles::hopper {
 
-double beverloo_rate_kg_s(double bulk_density_kg_m3, double orifice_m, double particle_diameter_m, double C,
-                          double k, double g_m_s2) {
-  const double De = orifice_m - k * particle_diameter_m;
+double beverloo_rate_kg_s(double bulk_density_kg_m3, double orifice_m, double particle_diameter_m,
+                          double gravity_m_s2, const BeverlooCoefficients& coefficients) {
+  const double De = orifice_m - coefficients.k * particle_diameter_m;
   if (De <= 0.0) return 0.0;
-  return C * bulk_density_kg_m3 * std::sqrt(g_m_s2) * std::pow(De, 2.5);
+  return coefficients.C * bulk_density_kg_m3 * std::sqrt(gravity_m_s2) * std::pow(De, 2.5);
 }
 
 double rose_tanaka_factor(double half_angle_from_vertical_deg, double phi_d_deg) {

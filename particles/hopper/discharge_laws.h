@@ -4,10 +4,18 @@
 
 namespace vgdr::particles::hopper {
 
+// The empirical constants of Beverloo's law (Beverloo et al. 1961; Nedderman, "Statics and
+// kinematics of granular materials", 1992, ch. 10: C 0.55-0.65, k 1.3-1.5 for spheres).
+struct BeverlooCoefficients {
+  double C = 0.58;  // discharge coefficient, dimensionless
+  double k = 1.5;   // empty-annulus width in particle diameters, dimensionless
+};
+
 // Beverloo et al. (1961): W = C rho_b sqrt(g) (D - k d)^{5/2}, kg/s (0 if D <= k d).
-// rho_b = bulk density, kg/m^3; D = orifice diameter, m; d = particle diameter, m; g in m/s^2.
+// rho_b = bulk density, kg/m^3; D = orifice diameter, m; d = particle diameter, m; g in m/s^2 (the
+// scenario's, dem.gravity_m_s2).
 double beverloo_rate_kg_s(double bulk_density_kg_m3, double orifice_m, double particle_diameter_m,
-                          double C = 0.58, double k = 1.5, double g_m_s2 = 9.81);
+                          double gravity_m_s2, const BeverlooCoefficients& coefficients = {});
 
 // Rose & Tanaka (1959) hopper factor (tan theta tan phi_d)^-0.35 for theta < 90 - phi_d, else 1;
 // theta = half-angle from the vertical, phi_d = stagnant-zone boundary angle from the horizontal, deg.

@@ -116,7 +116,7 @@ dsp::AnalysisOptions make_analysis_options(const AnalyzeCliOptions& cli) {
   }
   if (cli.bed_mass_kg) {
     if (!(*cli.bed_mass_kg > 0.0)) throw std::invalid_argument("--bed-mass-kg must be > 0");
-    o.bed_weight_N = *cli.bed_mass_kg * dsp::kStandardGravity_m_s2;
+    o.bed_weight_N = *cli.bed_mass_kg * kStandardGravity_m_s2;
   }
   if (cli.calibration) {
     const std::string& c = *cli.calibration;

@@ -93,7 +93,7 @@ void describe_fill(const HopperScenario& s, const ph::HopperGeometry& g, const p
   res.bulk_density_kg_m3 = rho.bulk_density_kg_m3;
   res.interior_bulk_density_kg_m3 = rho.interior_bulk_density_kg_m3;
   res.beverloo_flat_rate_kg_s =
-      ph::beverloo_rate_kg_s(res.interior_bulk_density_kg_m3, 2.0 * g.orifice_radius_m(), g.particle_diameter_m(), 0.58, 1.5, g_m_s2);
+      ph::beverloo_rate_kg_s(res.interior_bulk_density_kg_m3, 2.0 * g.orifice_radius_m(), g.particle_diameter_m(), g_m_s2);
   res.beverloo_rate_kg_s = res.beverloo_flat_rate_kg_s * ph::rose_tanaka_factor(ph::half_angle_from_vertical_deg(g));
   res.jenike = ph::jenike_expectation(ph::half_angle_from_vertical_deg(g), g.flat_bottom(),
                                       s.hopper.effective_friction_angle_deg, mat.mu_d_pw);

@@ -99,6 +99,9 @@ void bind_dem(TableReader t, DemSpec& d) {
            "the step must not exceed this fraction of the critical step (from K1, K2, smallest mass)");
   t.boolean("allow_unsafe_timestep", d.allow_unsafe_timestep, "run even if the step exceeds the safe fraction");
   t.integer("threads", d.threads, 0, 1024, "OpenMP threads of the DEM (0: all cores); results depend on it");
+  t.number("gravity_m_s2", d.gravity_m_s2, Range::open_closed(0.0, 100.0), "m/s^2",
+           "gravitational acceleration along -z: the one g of the scenario (the bed, the rig model, the truth "
+           "channels, the bed weight of the RSD, the hopper's discharge laws)");
   t.finish();
 }
 
@@ -228,6 +231,7 @@ particles::DemParams dem_params(const DemSpec& d) {
   p.timestep_safety_fraction = d.timestep_safety_fraction;
   p.allow_unsafe_timestep = d.allow_unsafe_timestep;
   p.num_threads = d.threads;
+  p.gravity_m_s2 = Eigen::Vector3d(0.0, 0.0, -d.gravity_m_s2);
   return p;
 }
 

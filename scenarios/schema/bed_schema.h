@@ -67,6 +67,8 @@ struct DemSpec {
   double timestep_safety_fraction = 0.1;
   bool allow_unsafe_timestep = false;
   int threads = 0;                   // 0: all cores (OMP_NUM_THREADS); results depend on this number
+  double gravity_m_s2 = kStandardGravity_m_s2;  // |g| along -z, m/s^2: the one g of the scenario (bed,
+                                     // rig, truth channels, the RSD's bed weight, hopper laws)
 };
 
 void bind_material(TableReader t, MaterialSpec& m);

@@ -28,7 +28,6 @@ void bind_cylinder(TableReader t, rig::CylinderPart& c, std::string_view what) {
 void bind_rig(TableReader rig, rig::RigParams& p) {
   std::string preset;  // expanded by expand_presets before binding
   rig.text("preset", preset, "name of a rig preset in scenarios/rigs/ (its keys are read first)");
-  rig.number("gravity_m_s2", p.gravity_m_s2, kPos, "m/s^2", "gravitational acceleration");
   {
     auto t = rig.table("drum");
     t.number("outer_diameter_m", p.drum.outer_diameter_m, kPos, "m", "drum outer diameter (paper: 8 in.)");

@@ -61,6 +61,7 @@ void bind_all(TableReader& root, Scenario& s) {
   bind_drum(root.table("drum"), s.drum);
   bind_bed(root.table("bed"), s.bed);
   bind_dem(root.table("dem"), s.dem);
+  s.rig.gravity_m_s2 = s.dem.gravity_m_s2;  // one g for the scenario: the rig takes dem.gravity_m_s2
   bind_coupling(root.table("coupling"), s.coupling);
   root.finish();
 }

@@ -155,7 +155,7 @@ TEST(CoSimulation, RotatingBedLoadsTheDriveAndKeepsTheMeanBalance) {
   // BedLoad::torque_about_drum_axis_Nm adds to the drum's equation of motion about +y, and
   // drum_omega_rad_s is its rate about +y, so opposing means torque * omega < 0. Its size is that of
   // the bed's weight on a lever of a fraction of the radius (>= 2 % of m g R).
-  const double scale = run.bed_mass_kg * 9.81 * 0.045;
+  const double scale = run.bed_mass_kg * kStandardGravity_m_s2 * 0.045;
   EXPECT_LT(torque * omega, 0.0) << "mean bed torque " << torque << " N m at omega " << omega << " rad/s";
   EXPECT_GT(std::abs(torque), 0.02 * scale) << torque;
   // The drive carries it: the mean motor current is higher than the same rig's with no bed, by about

@@ -245,8 +245,8 @@ TEST(DemEngine, ContactHistoryCarriedAcrossRebuilds) {
     DemParams prm = box_params(0.02, 1);
     prm.skin_m = skin;  // big skin: cell 7 mm, no rebuild while the pair moves < 2.5 mm
     const double mass = sphere_mass(kR, kRho);
-    const double a_floor = (1.0 + 5.0) * mass * 9.81 / m.K1_N_m;
-    const double a_pair = 5.0 * mass * 9.81 / m.K1_N_m;
+    const double a_floor = (1.0 + 5.0) * mass * kStandardGravity_m_s2 / m.K1_N_m;
+    const double a_pair = 5.0 * mass * kStandardGravity_m_s2 / m.K1_N_m;
     ParticleState ps;
     ps.add({-kR + 0.5 * a_pair, 0, kR - a_floor}, kR, kRho, {0, 0.05, 0});
     ps.add({kR - 0.5 * a_pair, 0, kR - a_floor}, kR, kRho, {0, -0.05, 0});
@@ -343,21 +343,21 @@ TEST(DemEngine, WallLoadIsTheWeightOfASphereAtRestAndItsMoment) {
   DemParams prm = box_params(0.02, 1);
   ParticleState ps;
   const double mass = sphere_mass(kR, kRho);
-  ps.add({0.004, -0.003, kR - mass * 9.81 / m.K1_N_m}, kR, kRho);
+  ps.add({0.004, -0.003, kR - mass * kStandardGravity_m_s2 / m.K1_N_m}, kR, kRho);
   DemEngine eng(m, prm, ps);
   PlaneWalls floor({Plane{}});
   eng.run(5000, floor);
   eng.reset_wall_load_accumulators();
   eng.run(5000, floor);
   const WallLoad& w = eng.wall_loads()[0];
-  EXPECT_NEAR(w.force_N.z(), -mass * 9.81, 1e-6 * mass * 9.81);
+  EXPECT_NEAR(w.force_N.z(), -mass * kStandardGravity_m_s2, 1e-6 * mass * kStandardGravity_m_s2);
   EXPECT_NEAR(w.force_N.x(), 0.0, 1e-12);
   // Moment about the origin of F applied at the contact point (0.004, -0.003, 0).
   EXPECT_NEAR(w.moment_origin_N_m.x(), -0.003 * w.force_N.z(), 1e-12);
   EXPECT_NEAR(w.moment_origin_N_m.y(), -0.004 * w.force_N.z(), 1e-12);
   ASSERT_EQ(eng.accumulated_steps(), 5000u);
   const Eigen::Vector3d mean = eng.accumulated_wall_loads()[0].force_N / 5000.0;
-  EXPECT_NEAR(mean.z(), -mass * 9.81, 1e-6 * mass * 9.81);
+  EXPECT_NEAR(mean.z(), -mass * kStandardGravity_m_s2, 1e-6 * mass * kStandardGravity_m_s2);
 }
 
 TEST(DemEngine, DiagnosticsMatchAnalyticValues) {

@@ -14,7 +14,7 @@ namespace {
 using testing::Plane;
 using testing::PlaneWalls;
 
-constexpr double kR = 1e-3, kRho = 2500.0, kG = 9.81;
+constexpr double kR = 1e-3, kRho = 2500.0, kG = kStandardGravity_m_s2;
 
 struct InclineRun {
   double accel_m_s2;      // downhill acceleration over the hold phase, from the velocity change

@@ -14,8 +14,8 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 TEST(HopperBeverloo, AnalyticValuesAndRoseTanaka) {
   // W = 0.58 * 1500 * sqrt(9.81) * (0.02 - 1.5*0.002)^2.5
-  EXPECT_NEAR(beverloo_rate_kg_s(1500.0, 0.02, 0.002), 0.58 * 1500.0 * std::sqrt(9.81) * std::pow(0.017, 2.5), 1e-12);
-  EXPECT_EQ(beverloo_rate_kg_s(1500.0, 0.002, 0.002), 0.0);  // D <= k d
+  EXPECT_NEAR(beverloo_rate_kg_s(1500.0, 0.02, 0.002, 9.81), 0.58 * 1500.0 * std::sqrt(9.81) * std::pow(0.017, 2.5), 1e-12);
+  EXPECT_EQ(beverloo_rate_kg_s(1500.0, 0.002, 0.002, 9.81), 0.0);  // D <= k d
   EXPECT_EQ(rose_tanaka_factor(60.0, 45.0), 1.0);             // theta >= 90 - phi_d: flat-bottom rate
   // theta = 30, phi_d = 45: (tan 30 * 1)^-0.35 = 3^(0.175)
   EXPECT_NEAR(rose_tanaka_factor(30.0, 45.0), std::pow(3.0, 0.175), 1e-12);

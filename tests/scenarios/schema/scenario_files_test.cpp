@@ -104,6 +104,24 @@ TEST(ScenarioFile, SpeedBeyondTheMotorIsRejected) {
   EXPECT_NE(m.find("speed_rpm"), std::string::npos) << m;
 }
 
+TEST(ScenarioFile, OneGravityForTheBedAndTheRig) {
+  TempDir tmp;
+  write_text(tmp / "default.toml", "");
+  const auto standard = read_scenario(tmp / "default.toml");
+  EXPECT_EQ(standard.dem.gravity_m_s2, kStandardGravity_m_s2);
+  EXPECT_EQ(standard.rig.gravity_m_s2, kStandardGravity_m_s2);
+  EXPECT_EQ(scenarios::dem_params(standard.dem).gravity_m_s2, Eigen::Vector3d(0.0, 0.0, -kStandardGravity_m_s2));
+  write_text(tmp / "moon.toml", "[dem]\ngravity_m_s2 = 1.62\n");
+  const auto moon = read_scenario(tmp / "moon.toml");
+  EXPECT_EQ(moon.rig.gravity_m_s2, 1.62);
+  EXPECT_EQ(scenarios::dem_params(moon.dem).gravity_m_s2, Eigen::Vector3d(0.0, 0.0, -1.62));
+  // The rig has no gravity key of its own any more: one value, one key.
+  EXPECT_NE(error_of("[rig]\ngravity_m_s2 = 9.81\n").find("rig.gravity_m_s2"), std::string::npos);
+  const auto m = error_of("[dem]\ngravity_m_s2 = 0\n");
+  EXPECT_NE(m.find("dem.gravity_m_s2"), std::string::npos) << m;
+  EXPECT_NE(m.find("(0, 100]"), std::string::npos) << m;
+}
+
 TEST(ScenarioFile, StiffnessAloneReplacesTheDefaultTargetFrequency) {
   TempDir tmp;
   write_text(tmp / "s.toml", "[rig.load_cell]\nstiffness_N_m = 2e5\n");
