@@ -40,12 +40,7 @@ void check_cylinder(const std::string& name, const CylinderPart& c) {
   finite(name + ".position_m", c.position_m);
 }
 
-}  // namespace
-
-void validate(const RigParams& p) {
-  positive("gravity_m_s2", p.gravity_m_s2);
-
-  const DrumParams& d = p.drum;
+void check_drum(const DrumParams& d) {
   positive("drum.outer_diameter_m", d.outer_diameter_m);
   positive("drum.depth_m", d.depth_m);
   positive("drum.wall_thickness_m", d.wall_thickness_m);
@@ -56,7 +51,10 @@ void validate(const RigParams& p) {
     fail("drum.end_plate_thickness_m", d.end_plate_thickness_m, "< drum.depth_m / 2");
   positive("drum.density_kg_m3", d.density_kg_m3);
   non_negative("drum.bearing_friction_Nm_s", d.bearing_friction_Nm_s);
+}
 
+// The frame's parts, the counterweight and the load cell on the +x side of the pivot.
+void check_frame_and_load_cell(const RigParams& p) {
   finite("frame.pivot_position_m", p.frame.pivot_position_m);
   check_box("frame.base_plate", p.frame.base_plate);
   check_box("frame.uprights", p.frame.uprights);
@@ -84,16 +82,19 @@ void validate(const RigParams& p) {
     fail("load_cell.damping_ratio", lc.damping_ratio, "in [0, 1)");
   positive("load_cell.range_N", lc.range_N);
   non_negative("load_cell.noise_sigma_N", lc.noise_sigma_N);
+}
 
-  const AdcParams& adc = p.adc;
+void check_adc(const AdcParams& adc) {
   if (!(adc.bits >= 1 && adc.bits <= 30)) fail("adc.bits", adc.bits, "in [1, 30]");
   finite("adc.input_min_N", adc.input_min_N);
   finite("adc.input_max_N", adc.input_max_N);
   if (!(adc.input_max_N > adc.input_min_N))
     fail("adc.input_max_N", adc.input_max_N, "> adc.input_min_N");
   positive("adc.sample_rate_hz", adc.sample_rate_hz);
+}
 
-  const DriveParams& dr = p.drive;
+// Motor, gearbox, controller and shaft, and a speed the motor and the supply can reach.
+void check_drive(const DriveParams& dr) {
   const MotorParams& m = dr.motor;
   positive("drive.gear_ratio", dr.gear_ratio);
   positive("drive.motor.armature_resistance_ohm", m.armature_resistance_ohm);
@@ -131,7 +132,10 @@ void validate(const RigParams& p) {
          "reachable with the supply: back-EMF " + format_number(m.torque_constant_Nm_A * omega_motor) +
              " V <= drive.controller.voltage_limit_V (" + format_number(c.voltage_limit_V) + " V)");
   }
+}
 
+// Imperfection, base vibration, floor noise and the lumped bed.
+void check_disturbances_and_lumped_bed(const RigParams& p) {
   const ImperfectionParams& im = p.imperfection;
   non_negative("imperfection.unbalance_kg_m", im.unbalance_kg_m);
   if (!(im.harmonic >= 1)) fail("imperfection.harmonic", im.harmonic, ">= 1");
@@ -145,8 +149,9 @@ void validate(const RigParams& p) {
 
   positive("lumped_bed.mass_kg", p.lumped_bed.mass_kg);
   finite("lumped_bed.position_m", p.lumped_bed.position_m);
+}
 
-  const IntegratorParams& in = p.integrator;
+void check_integrator(const IntegratorParams& in) {
   if (!(std::isfinite(in.rtol) && in.rtol >= 1e-14 && in.rtol <= 1e-2))
     fail("integrator.rtol", in.rtol, "in [1e-14, 1e-2]");
   if (!(std::isfinite(in.atol) && in.atol > 0.0 && in.atol <= 1e-2))
@@ -156,6 +161,18 @@ void validate(const RigParams& p) {
   if (!(std::isfinite(in.drive_atol) && in.drive_atol > 0.0 && in.drive_atol <= 1e-1))
     fail("integrator.drive_atol", in.drive_atol, "in (0, 1e-1]");
   positive("integrator.max_step_s", in.max_step_s);
+}
+
+}  // namespace
+
+void validate(const RigParams& p) {
+  positive("gravity_m_s2", p.gravity_m_s2);
+  check_drum(p.drum);
+  check_frame_and_load_cell(p);
+  check_adc(p.adc);
+  check_drive(p.drive);
+  check_disturbances_and_lumped_bed(p);
+  check_integrator(p.integrator);
 }
 
 }  // namespace vgdr::rig

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "scenarios/studies/scenario_overrides.h"
+#include "scenarios/schema/scenario_overrides.h"
 
 namespace vgdr::scenarios {
 

@@ -9,7 +9,7 @@
 
 #include "scenarios/schema/scenario.h"
 #include "scenarios/studies/child_runs.h"
-#include "scenarios/studies/scenario_overrides.h"
+#include "scenarios/schema/scenario_overrides.h"
 
 namespace vgdr::scenarios {
 

@@ -1,4 +1,4 @@
-#include "scenarios/studies/scenario_overrides.h"
+#include "scenarios/schema/scenario_overrides.h"
 
 #include <stdexcept>
 
