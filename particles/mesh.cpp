@@ -373,7 +373,6 @@ TriangleMesh merge_meshes(const std::vector<TriangleMesh>& meshes) {
   return out;
 }
 
-// ---- STL ----------------------------------------------------------------------------------------
 
 namespace {
 

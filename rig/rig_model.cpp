@@ -579,7 +579,6 @@ RigModel::Stats RigModel::stats() const {
   return s;
 }
 
-// ---- serialisation ------------------------------------------------------------------------
 
 void save(const RigState& st, std::ostream& out) {
   auto num = [&](const char* key, double v) { out << key << ' ' << hex_bits(v) << '\n'; };
@@ -656,7 +655,6 @@ RigState load_rig_state(std::istream& in) {
   return st;
 }
 
-// ---- rig-only runner ----------------------------------------------------------------------
 
 std::vector<RigSample> run_rig(const RigParams& params, double speed_rpm, double duration_s,
                                std::uint64_t seed, std::optional<BedLoad> constant_bed) {

@@ -46,7 +46,7 @@ void expect_throws_with(F f, const std::string& needle) {
   }
 }
 
-// ---- closest point on a triangle ----------------------------------------------------------------
+// Tests: closest point on a triangle.
 
 TEST(ClosestPointOnTriangle, EveryVoronoiRegionMatchesHandComputedPoint) {
   const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
@@ -100,7 +100,7 @@ TEST(ClosestPointOnTriangle, RandomPointsMatchBruteForce) {
   }
 }
 
-// ---- curved drum shell vs the analytic cylinder -------------------------------------------------
+// Tests: curved drum shell vs the analytic cylinder.
 
 class DrumShellContact : public ::testing::TestWithParam<double> {};
 
@@ -203,7 +203,7 @@ TEST(DiscContact, SpheresOverSharedVerticesAndEdgesCountOnce) {
   }
 }
 
-// ---- flat plates: zero margin, sides, cohesion range ---------------------------------------------
+// Tests: flat plates: zero margin, sides, cohesion range.
 
 TEST(PlateContact, ZeroMarginTouchingSphereHasZeroOverlap) {
   WallSet ws;
@@ -246,7 +246,7 @@ TEST(PlateContact, OneSidedPushesBackTwoSidedDoesNot) {
   EXPECT_NEAR(out[1].point_m.x(), 0.05, 1e-15);
 }
 
-// ---- box corner and cone --------------------------------------------------------------------------
+// Tests: box corner and cone.
 
 TEST(BoxContact, CornerGivesThreeEdgeTwoFaceOne) {
   WallSet ws;
@@ -308,7 +308,7 @@ TEST(ConeContact, NormalFromHalfAngle) {
   }
 }
 
-// ---- rigid motion -------------------------------------------------------------------------------
+// Tests: rigid motion.
 
 TEST(MovingWall, RotationAboutOffCentreAxisGivesAnalyticPointAndVelocity) {
   WallSet ws;
@@ -339,7 +339,7 @@ TEST(MovingWall, RotationAboutOffCentreAxisGivesAnalyticPointAndVelocity) {
   EXPECT_NEAR((wv[0] - (m.rotation * ws.body_mesh(id).vertices_m[0] + m.translation_m)).norm(), 0.0, 1e-15);
 }
 
-// ---- caching ------------------------------------------------------------------------------------
+// Tests: caching.
 
 void expect_bit_identical(const std::vector<WallContact>& a, const std::vector<WallContact>& b) {
   ASSERT_EQ(a.size(), b.size());
@@ -440,7 +440,7 @@ TEST(Caching, OutputIndependentOfThreadCountAndParticleOrder) {
   EXPECT_EQ(reversed.size(), one.size());
 }
 
-// ---- motion hint ----------------------------------------------------------------------------------
+// Tests: motion hint.
 
 TEST(MotionHint, BodyFrameBoundCoversRotationTranslationAndWorldMotion) {
   std::mt19937_64 rng(5);
@@ -565,7 +565,7 @@ TEST(MotionHint, SkipsParticlesButChangesNoContact) {
   EXPECT_EQ(ws.stats().skipped, 0u);
 }
 
-// ---- bad inputs ---------------------------------------------------------------------------------
+// Tests: bad inputs.
 
 TEST(WallSetValidation, BadInputsNameTheField) {
   WallSetParams p;

@@ -2,7 +2,7 @@
 # load_true_N against the reference coupled every DEM step (20 us), a first-order reference line
 # through the 1 ms RMS point, and the sensitivity floor (the reference interval with 1000 x tighter
 # rig integrator tolerances: a difference that is no coupling error). Data: convergence.dat, written
-# by the disabled gtest CoSimulation.DISABLED_CouplingIntervalStudyWritesTheFigureData (see
+# by the gtest CoSimulation.CouplingIntervalStudyConvergesToTheIntegratorFloor (see
 # docs/coupling.md for the command). Run in this folder: gnuplot convergence.gp
 set terminal pngcairo size 960,640 enhanced font 'Sans,12'
 set output 'convergence.png'
