@@ -73,10 +73,14 @@ std::string type_name(const toml::value& v) {
   os << v.type();
   return os.str();
 }
+// Every number a scenario file gives passes here: a finite number, whatever the key's range says
+// (TOML's inf and nan are numbers, and a range written (0, inf) must not admit inf).
 double as_number(const TableReader& r, std::string_view key, const toml::value& v) {
-  if (v.is_floating()) return v.as_floating();
   if (v.is_integer()) return static_cast<double>(v.as_integer());
-  r.fail(key, "expected a number, got " + type_name(v));
+  if (!v.is_floating()) r.fail(key, "expected a number, got " + type_name(v));
+  const double x = v.as_floating();
+  if (!std::isfinite(x)) r.fail(key, "value " + format_number(x) + " is not a finite number");
+  return x;
 }
 }  // namespace
 

@@ -46,6 +46,17 @@ TEST(ScenarioFile, OutOfRangeValueNamesFileLineKeyValueAndRange) {
   EXPECT_NE(m.find("(0, 60]"), std::string::npos) << m;
 }
 
+TEST(ScenarioFile, InfinityAndNanAreRefusedEvenWhereTheRangeIsOpenToInfinity) {
+  // run.record_duration_s has the range (0, inf): inf would be a run that never ends.
+  const auto m = error_of("[run]\nrecord_duration_s = inf\n");
+  EXPECT_NE(m.find("s.toml:2"), std::string::npos) << m;
+  EXPECT_NE(m.find("run.record_duration_s"), std::string::npos) << m;
+  EXPECT_NE(m.find("value inf is not a finite number"), std::string::npos) << m;
+  EXPECT_NE(error_of("[material]\nbulk_density_kg_m3 = +inf\n").find("not a finite number"), std::string::npos);
+  EXPECT_NE(error_of("[run]\nconditioning_revolutions = nan\n").find("not a finite number"), std::string::npos);
+  EXPECT_NE(error_of("[analysis]\nband_hi_hz = -inf\n").find("not a finite number"), std::string::npos);
+}
+
 TEST(ScenarioFile, UnknownKeyIsAnError) {
   const auto m = error_of("[rig.load_cell]\nstifness_N_m = 1e5\n");
   EXPECT_NE(m.find("s.toml:2"), std::string::npos) << m;
