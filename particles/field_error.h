@@ -8,9 +8,6 @@
 
 namespace vgdr::particles::detail {
 
-// A double for messages: the shortest text that reads back as the same value.
-inline std::string num(double v) { return format_number(v); }
-
 // For values that are not one double (an id, "non-finite", a triangle): "<field> = <value> must be <allowed>".
 [[noreturn]] inline void bad(const std::string& field, const std::string& value, const std::string& allowed) {
   throw std::invalid_argument(field + " = " + value + " must be " + allowed);

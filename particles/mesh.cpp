@@ -16,14 +16,13 @@ namespace vgdr::particles {
 namespace {
 
 using detail::bad;
-using detail::num;
 
 void require_positive(const std::string& field, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) bad(field, num(v), "finite and > 0");
+  if (!(std::isfinite(v) && v > 0.0)) bad(field, format_number(v), "finite and > 0");
 }
 
 void require_finite(const std::string& field, double v) {
-  if (!std::isfinite(v)) bad(field, num(v), "finite");
+  if (!std::isfinite(v)) bad(field, format_number(v), "finite");
 }
 
 void check_segments(const std::string& field, std::uint32_t segments) {
@@ -39,8 +38,8 @@ void check_rim_tessellation(std::uint32_t segments, double max_chord_error_m, co
   require_positive("max_chord_error_m", max_chord_error_m);
   if (!(max_chord_error_m < radius_m)) {
     std::string allowed = "< ";
-    allowed.append(radius_field).append(" = ").append(num(radius_m));
-    bad("max_chord_error_m", num(max_chord_error_m), allowed);
+    allowed.append(radius_field).append(" = ").append(format_number(radius_m));
+    bad("max_chord_error_m", format_number(max_chord_error_m), allowed);
   }
 }
 
@@ -128,7 +127,7 @@ std::uint32_t segments_for_chord_error(double radius_m, double max_chord_error_m
   if (max_chord_error_m >= radius_m) return 3;
   // Small-angle estimate n ~ pi sqrt(R / 2e), then correct to the exact smallest n.
   double estimate = std::numbers::pi * std::sqrt(radius_m / (2.0 * max_chord_error_m));
-  if (estimate > 1e8) bad("max_chord_error_m", num(max_chord_error_m), "large enough that n <= 1e8 segments");
+  if (estimate > 1e8) bad("max_chord_error_m", format_number(max_chord_error_m), "large enough that n <= 1e8 segments");
   auto n = static_cast<std::uint32_t>(std::max(3.0, std::floor(estimate) - 2.0));
   while (polygon_sagitta_m(radius_m, n) > max_chord_error_m) ++n;
   while (n > 3 && polygon_sagitta_m(radius_m, n - 1) <= max_chord_error_m) --n;
@@ -139,7 +138,7 @@ void validate(const DrumShellSpec& s) {
   require_positive("radius_m", s.radius_m);
   require_finite("y_min_m", s.y_min_m);
   require_finite("y_max_m", s.y_max_m);
-  if (!(s.y_max_m > s.y_min_m)) bad("y_max_m", num(s.y_max_m), "> y_min_m = " + num(s.y_min_m));
+  if (!(s.y_max_m > s.y_min_m)) bad("y_max_m", format_number(s.y_max_m), "> y_min_m = " + format_number(s.y_min_m));
   check_rim_tessellation(s.segments, s.max_chord_error_m, "radius_m", s.radius_m);
 }
 
@@ -227,7 +226,7 @@ void validate(const AnnulusSpec& s) {
   require_positive("inner_radius_m", s.inner_radius_m);
   require_finite("outer_radius_m", s.outer_radius_m);
   if (!(s.outer_radius_m > s.inner_radius_m)) {
-    bad("outer_radius_m", num(s.outer_radius_m), "> inner_radius_m = " + num(s.inner_radius_m));
+    bad("outer_radius_m", format_number(s.outer_radius_m), "> inner_radius_m = " + format_number(s.inner_radius_m));
   }
   require_finite("z_m", s.z_m);
   check_normal_sign(s.normal_sign);
@@ -262,9 +261,9 @@ TriangleMesh make_annulus(const AnnulusSpec& s) {
 
 void validate(const ConeHopperSpec& s) {
   const double a = s.wall_angle_from_horizontal_deg;
-  if (!(std::isfinite(a) && a > 0.0 && a < 90.0)) bad("wall_angle_from_horizontal_deg", num(a), "in (0, 90)");
+  if (!(std::isfinite(a) && a > 0.0 && a < 90.0)) bad("wall_angle_from_horizontal_deg", format_number(a), "in (0, 90)");
   if (!(std::isfinite(s.orifice_diameter_m) && s.orifice_diameter_m >= 0.0)) {
-    bad("orifice_diameter_m", num(s.orifice_diameter_m), "finite and >= 0");
+    bad("orifice_diameter_m", format_number(s.orifice_diameter_m), "finite and >= 0");
   }
   require_positive("height_m", s.height_m);
   check_segments("segments", s.segments);
@@ -434,10 +433,10 @@ void add_facet(TriangleMesh& mesh, Welder& welder, const Eigen::Vector3d v[3]) {
 
 TriangleMesh load_stl(const std::string& path, const StlLoadOptions& options) {
   if (!(std::isfinite(options.scale_to_m) && options.scale_to_m > 0.0)) {
-    bad("scale_to_m", num(options.scale_to_m), "finite and > 0");
+    bad("scale_to_m", format_number(options.scale_to_m), "finite and > 0");
   }
   if (!(std::isfinite(options.weld_tolerance_m) && options.weld_tolerance_m >= 0.0)) {
-    bad("weld_tolerance_m", num(options.weld_tolerance_m), "finite and >= 0");
+    bad("weld_tolerance_m", format_number(options.weld_tolerance_m), "finite and >= 0");
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) stl_error(path, "cannot open");

@@ -21,7 +21,6 @@ namespace vgdr::particles {
 namespace {
 
 using detail::bad;
-using detail::num;
 
 // Triangle in the wall body frame with its precomputed unit normal.
 struct Tri {
@@ -80,12 +79,12 @@ ClosestPointOnTriangle closest_point_on_triangle(const Eigen::Vector3d& p, const
 
 void validate(const WallOptions& o) {
   if (!(std::isfinite(o.merge_angle_deg) && o.merge_angle_deg >= 0.0 && o.merge_angle_deg <= 90.0)) {
-    bad("merge_angle_deg", num(o.merge_angle_deg), "in [0, 90]");
+    bad("merge_angle_deg", format_number(o.merge_angle_deg), "in [0, 90]");
   }
 }
 
 void validate(const WallSetParams& p) {
-  if (!(std::isfinite(p.skin_m) && p.skin_m >= 0.0)) bad("skin_m", num(p.skin_m), "finite and >= 0");
+  if (!(std::isfinite(p.skin_m) && p.skin_m >= 0.0)) bad("skin_m", format_number(p.skin_m), "finite and >= 0");
   if (p.chunk_particles == 0) bad("chunk_particles", "0", "> 0");
 }
 
@@ -487,7 +486,7 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
                             std::size_t n, double cohesion_range_m, std::vector<WallContact>& out,
                             const ParticleMotionHint* hint) {
   if (!(std::isfinite(cohesion_range_m) && cohesion_range_m >= 0.0)) {
-    bad("cohesion_range_m", num(cohesion_range_m), "finite and >= 0");
+    bad("cohesion_range_m", format_number(cohesion_range_m), "finite and >= 0");
   }
   out.clear();
   Impl& im = *impl_;
@@ -791,7 +790,7 @@ void WallSet::Impl::gather_chunks(std::size_t n_chunks, std::vector<WallContact>
 void WallSet::find_contacts_uncached(const double* x, const double* y, const double* z, const double* radius,
                                      std::size_t n, double cohesion_range_m, std::vector<WallContact>& out) const {
   if (!(std::isfinite(cohesion_range_m) && cohesion_range_m >= 0.0)) {
-    bad("cohesion_range_m", num(cohesion_range_m), "finite and >= 0");
+    bad("cohesion_range_m", format_number(cohesion_range_m), "finite and >= 0");
   }
   out.clear();
   const Impl& im = *impl_;

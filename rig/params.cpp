@@ -10,18 +10,14 @@
 namespace vgdr::rig {
 namespace {
 
-[[noreturn]] void fail(const std::string& field, double value, const std::string& allowed) {
-  throw_invalid_value(field, value, allowed);
-}
-
 void positive(const std::string& field, double v) {
-  if (!(std::isfinite(v) && v > 0.0)) fail(field, v, "finite and > 0");
+  if (!(std::isfinite(v) && v > 0.0)) throw_invalid_value(field, v, "finite and > 0");
 }
 void non_negative(const std::string& field, double v) {
-  if (!(std::isfinite(v) && v >= 0.0)) fail(field, v, "finite and >= 0");
+  if (!(std::isfinite(v) && v >= 0.0)) throw_invalid_value(field, v, "finite and >= 0");
 }
 void finite(const std::string& field, double v) {
-  if (!std::isfinite(v)) fail(field, v, "finite");
+  if (!std::isfinite(v)) throw_invalid_value(field, v, "finite");
 }
 void finite(const std::string& field, const Eigen::Vector2d& v) {
   finite(field + ".x", v.x());
@@ -45,10 +41,10 @@ void check_drum(const DrumParams& d) {
   positive("drum.depth_m", d.depth_m);
   positive("drum.wall_thickness_m", d.wall_thickness_m);
   if (!(d.wall_thickness_m < 0.5 * d.outer_diameter_m))
-    fail("drum.wall_thickness_m", d.wall_thickness_m, "< drum.outer_diameter_m / 2");
+    throw_invalid_value("drum.wall_thickness_m", d.wall_thickness_m, "< drum.outer_diameter_m / 2");
   positive("drum.end_plate_thickness_m", d.end_plate_thickness_m);
   if (!(2.0 * d.end_plate_thickness_m < d.depth_m))
-    fail("drum.end_plate_thickness_m", d.end_plate_thickness_m, "< drum.depth_m / 2");
+    throw_invalid_value("drum.end_plate_thickness_m", d.end_plate_thickness_m, "< drum.depth_m / 2");
   positive("drum.density_kg_m3", d.density_kg_m3);
   non_negative("drum.bearing_friction_Nm_s", d.bearing_friction_Nm_s);
 }
@@ -65,7 +61,7 @@ void check_frame_and_load_cell(const RigParams& p) {
   finite("load_cell.contact_position_m", lc.contact_position_m);
   const double lever = lc.contact_position_m.x() - p.frame.pivot_position_m.x();
   if (!(lever > 0.0))
-    fail("load_cell.contact_position_m.x", lc.contact_position_m.x(),
+    throw_invalid_value("load_cell.contact_position_m.x", lc.contact_position_m.x(),
          "> frame.pivot_position_m.x (load cell on the +x side of the pivot)");
   if (lc.stiffness_N_m && lc.target_mode_frequency_hz)
     throw std::invalid_argument(
@@ -79,17 +75,17 @@ void check_frame_and_load_cell(const RigParams& p) {
   if (lc.target_mode_frequency_hz)
     positive("load_cell.target_mode_frequency_hz", *lc.target_mode_frequency_hz);
   if (!(std::isfinite(lc.damping_ratio) && lc.damping_ratio >= 0.0 && lc.damping_ratio < 1.0))
-    fail("load_cell.damping_ratio", lc.damping_ratio, "in [0, 1)");
+    throw_invalid_value("load_cell.damping_ratio", lc.damping_ratio, "in [0, 1)");
   positive("load_cell.range_N", lc.range_N);
   non_negative("load_cell.noise_sigma_N", lc.noise_sigma_N);
 }
 
 void check_adc(const AdcParams& adc) {
-  if (!(adc.bits >= 1 && adc.bits <= 30)) fail("adc.bits", adc.bits, "in [1, 30]");
+  if (!(adc.bits >= 1 && adc.bits <= 30)) throw_invalid_value("adc.bits", adc.bits, "in [1, 30]");
   finite("adc.input_min_N", adc.input_min_N);
   finite("adc.input_max_N", adc.input_max_N);
   if (!(adc.input_max_N > adc.input_min_N))
-    fail("adc.input_max_N", adc.input_max_N, "> adc.input_min_N");
+    throw_invalid_value("adc.input_max_N", adc.input_max_N, "> adc.input_min_N");
   positive("adc.sample_rate_hz", adc.sample_rate_hz);
 }
 
@@ -105,10 +101,10 @@ void check_drive(const DriveParams& dr) {
   positive("drive.motor.max_speed_rpm", m.max_speed_rpm);
   non_negative("drive.motor.rated_power_W", m.rated_power_W);
   if (!(m.n_commutator_segments >= 1))
-    fail("drive.motor.n_commutator_segments", m.n_commutator_segments, ">= 1");
+    throw_invalid_value("drive.motor.n_commutator_segments", m.n_commutator_segments, ">= 1");
   if (!(std::isfinite(m.ripple_relative_amplitude) && m.ripple_relative_amplitude >= 0.0 &&
         m.ripple_relative_amplitude < 1.0))
-    fail("drive.motor.ripple_relative_amplitude", m.ripple_relative_amplitude, "in [0, 1)");
+    throw_invalid_value("drive.motor.ripple_relative_amplitude", m.ripple_relative_amplitude, "in [0, 1)");
   check_cylinder("drive.motor.housing", m.housing);
   check_box("drive.gearbox", dr.gearbox);
   const ControllerParams& c = dr.controller;
@@ -122,13 +118,13 @@ void check_drive(const DriveParams& dr) {
   finite("drive.speed_rpm", dr.speed_rpm);
   const double motor_rpm = std::abs(dr.speed_rpm) * dr.gear_ratio;
   if (motor_rpm > m.max_speed_rpm) {
-    fail("drive.speed_rpm", dr.speed_rpm,
+    throw_invalid_value("drive.speed_rpm", dr.speed_rpm,
          "within the motor's reach: |speed_rpm| * drive.gear_ratio (" + format_number(motor_rpm) +
              " rpm) <= drive.motor.max_speed_rpm (" + format_number(m.max_speed_rpm) + " rpm)");
   }
   const double omega_motor = motor_rpm * 2.0 * 3.14159265358979323846 / 60.0;
   if (m.torque_constant_Nm_A * omega_motor > c.voltage_limit_V) {
-    fail("drive.speed_rpm", dr.speed_rpm,
+    throw_invalid_value("drive.speed_rpm", dr.speed_rpm,
          "reachable with the supply: back-EMF " + format_number(m.torque_constant_Nm_A * omega_motor) +
              " V <= drive.controller.voltage_limit_V (" + format_number(c.voltage_limit_V) + " V)");
   }
@@ -138,7 +134,7 @@ void check_drive(const DriveParams& dr) {
 void check_disturbances_and_lumped_bed(const RigParams& p) {
   const ImperfectionParams& im = p.imperfection;
   non_negative("imperfection.unbalance_kg_m", im.unbalance_kg_m);
-  if (!(im.harmonic >= 1)) fail("imperfection.harmonic", im.harmonic, ">= 1");
+  if (!(im.harmonic >= 1)) throw_invalid_value("imperfection.harmonic", im.harmonic, ">= 1");
   finite("imperfection.phase_rad", im.phase_rad);
 
   const BaseVibrationParams& bv = p.base_vibration;
@@ -153,13 +149,13 @@ void check_disturbances_and_lumped_bed(const RigParams& p) {
 
 void check_integrator(const IntegratorParams& in) {
   if (!(std::isfinite(in.rtol) && in.rtol >= 1e-14 && in.rtol <= 1e-2))
-    fail("integrator.rtol", in.rtol, "in [1e-14, 1e-2]");
+    throw_invalid_value("integrator.rtol", in.rtol, "in [1e-14, 1e-2]");
   if (!(std::isfinite(in.atol) && in.atol > 0.0 && in.atol <= 1e-2))
-    fail("integrator.atol", in.atol, "in (0, 1e-2]");
+    throw_invalid_value("integrator.atol", in.atol, "in (0, 1e-2]");
   if (!(std::isfinite(in.drive_rtol) && in.drive_rtol >= 1e-14 && in.drive_rtol <= 1e-1))
-    fail("integrator.drive_rtol", in.drive_rtol, "in [1e-14, 1e-1]");
+    throw_invalid_value("integrator.drive_rtol", in.drive_rtol, "in [1e-14, 1e-1]");
   if (!(std::isfinite(in.drive_atol) && in.drive_atol > 0.0 && in.drive_atol <= 1e-1))
-    fail("integrator.drive_atol", in.drive_atol, "in (0, 1e-1]");
+    throw_invalid_value("integrator.drive_atol", in.drive_atol, "in (0, 1e-1]");
   positive("integrator.max_step_s", in.max_step_s);
 }
 

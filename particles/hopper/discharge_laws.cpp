@@ -25,10 +25,10 @@ double jenike_conical_mass_flow_half_angle_deg(double delta_deg, double phi_w_de
   constexpr double kPi = std::numbers::pi;
   const double delta_min = std::asin(1.0 / 3.0) * 180.0 / kPi;
   if (!(delta_deg >= delta_min && delta_deg < 90.0))
-    detail::bad("jenike_conical_mass_flow_half_angle_deg: effective_friction_angle_deg", detail::num(delta_deg),
-                "[19.47, 90) deg");
+    throw_invalid_value("jenike_conical_mass_flow_half_angle_deg: effective_friction_angle_deg", delta_deg,
+                        "[19.47, 90) deg");
   if (!(phi_w_deg >= 0.0 && phi_w_deg < 90.0))
-    detail::bad("jenike_conical_mass_flow_half_angle_deg: wall_friction_angle_deg", detail::num(phi_w_deg), "[0, 90) deg");
+    throw_invalid_value("jenike_conical_mass_flow_half_angle_deg: wall_friction_angle_deg", phi_w_deg, "[0, 90) deg");
   const double sd = std::sin(deg_to_rad(delta_deg));
   const double arg = std::min(1.0, (1.0 - sd) / (2.0 * sd));
   return 90.0 - 0.5 * std::acos(arg) * 180.0 / kPi - phi_w_deg;

@@ -11,7 +11,7 @@ namespace vgdr::particles::hopper {
 namespace {
 
 [[noreturn]] void bad(const char* field, double value, const char* allowed) {
-  detail::bad(std::string("hopper geometry: ") + field, detail::num(value), allowed);
+  throw_invalid_value(std::string("hopper geometry: ") + field, value, allowed);
 }
 
 }  // namespace

@@ -1,13 +1,13 @@
 #include "scenarios/report/analysis_report.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
 
+#include "dsp/format.h"
 #include "dsp/normalize.h"
 #include "scenarios/report/plot.h"
 #include "scenarios/report/version.h"
@@ -25,9 +25,7 @@ json peaks_json(const std::vector<dsp::Peak>& peaks) {
 
 void append_number(std::string& line, double v) {
   if (std::isnan(v)) return;  // an empty field: not measured
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  line.append(buf, r.ptr);
+  line.append(format_number(v));
 }
 
 // Spectrum decimated in log-frequency for plotting: the maximum of each log bucket (peaks kept).

@@ -1,7 +1,6 @@
 #include "scenarios/report/filter_study_report.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -24,17 +23,13 @@ namespace {
 std::string sig(double v, int digits = 3) {
   if (std::isnan(v)) return "n/a";
   if (std::isinf(v)) return v > 0 ? "+inf" : "-inf";
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, digits);
-  return std::string(buf, r.ptr);
+  return format_number(v, digits);
 }
 
 std::string fixed(double v, int decimals) {
   if (std::isnan(v)) return "n/a";
   if (std::isinf(v)) return v > 0 ? "+inf" : "-inf";
-  char buf[32];
-  auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, decimals);
-  return std::string(buf, r.ptr);
+  return format_fixed(v, decimals);
 }
 
 std::string pct(double fraction, int decimals = 1) {
