@@ -7,6 +7,10 @@ find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
+# Open MPI (optional): the study commands' run farm over MPI ranks; without it they run on one machine
+# and refuse to start under mpirun.
+find_package(MPI COMPONENTS CXX)
+
 # FFTW ships pkg-config files only.
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 

@@ -11,6 +11,15 @@ add_custom_target(vgdr_version
 vgdr_module(vgdr_scenarios DEPS vgdr_coupling vgdr_dsp vgdr_rig vgdr_particles toml11::toml11 nlohmann_json::nlohmann_json)
 target_include_directories(vgdr_scenarios PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_dependencies(vgdr_scenarios vgdr_version)
+# The run farm over MPI (studies/farm/mpi_farm.cpp) where CMake found MPI (cmake/Dependencies.cmake).
+if(MPI_CXX_FOUND)
+  target_link_libraries(vgdr_scenarios PUBLIC MPI::MPI_CXX)
+  # Only MPI's C interface is used; its deprecated C++ bindings header warns under g++ 12.
+  target_compile_definitions(vgdr_scenarios PUBLIC VGDR_HAVE_MPI OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+else()
+  message(STATUS "vgdr: MPI not found; the run farm works on one machine only")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/studies/farm/mpi_farm.cpp PROPERTIES HEADER_FILE_ONLY ON)
+endif()
 target_compile_definitions(vgdr_scenarios PUBLIC VGDR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(vgdr cli/main.cpp)

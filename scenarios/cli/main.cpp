@@ -20,6 +20,10 @@
 #include "scenarios/studies/filter_study_command.h"
 #include "scenarios/hopper/hopper.h"
 #include "scenarios/studies/sweep.h"
+#include "scenarios/studies/farm/run_farm.h"
+#ifdef VGDR_HAVE_MPI
+#include "scenarios/studies/farm/mpi_farm.h"
+#endif
 #include "scenarios/report/version.h"
 
 namespace {
@@ -85,14 +89,26 @@ CLI::App* add_study_subcommand(CLI::App& app, const std::string& name, const std
   return cmd;
 }
 
-// The flags sweep and bond-sweep share, in this order: --jobs, --set, --out (default
-// results/<command>-<scenario name>), --quiet.
-void add_study_flags(CLI::App& cmd, int& jobs, std::vector<std::string>& set, std::string& out, bool& quiet) {
-  cmd.add_option("--jobs", jobs, "parallel runs (0: cores/2)")->check(non_negative_number)->capture_default_str();
+// The run-farm flags of every study: --jobs, --threads-per-run, --quiet.
+void add_farm_flags(CLI::App& cmd, vgdr::scenarios::StudyFarmFlags& f) {
+  cmd.add_option("--jobs", f.jobs,
+                 "runs at once on this machine, or per MPI rank (0: the cores owned / threads per run)")
+      ->check(non_negative_number)->capture_default_str();
+  cmd.add_option("--threads-per-run", f.threads_per_run,
+                 "DEM threads of every run (sets dem.threads; 0: the scenario's dem.threads, or OMP_NUM_THREADS / "
+                 "the cores owned where that is 0); records depend on it, so keep it across a --resume")
+      ->check(non_negative_number)->capture_default_str();
+  cmd.add_flag("--quiet", f.quiet, "no progress lines");
+}
+
+// The flags sweep and bond-sweep share, in this order: the farm's, --set, --out (default
+// results/<command>-<scenario name>).
+void add_study_flags(CLI::App& cmd, vgdr::scenarios::StudyFarmFlags& farm, std::vector<std::string>& set,
+                     std::string& out) {
+  add_farm_flags(cmd, farm);
   cmd.add_option("--set", set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
   cmd.add_option("--out", out, "results folder (default: results/" + cmd.get_name() + "-<scenario name>)");
-  cmd.add_flag("--quiet", quiet, "no progress lines");
 }
 
 // A study's results folder: `out`, or results/<prefix>-<scenario name> when not given.
@@ -103,10 +119,29 @@ std::string study_out(const std::string& out, const std::string& prefix, const s
 // This vgdr, which the studies start as their child runs.
 std::filesystem::path this_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }
 
-// Runs a study command `name`: run(scenario file, options, results folder, this vgdr).
+// Runs a study command `name`: run(scenario file, options, results folder, farm) on the MPI farm when
+// an MPI launcher started vgdr (rank 0 runs the command, the other ranks serve it), else on this
+// machine. A stopped farm (FarmInterrupted) exits with 1 after naming the runs lost.
 template <class Options, class Run>
 int study_command(const StudyArgs<Options>& a, const std::string& name, Run run) {
-  return run(a.file, a.opts, study_out(a.out, name, a.file), this_executable());
+  try {
+    using namespace vgdr::scenarios;
+    if (launched_by_mpi()) {
+#ifdef VGDR_HAVE_MPI
+      MpiFarm farm(this_executable());
+      if (!farm.is_master()) return farm.serve();
+      return run(a.file, a.opts, study_out(a.out, name, a.file), farm);
+#else
+      throw std::runtime_error(name + " was started by an MPI launcher, but this vgdr was built without MPI; "
+                               "install Open MPI (libopenmpi-dev) and rebuild, or run it without mpirun/srun");
+#endif
+    }
+    const auto farm = make_local_farm(this_executable());
+    return run(a.file, a.opts, study_out(a.out, name, a.file), *farm);
+  } catch (const vgdr::scenarios::FarmInterrupted& e) {
+    std::cerr << "vgdr: error: " << e.what() << '\n';
+    return 1;
+  }
 }
 
 // One struct per subcommand holds the values its flags set; add_<command> declares the subcommand
@@ -351,9 +386,8 @@ CLI::App* add_filter_study(CLI::App& app, FilterStudyArgs& a) {
   fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
   fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
   fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
-  fstudy->add_option("--jobs", fs_opts.jobs, "parallel runs (0: cores/2)")->check(non_negative_number);
+  add_farm_flags(*fstudy, fs_opts.farm);
   fstudy->add_option("--out", a.out, "results folder (default: results/filter-study-<scenario name>)");
-  fstudy->add_flag("--quiet", fs_opts.quiet, "no progress lines");
   fstudy->add_option("--set", fs_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")
       ->take_all()->expected(1)->allow_extra_args(false);
   fstudy->add_option("--frame-mode-hz", fs_opts.frame_modes_hz,
@@ -379,7 +413,7 @@ CLI::App* add_sweep(CLI::App& app, SweepArgs& a) {
       ->check(positive_number)->capture_default_str();
   sweep->add_option("--materials", sweep_opts.materials, "material presets to compare, e.g. glass_beads,avicel_ph101")
       ->delimiter(',');
-  add_study_flags(*sweep, sweep_opts.jobs, sweep_opts.set, a.out, sweep_opts.quiet);
+  add_study_flags(*sweep, sweep_opts.farm, sweep_opts.set, a.out);
   sweep->add_flag("--resume", sweep_opts.resume,
                   "continue the interrupted sweep of the same command: finished runs are kept, runs with a "
                   "checkpoint (output.checkpoint_interval_s) continue from it, the others start again");
@@ -400,7 +434,7 @@ CLI::App* add_bond_sweep(CLI::App& app, BondSweepArgs& a) {
                    "values of material.bond_number (vgdr's K at 3 mm grains, = paper K x 2/15; the default is "
                    "the K sweep of docs/validation.md)")
       ->delimiter(',')->capture_default_str();
-  add_study_flags(*bond, bond_opts.jobs, bond_opts.set, a.out, bond_opts.quiet);
+  add_study_flags(*bond, bond_opts.farm, bond_opts.set, a.out);
   return bond;
 }
 CLI::App* add_scenario_reference(CLI::App& app, std::string& ref_out) {

@@ -57,14 +57,12 @@ std::vector<ScenarioOverrides> checked_overrides(const fs::path& scenario_file, 
   }
   // Two runs sharing one folder would overwrite each other's results.
   refuse_colliding_values("--bond-numbers", o.bond_numbers, k_tag);
-  if (o.jobs < 0) {
-    throw std::invalid_argument("--jobs " + std::to_string(o.jobs) +
-                                " is negative; give 0 (cores / 2) or the number of parallel runs");
-  }
+  check_study_farm_flags(o.farm);
   std::vector<ScenarioOverrides> overrides;
   for (double K : o.bond_numbers) {
     ScenarioOverrides ov;
     ov.set = o.set;
+    for (const std::string& item : threads_set_items(o.farm)) ov.set.push_back(item);
     ov.set.push_back("material.bond_number=" + format_number(K));
     (void)read_scenario_with_overrides(scenario_file, ov);
     overrides.push_back(std::move(ov));
@@ -188,20 +186,18 @@ std::string plot_vs_k(const fs::path& folder, const std::string& stem, const std
 }  // namespace
 
 int run_bond_sweep(const fs::path& scenario_file, const BondSweepOptions& o, const fs::path& out_dir,
-                   const fs::path& exe) {
+                   RunFarm& farm) {
   const std::vector<ScenarioOverrides> overrides = checked_overrides(scenario_file, o);
   ResultsDir out(out_dir);
   std::vector<fs::path> dirs;
-  std::vector<std::vector<std::string>> args;
-  std::vector<fs::path> logs;
+  std::vector<FarmRun> runs;
   for (std::size_t i = 0; i < o.bond_numbers.size(); ++i) {
     dirs.push_back(out.path(k_tag(o.bond_numbers[i])));
-    args.push_back(child_run_args(scenario_file, dirs.back(), overrides[i]));
-    logs.push_back(dirs.back().string() + ".log");
+    runs.push_back(study_run(dirs.back().filename().string(), child_run_args(scenario_file, dirs.back(), overrides[i]),
+                             dirs.back(), read_scenario_with_overrides(scenario_file, overrides[i])));
   }
-  const int failures = run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet);
-  if (failures > 0) throw std::runtime_error(std::to_string(failures) + " bond-sweep runs failed (see the logs in " +
-                                             out.staging_dir().string() + ")");
+  const Scenario first = read_scenario_with_overrides(scenario_file, overrides.front());
+  run_study_runs(farm, runs, study_farm_settings(o.farm, first, scenario_file, out.staging_dir()), "bond-sweep");
 
   std::vector<Row> rows;
   for (std::size_t i = 0; i < dirs.size(); ++i) rows.push_back(read_row(dirs[i], o.bond_numbers[i]));

@@ -2,11 +2,13 @@
 // per K the filtered load-cell RSD, the bed's avalanches from the ground truth (centre-of-mass angle
 // drops, coupling/bed_metrics.h), the SD of the moment of inertia of the particle assembly about the
 // drum axis, the dilation, and a flow regime; then the straight-line fit SD(I) vs K with its R^2.
-// Each K is a child `vgdr run --set material.bond_number=K` (parallel up to `jobs`).
+// Each K is a child `vgdr run --set material.bond_number=K`, executed by the run farm.
 #pragma once
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "scenarios/studies/study_runs.h"
 
 namespace vgdr::scenarios {
 
@@ -26,8 +28,7 @@ struct BondSweepOptions {
   // which spans the paper's three regimes at vgdr's scale (paper K 0..90 x 2/15 = 0..12, plus 15).
   std::vector<double> bond_numbers{0, 3, 6, 9, 12, 15};
   std::vector<std::string> set;  // --set items passed to every run
-  int jobs = 0;                  // parallel runs (>= 0); 0: cores / 2, at least 1
-  bool quiet = false;
+  StudyFarmFlags farm;           // --jobs, --threads-per-run, --quiet
 };
 
 // Runs the sweep and writes bond_sweep.csv, bond_sweep.md, bond_sweep.json and the plots
@@ -35,6 +36,6 @@ struct BondSweepOptions {
 // (a K outside [0, 1000], a K given twice or two sharing the run folder tag "K%05.1f") before any run
 // starts or anything is written, and std::runtime_error when a run fails.
 int run_bond_sweep(const std::filesystem::path& scenario_file, const BondSweepOptions& options,
-                   const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
+                   const std::filesystem::path& out_dir, RunFarm& farm);
 
 }  // namespace vgdr::scenarios

@@ -44,6 +44,7 @@ struct Case {
   bool control = false;
   fs::path dir;
   ScenarioOverrides overrides;
+  double cost = 1.0;  // run_cost_estimate of the run's scenario
 };
 }  // namespace
 
@@ -141,10 +142,12 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
           c.overrides.material = m;
         }
         c.overrides.set = o.set;
+        for (const std::string& item : threads_set_items(o.farm)) c.overrides.set.push_back(item);
         // The variant's items follow from the run as the baseline would do it (its bed, its rig).
         const Scenario run_scenario = read_scenario_with_overrides(scenario_file, c.overrides);
         for (auto& item : variant_set_items(run_scenario, v)) c.overrides.set.push_back(std::move(item));
-        read_scenario_with_overrides(scenario_file, c.overrides);  // reject a bad variant before any run starts
+        // Rejects a bad variant before any run starts.
+        c.cost = run_cost_estimate(read_scenario_with_overrides(scenario_file, c.overrides));
         c.dir = runs_dir / ((m.empty() ? base.material.name : m) + "_rpm" + format_number(rpm));
         cases.push_back(std::move(c));
       }
@@ -187,20 +190,16 @@ std::vector<dsp::StudyRun> variant_study_runs(const std::vector<Case>& cases, st
 }  // namespace
 
 int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
-                             const fs::path& exe) {
+                             RunFarm& farm) {
   const Scenario base = read_scenario(scenario_file, o.set);
   const std::vector<StudyVariant> variants = study_variants(o, base);
   ResultsDir out(out_dir);
   const std::vector<Case> cases = study_cases(scenario_file, o, base, variants, out);
-  std::vector<std::vector<std::string>> args;
-  std::vector<fs::path> logs;
+  std::vector<FarmRun> runs;
   for (const auto& c : cases) {
-    args.push_back(child_run_args(scenario_file, c.dir, c.overrides));
-    logs.push_back(c.dir.string() + ".log");
+    runs.push_back({fs::relative(c.dir, out.staging_dir()).string(), child_run_args(scenario_file, c.dir, c.overrides), c.dir.string() + ".log", c.cost});
   }
-  if (run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet) > 0) {
-    throw std::runtime_error("filter-study: some runs failed (see the .log files named above)");
-  }
+  run_study_runs(farm, runs, study_farm_settings(o.farm, base, scenario_file, out.staging_dir()), "filter-study");
 
   dsp::FilterStudyOptions fo;
   fo.threads = 0;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scenarios/schema/scenario.h"
+#include "scenarios/studies/study_runs.h"
 
 namespace vgdr::scenarios {
 
@@ -17,8 +18,7 @@ struct FilterStudyCliOptions {
   std::vector<std::string> materials;  // cohesive presets; empty: the scenario's material
   std::vector<double> speeds_rpm;      // empty: the scenario's speed
   bool controls = true;                // add the empty drum and glass beads at every speed
-  int jobs = 0;                        // parallel runs (0: cores / 2)
-  bool quiet = false;
+  StudyFarmFlags farm;                 // --jobs, --threads-per-run, --quiet
   std::vector<std::string> set;        // --set items applied to every run of every variant
   // Robustness variants, each a set of runs (materials x speeds + controls) evaluated as its own study:
   std::vector<double> frame_modes_hz;      // loaded frame mode moved to each frequency [Hz], > 0
@@ -54,6 +54,6 @@ double frame_mode_stiffness_N_m(const Scenario& s, double mode_hz);
 std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant& variant);
 
 int run_filter_study_command(const std::filesystem::path& scenario_file, const FilterStudyCliOptions& options,
-                             const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
+                             const std::filesystem::path& out_dir, RunFarm& farm);
 
 }  // namespace vgdr::scenarios

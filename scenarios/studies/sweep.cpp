@@ -87,7 +87,8 @@ class SweepLock {
 };
 
 // What identifies a sweep request: the runs it makes and the scenario text they read.
-json sweep_request_json(const fs::path& scenario_file, const SweepOptions& o, const std::vector<std::string>& materials) {
+json sweep_request_json(const fs::path& scenario_file, const SweepOptions& o, const std::vector<std::string>& materials,
+                        const std::vector<std::string>& set) {
   std::ifstream in(scenario_file, std::ios::binary);
   std::stringstream text;
   text << in.rdbuf();
@@ -96,7 +97,7 @@ json sweep_request_json(const fs::path& scenario_file, const SweepOptions& o, co
           {"speeds_rpm", o.speeds_rpm},
           {"seeds", o.seeds},
           {"materials", materials},
-          {"set", o.set}};
+          {"set", set}};
 }
 
 // Stores the request in a new sweep; on --resume refuses a request that differs from the stored one.
@@ -155,10 +156,7 @@ namespace {
 std::vector<std::string> checked_materials(const Scenario& base, const SweepOptions& o) {
   if (o.speeds_rpm.empty()) throw std::invalid_argument("--rpm: give at least one speed");
   if (o.seeds < 1) throw std::invalid_argument("--seeds must be >= 1");
-  if (o.jobs < 0) {
-    throw std::invalid_argument("--jobs " + std::to_string(o.jobs) +
-                                " is negative; give 0 (cores / 2) or the number of parallel runs");
-  }
+  check_study_farm_flags(o.farm);
   // Two runs sharing one folder would overwrite each other's checkpoint and results.
   refuse_colliding_values("--rpm", o.speeds_rpm, sweep_rpm_tag);
   std::vector<std::string> materials = o.materials.empty() ? std::vector<std::string>{""} : o.materials;
@@ -193,40 +191,38 @@ std::vector<Job> sweep_jobs(const Scenario& base, const std::vector<std::string>
   return jobs;
 }
 
-// Runs the jobs not finished yet (a run with a checkpoint continues from it) as child processes.
-// Throws std::runtime_error when any failed; returns how many stopped at --stop-at-s.
-int run_unfinished(const std::vector<Job>& jobs, const fs::path& scenario_file, const SweepOptions& o,
-                   const ResultsDir& out, const fs::path& exe) {
-  std::vector<std::vector<std::string>> args;
-  std::vector<fs::path> logs;
+// Runs the jobs not finished yet (a run with a checkpoint continues from it) on the farm, with `set`
+// (the sweep's --set items and the farm's thread count). Throws std::runtime_error when any failed;
+// returns how many stopped at --stop-at-s.
+int run_unfinished(const std::vector<Job>& jobs, const fs::path& scenario_file, const Scenario& base,
+                   const SweepOptions& o, const std::vector<std::string>& set, const ResultsDir& out, RunFarm& farm) {
+  std::vector<FarmRun> runs;
   for (const Job& j : jobs) {
     if (fs::exists(j.dir / "summary.json")) {  // finished before the interruption: kept as it is
-      if (!o.quiet) std::cerr << "vgdr: kept finished run " << j.dir.filename().string() << '\n';
+      if (!o.farm.quiet) std::cerr << "vgdr: kept finished run " << j.dir.filename().string() << '\n';
       continue;
     }
+    ScenarioOverrides ov;
+    ov.speed_rpm = j.rpm;
+    ov.seed = j.seed;
+    if (!j.material.empty()) ov.material = j.material;
+    ov.set = set;
+    Scenario resolved = base;
+    apply_overrides(resolved, ov);
     std::vector<std::string> a;
     if (recover_checkpoint(j.dir)) {  // continues bit-identically
-      a = {"run", "--resume", j.dir.string()};
-      if (o.quiet) a.push_back("--quiet");
+      a = {"run", "--resume", j.dir.string(), "--quiet"};
     } else {
-      ScenarioOverrides ov;
-      ov.speed_rpm = j.rpm;
-      ov.seed = j.seed;
-      if (!j.material.empty()) ov.material = j.material;
-      ov.set = o.set;
-      a = child_run_args(scenario_file, j.dir, ov, o.quiet);  // progress lines go to the run's log
+      a = child_run_args(scenario_file, j.dir, ov);
     }
     if (o.stop_at_s) a.insert(a.end(), {"--stop-at-s", format_number(*o.stop_at_s)});
-    args.push_back(a);
-    logs.push_back(j.dir.string() + ".log");
+    runs.push_back(study_run(j.dir.filename().string(), a, j.dir, resolved));
   }
-  int stopped = 0;
-  const int failures = run_vgdr_children(exe, args, logs, parallel_runs(o.jobs), o.quiet, &stopped);
-  if (failures > 0) {
-    throw std::runtime_error(std::to_string(failures) + " sweep runs failed (logs in " + out.staging_dir().string() +
-                             "); after fixing the cause, continue with --resume (finished runs are kept)");
-  }
-  return stopped;
+  if (runs.empty()) return 0;
+  const FarmSettings settings = study_farm_settings(o.farm, base, scenario_file, out.staging_dir());
+  return run_study_runs(farm, runs, settings, "sweep",
+                        "; after fixing the cause, continue with --resume (finished runs are kept)")
+      .stopped();
 }
 
 // What the finished runs add up to: sweep.json's object, the curves of the plots, sweep.csv's columns.
@@ -344,22 +340,25 @@ SweepTables sweep_tables(const fs::path& scenario_file, const Scenario& base, co
 
 }  // namespace
 
-int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::path& out_dir, const fs::path& exe) {
-  const Scenario base = read_scenario(scenario_file, o.set);
+int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::path& out_dir, RunFarm& farm) {
+  std::vector<std::string> set = o.set;
+  for (const std::string& item : threads_set_items(o.farm)) set.push_back(item);
+  const Scenario base = read_scenario(scenario_file, set);
   const std::vector<std::string> materials = checked_materials(base, o);
   ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
   const SweepLock lock(out.staging_dir());
-  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials), o.resume);
+  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials, set), o.resume);
   // Staging folders of runs killed with the sweep (no run is alive: the lock is ours).
   if (o.resume) remove_abandoned_temporaries(out.staging_dir());
   const std::vector<Job> jobs = sweep_jobs(base, materials, o, out);
-  if (const int stopped = run_unfinished(jobs, scenario_file, o, out, exe); stopped > 0) {
+  if (const int stopped = run_unfinished(jobs, scenario_file, base, o, set, out, farm); stopped > 0) {
     std::printf("%d of %zu runs stopped at t = %s s with a checkpoint; the runs are in %s; continue with the same "
                 "command and --resume\n",
                 stopped, jobs.size(), format_number(*o.stop_at_s).c_str(), out.staging_dir().string().c_str());
     return 3;
   }
-  const SweepTables t = sweep_tables(scenario_file, base, o, materials, jobs);
+  SweepTables t = sweep_tables(scenario_file, base, o, materials, jobs);
+  t.result["farm"] = farm.describe();  // of the last segment when the sweep was resumed
   write_file_atomically(out.path("sweep.json"), t.result.dump(2) + "\n");
   write_csv(out.path("sweep.csv"), {"material_index", "speed_rpm", "rsd_percent_mean", "rsd_percent_sd", "sd_mean", "sd_sd"},
             t.csv_cols);

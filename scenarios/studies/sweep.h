@@ -1,6 +1,7 @@
 // `vgdr sweep`: a scenario at several drum speeds (and seeds, and materials) -> RSD per speed with
 // its spread over seeds, the flow index with its uncertainty, and the SD-vs-rpm plot (paper Fig. 8).
-// Each run is a child `vgdr run` process (scenarios/studies/child_runs.h), so runs never share state.
+// Each run is a child `vgdr run` process executed by the run farm (scenarios/studies/study_runs.h), on
+// this machine or over MPI ranks, so runs never share state.
 #pragma once
 #include <filesystem>
 #include <optional>
@@ -8,7 +9,7 @@
 #include <vector>
 
 #include "scenarios/schema/scenario.h"
-#include "scenarios/studies/child_runs.h"
+#include "scenarios/studies/study_runs.h"
 #include "scenarios/schema/scenario_overrides.h"
 
 namespace vgdr::scenarios {
@@ -25,9 +26,8 @@ struct SweepOptions {
   std::vector<double> speeds_rpm{5, 10, 15, 20};
   int seeds = 1;                       // seeds scenario.seed, +1, ... per speed
   std::vector<std::string> materials;  // empty: the scenario's own material
-  int jobs = 0;                        // parallel runs (>= 0); 0: cores / 2, at least 1
+  StudyFarmFlags farm;                 // --jobs, --threads-per-run, --quiet
   std::vector<std::string> set;        // --set items passed to every run
-  bool quiet = false;
   // Continue the interrupted sweep of the same request in "<out>.partial" (see run_sweep).
   bool resume = false;
   // Stop every unfinished run at this simulated time [s] with a checkpoint (`vgdr run --stop-at-s`);
@@ -47,7 +47,10 @@ struct SweepOptions {
 // finished and the results were committed, 3 when runs stopped at `stop_at_s`. sweep.json gives per
 // speed the mean and SD over seeds, and per material the flow index with its SD over seeds; with one
 // seed the SDs are null (not measured), as are the SD columns of sweep.csv (empty fields).
+// The runs go to `farm`: --threads-per-run adds dem.threads to the runs' --set items (so it is part of the
+// request a --resume must repeat), and the request does not depend on the farm (resume on any P, with or
+// without MPI).
 int run_sweep(const std::filesystem::path& scenario_file, const SweepOptions& options,
-              const std::filesystem::path& out_dir, const std::filesystem::path& vgdr_executable);
+              const std::filesystem::path& out_dir, RunFarm& farm);
 
 }  // namespace vgdr::scenarios
