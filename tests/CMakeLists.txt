@@ -38,3 +38,11 @@ foreach(module dsp rig particles coupling scenarios)
     vgdr_test_executable(vgdr_${module}_slow_tests slow ${module} ${slow_srcs})
   endif()
 endforeach()
+
+# The one-node Slurm cluster on localhost (tests/cluster/, docs/cluster.md): sbatch of a 2-task job that
+# runs an MPI program with mpirun and with srun --mpi=pmix, and `vgdr sweep` of the tiny scenario. The
+# scripts start and stop the cluster themselves (stop also after a failure) and end well inside the
+# timeout; the test is skipped (exit 77) where Slurm or Open MPI is not installed or the user is not root.
+add_test(NAME slurm_localhost_sbatch
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/run_slurm_smoke.sh $<TARGET_FILE:vgdr>)
+set_tests_properties(slurm_localhost_sbatch PROPERTIES LABELS cli TIMEOUT 300 SKIP_RETURN_CODE 77)
