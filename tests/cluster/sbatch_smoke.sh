@@ -5,8 +5,8 @@
 #      rank sum agreed through MPI_Allreduce (Open MPI's own launch inside the allocation);
 #   2. `srun --mpi=pmix -n 2` of the same program (Slurm's PMIx launch);
 #   3. `vgdr sweep tests/data/tiny_gdr.toml --rpm 15,20 --out OUT --quiet` under the launch command of
-#      VGDR_SWEEP_LAUNCH (see the marked line below): the job's state must be COMPLETED with exit code 0
-#      and OUT must hold sweep.json and the two runs' summary.json.
+#      sweep_launch.sh (VGDR_SWEEP_LAUNCH overrides it): the job's state must be COMPLETED with exit
+#      code 0 and OUT must hold sweep.json and the two runs' summary.json.
 # Usage: sbatch_smoke.sh VGDR_BINARY
 # Environment: SLURM_CONF (default $VGDR_SLURM_DIR/slurm.conf, the folder as slurm_localhost.sh has it);
 #   VGDR_SMOKE_DIR the work folder (default: a new folder in the cluster's folder; kept for reading).
@@ -22,11 +22,9 @@ job_time_limit_min=3
 # ends this script (and its caller's trap) before ctest's timeout does.
 sbatch_timeout_s=$((job_time_limit_min * 60 + 30))
 
-# >>> The sweep's launch command inside the job. Until the MPI run farm (issue #27) is merged,
-# `vgdr sweep` is not an MPI program: under mpirun both ranks would run the same sweep into one folder,
-# so it runs as one task. When the farm is in, switch this line to: sweep_launch_default="mpirun"
-sweep_launch_default="srun -n 1"
-sweep_launch="${VGDR_SWEEP_LAUNCH:-$sweep_launch_default}"
+# The sweep's launch command (srun -n 1 until the run farm is merged; the line to switch is there).
+# shellcheck source-path=SCRIPTDIR source=sweep_launch.sh
+source "$here/sweep_launch.sh"
 
 fail() { echo "sbatch_smoke: FAIL: $*" >&2; exit 1; }
 
@@ -39,7 +37,9 @@ scontrol ping | grep -q ' is UP' || fail "slurmctld of $SLURM_CONF does not answ
 
 work="${VGDR_SMOKE_DIR:-$(mktemp -d "$(dirname "$SLURM_CONF")/smoke.XXXXXX")}"
 mkdir -p "$work"
-mpicxx -O1 -o "$work/mpi_rank_report" "$here/mpi_rank_report.cpp" || fail "mpicxx could not build mpi_rank_report.cpp"
+# OMPI_SKIP_MPICXX: without Open MPI's deprecated C++ bindings, whose header g++ 12 warns about.
+mpicxx -std=c++20 -O1 -Wall -Wextra -Wpedantic -DOMPI_SKIP_MPICXX=1 -o "$work/mpi_rank_report" "$here/mpi_rank_report.cpp" ||
+  fail "mpicxx could not build mpi_rank_report.cpp"
 
 cat > "$work/job.sh" <<EOF
 #!/usr/bin/env bash
