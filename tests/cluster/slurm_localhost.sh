@@ -118,7 +118,7 @@ AuthInfo=socket=$dir/munge/munge.socket"
   cat > "$conf.tmp" <<EOF
 # Written by tests/cluster/slurm_localhost.sh start; a one-node cluster on localhost.
 ClusterName=vgdrlocal
-SlurmctldHost=localhost
+SlurmctldHost=localhost(127.0.0.1)
 SlurmctldPort=$ctld_port
 SlurmdPort=$slurmd_port
 SlurmUser=$user
@@ -194,11 +194,11 @@ do_start() {
   if [ "$auth" = munge ]; then
     start_munge || { log "munged did not start"; show_logs; do_stop quiet; return 1; }
   fi
-  env "$marker" slurmctld
+  env "$marker" slurmctld || { log "slurmctld did not start"; show_logs; do_stop quiet; return 1; }
   if ! wait_for "$start_timeout_s" ctld_up; then
     log "slurmctld did not answer within $start_timeout_s s"; show_logs; do_stop quiet; return 1
   fi
-  env "$marker" slurmd -N localhost
+  env "$marker" slurmd -N localhost || { log "slurmd did not start"; show_logs; do_stop quiet; return 1; }
   if ! wait_for "$start_timeout_s" node_idle; then
     log "the node is '$(node_state)', not idle, after $start_timeout_s s"; show_logs; do_stop quiet; return 1
   fi
