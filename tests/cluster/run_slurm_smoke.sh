@@ -17,7 +17,7 @@ for tool in slurmctld slurmd sbatch srun scontrol sinfo squeue scancel mpirun mp
   command -v "$tool" >/dev/null || missing+=("$tool")
 done
 if [ ${#missing[@]} -gt 0 ]; then
-  echo "SKIP: not installed: ${missing[*]} (.ci/install-deps installs slurm-wlm, munge, openmpi-bin, libopenmpi-dev)"
+  echo "SKIP: not installed: ${missing[*]} (.ci/install-deps installs slurm-wlm, munge, openmpi-bin, libopenmpi-dev, libpmix-dev)"
   exit 77
 fi
 if [ "$(id -u)" -ne 0 ]; then
