@@ -102,5 +102,15 @@ for rpm in 15.0 20.0; do
   [ -s "${runs[0]}" ] || { show_job_output; fail "no run of $rpm rpm (summary.json) in $work/sweep"; }
 done
 
+# The sweep ran as the MPI run farm over the job's tasks (unless VGDR_SWEEP_LAUNCH chose otherwise).
+if [ "$sweep_launch" = mpirun ]; then
+  grep -q "\"farm\": \"$tasks MPI ranks on 1 host\"" "$work/sweep/sweep.json" ||
+    { show_job_output; fail "the sweep did not run on $tasks MPI ranks: $(grep '"farm"' "$work/sweep/sweep.json")"; }
+  for rank in 0 1; do
+    grep -qh "started on rank $rank " "$work"/sweep/*.log ||
+      { show_job_output; fail "no run of the sweep started on rank $rank"; }
+  done
+fi
+
 echo "sbatch_smoke: job $job_id COMPLETED, exit 0: mpirun (2 ranks), srun --mpi=pmix (2 ranks) and the sweep"
 echo "sbatch_smoke: ($sweep_launch) into $work/sweep passed"
