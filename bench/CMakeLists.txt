@@ -5,3 +5,7 @@ foreach(src ${bench_srcs})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE vgdr_scenarios benchmark::benchmark vgdr_warnings)
 endforeach()
+
+# The run farm's scheduler on many ranks, from measured run costs (docs/cluster.md, Scaling).
+add_executable(farm_model farm_model.cpp)
+target_link_libraries(farm_model PRIVATE vgdr_scenarios CLI11::CLI11 vgdr_warnings)

@@ -119,29 +119,35 @@ std::string study_out(const std::string& out, const std::string& prefix, const s
 // This vgdr, which the studies start as their child runs.
 std::filesystem::path this_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }
 
-// Runs a study command `name`: run(scenario file, options, results folder, farm) on the MPI farm when
-// an MPI launcher started vgdr (rank 0 runs the command, the other ranks serve it), else on this
-// machine. A stopped farm (FarmInterrupted) exits with 1 after naming the runs lost.
-template <class Options, class Run>
-int study_command(const StudyArgs<Options>& a, const std::string& name, Run run) {
+// Runs `body` on the run farm: over MPI ranks when an MPI launcher started vgdr (rank 0 runs `body`, the
+// other ranks serve it), else on this machine. A stopped farm (FarmInterrupted) exits with 1 after
+// naming the runs lost.
+int on_run_farm([[maybe_unused]] const std::string& name, const std::function<int(vgdr::scenarios::RunFarm&)>& body) {
+  using namespace vgdr::scenarios;
   try {
-    using namespace vgdr::scenarios;
     if (launched_by_mpi()) {
 #ifdef VGDR_HAVE_MPI
       MpiFarm farm(this_executable());
       if (!farm.is_master()) return farm.serve();
-      return run(a.file, a.opts, study_out(a.out, name, a.file), farm);
+      return body(farm);
 #else
       throw std::runtime_error(name + " was started by an MPI launcher, but this vgdr was built without MPI; "
                                "install Open MPI (libopenmpi-dev) and rebuild, or run it without mpirun/srun");
 #endif
     }
-    const auto farm = make_local_farm(this_executable());
-    return run(a.file, a.opts, study_out(a.out, name, a.file), *farm);
-  } catch (const vgdr::scenarios::FarmInterrupted& e) {
+    return body(*make_local_farm(this_executable()));
+  } catch (const FarmInterrupted& e) {
     std::cerr << "vgdr: error: " << e.what() << '\n';
     return 1;
   }
+}
+
+// Runs a study command `name`: run(scenario file, options, results folder, farm).
+template <class Options, class Run>
+int study_command(const StudyArgs<Options>& a, const std::string& name, Run run) {
+  return on_run_farm(name, [&](vgdr::scenarios::RunFarm& farm) {
+    return run(a.file, a.opts, study_out(a.out, name, a.file), farm);
+  });
 }
 
 // One struct per subcommand holds the values its flags set; add_<command> declares the subcommand
@@ -309,21 +315,27 @@ int exit_code_of_hopper_runs(const std::function<void()>& body) {
 struct HopperArgs {
   std::string hop_file, hop_out;
   bool hop_quiet = false;
+  HopperOverrides hop_over;
 };
 CLI::App* add_hopper(CLI::App& app, HopperArgs& a) {
-  auto& [hop_file, hop_out, hop_quiet] = a;
+  auto& [hop_file, hop_out, hop_quiet, hop_over] = a;
   auto* hopper = app.add_subcommand("hopper", "discharge one conical hopper (DEM) and classify the flow "
                                               "(mass, funnel, intermittent, no flow)");
   hopper->add_option("scenario", hop_file, "hopper scenario file (TOML, see scenarios/hopper_flow.toml)")
       ->required()->check(CLI::ExistingFile);
   hopper->add_option("--out", hop_out, "results folder (default: results/hopper-<scenario name>)");
   hopper->add_flag("--quiet", hop_quiet, "no progress line");
+  hopper->add_option("--material", hop_over.material,
+                     "replace the scenario's [material] with this preset from scenarios/materials/");
+  hopper->add_option("--set", hop_over.set,
+                     "override any scenario key: --set section.key=value (repeatable; e.g. --set hopper.seed=7)")
+      ->take_all()->expected(1)->allow_extra_args(false);
   return hopper;
 }
 int hopper_command(HopperArgs& a) {
-  auto& [hop_file, hop_out, hop_quiet] = a;
+  auto& [hop_file, hop_out, hop_quiet, hop_over] = a;
   if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
-  return exit_code_of_hopper_runs([&] { run_hopper(hop_file, hop_out, hop_quiet); });
+  return exit_code_of_hopper_runs([&] { run_hopper(hop_file, hop_out, hop_quiet, hop_over); });
 }
 
 struct HopperMatrixArgs {
@@ -331,11 +343,11 @@ struct HopperMatrixArgs {
   std::vector<double> hm_angles{35, 45, 55, 65, 75}, hm_orifices{0.5, 0.75, 1.0};
   std::string hm_base = (std::filesystem::path(VGDR_SOURCE_DIR) / "scenarios" / "hopper_flow.toml").string();
   std::string hm_out = "results/hopper-matrix";
-  bool hm_quiet = false;
+  StudyFarmFlags hm_farm;
   int hm_seeds = 1;
 };
 CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
-  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds] = a;
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds] = a;
   auto* hmatrix = app.add_subcommand("hopper-matrix", "the paper's Table 4 grid: materials x cone angles x orifices");
   hmatrix->add_option("--materials", hm_materials, "material presets")->delimiter(',')->capture_default_str();
   hmatrix->add_option("--angles", hm_angles, "cone wall angles from the horizontal [deg]")->delimiter(',')
@@ -344,7 +356,7 @@ CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
       ->delimiter(',')->capture_default_str();
   hmatrix->add_option("--scenario", hm_base, "base hopper scenario")->check(CLI::ExistingFile)->capture_default_str();
   hmatrix->add_option("--out", hm_out, "results folder")->capture_default_str();
-  hmatrix->add_flag("--quiet", hm_quiet, "no progress lines");
+  add_farm_flags(*hmatrix, hm_farm);
   hmatrix
       ->add_option("--seeds", hm_seeds,
                    "seeds per cell (hopper.seed of the base scenario, +1, ...): regime counts, majority regime and "
@@ -371,9 +383,11 @@ CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
   return hmatrix;
 }
 int hopper_matrix_command(HopperMatrixArgs& a) {
-  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds] = a;
-  return exit_code_of_hopper_runs(
-      [&] { run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_quiet, hm_seeds); });
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds] = a;
+  return on_run_farm("hopper-matrix", [&](RunFarm& farm) {
+    return exit_code_of_hopper_runs(
+        [&] { run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, farm, hm_farm, hm_seeds); });
+  });
 }
 
 using FilterStudyArgs = StudyArgs<FilterStudyCliOptions>;

@@ -8,8 +8,8 @@
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
 
-void run_hopper(const fs::path& scenario_file, const fs::path& out_dir, bool quiet) {
-  const HopperScenario s = load_hopper_scenario(scenario_file);
+void run_hopper(const fs::path& scenario_file, const fs::path& out_dir, bool quiet, const HopperOverrides& overrides) {
+  const HopperScenario s = load_hopper_scenario(scenario_file, overrides);
   try {
     ResultsDir out(out_dir);
     const HopperRunResult r = simulate_hopper(s, s.hopper.vtk_interval_s > 0 ? out.path("vtk") : fs::path{}, quiet);

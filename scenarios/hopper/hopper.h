@@ -16,6 +16,7 @@
 #include "particles/hopper/drum_bed_transfer.h"
 #include "particles/hopper/flow.h"
 #include "scenarios/schema/hopper_schema.h"
+#include "scenarios/studies/study_runs.h"
 
 namespace vgdr::scenarios {
 
@@ -65,11 +66,13 @@ class HopperRunFailure : public std::runtime_error {
 // `vgdr hopper`: loads the scenario (ScenarioError on bad input), runs it and writes the results
 // folder (discharge.csv, summary.json, plots; vtk/ with hopper.vtk_interval_s > 0). Throws
 // HopperRunFailure when the run fails (then no folder is left).
-void run_hopper(const std::filesystem::path& scenario_file, const std::filesystem::path& out_dir, bool quiet);
+void run_hopper(const std::filesystem::path& scenario_file, const std::filesystem::path& out_dir, bool quiet,
+                const HopperOverrides& overrides = {});
 
 // hopper-matrix: every material x angle x orifice cell runs `seeds` seeds (hopper.seed = the base
 // scenario's seed + k, k = 0 .. seeds - 1; 1 <= seeds <= kMaxHopperMatrixSeeds, else
-// std::invalid_argument), two runs at a time. Writes regimes.csv (one row per run, with its seed),
+// std::invalid_argument), each a child `vgdr hopper BASE --material M --set ...` on the run farm
+// (scenarios/studies/farm/run_farm.h: this machine, or MPI ranks). Writes regimes.csv (one row per run, with its seed),
 // cells.csv (per cell: regime counts, majority, mean +- SD over the seeds; scenarios/hopper/hopper_cells.h),
 // regimes.md (Table-4-style grid; with one seed exactly the single-seed table) and regimes.png
 // (majority regime). Bad input (base scenario, materials, an angle or orifice out of range):
@@ -78,6 +81,7 @@ void run_hopper(const std::filesystem::path& scenario_file, const std::filesyste
 inline constexpr int kMaxHopperMatrixSeeds = 100;
 void run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                        const std::vector<double>& orifices_in, const std::filesystem::path& base_scenario,
-                       const std::filesystem::path& out_dir, bool quiet, int seeds = 1);
+                       const std::filesystem::path& out_dir, RunFarm& farm, const StudyFarmFlags& flags = {},
+                       int seeds = 1);
 
 }  // namespace vgdr::scenarios

@@ -1,14 +1,12 @@
 // `vgdr hopper-matrix`: the paper's Table 4 grid (materials x cone angles x orifices, seeds per cell).
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <limits>
-#include <mutex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 
 #include "scenarios/hopper/hopper.h"
 #include "scenarios/hopper/hopper_cells.h"
@@ -82,39 +80,79 @@ Matrix checked_matrix(const std::vector<std::string>& materials, const std::vect
 
 std::int64_t seed_of(const Matrix& x, const Job& job) { return x.base.hopper.seed + job.k; }
 
-// Runs every job, two at a time; a run that throws keeps its message in Job::error.
-void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& staging, bool quiet) {
-  std::atomic<std::size_t> next{0};
-  std::mutex io;
-  auto worker = [&] {
-    for (std::size_t j; (j = next.fetch_add(1)) < jobs.size();) {
-      Job& job = jobs[j];
-      HopperScenario s = x.base;
-      s.material = x.mats[job.m];
-      s.hopper.wall_angle_deg = x.angles_deg[job.a];
-      s.hopper.orifice_over_d = x.orifice_over_d(job.o);
-      s.hopper.seed = seed_of(x, job);
-      s.dem.threads = 1;
-      try {
-        job.r = simulate_hopper(s, {}, true);
-        const fs::path run_dir = staging / ("run_" + std::to_string(j));
-        fs::create_directories(run_dir);
-        write_hopper_outputs(s, job.r, run_dir, true);
-      } catch (const std::exception& e) {
-        job.error = e.what();
-      }
-      if (!quiet) {
-        std::lock_guard<std::mutex> lock(io);
-        std::cerr << "hopper-matrix: " << x.mats[job.m].name << " " << x.angles_deg[job.a] << " deg " << x.orifices_in[job.o]
-                  << " in";
-        if (x.seeds > 1) std::cerr << " seed " << seed_of(x, job);
-        std::cerr << ": " << (job.error.empty() ? ph::regime_code(job.r.stats.regime) : "error: " + job.error) << "\n";
-      }
+// The child `vgdr hopper` arguments of job `j`: the base scenario with the cell's material, angle,
+// orifice and seed, one DEM thread (or --threads-per-run), no VTK, into <staging>/run_<j>.
+std::vector<std::string> job_args(const Matrix& x, const Job& job, std::size_t j, const fs::path& base_scenario,
+                                  const fs::path& staging, const StudyFarmFlags& flags) {
+  std::vector<std::string> a{"hopper", fs::absolute(base_scenario).string(), "--out",
+                             (staging / ("run_" + std::to_string(j))).string(), "--quiet",
+                             "--material", x.mats[job.m].name};
+  const std::vector<std::string> set{
+      "hopper.wall_angle_deg=" + format_number(x.angles_deg[job.a]),
+      "hopper.orifice_over_d=" + format_number(x.orifice_over_d(job.o)),
+      "hopper.seed=" + std::to_string(seed_of(x, job)), "hopper.vtk_interval_s=0",
+      "dem.threads=" + std::to_string(flags.threads_per_run > 0 ? flags.threads_per_run : 1)};
+  for (const std::string& item : set) a.insert(a.end(), {"--set", item});
+  return a;
+}
+
+double number_or_nan(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : kNaN;
+}
+
+// A finished run's statistics from its summary.json (the numbers regimes.csv and cells.csv use).
+ph::FlowStatistics read_run_stats(const fs::path& summary_file) {
+  std::ifstream in(summary_file);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ph::FlowStatistics st;
+  const std::string code = j.at("regime").get<std::string>();
+  for (ph::HopperRegime r : {ph::HopperRegime::mass_flow, ph::HopperRegime::funnel_flow, ph::HopperRegime::intermittent,
+                             ph::HopperRegime::no_flow}) {
+    if (code == ph::regime_code(r)) st.regime = r;
+  }
+  st.steady_rate_kg_s = number_or_nan(j, "steady_rate_kg_s");
+  st.discharged_fraction = number_or_nan(j, "discharged_fraction");
+  st.wall_to_core_speed_ratio = number_or_nan(j, "wall_to_core_speed_ratio");
+  st.stagnant_fraction = number_or_nan(j, "stagnant_fraction");
+  st.section_stagnant_fraction = number_or_nan(j, "section_stagnant_fraction");
+  return st;
+}
+
+// The error a failed run wrote: the last "vgdr: error: " line of its log, else how it ended.
+std::string run_error(const fs::path& log, const FarmRunEnd& end) {
+  std::ifstream in(log);
+  std::string line, last;
+  const std::string prefix = "vgdr: error: ";
+  while (std::getline(in, line))
+    if (line.rfind(prefix, 0) == 0) last = line.substr(prefix.size());
+  if (!last.empty()) return last;
+  return end.signal ? "killed by signal " + std::to_string(end.signal) : "exit code " + std::to_string(end.exit_code);
+}
+
+// Runs every job on the farm; a run that failed keeps its message in Job::error.
+void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scenario, const fs::path& staging,
+              RunFarm& farm, const StudyFarmFlags& flags) {
+  std::vector<FarmRun> runs;
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const fs::path dir = staging / ("run_" + std::to_string(j));
+    runs.push_back({dir.filename().string(), job_args(x, jobs[j], j, base_scenario, staging, flags),
+                    dir.string() + ".log", 1.0});
+  }
+  FarmSettings settings;
+  settings.jobs = flags.jobs;
+  settings.threads_per_run = flags.threads_per_run > 0 ? flags.threads_per_run : 1;
+  settings.quiet = flags.quiet;
+  settings.results_dir = staging;
+  settings.scenario_file = fs::absolute(base_scenario);
+  const FarmOutcome out = farm.run(runs, settings);
+  for (std::size_t j = 0; j < jobs.size(); ++j) {
+    const fs::path summary = staging / runs[j].name / "summary.json";
+    if (out.ends[j].finished() && fs::exists(summary)) {
+      jobs[j].r.stats = read_run_stats(summary);
+    } else {
+      jobs[j].error = run_error(runs[j].log, out.ends[j]);
     }
-  };
-  std::thread t1(worker), t2(worker);
-  t1.join();
-  t2.join();
+  }
 }
 
 void write_regimes_csv(const Matrix& x, const std::vector<Job>& jobs, const fs::path& file) {
@@ -270,7 +308,8 @@ void write_regimes_md(const Matrix& x, const std::vector<HopperCellSummary>& cel
 
 void run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                        const std::vector<double>& orifices_in, const fs::path& base_scenario, const fs::path& out_dir,
-                       bool quiet, int seeds) {
+                       RunFarm& farm, const StudyFarmFlags& flags, int seeds) {
+  check_study_farm_flags(flags);
   const Matrix x = checked_matrix(materials, angles_deg, orifices_in, base_scenario, seeds);
   std::vector<Job> jobs;
   for (std::size_t m = 0; m < x.mats.size(); ++m)
@@ -279,14 +318,16 @@ void run_hopper_matrix(const std::vector<std::string>& materials, const std::vec
         for (int k = 0; k < seeds; ++k) jobs.push_back({m, a, o, k, {}, {}});
   try {
     ResultsDir out(out_dir);
-    run_jobs(x, jobs, out.staging_dir(), quiet);
+    run_jobs(x, jobs, base_scenario, out.staging_dir(), farm, flags);
     const std::vector<HopperCellSummary> cells = summarize_cells(x, jobs);
     write_regimes_csv(x, jobs, out.path("regimes.csv"));
     write_cells_csv(x, jobs, cells, out.path("cells.csv"));
     write_regimes_md(x, cells, out.path("regimes.md"));
     const std::string w = write_heatmap(out.staging_dir(), "regimes", regime_heatmap(x, cells));
-    if (!w.empty() && !quiet) std::cerr << "warning: " << w << "\n";
+    if (!w.empty() && !flags.quiet) std::cerr << "warning: " << w << "\n";
     out.commit();
+  } catch (const FarmInterrupted&) {
+    throw;  // the runs lost are named; the command exits with 1
   } catch (const std::exception& e) {
     throw HopperRunFailure(e.what());
   }

@@ -1,5 +1,7 @@
 #include "scenarios/schema/hopper_schema.h"
 
+#include "scenarios/schema/scenario.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -154,9 +156,11 @@ ph::HopperGeometry hopper_geometry(const HopperSpec& h) {
   return ph::HopperGeometry(v);
 }
 
-HopperScenario load_hopper_scenario(const fs::path& file) {
+HopperScenario load_hopper_scenario(const fs::path& file, const HopperOverrides& overrides) {
   toml::value root = parse_toml_file(file.string());
+  if (overrides.material) root.as_table()["material"] = toml::table{{"preset", *overrides.material}};
   expand_presets(root, file);
+  if (!overrides.set.empty()) apply_set_overrides(root, overrides.set);
   HopperScenario s;
   s.file = file;
   TableReader reader(root, file.string(), "");

@@ -6,7 +6,9 @@
 #pragma once
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "particles/hopper/fill.h"
 #include "particles/hopper/vessel.h"
@@ -85,10 +87,18 @@ struct HopperScenario {
   DrumBed drum_bed;  // fill = "drum_bed": the grains of hopper.drum_bed_file (read and checked by
                      // load_hopper_scenario); empty otherwise
 };
+// Command-line changes to a hopper scenario (`vgdr hopper --material M --set k=v`, and the runs of
+// `vgdr hopper-matrix`): `material` replaces the whole [material] table with that preset, then the
+// `set` items ("section.key=value", as `vgdr run --set`) apply to the expanded tree.
+struct HopperOverrides {
+  std::optional<std::string> material;
+  std::vector<std::string> set;
+};
+
 // Parses and validates; ScenarioError names file, line, key, value and range. With fill =
 // "drum_bed" it also reads hopper.drum_bed_file (relative to the scenario's folder) and checks it
 // (readable, header x_m,y_m,z_m,radius_m, check_drum_bed_grains, check_drum_bed_material).
-HopperScenario load_hopper_scenario(const std::filesystem::path& file);
+HopperScenario load_hopper_scenario(const std::filesystem::path& file, const HopperOverrides& overrides = {});
 
 // Relative tolerance on each grain diameter of a drum bed against hopper.particle_diameter_m.
 inline constexpr double kDrumBedDiameterTolerance = 0.01;

@@ -2,6 +2,7 @@
 // escape reproducer, and the `vgdr hopper` / `vgdr hopper-matrix` entry points (results folder, bad
 // input, a failed run). The physics' unit tests: tests/particles/hopper/.
 #include "scenarios/hopper/hopper.h"
+#include "scenarios/studies/farm/run_farm.h"
 
 #include <gtest/gtest.h>
 
@@ -122,13 +123,21 @@ TEST(HopperCommand, RunHopperWritesTheResultsFolder) {
   fs::remove_all(dir);
 }
 
+// The hopper-matrix farm flags of these tests: no progress lines.
+StudyFarmFlags quiet() {
+  StudyFarmFlags f;
+  f.quiet = true;
+  return f;
+}
+
 TEST(HopperCommand, MatrixCohesionlessFlowsWhereCohesiveArches) {
   std::random_device rd;
   const fs::path dir = fs::temp_directory_path() / ("vgdr-hopper-matrix-" + std::to_string(rd()));
   const fs::path f = small_scenario_file(dir, "max_particles = 250");
   // 0.5 in -> D/d = 4 (particle_diameters_per_inch = 8). Glass beads (K = 0) flow through it;
   // Avicel PH101 (its preset K, lattice fill) arches: the paper's trend of Table 4 at one hopper.
-  ASSERT_NO_THROW(run_hopper_matrix({"glass_beads", "avicel_ph101"}, {60.0}, {0.5}, f, dir / "m", true));
+  const auto farm = make_local_farm(VGDR_BINARY);
+  ASSERT_NO_THROW(run_hopper_matrix({"glass_beads", "avicel_ph101"}, {60.0}, {0.5}, f, dir / "m", *farm, quiet()));
   std::ifstream csv(dir / "m" / "regimes.csv");
   std::string header, r0, r1, extra;
   std::getline(csv, header);
@@ -166,17 +175,20 @@ TEST(HopperCommand, AFailedRunIsAHopperRunFailureAndABadMatrixInputIsInvalid) {
   }
   EXPECT_FALSE(fs::exists(dir / "out"));
   // The matrix: an angle out of range and a bad seed count are bad input, before any run.
-  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {95.0}, {0.5}, f, dir / "m", true), std::invalid_argument);
-  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {60.0}, {0.5}, f, dir / "m", true, kMaxHopperMatrixSeeds + 1),
+  const auto farm = make_local_farm(VGDR_BINARY);
+  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {95.0}, {0.5}, f, dir / "m", *farm, quiet()), std::invalid_argument);
+  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {60.0}, {0.5}, f, dir / "m", *farm, quiet(), kMaxHopperMatrixSeeds + 1),
                std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir / "m"));
-  // Every cell fails to settle: the folder is written with ERR rows, then HopperRunFailure.
-  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {60.0}, {0.75}, f, dir / "m", true), HopperRunFailure);
+  // Every cell fails to settle: the folder is written with ERR rows naming the run's error, then
+  // HopperRunFailure.
+  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {60.0}, {0.75}, f, dir / "m", *farm, quiet()), HopperRunFailure);
   std::ifstream csv(dir / "m" / "regimes.csv");
   std::string header, row;
   std::getline(csv, header);
   std::getline(csv, row);
   EXPECT_NE(row.find(",ERR,"), std::string::npos) << row;
+  EXPECT_NE(row.find("hopper.max_settle_time_s = 0.01"), std::string::npos) << row;
   fs::remove_all(dir);
 }
 

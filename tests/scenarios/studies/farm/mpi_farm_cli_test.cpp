@@ -19,11 +19,12 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kRuns{"avicel_ph101_rpm15.0_seed5", "avicel_ph101_rpm20.0_seed5",
                                      "avicel_ph101_rpm30.0_seed5"};
 
-// Three tiny runs with checkpoints every 0.2 s simulated.
+// Three tiny runs (about 150 grains of 4 mm, 1 s records) with checkpoints every 0.2 s simulated.
 std::string sweep_args(const fs::path& out) {
   const std::string scen = (fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml").string();
   return "sweep " + scen + " --rpm 15,20,30 --threads-per-run 1 --quiet --set output.vtk_interval_s=0 "
-         "--set run.record_duration_s=1 --set output.checkpoint_interval_s=0.2 --out " + out.string();
+         "--set run.record_duration_s=1 --set bed.fill_fraction=0.15 --set output.checkpoint_interval_s=0.2 --out " +
+         out.string();
 }
 
 // `mpirun --oversubscribe -np P <vgdr> ARGS` (the launcher refuses root without the two variables).
@@ -114,6 +115,23 @@ TEST(MpiFarm, AKilledRankEndsTheJobNamingTheLostRunsAndResumeWithOrWithoutMpiFin
   const auto done = run_mpi(2, sweep_args(out) + " --resume");
   ASSERT_EQ(done.exit_code, 0) << done.output;
   expect_same_records(tmp / "whole", out);
+}
+
+TEST(MpiFarm, TheHopperMatrixOnTwoRanksWritesTheTablesOfOneMachine) {
+  TempDir tmp;
+  const std::string args = "hopper-matrix --quiet --materials glass_beads,avicel_ph101 --angles 60 --orifices-in 0.75,1 "
+                           "--scenario " + (fs::path(VGDR_SOURCE_DIR) / "bench" / "identity" / "hopper_lattice.toml").string();
+  const auto local = run_vgdr(args + " --out " + (tmp / "local").string());
+  ASSERT_EQ(local.exit_code, 0) << local.output;
+  const auto mpi = run_mpi(2, args + " --out " + (tmp / "mpi").string());
+  ASSERT_EQ(mpi.exit_code, 0) << mpi.output;
+  for (const char* f : {"regimes.csv", "cells.csv", "regimes.md", "run_0/discharge.csv", "run_3/discharge.csv"}) {
+    EXPECT_FALSE(read_text(tmp / "local" / f).empty()) << f;
+    EXPECT_EQ(read_text(tmp / "local" / f), read_text(tmp / "mpi" / f)) << f;
+  }
+  int on_rank_1 = 0;
+  for (int j = 0; j < 4; ++j) on_rank_1 += !rank_pid(tmp / "mpi" / ("run_" + std::to_string(j) + ".log"), 1).empty();
+  EXPECT_GT(on_rank_1, 0) << "rank 1 ran none of the cells";
 }
 
 TEST(MpiFarm, RanksWithDifferentBinariesAreRefusedBeforeAnyRunStarts) {
