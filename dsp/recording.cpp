@@ -282,18 +282,34 @@ void parse_data_row(const std::vector<std::string_view>& fields, std::size_t lin
   }
 }
 
-// Sample rate and start time from a time column of n >= 1 samples: every step within
-// max_time_jitter of the median step (so one dropped sample is reported at its own line), and the
-// rate agreeing with options.sample_rate_hz when both are given.
+// Sample rate and start time from a time column of n >= 1 samples (check_time_axis), its errors
+// located at the line of the offending sample.
 void timing_from_time_column(const TimeColumn& time, const LoadOptions& options, const Failer& fail,
                              Recording& rec) {
-  const std::size_t n = rec.load.size();
-  const std::vector<double>& t = time.time_s;
-  rec.start_time_s = t.front();
-  if (n < 2) {
-    if (!options.sample_rate_hz) fail.file("a single sample gives no sample rate");
-    rec.sample_rate_hz = *options.sample_rate_hz;
+  const TimeAxisCheck check = check_time_axis(time.time_s, options);
+  if (check.error.empty()) {
+    rec.sample_rate_hz = check.axis.sample_rate_hz;
+    rec.start_time_s = check.axis.start_time_s;
     return;
+  }
+  if (check.error_sample) fail.at(time.line_of_sample[*check.error_sample], check.error);
+  fail.file(check.error);
+}
+
+}  // namespace
+
+TimeAxisCheck check_time_axis(std::span<const double> t, const LoadOptions& options) {
+  TimeAxisCheck c;
+  const std::size_t n = t.size();
+  if (n == 0) {
+    c.error = "no samples";
+    return c;
+  }
+  c.axis.start_time_s = t.front();
+  if (n < 2) {
+    if (!options.sample_rate_hz) c.error = "a single sample gives no sample rate";
+    else c.axis.sample_rate_hz = *options.sample_rate_hz;
+    return c;
   }
   std::vector<double> steps(n - 1);
   for (std::size_t i = 1; i < n; ++i) steps[i - 1] = t[i] - t[i - 1];
@@ -303,18 +319,28 @@ void timing_from_time_column(const TimeColumn& time, const LoadOptions& options,
   for (std::size_t i = 1; i < n; ++i) {
     const double step = t[i] - t[i - 1];
     const double dev = std::abs(step - ref_step) / ref_step;
-    if (dev > options.max_time_jitter)
-      fail.at(time.line_of_sample[i], "irregular time step " + format_number(step) + " s (median step " + format_number(ref_step) +
-                                          " s, relative deviation " + format_number(dev) +
-                                          " > max_time_jitter = " + format_number(options.max_time_jitter) + ")");
+    if (dev > options.max_time_jitter) {
+      c.error = "irregular time step " + format_number(step) + " s (median step " + format_number(ref_step) +
+                " s, relative deviation " + format_number(dev) +
+                " > max_time_jitter = " + format_number(options.max_time_jitter) + ")";
+      c.error_sample = i;
+      return c;
+    }
   }
-  rec.sample_rate_hz = static_cast<double>(n - 1) / (t.back() - t.front());
-  if (options.sample_rate_hz && std::abs(*options.sample_rate_hz - rec.sample_rate_hz) > 1e-6 * rec.sample_rate_hz)
-    fail.file("sample rate from time_s (" + format_number(rec.sample_rate_hz) + " Hz) disagrees with sample_rate_hz = " +
-              format_number(*options.sample_rate_hz) + " Hz");
+  c.axis.sample_rate_hz = static_cast<double>(n - 1) / (t.back() - t.front());
+  if (options.sample_rate_hz && std::abs(*options.sample_rate_hz - c.axis.sample_rate_hz) > 1e-6 * c.axis.sample_rate_hz)
+    c.error = "sample rate from time_s (" + format_number(c.axis.sample_rate_hz) +
+              " Hz) disagrees with sample_rate_hz = " + format_number(*options.sample_rate_hz) + " Hz";
+  return c;
 }
 
-}  // namespace
+TimeAxis time_axis(std::span<const double> time_s, const LoadOptions& options) {
+  validate(options);
+  const TimeAxisCheck c = check_time_axis(time_s, options);
+  if (c.error.empty()) return c.axis;
+  if (c.error_sample) throw std::invalid_argument("time_s[" + std::to_string(*c.error_sample) + "]: " + c.error);
+  throw std::invalid_argument("time_s: " + c.error);
+}
 
 Recording load_recording(const std::filesystem::path& path, const LoadOptions& options) {
   validate(options);

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -64,6 +65,25 @@ struct LoadOptions {
   LoadUnit default_unit = LoadUnit::newton;
 };
 void validate(const LoadOptions& options);
+
+// The time axis of uniformly sampled data: rate [Hz] and time of the first sample [s].
+struct TimeAxis {
+  double sample_rate_hz = 0.0;
+  double start_time_s = 0.0;
+};
+// The time axis of samples taken at `time_s` [s], as load_recording reads a time_s column: the rate
+// is (n - 1) / (t[n-1] - t[0]); every step must lie within options.max_time_jitter (relative) of the
+// median step, and the rate must agree with options.sample_rate_hz (when set) to 1e-6 relative; a
+// single sample needs options.sample_rate_hz. `error` is empty when the axis is good, else says why,
+// with `error_sample` the index of the sample whose step is irregular.
+struct TimeAxisCheck {
+  TimeAxis axis;
+  std::string error;
+  std::optional<std::size_t> error_sample;
+};
+TimeAxisCheck check_time_axis(std::span<const double> time_s, const LoadOptions& options);
+// The same, throwing std::invalid_argument "time_s[i]: <error>" (or "time_s: <error>").
+TimeAxis time_axis(std::span<const double> time_s, const LoadOptions& options);
 
 // Loads a CSV recording (format: docs/dsp.md). Throws std::runtime_error whose message starts
 // with "<path>:<line>: " for errors tied to a line, "<path>: " otherwise.

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -148,6 +149,36 @@ TEST_F(RecordingFiles, IrregularTimeStepNamesTheLineAndTolerance) {
   LoadOptions loose = short_ok();
   loose.max_time_jitter = 0.5;
   EXPECT_NO_THROW(load_recording(p, loose));
+}
+
+TEST(TimeAxis, RateAndStartFromUniformTimes) {
+  const std::vector<double> t = {2.0, 2.1, 2.2, 2.3, 2.4};
+  const TimeAxis a = time_axis(t, LoadOptions{});
+  EXPECT_DOUBLE_EQ(a.start_time_s, 2.0);
+  EXPECT_NEAR(a.sample_rate_hz, 10.0, 1e-9);
+}
+
+TEST(TimeAxis, IrregularStepNamesTheSampleAsTheFileReaderNamesTheLine) {
+  std::vector<double> t;
+  for (int i = 0; i < 100; ++i) t.push_back(i == 50 ? 5.03 : i * 0.1);
+  const TimeAxisCheck c = check_time_axis(t, LoadOptions{});
+  ASSERT_TRUE(c.error_sample.has_value());
+  EXPECT_EQ(*c.error_sample, 50u);
+  EXPECT_THAT(c.error, AllOf(HasSubstr("irregular time step"), HasSubstr("max_time_jitter = 0.001")));
+  EXPECT_THAT([&] { time_axis(t, LoadOptions{}); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("time_s[50]: irregular time step")));
+}
+
+TEST(TimeAxis, OneSampleNeedsTheRateAndAGivenRateMustAgree) {
+  const std::vector<double> one = {0.5};
+  EXPECT_THAT([&] { time_axis(one, LoadOptions{}); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("a single sample gives no sample rate")));
+  LoadOptions o;
+  o.sample_rate_hz = 20.0;
+  EXPECT_DOUBLE_EQ(time_axis(one, o).sample_rate_hz, 20.0);
+  const std::vector<double> t = {0.0, 0.1, 0.2};
+  EXPECT_THAT([&] { time_axis(t, o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("disagrees with sample_rate_hz = 20 Hz")));
 }
 
 TEST_F(RecordingFiles, DroppedSampleIsIrregular) {
