@@ -244,15 +244,7 @@ int run_command(RunArgs& a) {
   const std::string values = scenario_values_text(sc);
   if (a.run_opts.resume) check_resumed_scenario(a.resume_dir, a.run_file, values);
   // What the checkpoint stores to resume the run with the same scenario and overrides.
-  const ScenarioOverrides& run_over = a.run_over;
-  auto& id = a.run_opts.checkpoint_identity;
-  id["file"] = std::filesystem::absolute(a.run_file).string();
-  if (run_over.speed_rpm) id["rpm"] = *run_over.speed_rpm;
-  if (run_over.seed) id["seed"] = *run_over.seed;
-  if (run_over.material) id["material"] = *run_over.material;
-  if (run_over.kind) id["kind"] = *run_over.kind;
-  if (!run_over.set.empty()) id["set"] = run_over.set;
-  id["scenario_values"] = values;
+  a.run_opts.checkpoint_identity = run_checkpoint_identity(a.run_file, a.run_over, values);
   if (a.run_out.empty()) {
     a.run_out = "results/" + std::filesystem::path(a.run_file).stem().string();
   }

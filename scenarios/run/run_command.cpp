@@ -73,6 +73,19 @@ void check_resumed_scenario(const fs::path& out_dir, const std::string& scenario
   throw std::runtime_error(msg);
 }
 
+json run_checkpoint_identity(const std::string& scenario_file, const ScenarioOverrides& o,
+                             const std::string& scenario_values) {
+  json id;
+  id["file"] = fs::absolute(scenario_file).string();
+  if (o.speed_rpm) id["rpm"] = *o.speed_rpm;
+  if (o.seed) id["seed"] = *o.seed;
+  if (o.material) id["material"] = *o.material;
+  if (o.kind) id["kind"] = *o.kind;
+  if (!o.set.empty()) id["set"] = o.set;
+  id["scenario_values"] = scenario_values;
+  return id;
+}
+
 dsp::Recording recording_from_rig_samples(const std::vector<rig::RigSample>& samples, std::size_t first,
                                           double sample_rate_hz, double speed_rpm, const std::string& source) {
   dsp::Recording rec;
@@ -174,6 +187,7 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   const dsp::Recording rec = recording_from_rig_samples(samples, first, fs_hz, sc.run.speed_rpm,
                                                         "vgdr run " + sc.file + " (empty cylinder)");
   dsp::write_recording_csv(out.path("record.csv"), rec);
+  if (options.final_record) *options.final_record = rec;
 
   const dsp::AnalysisOptions aopt = analysis_options(sc.analysis);
   dsp::FftPlanCache cache;
@@ -288,15 +302,17 @@ class GdrRun {
   GdrRun(const GdrRun&) = delete;
   GdrRun& operator=(const GdrRun&) = delete;
 
-  // Returns the exit code: 0, or 3 when stopped at --stop-at-s with a checkpoint.
+  // Returns the exit code: 0, kRunStoppedExitCode when stopped at --stop-at-s with a checkpoint, or
+  // kRunInterruptedExitCode at a stop request.
   int run() {
     prepare_bed();
     set_up_rig();
     set_up_loop();
     if (options_.resume) resume_loop();
-    if (!simulate()) return 3;
+    if (const int stopped = simulate(); stopped != 0) return stopped;
     write_final_bed();
     write_results();
+    if (options_.final_particles) *options_.final_particles = bed_->engine().particles();
     return 0;
   }
 
@@ -322,7 +338,7 @@ class GdrRun {
   void set_up_rig();
   void set_up_loop();
   void resume_loop();
-  bool simulate();
+  int simulate();
   void report_progress();
   void write_checkpoint();
   void write_final_bed();
@@ -481,9 +497,10 @@ void GdrRun::resume_loop() {
 // 4c. Condition, then record. The passes of the loop end at the earliest of: the next multiple of
 // chunk_s (progress line), checkpoint, VTK snapshot, dilation snapshot, --stop-at-s and the end, all
 // counted in whole coupling intervals from t = 0. Every sample is therefore taken at the same time
-// whether the run is split (--stop-at-s, a kill and --resume) or not. Returns false when the run
-// stopped at --stop-at-s (with a checkpoint).
-bool GdrRun::simulate() {
+// whether the run is split (--stop-at-s, a kill and --resume) or not. Returns 0 at the end,
+// kRunStoppedExitCode when the run stopped at --stop-at-s (with a checkpoint) and
+// kRunInterruptedExitCode at a stop request (with a checkpoint when the run checkpoints).
+int GdrRun::simulate() {
   progress_on_tty_ = ::isatty(STDERR_FILENO) != 0;
   progress_every_s_ = progress_on_tty_ ? 2.0 : 60.0;
   sim_start_ = std::chrono::steady_clock::now();
@@ -499,7 +516,11 @@ bool GdrRun::simulate() {
       write_checkpoint();
       std::printf("stopped at t = %g s; checkpoint in %s (continue with: vgdr run --resume %s)\n", t,
                   ckpt_dir_.string().c_str(), out_dir_.string().c_str());
-      return false;
+      return kRunStoppedExitCode;
+    }
+    if (options_.stop_requested && options_.stop_requested->load()) {
+      if (resumable_) write_checkpoint();
+      return kRunInterruptedExitCode;
     }
     if (k >= interval_index(state_.next_checkpoint_s)) {
       write_checkpoint();
@@ -529,9 +550,10 @@ bool GdrRun::simulate() {
       state_.next_dilation_s += 0.3;
     }
     report_progress();
+    if (options_.progress) options_.progress(t, total_s_);
   }
   if (!options_.quiet && progress_on_tty_) std::fprintf(stderr, "\n");
-  return true;
+  return 0;
 }
 
 // The progress line (simulated time, phase, speed, ETA) when it is due.
@@ -700,6 +722,7 @@ void GdrRun::write_results() {
       truth_.begin() + static_cast<std::ptrdiff_t>(std::min(first, truth_.size())), truth_.end());
   const dsp::Recording rec = recording(first, tr);
   dsp::write_recording_csv(out_.path("record.csv"), rec);
+  if (options_.final_record) *options_.final_record = rec;
   dsp::AnalysisOptions aopt = analysis_options(sc_.analysis);
   if (!aopt.density_kg_m3) aopt.density_kg_m3 = std::nullopt;
   aopt.bed_weight_N = match_.axial_scale * bed_mass_kg_ * rig_params_.gravity_m_s2;

@@ -1,12 +1,17 @@
 // `vgdr run`: executes a scenario and writes its results folder (records, summary, plots).
 #pragma once
+#include <atomic>
 #include <filesystem>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 
 #include "dsp/recording.h"
+#include "particles/particle_state.h"
 #include "rig/types.h"
 #include "scenarios/schema/scenario.h"
+#include "scenarios/schema/scenario_overrides.h"
 
 namespace vgdr::scenarios {
 
@@ -18,7 +23,31 @@ struct RunOptions {
   bool resume = false;
   std::optional<double> stop_at_s;
   nlohmann::json checkpoint_identity;  // scenario path, overrides and values, stored with the checkpoint
+  // For a caller in the same process (the Python module), kind gdr. `stop_requested`: read where the
+  // time loop can stop at `stop_at_s`; when true the run stops there, writes a checkpoint if it
+  // checkpoints (output.checkpoint_interval_s > 0, stop_at_s or resume) and returns
+  // kRunInterruptedExitCode (no results folder). `progress`: called after every pass of the time loop
+  // (at most 0.05 s of simulated time) with the simulated time and the run's end [s], from the
+  // thread running it. `final_particles`: receives a copy of the bed's particles at the end of a
+  // completed run. `final_record` (also kind empty_cylinder): receives the record written as
+  // record.csv.
+  const std::atomic<bool>* stop_requested = nullptr;
+  std::function<void(double time_s, double end_s)> progress;
+  particles::ParticleState* final_particles = nullptr;
+  dsp::Recording* final_record = nullptr;
 };
+
+// run_scenario's exit code when a run stopped at RunOptions::stop_at_s with a checkpoint.
+inline constexpr int kRunStoppedExitCode = 3;
+// run_scenario's exit code when a run stopped at RunOptions::stop_requested (128 + SIGINT, as a shell
+// reports a command stopped by Ctrl-C).
+inline constexpr int kRunInterruptedExitCode = 130;
+
+// What a run's checkpoint stores to resume it with the same scenario (RunOptions::checkpoint_identity):
+// the scenario file (absolute), the overrides `o` and `scenario_values` (scenario_values_text of the
+// scenario as read with them).
+nlohmann::json run_checkpoint_identity(const std::string& scenario_file, const ScenarioOverrides& o,
+                                       const std::string& scenario_values);
 
 // The checkpoint folder of a run: <out_dir>.checkpoint beside the results folder.
 std::filesystem::path checkpoint_folder(const std::filesystem::path& out_dir);
