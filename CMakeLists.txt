@@ -14,8 +14,10 @@ option(VGDR_WERROR "Treat compiler warnings as errors (CI)" OFF)
 option(VGDR_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(VGDR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VGDR_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(VGDR_PYTHON "Build the Python module vgdr (pybind11, numpy); off by itself when they are missing" ON)
 
 include(cmake/Dependencies.cmake)
+include(cmake/Python.cmake)
 include(cmake/VgdrModule.cmake)
 
 # Warnings apply to our targets only (vgdr_warnings is linked privately by every module).

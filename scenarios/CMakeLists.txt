@@ -18,3 +18,7 @@ target_link_libraries(vgdr PRIVATE vgdr_scenarios CLI11::CLI11 vgdr_warnings)
 # Put the executable at build/vgdr so the README commands stay short.
 set_target_properties(vgdr PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 add_dependencies(vgdr vgdr_version)
+
+if(VGDR_PYTHON)
+  add_subdirectory(python)
+endif()

@@ -38,3 +38,17 @@ foreach(module dsp rig particles coupling scenarios)
     vgdr_test_executable(vgdr_${module}_slow_tests slow ${module} ${slow_srcs})
   endif()
 endforeach()
+
+# The Python module's tests (pytest, tests/python/test_*.py, the examples among them), one ctest per
+# file, with this build's module on PYTHONPATH; label cli. pytest exits with 5 when it collects no
+# test: ctest reports that as skipped, neither passed nor failed.
+if(VGDR_PYTHON AND VGDR_PYTEST)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(file ${python_tests})
+    get_filename_component(name ${file} NAME_WE)
+    add_test(NAME python.${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${name} PROPERTIES LABELS cli TIMEOUT 600 SKIP_RETURN_CODE 5
+                         ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
