@@ -60,7 +60,11 @@ class Scenario:
 
     def __init__(self, path=None, *, set=(), material=None):
         file = _vgdr.default_scenario_file() if path is None else os.fspath(path)
-        self._core = _vgdr.ScenarioHandle(file, [str(s) for s in set], material)
+        self._use(_vgdr.ScenarioHandle(file, [str(s) for s in set], material))
+
+    def _use(self, core):
+        self._core = core
+        self._values = None  # parsed on first use
 
     @classmethod
     def preset(cls, name):
@@ -87,15 +91,16 @@ class Scenario:
 
     @material.setter
     def material(self, name):
-        self._core = _vgdr.ScenarioHandle(self.file, self._core.set, name)
+        self._use(_vgdr.ScenarioHandle(self.file, self._core.set, name))
 
     def values(self):
         """Every key (dotted name) with its value after presets and overrides, in reference order."""
-        out = {}
-        for line in self._core.values_text().splitlines():
-            key, _, text = line.partition(" = ")
-            out[key] = _parse_value(text)
-        return out
+        if self._values is None:
+            self._values = {}
+            for line in self._core.values_text().splitlines():
+                key, _, text = line.partition(" = ")
+                self._values[key] = _parse_value(text)
+        return dict(self._values)
 
     def keys(self):
         return self.values().keys()
@@ -104,10 +109,11 @@ class Scenario:
         return iter(self.keys())
 
     def __getitem__(self, key):
-        values = self.values()
-        if key not in values:
+        self.values()
+        if key not in self._values:
             raise KeyError(f"{key}: not a scenario key (docs/scenario-reference.md lists them)")
-        return values[key]
+        value = self._values[key]
+        return list(value) if isinstance(value, list) else value
 
     def __setitem__(self, key, value):
         self.set(key, value)
@@ -115,7 +121,7 @@ class Scenario:
     def set(self, key, value):
         """Sets ``key`` (dotted name) to ``value`` as ``vgdr run --set key=value`` does; returns self."""
         items = [s for s in self._core.set if s.partition("=")[0] != key] + [f"{key}={_toml_value(value)}"]
-        self._core = _vgdr.ScenarioHandle(self.file, items, self._core.material)
+        self._use(_vgdr.ScenarioHandle(self.file, items, self._core.material))
         return self
 
     def copy(self):
