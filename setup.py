@@ -1,5 +1,5 @@
-"""setuptools' build_ext for `pip install .`: configures and builds this CMake project (targets _vgdr
-and vgdr, Release, no tests or benchmarks) with the installing interpreter, then copies the module
+"""setuptools' build_ext for `pip install .`: configures and builds this CMake project (target _vgdr,
+which builds vgdr too; Release, no tests or benchmarks) with the installing interpreter, then copies the module
 and the vgdr executable (the studies' child runs) into the package. The version is the CMake
 project's. VGDR_BUILD_JOBS sets the parallel build jobs (default: all cores)."""
 
@@ -35,7 +35,8 @@ class CMakeBuild(build_ext):
         subprocess.run(["cmake", "-S", str(ROOT), "-B", str(build_dir), "-DCMAKE_BUILD_TYPE=Release",
                         f"-DPython_EXECUTABLE={sys.executable}", "-DVGDR_PYTHON=ON", "-DVGDR_PYTHON_REQUIRED=ON",
                         "-DVGDR_BUILD_TESTS=OFF", "-DVGDR_BUILD_BENCH=OFF"], check=True)
-        subprocess.run(["cmake", "--build", str(build_dir), "-j", jobs, "--target", "_vgdr", "vgdr"], check=True)
+        # _vgdr depends on vgdr (the studies' child runs): one target builds both in one pass.
+        subprocess.run(["cmake", "--build", str(build_dir), "-j", jobs, "--target", "_vgdr"], check=True)
         target = Path(self.get_ext_fullpath(ext.name))
         target.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(build_dir / "python" / "vgdr" / target.name, target)
