@@ -3,6 +3,7 @@
 // views of the C++ vectors where they are stored as such.
 #include <pybind11/stl.h>
 
+#include <filesystem>
 #include <optional>
 #include <string>
 
@@ -61,6 +62,13 @@ std::shared_ptr<Recording> make_recording(const std::optional<Samples>& times, c
   rec->load = std::move(load);
   dsp::validate(*rec);
   return rec;
+}
+
+// Writes `rec` as record.csv is written, under a temporary name renamed when complete.
+void write_csv_atomically(const Recording& rec, const std::string& path) {
+  const std::filesystem::path tmp = path + ".tmp";
+  dsp::write_recording_csv(tmp, rec);
+  std::filesystem::rename(tmp, path);
 }
 
 // `vgdr analyze`'s reading of a recording file (make_load_options, load_recording).
@@ -162,9 +170,8 @@ void register_recording(py::module_& m) {
           },
           py::arg("name"), "the extra channel `name` (read-only view, no copy)")
       .def("__len__", [](const Recording& r) { return r.load.size(); })
-      .def(
-          "write_csv", [](const Recording& r, const std::string& path) { dsp::write_recording_csv(path, r); },
-          py::arg("path"), "writes the record as vgdr writes record.csv (shortest round-trip numbers)");
+      .def("write_csv", &write_csv_atomically, py::arg("path"),
+           "writes the record as vgdr writes record.csv (shortest round-trip numbers), atomically");
   m.def("make_recording", &make_recording, py::arg("time_s"), py::arg("load"), py::arg("sample_rate_hz"),
         py::arg("unit"), py::arg("speed_rpm"), py::arg("source"));
   m.def("read_recording", &read_recording, py::arg("path"), py::arg("sample_rate_hz"), py::arg("load_column"),
