@@ -49,3 +49,17 @@ endforeach()
 add_test(NAME slurm_localhost_sbatch
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/run_slurm_smoke.sh $<TARGET_FILE:vgdr>)
 set_tests_properties(slurm_localhost_sbatch PROPERTIES LABELS cli TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# The Python module's tests (pytest, tests/python/test_*.py, the examples among them), one ctest per
+# file, with this build's module on PYTHONPATH; label cli. pytest exits with 5 when it collects no
+# test: ctest reports that as skipped, neither passed nor failed.
+if(VGDR_PYTHON AND VGDR_PYTEST)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(file ${python_tests})
+    get_filename_component(name ${file} NAME_WE)
+    add_test(NAME python.${name} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${file}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${name} PROPERTIES LABELS cli TIMEOUT 600 SKIP_RETURN_CODE 5
+                         ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()
