@@ -16,8 +16,9 @@ struct CommandResult {
   std::string output;  // stdout and stderr together
 };
 
-inline CommandResult run_vgdr(const std::string& args) {
-  const std::string cmd = std::string(VGDR_BINARY) + " " + args + " 2>&1";
+// Runs a shell command line with stderr joined to stdout.
+inline CommandResult run_command(const std::string& command_line) {
+  const std::string cmd = command_line + " 2>&1";
   CommandResult r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -27,6 +28,8 @@ inline CommandResult run_vgdr(const std::string& args) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+inline CommandResult run_vgdr(const std::string& args) { return run_command(std::string(VGDR_BINARY) + " " + args); }
 
 // A fresh temporary folder, removed at destruction.
 class TempDir {

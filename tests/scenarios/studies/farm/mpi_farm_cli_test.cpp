@@ -31,16 +31,8 @@ std::string sweep_args(const fs::path& out) {
 CommandResult run_mpi(int ranks, const std::string& args) {
   ::setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   ::setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
-  const std::string cmd = std::string(VGDR_MPIEXEC) + " --oversubscribe -np " + std::to_string(ranks) + " " +
-                          std::string(VGDR_BINARY) + " " + args + " 2>&1";
-  CommandResult r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p)) r.output += buf.data();
-  const int status = ::pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return run_command(std::string(VGDR_MPIEXEC) + " --oversubscribe -np " + std::to_string(ranks) + " " +
+                     std::string(VGDR_BINARY) + " " + args);
 }
 
 void expect_same_records(const fs::path& a, const fs::path& b) {
