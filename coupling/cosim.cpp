@@ -1,5 +1,6 @@
 #include "coupling/cosim.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,12 @@ CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_
   validate(params_, bed.engine().params().timestep_s, rig.params().adc.sample_rate_hz);
   if (!(axial_scale > 0.0)) throw std::invalid_argument("axial scale must be > 0");
   if (drum_walls_.empty()) throw std::invalid_argument("CoSimulation: no drum wall (the first one is the mantle)");
+  for (const std::uint32_t w : frame_walls_) {
+    if (std::find(drum_walls_.begin(), drum_walls_.end(), w) != drum_walls_.end()) {
+      throw std::invalid_argument("CoSimulation: wall id " + std::to_string(w) +
+                                  " is both a drum wall and a frame wall");
+    }
+  }
   for (const std::uint32_t w : load_walls_) {
     if (w >= bed.walls().wall_count()) {
       std::string msg = "CoSimulation: wall id ";
@@ -126,7 +133,7 @@ void CoSimulation::advance_to(double t_end_s, std::vector<rig::RigSample>& rig_o
       bed_->step();
     }
     // bed -> rig: the mean wall load over the interval, held while the rig integrates it.
-    last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), load_walls_,
+    last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), drum_walls_, frame_walls_,
                                           bed_->walls().wall_count(), bed_->engine().accumulated_steps(), pivot_m_,
                                           pose.drum_centre_m, axial_scale_, bed_->engine().total_mass_kg());
     rig_->set_bed_load(last_load_);

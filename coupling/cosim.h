@@ -41,7 +41,8 @@ struct TruthSample {
   double com_z_m = 0.0;                  // ... world z
   double weight_moment_about_pivot_Nm = 0.0;  // y-moment of the bed's weight about the pivot
   double wall_moment_about_pivot_Nm = 0.0;    // mean wall-load moment given to the rig (this interval)
-  double wall_torque_about_drum_axis_Nm = 0.0;  // its moment about the drum axis (loads the drive)
+  double wall_torque_about_drum_axis_Nm = 0.0;  // the drum walls' moment about the drum axis (loads
+                                                // the drive; fixed end walls load the frame instead)
   double moment_of_inertia_kg_m2 = 0.0;  // particle assembly about the drum axis (paper Fig. 10)
   double drum_omega_rad_s = 0.0;         // drum speed relative to the frame (rig)
   double kinetic_energy_J = 0.0;         // translational + rotational, scaled
@@ -58,10 +59,12 @@ class CoSimulation {
   // `bed` and `rig` are borrowed and must outlive this object. `drum_walls` are the wall ids of the
   // bed that turn with the drum (the shell and, unless fixed, the end caps); `frame_walls` those fixed
   // to the frame (non-rotating end caps); the first drum wall is the mantle (cylindrical shell), whose
-  // touching particles give TruthSample::wall_layer_omega_rad_s. The loads on both go to the rig. The
-  // pivot position comes from the rig; `axial_scale` = real drum length / simulated slice length. Throws
-  // std::invalid_argument for a bad coupling interval (validate), axial_scale <= 0, no drum wall, or
-  // a wall id that is not in the bed's wall set.
+  // touching particles give TruthSample::wall_layer_omega_rad_s. The loads on both act on the rig as a
+  // whole (moment about the pivot); only the drum walls' torque about the drum axis acts on the drum's
+  // spin (bed_load_from_wall_loads). The pivot position comes from the rig; `axial_scale` = real drum
+  // length / simulated slice length. Throws std::invalid_argument for a bad coupling interval
+  // (validate), axial_scale <= 0, no drum wall, a wall id that is not in the bed's wall set, or one in
+  // both groups.
   CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, std::vector<std::uint32_t> frame_walls,
                rig::RigModel& rig, const CouplingParams& params, double axial_scale);
 

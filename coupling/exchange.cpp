@@ -29,8 +29,35 @@ particles::RigidMotion frame_wall_motion(const rig::DrumPose& pose, double elaps
   return m;
 }
 
+namespace {
+
+// Adds to `sum` the accumulated force and moment about the world origin of each wall in `walls`, in
+// order (see bed_load_from_wall_loads for the preconditions it checks).
+void add_wall_loads(const std::vector<particles::WallLoad>& accumulated, const std::vector<std::uint32_t>& walls,
+                    std::size_t wall_count, particles::WallLoad& sum) {
+  for (const std::uint32_t w : walls) {
+    if (w >= wall_count) {
+      std::string msg = "bed_load_from_wall_loads: wall id ";
+      msg += std::to_string(w);
+      msg += " is not in the bed's wall set (";
+      msg += std::to_string(wall_count);
+      msg += " walls)";
+      throw std::logic_error(msg);
+    }
+    // The engine sizes its accumulators up to the highest wall id that has had a contact: a wall
+    // beyond them has never been touched and carries no load.
+    if (w < accumulated.size()) {
+      sum.force_N += accumulated[w].force_N;
+      sum.moment_origin_N_m += accumulated[w].moment_origin_N_m;
+    }
+  }
+}
+
+}  // namespace
+
 rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
-                                      const std::vector<std::uint32_t>& drum_walls, std::size_t wall_count,
+                                      const std::vector<std::uint32_t>& drum_walls,
+                                      const std::vector<std::uint32_t>& frame_walls, std::size_t wall_count,
                                       std::uint64_t steps, const Eigen::Vector3d& pivot_m,
                                       const Eigen::Vector3d& drum_centre_m, double axial_scale,
                                       double bed_mass_kg) {
@@ -46,30 +73,17 @@ rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& ac
     // A mean over no steps has no value: returning zero would hand the rig a bed that weighs nothing.
     throw std::logic_error("bed_load_from_wall_loads: the wall loads were accumulated over 0 steps");
   }
-  Eigen::Vector3d f = Eigen::Vector3d::Zero(), m0 = Eigen::Vector3d::Zero();
-  for (const std::uint32_t w : drum_walls) {
-    if (w >= wall_count) {
-      std::string msg = "bed_load_from_wall_loads: wall id ";
-      msg += std::to_string(w);
-      msg += " is not in the bed's wall set (";
-      msg += std::to_string(wall_count);
-      msg += " walls)";
-      throw std::logic_error(msg);
-    }
-    // The engine sizes its accumulators up to the highest wall id that has had a contact: a wall
-    // beyond them has never been touched and carries no load.
-    if (w < accumulated.size()) {
-      f += accumulated[w].force_N;
-      m0 += accumulated[w].moment_origin_N_m;
-    }
-  }
+  particles::WallLoad drum, all;
+  add_wall_loads(accumulated, drum_walls, wall_count, drum);
+  all = drum;
+  add_wall_loads(accumulated, frame_walls, wall_count, all);
   const double inv = 1.0 / static_cast<double>(steps);
-  f *= inv;
-  m0 *= inv;
+  const Eigen::Vector3d f_all = inv * all.force_N, f_drum = inv * drum.force_N;
+  const double m0_all = inv * all.moment_origin_N_m.y(), m0_drum = inv * drum.moment_origin_N_m.y();
   rig::BedLoad load;
-  load.force_N = axial_scale * f;
-  load.moment_about_pivot_Nm = axial_scale * (m0.y() - moment_y(pivot_m, f));
-  load.torque_about_drum_axis_Nm = axial_scale * (m0.y() - moment_y(drum_centre_m, f));
+  load.force_N = axial_scale * f_all;
+  load.moment_about_pivot_Nm = axial_scale * (m0_all - moment_y(pivot_m, f_all));
+  load.torque_about_drum_axis_Nm = axial_scale * (m0_drum - moment_y(drum_centre_m, f_drum));
   load.bed_mass_kg = axial_scale * bed_mass_kg;
   return load;
 }

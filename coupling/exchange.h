@@ -31,16 +31,21 @@ inline particles::RigidMotion settled_bed_to_pose(const rig::DrumPose& pose) { r
 // y-component of (r x F) for r, F in the world frame: r_z F_x - r_x F_z.
 inline double moment_y(const Eigen::Vector3d& r, const Eigen::Vector3d& f) { return r.z() * f.x() - r.x() * f.z(); }
 
-// The rig's bed load from the engine's accumulated wall loads: the mean over `steps` of the sum over
-// `drum_walls` of force and moment about the world origin, converted to moments about the pivot
-// (at `pivot_m`) and about the drum axis (through `drum_centre_m`) by M_p = M_0 - p x F, and
-// multiplied by `axial_scale` (real drum length / simulated slice length). `wall_count` is the
-// number of walls in the bed's wall set: the engine sizes `accumulated` only up to the highest wall
-// id that has had a contact, so a wall id in [accumulated.size(), wall_count) carries no load.
-// Preconditions: steps > 0, axial_scale > 0. Throws std::logic_error (an invariant broken by the
+// The rig's bed load from the engine's accumulated wall loads: the mean over `steps` of the wall
+// forces and moments about the world origin, multiplied by `axial_scale` (real drum length /
+// simulated slice length). `drum_walls` turn with the drum (the mantle, rotating end caps),
+// `frame_walls` are fixed to the frame (end caps with end_walls = "fixed"). Every wall's load acts on
+// the rig as a whole, so force_N and the moment about the pivot (at `pivot_m`, M_p = M_0 - p x F) sum
+// both groups; only the drum walls' load turns the drum on its bearings, so the torque about the drum
+// axis (through `drum_centre_m`) sums the drum walls alone: a fixed end wall's friction torque is
+// carried by the frame, not by the drum's spin equation. `wall_count` is the number of walls in the
+// bed's wall set: the engine sizes `accumulated` only up to the highest wall id that has had a
+// contact, so a wall id in [accumulated.size(), wall_count) carries no load. Preconditions: steps > 0,
+// axial_scale > 0, no wall id in both groups. Throws std::logic_error (an invariant broken by the
 // caller, not a bad input) for steps == 0, a wall id >= wall_count or more accumulators than walls.
 rig::BedLoad bed_load_from_wall_loads(const std::vector<particles::WallLoad>& accumulated,
-                                      const std::vector<std::uint32_t>& drum_walls, std::size_t wall_count,
+                                      const std::vector<std::uint32_t>& drum_walls,
+                                      const std::vector<std::uint32_t>& frame_walls, std::size_t wall_count,
                                       std::uint64_t steps, const Eigen::Vector3d& pivot_m,
                                       const Eigen::Vector3d& drum_centre_m, double axial_scale,
                                       double bed_mass_kg);

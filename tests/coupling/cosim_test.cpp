@@ -176,6 +176,13 @@ TEST(CoSimulation, RefusesWallIdsOutsideTheBedsWallSet) {
         << e.what();
   }
   EXPECT_THROW(CoSimulation(bed, {0, 3}, {}, model, CouplingParams{5e-4}, 1.0), std::invalid_argument);
+  try {
+    CoSimulation cosim(bed, {0, 1}, {1, 2}, model, CouplingParams{5e-4}, 1.0);
+    FAIL() << "a wall both turning with the drum and fixed to the frame was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("wall id 1 is both a drum wall and a frame wall"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(CoSimulation, BedAtRestReadsTheStaticMomentBalance) {

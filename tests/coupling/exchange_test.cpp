@@ -30,7 +30,7 @@ TEST(Exchange, BedLoadMovesMomentsToPivotAndAxisAndScales) {
   acc[2].moment_origin_N_m = 4.0 * Eigen::Vector3d(0, 0.1, 0);
   const Eigen::Vector3d pivot(-0.15, 0, -0.14), centre(0.001, 0, 0.0);
   const double scale = 25.4;
-  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 2}, 3, 4, pivot, centre, scale, 0.5);
+  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 2}, {}, 3, 4, pivot, centre, scale, 0.5);
   const Eigen::Vector3d f(1, 0, -10);
   const double m0 = 0.5;
   EXPECT_NEAR(b.force_N.x(), scale * 1.0, 1e-12);
@@ -40,6 +40,45 @@ TEST(Exchange, BedLoadMovesMomentsToPivotAndAxisAndScales) {
   EXPECT_NEAR(b.bed_mass_kg, scale * 0.5, 1e-12);
 }
 
+// end_walls = "fixed": the end caps are fixed to the frame. Their friction acts on the rig as a whole
+// (force and moment about the pivot) but does not turn the drum: the torque about the drum axis, which
+// enters the drum's spin equation, is the mantle's alone. Hand-computed over 2 steps:
+//   mantle (drum wall 0): F = (0, 0, -8) N, M0 = (0, 0.4, 0) N m per step;
+//   front cap (frame wall 1): a friction force F = (2, 0, 0) N at q = (0, -0.005, -0.03) m, so
+//     M0_y = q_z F_x - q_x F_z = -0.03 * 2 = -0.06 N m; its moment about the drum centre c would be
+//     (q_z - c_z) F_x = -0.0305 * 2 = -0.061 N m, about the pivot p (q_z - p_z) F_x = 0.11 * 2 = 0.22 N m;
+//   back cap (frame wall 2): the mirror image in y (same force, same y-moment).
+// Pivot p = (-0.15, 0, -0.14) m, drum centre c = (0.001, 0, 0.0005) m, axial scale 3.
+TEST(Exchange, FixedEndWallsFrictionTorqueActsOnTheFrameNotOnTheDrumSpin) {
+  std::vector<particles::WallLoad> acc(3);
+  acc[0].force_N = 2.0 * Eigen::Vector3d(0, 0, -8);
+  acc[0].moment_origin_N_m = 2.0 * Eigen::Vector3d(0, 0.4, 0);
+  const Eigen::Vector3d q_front(0, -0.005, -0.03), q_back(0, 0.005, -0.03), f_cap(2, 0, 0);
+  acc[1].force_N = 2.0 * f_cap;
+  acc[1].moment_origin_N_m = 2.0 * q_front.cross(f_cap);
+  acc[2].force_N = 2.0 * f_cap;
+  acc[2].moment_origin_N_m = 2.0 * q_back.cross(f_cap);
+  ASSERT_NEAR(acc[1].moment_origin_N_m.y(), 2.0 * -0.06, 1e-15);
+  const Eigen::Vector3d pivot(-0.15, 0, -0.14), centre(0.001, 0, 0.0005);
+  const double scale = 3.0;
+  // Mantle alone: M_c = 0.4 - (c_z F_x - c_x F_z) = 0.4 - (0 - 0.001 * -8) = 0.392 N m;
+  //               M_p = 0.4 - (p_z F_x - p_x F_z) = 0.4 - (0 - (-0.15)(-8)) = 1.6 N m.
+  // Caps: F = 2 x (2, 0, 0) N, M_p = 2 x 0.22 = 0.44 N m.
+  const rig::BedLoad fixed = bed_load_from_wall_loads(acc, {0}, {1, 2}, 3, 2, pivot, centre, scale, 0.5);
+  EXPECT_NEAR(fixed.force_N.x(), scale * 4.0, 1e-12);
+  EXPECT_NEAR(fixed.force_N.z(), scale * -8.0, 1e-12);
+  EXPECT_NEAR(fixed.moment_about_pivot_Nm, scale * (1.6 + 0.44), 1e-12);
+  EXPECT_NEAR(fixed.torque_about_drum_axis_Nm, scale * 0.392, 1e-12);
+  // The same caps turning with the drum (end_walls = "rotating"): their friction torque about the
+  // drum axis, 2 x -0.061 N m, brakes the drum; the rig as a whole sees the same load.
+  const rig::BedLoad rotating = bed_load_from_wall_loads(acc, {0, 1, 2}, {}, 3, 2, pivot, centre, scale, 0.5);
+  EXPECT_NEAR(rotating.torque_about_drum_axis_Nm, scale * (0.392 - 0.122), 1e-12);
+  EXPECT_NEAR(rotating.moment_about_pivot_Nm, fixed.moment_about_pivot_Nm, 1e-12);
+  EXPECT_EQ(rotating.force_N, fixed.force_N);
+  // An id outside the wall set is refused in either group.
+  EXPECT_THROW(bed_load_from_wall_loads(acc, {0}, {3}, 3, 2, pivot, centre, scale, 0.5), std::logic_error);
+}
+
 // The engine sizes its accumulators only up to the highest wall id that has had a contact: a wall
 // of the set beyond them (never touched) carries no load; a wall id outside the set is a broken
 // invariant of the caller.
@@ -47,16 +86,16 @@ TEST(Exchange, BedLoadCountsUntouchedWallsAsZeroAndRefusesIdsOutsideTheWallSet) 
   std::vector<particles::WallLoad> acc(1);
   acc[0].force_N = Eigen::Vector3d(0, 0, -3);
   const Eigen::Vector3d pivot(-0.15, 0, -0.14), centre(0, 0, 0);
-  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 1, 2}, 3, 1, pivot, centre, 1.0, 0.1);
+  const rig::BedLoad b = bed_load_from_wall_loads(acc, {0, 1, 2}, {}, 3, 1, pivot, centre, 1.0, 0.1);
   EXPECT_EQ(b.force_N, Eigen::Vector3d(0, 0, -3));
   try {
-    bed_load_from_wall_loads(acc, {0, 3}, 3, 1, pivot, centre, 1.0, 0.1);
+    bed_load_from_wall_loads(acc, {0, 3}, {}, 3, 1, pivot, centre, 1.0, 0.1);
     FAIL() << "expected a std::logic_error";
   } catch (const std::logic_error& e) {
     EXPECT_NE(std::string(e.what()).find("wall id 3"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("3 walls"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(bed_load_from_wall_loads(std::vector<particles::WallLoad>(4), {0}, 3, 1, pivot, centre, 1.0, 0.1),
+  EXPECT_THROW(bed_load_from_wall_loads(std::vector<particles::WallLoad>(4), {0}, {}, 3, 1, pivot, centre, 1.0, 0.1),
                std::logic_error);
 }
 
@@ -66,7 +105,7 @@ TEST(Exchange, BedLoadRefusesAMeanOverZeroSteps) {
   std::vector<particles::WallLoad> acc(1);
   acc[0].force_N = Eigen::Vector3d(0, 0, -3);
   try {
-    bed_load_from_wall_loads(acc, {0}, 1, 0, Eigen::Vector3d(-0.15, 0, -0.14), Eigen::Vector3d::Zero(), 1.0, 0.1);
+    bed_load_from_wall_loads(acc, {0}, {}, 1, 0, Eigen::Vector3d(-0.15, 0, -0.14), Eigen::Vector3d::Zero(), 1.0, 0.1);
     FAIL() << "expected a std::logic_error";
   } catch (const std::logic_error& e) {
     EXPECT_NE(std::string(e.what()).find("0 steps"), std::string::npos) << e.what();
