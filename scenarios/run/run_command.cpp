@@ -116,6 +116,10 @@ constexpr double kWallLayerSlipRatio = 0.5;
 // at 0.59 and, before its insertion left axial planes, 0.44; docs/dem-model.md, "Bed preparation").
 constexpr double kLooseSettledBedShare = 0.8;
 
+// The dilation is the mean over snapshots of the bed this far apart in the record, s (the paper's
+// image analysis, Faqih et al.; docs/coupling.md).
+constexpr double kDilationSnapshotInterval_s = 0.3;
+
 // The rig's own spectral lines, searched for and labelled in the spectrum: the frame mode (computed
 // for the settled bed; avalanches move the bed, so +-25 %), the base vibration (an imposed frequency,
 // +-2 %), the drum-locked wobble at harmonic x rpm / 60 (+-10 %) and the motor's commutator torque
@@ -323,6 +327,7 @@ class GdrRun {
   void set_up_loop();
   void resume_loop();
   bool simulate();
+  void take_due_dilation_snapshot();
   void report_progress();
   void write_checkpoint();
   void write_final_bed();
@@ -504,6 +509,7 @@ bool GdrRun::simulate() {
   constexpr std::int64_t never = std::numeric_limits<std::int64_t>::max();
   while (t < total_s_ - 1e-12) {
     const std::int64_t k = std::llround(t / dtc_);
+    take_due_dilation_snapshot();  // due here only at t = 0, when there is no conditioning
     if (options_.stop_at_s && k >= interval_index(*options_.stop_at_s)) {
       write_checkpoint();
       std::printf("stopped at t = %g s; checkpoint in %s (continue with: vgdr run --resume %s)\n", t,
@@ -531,16 +537,21 @@ bool GdrRun::simulate() {
       throw std::logic_error("vgdr run: the coupled simulation did not advance at t = " + std::to_string(t) +
                              " s (target " + std::to_string(t_next) + " s)");
     }
-    if (std::llround(t / dtc_) >= interval_index(state_.next_dilation_s)) {  // the paper analyses snapshots every 0.3 s
-      const auto& p = bed_->engine().particles();
-      state_.dilation_sum += coupling::occupied_area_m2(p.x, p.z, mean_d_m_) / state_.area_settled_m2 - 1.0;
-      ++state_.dilation_n;
-      state_.next_dilation_s += 0.3;
-    }
+    take_due_dilation_snapshot();
     report_progress();
   }
   if (!options_.quiet && progress_on_tty_) std::fprintf(stderr, "\n");
   return true;
+}
+
+// A dilation snapshot when one is due at the current time (the paper analyses snapshots every 0.3 s
+// of the record).
+void GdrRun::take_due_dilation_snapshot() {
+  if (std::llround(state_.time_s / dtc_) < interval_index(state_.next_dilation_s)) return;
+  const auto& p = bed_->engine().particles();
+  state_.dilation_sum += coupling::occupied_area_m2(p.x, p.z, mean_d_m_) / state_.area_settled_m2 - 1.0;
+  ++state_.dilation_n;
+  state_.next_dilation_s += kDilationSnapshotInterval_s;
 }
 
 // The progress line (simulated time, phase, speed, ETA) when it is due.

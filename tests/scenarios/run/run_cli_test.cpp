@@ -154,6 +154,21 @@ TEST(RunCli, ConditioningOffTheCouplingGridIsSnappedUpAndTheRunEnds) {
   EXPECT_NEAR(s["scenario"]["record_duration_s"].get<double>(), 1.2, 1e-9);
 }
 
+// No conditioning: the record starts at t = 0 with the settled bed, whose dilation snapshot is due at
+// once (this once stopped the run: "the coupled simulation did not advance at t = 0").
+TEST(RunCli, NoConditioningRecordsFromTheStart) {
+  TempDir tmp;
+  const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
+  const auto r = run_vgdr("run " + scen.string() + " --quiet --set run.conditioning_revolutions=0 --set "
+                          "run.record_duration_s=0.5 --set analysis.band_lo_hz=2 --set output.vtk_interval_s=0 --out " +
+                          (tmp / "res").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto s = read_json(tmp / "res" / "summary.json");
+  EXPECT_EQ(s["scenario"]["conditioning_s"].get<double>(), 0.0);
+  EXPECT_NEAR(s["record_length_s"].get<double>(), 0.5, 1e-9);
+  EXPECT_TRUE(std::isfinite(s["bed"]["dilation_percent"].get<double>()));
+}
+
 TEST(RunCli, SameSeedSameResult) {
   TempDir tmp;
   const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
