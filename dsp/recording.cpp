@@ -2,9 +2,11 @@
 #include "dsp/recording.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -13,7 +15,8 @@
 
 namespace vgdr::dsp {
 namespace {
-
+// The cause of the failed open or write that has just happened (errno, reset before it).
+std::string io_error_text() { return errno != 0 ? std::strerror(errno) : "I/O error"; }
 
 std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -397,10 +400,12 @@ void write_recording_csv(const std::filesystem::path& path, const Recording& r) 
     }
     out += '\n';
   }
+  errno = 0;  // what a failed open or write sets names the cause (e.g. no space left)
   std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw std::runtime_error(path.string() + ": cannot open for writing");
+  if (!f) throw std::runtime_error(path.string() + ": cannot open for writing: " + io_error_text());
   f.write(out.data(), static_cast<std::streamsize>(out.size()));
-  if (!f) throw std::runtime_error(path.string() + ": write failed");
+  f.close();  // flushes: a full disk may show only here
+  if (!f) throw std::runtime_error(path.string() + ": write failed: " + io_error_text());
 }
 
 }  // namespace vgdr::dsp

@@ -1,8 +1,10 @@
 #include "scenarios/report/analysis_report.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <stdexcept>
@@ -17,6 +19,9 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
+// The cause of the failed open or write that has just happened (errno, reset before it).
+std::string io_error_text() { return errno != 0 ? std::strerror(errno) : "I/O error"; }
+
 json peaks_json(const std::vector<dsp::Peak>& peaks) {
   json arr = json::array();
   for (const auto& p : peaks) arr.push_back({{"frequency_hz", p.frequency_hz}, {"power", p.power}});
@@ -66,8 +71,9 @@ std::string si(double v) {
 
 void write_csv(const fs::path& file, const std::vector<std::string>& header,
                const std::vector<std::vector<double>>& columns) {
+  errno = 0;  // what a failed open or write sets names the cause (e.g. no space left)
   std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error("cannot write '" + file.string() + "'");
+  if (!out) throw std::runtime_error("cannot write '" + file.string() + "': " + io_error_text());
   std::string line;
   for (std::size_t c = 0; c < header.size(); ++c) line += (c ? "," : "") + header[c];
   out << line << '\n';
@@ -81,7 +87,8 @@ void write_csv(const fs::path& file, const std::vector<std::string>& header,
     line += '\n';
     out.write(line.data(), static_cast<std::streamsize>(line.size()));
   }
-  if (!out) throw std::runtime_error("write failed for '" + file.string() + "'");
+  out.close();  // flushes: a full disk may show only here
+  if (!out) throw std::runtime_error("write failed for '" + file.string() + "': " + io_error_text());
 }
 
 void decimate_envelope(const std::vector<double>& t, const std::vector<double>& y, std::size_t max_points,

@@ -15,9 +15,13 @@ namespace vgdr::scenarios {
 namespace fs = std::filesystem;
 
 namespace {
+fs::path without_trailing_separator(fs::path p);
 // A hidden sibling name: ".<name>.<tag>-<pid>-<ticks>" (built by appends: GCC 12 warns falsely
 // on chains of operator+ here).
 std::string hidden_name(const fs::path& p, const char* tag);
+
+// The cause of the failed open or write that has just happened (errno, reset before it).
+std::string io_error_text() { return errno != 0 ? std::strerror(errno) : "I/O error"; }
 
 std::string unique_suffix() {
   const auto ticks = std::chrono::steady_clock::now().time_since_epoch().count();
@@ -57,6 +61,17 @@ void remove_abandoned_temporaries(const fs::path& folder) {
   for (const auto& e : fs::directory_iterator(folder)) {
     const std::string name = e.path().filename().string();
     if (name.size() > 1 && name[0] == '.' && name.find(".tmp-") != std::string::npos) fs::remove_all(e.path());
+  }
+}
+
+void remove_abandoned_staging_folders(const fs::path& final_dir, const fs::path& keep) {
+  const fs::path abs = fs::absolute(without_trailing_separator(final_dir));
+  std::string prefix(".");
+  prefix.append(abs.filename().string()).append(".tmp-");  // hidden_name(final_dir, "tmp") without its suffix
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(abs.parent_path(), ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && name != keep.filename().string()) fs::remove_all(e.path());
   }
 }
 
@@ -143,11 +158,12 @@ void sync_path(const fs::path& path) {
 
 void write_checked_file(const fs::path& file, const std::function<void(std::ostream&)>& write) {
   {
+    errno = 0;  // what a failed open or write sets names the cause (e.g. no space left)
     std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot create '" + file.string() + "'");
+    if (!out) throw std::runtime_error("cannot create '" + file.string() + "': " + io_error_text());
     write(out);
     out.close();  // flushes: a failure of the last buffer shows here
-    if (!out) throw std::runtime_error("write failed for '" + file.string() + "' (disk full?)");
+    if (!out) throw std::runtime_error("write failed for '" + file.string() + "': " + io_error_text());
   }
   sync_path(file);
 }

@@ -51,6 +51,12 @@ std::filesystem::path partial_dir_for(const std::filesystem::path& final_dir);
 // that a killed process left behind. Precondition: no process is still writing into `folder`.
 void remove_abandoned_temporaries(const std::filesystem::path& folder);
 
+// Removes the staging folders ".<name>.tmp-<pid>-<ticks>" of the results folder `final_dir` that
+// killed processes left beside it, except `keep` (the caller's own): for a run started again or
+// resumed after a kill. Other results folders' temporaries in the same parent are left alone.
+// Precondition: no other process is writing `final_dir`.
+void remove_abandoned_staging_folders(const std::filesystem::path& final_dir, const std::filesystem::path& keep);
+
 // Writes `contents` to `file` atomically (temporary file in the same folder, synced to disk, then
 // rename).
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);

@@ -294,13 +294,22 @@ class GdrRun {
 
   // Returns the exit code: 0, or 3 when stopped at --stop-at-s with a checkpoint.
   int run() {
+    // The staging folders that killed runs into this results folder left (never presented as results).
+    remove_abandoned_staging_folders(out_dir_, out_.staging_dir());
     prepare_bed();
     set_up_rig();
     set_up_loop();
     if (options_.resume) resume_loop();
     if (!simulate()) return 3;
-    write_final_bed();
-    write_results();
+    try {
+      write_final_bed();
+      write_results();
+    } catch (const std::exception& e) {
+      // E.g. a full disk: the staging folder goes, an existing results folder stays as it was.
+      std::string msg = "results folder '" + out_dir_.string() + "' not written (an existing one is kept as it was";
+      if (resumable_) msg += "; the last checkpoint is kept: continue with --resume once the cause is fixed";
+      throw std::runtime_error(msg + "): " + e.what());
+    }
     return 0;
   }
 

@@ -1,7 +1,10 @@
 // Atomic results folders and checked file writes (scenarios/report/results_dir.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "tests/scenarios/cli_test_util.h"
 #include "scenarios/report/results_dir.h"
@@ -59,7 +62,23 @@ TEST(CheckedWrite, AFailedWriteIsAnErrorNamingTheFile) {
     FAIL() << "a write to a full device did not throw";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
   }
+}
+
+// A run started again or resumed after a kill removes the staging folders the killed ones left beside
+// its results folder, not its own, not another results folder's, not the results.
+TEST(ResultsDir, AbandonedStagingFoldersOfOneResultsFolderAreRemoved) {
+  TempDir tmp;
+  for (const char* d : {".r.tmp-11-22", ".r.tmp-33-44", ".r.tmp-55-66", ".rr.tmp-11-22", "r", ".r.partial"}) {
+    fs::create_directories(tmp / d);
+  }
+  write_text(tmp / ".r.tmp-11-22" / "record.csv", "half");
+  remove_abandoned_staging_folders(tmp / "r", tmp / ".r.tmp-55-66");
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(tmp.path())) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{".r.partial", ".r.tmp-55-66", ".rr.tmp-11-22", "r"}));
 }
 
 TEST(CheckedWrite, WritesAndAtomicWriteLeavesNoTemporaryOnFailure) {
