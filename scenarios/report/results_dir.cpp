@@ -127,8 +127,21 @@ ResultsDir::~ResultsDir() {
 
 fs::path ResultsDir::path(std::string_view file_name) const { return staging_ / fs::path(file_name); }
 
+namespace {
+// fsync of every file and folder under `dir`, and of `dir` itself.
+void sync_tree(const fs::path& dir) {
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file() || e.is_directory()) sync_path(e.path());
+  }
+  sync_path(dir);
+}
+}  // namespace
+
 void ResultsDir::commit() {
   if (committed_) return;
+  // Everything staged reaches the disk before the rename, and the rename after it: after a power cut
+  // (not only a killed process) the results folder is the old one or the complete new one.
+  sync_tree(staging_);
   fs::path old;
   if (fs::exists(final_)) {
     old = final_.parent_path() / hidden_name(final_, "old");
@@ -141,6 +154,7 @@ void ResultsDir::commit() {
     throw;
   }
   committed_ = true;
+  sync_path(fs::absolute(final_).parent_path());
   if (!old.empty()) {
     std::error_code ec;
     fs::remove_all(old, ec);

@@ -11,7 +11,8 @@ namespace vgdr::scenarios {
 
 // A results folder under construction. Preconditions: the parent of `final_dir` exists or can be
 // created and is writable (checked by the constructor, which throws std::runtime_error naming the
-// path before any work is done). `commit()` renames the staging folder onto `final_dir`; an
+// path before any work is done). `commit()` syncs everything in the staging folder to disk, renames
+// it onto `final_dir` and syncs that rename (throws std::runtime_error when a sync fails); an
 // existing `final_dir` is moved aside first and removed only after the rename succeeded. If the
 // object is destroyed without commit(), the staging folder is deleted and `final_dir` untouched.
 class ResultsDir {
