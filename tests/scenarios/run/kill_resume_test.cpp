@@ -2,16 +2,16 @@
 // child runs included) at pseudo-random moments drawn from a fixed seed, several times, and resumed
 // until done; the final records are byte for byte those of an uninterrupted run
 // (docs/reliability-faults.md, "Kill and resume").
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 #include <functional>
 #include <optional>
-#include <fcntl.h>
-#include <fstream>
 #include <random>
 #include <set>
 #include <sstream>
@@ -33,7 +33,8 @@ const std::vector<std::string> kCheckpointed = {
     "output.vtk_interval_s=0", "--set", "output.checkpoint_interval_s=0.02"};
 // How many times each command is killed before it is let run to its end.
 constexpr int kKills = 4;
-// The kill moments after each (re)start, as fractions of the uninterrupted command's wall time: early
+// The kill moments after each (re)start, as fractions of the uninterrupted command's wall time (the
+// run's kills after its first come after its next checkpoint instead, KillPlan::progress_stamp): early
 // ones land in the fill and settle (no checkpoint yet: the command starts again), later ones between
 // and during checkpoints. Their sum stays below one run, so (at a steady machine speed) every start is
 // killed until the last.
@@ -44,19 +45,20 @@ std::string tiny_scenario() { return (fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.t
 
 // Starts VGDR_BINARY with `args` in a process group of its own (output into `log`); returns its pid.
 pid_t start_vgdr(const std::vector<std::string>& args, const fs::path& log) {
+  std::vector<std::string> all{VGDR_BINARY};  // built before the fork: the child only calls exec
+  all.insert(all.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& a : all) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string log_file = log.string();
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::setpgid(0, 0);
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    const int fd = ::open(log_file.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd >= 0) {
       ::dup2(fd, 1);
       ::dup2(fd, 2);
     }
-    std::vector<std::string> all{VGDR_BINARY};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
     ::execv(argv[0], argv.data());
     std::_Exit(127);
   }
