@@ -1,5 +1,6 @@
 #include "coupling/cosim.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -46,6 +47,12 @@ CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_
   validate(params_, bed.engine().params().timestep_s, rig.params().adc.sample_rate_hz);
   if (!(axial_scale > 0.0)) throw std::invalid_argument("axial scale must be > 0");
   if (drum_walls_.empty()) throw std::invalid_argument("CoSimulation: no drum wall (the first one is the mantle)");
+  for (const std::uint32_t w : frame_walls_) {
+    if (std::find(drum_walls_.begin(), drum_walls_.end(), w) != drum_walls_.end()) {
+      throw std::invalid_argument("CoSimulation: wall id " + std::to_string(w) +
+                                  " is both a drum wall and a frame wall");
+    }
+  }
   for (const std::uint32_t w : load_walls_) {
     if (w >= bed.walls().wall_count()) {
       std::string msg = "CoSimulation: wall id ";
@@ -60,6 +67,17 @@ CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_
       static_cast<std::uint64_t>(std::llround(params_.interval_s / bed.engine().params().timestep_s));
   const auto& pv = rig.params().frame.pivot_position_m;
   pivot_m_ = Eigen::Vector3d(pv.x(), 0.0, pv.y());
+}
+
+void CoSimulation::place_settled_bed_in_rig_pose() {
+  const rig::DrumPose pose = rig_->drum_pose();
+  const particles::RigidMotion m = settled_bed_to_pose(pose);
+  bed_->engine().move_rigidly(m.rotation, m.translation_m);
+  for (const std::uint32_t w : drum_walls_) bed_->walls().set_motion(w, m);
+  if (!frame_walls_.empty()) {
+    const particles::RigidMotion mf = frame_wall_motion(pose, 0.0);
+    for (const std::uint32_t w : frame_walls_) bed_->walls().set_motion(w, mf);
+  }
 }
 
 double ceil_to_coupling_interval_s(double t_s, double interval_s) {
@@ -115,7 +133,7 @@ void CoSimulation::advance_to(double t_end_s, std::vector<rig::RigSample>& rig_o
       bed_->step();
     }
     // bed -> rig: the mean wall load over the interval, held while the rig integrates it.
-    last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), load_walls_,
+    last_load_ = bed_load_from_wall_loads(bed_->engine().accumulated_wall_loads(), drum_walls_, frame_walls_,
                                           bed_->walls().wall_count(), bed_->engine().accumulated_steps(), pivot_m_,
                                           pose.drum_centre_m, axial_scale_, bed_->engine().total_mass_kg());
     rig_->set_bed_load(last_load_);

@@ -11,7 +11,8 @@ namespace vgdr::scenarios {
 
 // A results folder under construction. Preconditions: the parent of `final_dir` exists or can be
 // created and is writable (checked by the constructor, which throws std::runtime_error naming the
-// path before any work is done). `commit()` renames the staging folder onto `final_dir`; an
+// path before any work is done). `commit()` syncs everything in the staging folder to disk, renames
+// it onto `final_dir` and syncs that rename (throws std::runtime_error when a sync fails); an
 // existing `final_dir` is moved aside first and removed only after the rename succeeded. If the
 // object is destroyed without commit(), the staging folder is deleted and `final_dir` untouched.
 class ResultsDir {
@@ -50,6 +51,12 @@ std::filesystem::path partial_dir_for(const std::filesystem::path& final_dir);
 // Removes from `folder` the temporaries of ResultsDir and write_file_atomically (".<name>.tmp-<pid>-<ticks>")
 // that a killed process left behind. Precondition: no process is still writing into `folder`.
 void remove_abandoned_temporaries(const std::filesystem::path& folder);
+
+// Removes the staging folders ".<name>.tmp-<pid>-<ticks>" of the results folder `final_dir` that
+// killed processes left beside it, except `keep` (the caller's own): for a run started again or
+// resumed after a kill. Other results folders' temporaries in the same parent are left alone.
+// Precondition: no other process is writing `final_dir`.
+void remove_abandoned_staging_folders(const std::filesystem::path& final_dir, const std::filesystem::path& keep);
 
 // Writes `contents` to `file` atomically (temporary file in the same folder, synced to disk, then
 // rename).

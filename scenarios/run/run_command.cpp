@@ -129,6 +129,10 @@ constexpr double kWallLayerSlipRatio = 0.5;
 // at 0.59 and, before its insertion left axial planes, 0.44; docs/dem-model.md, "Bed preparation").
 constexpr double kLooseSettledBedShare = 0.8;
 
+// The dilation is the mean over snapshots of the bed this far apart in the record, s (the paper's
+// image analysis, Faqih et al.; docs/coupling.md).
+constexpr double kDilationSnapshotInterval_s = 0.3;
+
 // The rig's own spectral lines, searched for and labelled in the spectrum: the frame mode (computed
 // for the settled bed; avalanches move the bed, so +-25 %), the base vibration (an imposed frequency,
 // +-2 %), the drum-locked wobble at harmonic x rpm / 60 (+-10 %) and the motor's commutator torque
@@ -305,13 +309,22 @@ class GdrRun {
   // Returns the exit code: 0, kRunStoppedExitCode when stopped at --stop-at-s with a checkpoint, or
   // kRunInterruptedExitCode at a stop request.
   int run() {
+    // The staging folders that killed runs into this results folder left (never presented as results).
+    remove_abandoned_staging_folders(out_dir_, out_.staging_dir());
     prepare_bed();
     set_up_rig();
     set_up_loop();
     if (options_.resume) resume_loop();
     if (const int stopped = simulate(); stopped != 0) return stopped;
-    write_final_bed();
-    write_results();
+    try {
+      write_final_bed();
+      write_results();
+    } catch (const std::exception& e) {
+      // E.g. a full disk: the staging folder goes, an existing results folder stays as it was.
+      std::string msg = "results folder '" + out_dir_.string() + "' not written (an existing one is kept as it was";
+      if (resumable_) msg += "; the last checkpoint is kept: continue with --resume once the cause is fixed";
+      throw std::runtime_error(msg + "): " + e.what());
+    }
     if (options_.final_particles) *options_.final_particles = bed_->engine().particles();
     return 0;
   }
@@ -339,6 +352,7 @@ class GdrRun {
   void set_up_loop();
   void resume_loop();
   int simulate();
+  void take_due_dilation_snapshot();
   void report_progress();
   void write_checkpoint();
   void write_final_bed();
@@ -423,7 +437,8 @@ void GdrRun::prepare_bed() {
 }
 
 // 2. Which walls turn with the drum; the match between bed and rig. 3. The rig, starting in static
-// equilibrium with the settled bed, and the coupling of the two.
+// equilibrium with the settled bed (its centre of mass as settled), the coupling of the two, and the
+// bed placed in the rig's start pose.
 void GdrRun::set_up_rig() {
   for (std::uint32_t w = 1; w < bed_->walls().wall_count(); ++w) {
     (sc_.drum.end_walls == "fixed" ? frame_walls_ : drum_walls_).push_back(w);
@@ -443,7 +458,15 @@ void GdrRun::set_up_rig() {
     rig_model_->load(in);
   }
   cosim_.emplace(*bed_, drum_walls_, frame_walls_, *rig_model_, sc_.coupling, match_.axial_scale);
-  if (options_.resume) cosim_->set_last_bed_load(rig_model_->state().bed);
+  if (options_.resume) {
+    cosim_->set_last_bed_load(rig_model_->state().bed);
+    return;
+  }
+  // The rig starts tilted by its static frame angle; the bed was settled in the untilted drum: it is
+  // carried into the rig's pose with its walls (no start-up jolt), and its settled area is taken there.
+  cosim_->place_settled_bed_in_rig_pose();
+  const auto& p = bed_->engine().particles();
+  state_.area_settled_m2 = coupling::occupied_area_m2(p.x, p.z, mean_d_m_);
 }
 
 // 4a. Conditioning and record are whole coupling intervals (e.g. 0.25 rev at 7 rpm = 2.142857 s runs
@@ -512,6 +535,7 @@ int GdrRun::simulate() {
   constexpr std::int64_t never = std::numeric_limits<std::int64_t>::max();
   while (t < total_s_ - 1e-12) {
     const std::int64_t k = std::llround(t / dtc_);
+    take_due_dilation_snapshot();  // due here only at t = 0, when there is no conditioning
     if (options_.stop_at_s && k >= interval_index(*options_.stop_at_s)) {
       write_checkpoint();
       std::printf("stopped at t = %g s; checkpoint in %s (continue with: vgdr run --resume %s)\n", t,
@@ -543,17 +567,22 @@ int GdrRun::simulate() {
       throw std::logic_error("vgdr run: the coupled simulation did not advance at t = " + std::to_string(t) +
                              " s (target " + std::to_string(t_next) + " s)");
     }
-    if (std::llround(t / dtc_) >= interval_index(state_.next_dilation_s)) {  // the paper analyses snapshots every 0.3 s
-      const auto& p = bed_->engine().particles();
-      state_.dilation_sum += coupling::occupied_area_m2(p.x, p.z, mean_d_m_) / state_.area_settled_m2 - 1.0;
-      ++state_.dilation_n;
-      state_.next_dilation_s += 0.3;
-    }
+    take_due_dilation_snapshot();
     report_progress();
     if (options_.progress) options_.progress(t, total_s_);
   }
   if (!options_.quiet && progress_on_tty_) std::fprintf(stderr, "\n");
   return 0;
+}
+
+// A dilation snapshot when one is due at the current time (the paper analyses snapshots every 0.3 s
+// of the record).
+void GdrRun::take_due_dilation_snapshot() {
+  if (std::llround(state_.time_s / dtc_) < interval_index(state_.next_dilation_s)) return;
+  const auto& p = bed_->engine().particles();
+  state_.dilation_sum += coupling::occupied_area_m2(p.x, p.z, mean_d_m_) / state_.area_settled_m2 - 1.0;
+  ++state_.dilation_n;
+  state_.next_dilation_s += kDilationSnapshotInterval_s;
 }
 
 // The progress line (simulated time, phase, speed, ETA) when it is due.
