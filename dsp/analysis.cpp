@@ -4,7 +4,6 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
 
 #include "dsp/normalize.h"
@@ -46,6 +45,14 @@ void clipping_warnings(std::span<const double> x, double fs, double t0, std::siz
                          std::to_string(longest) + " samples at t = " +
                          format_number(t0 + static_cast<double>(longest_at) / fs, 6) + " s)");
   }
+}
+
+// Throws for a value that is not finite: the one message of require_finite.
+void require_finite_value(const std::string& source, const char* field, double v) {
+  if (!std::isfinite(v))
+    throw std::invalid_argument(source + ": " + field + " = " + format_number(v) +
+                                " is not finite: the signal's values are too large to analyse (a load "
+                                "cell's samples are far smaller; see docs/reliability.md)");
 }
 
 }  // namespace
@@ -126,15 +133,18 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   std::vector<double> signal = to_newtons(rec, o.counts_calibration);
   if (o.density_kg_m3) signal = weight_to_volume_m3(signal, *o.density_kg_m3, kStandardGravity_m_s2);
   r.signal_unit = std::string(o.density_kg_m3 ? "m3" : "N");
+  for (double v : signal) require_finite_value(r.source, "load in N (after the unit conversion)", v);
   r.raw_mean = mean(signal);
   r.raw_sd = standard_deviation(signal);
 
   r.filtered = o.filter == FilterKind::brickwall
                    ? brickwall_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, cache)
                    : butterworth_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, o.butterworth);
+  // What follows (statistics, peaks, the avalanche detector) needs a finite signal: stop here if not.
+  for (double v : r.filtered) require_finite_value(r.source, "filtered signal", v);
   r.mean = mean(r.filtered);
   r.variance = variance(r.filtered);
-  r.sd = std::sqrt(r.variance);
+  r.sd = standard_deviation(r.filtered);
 
   if (o.bed_weight_N) {
     r.rsd_reference = RsdReference::bed_weight;
@@ -147,12 +157,11 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
         "no bed weight given (bed_weight_N / --bed-mass-kg): RSD is relative to the mean of the raw signal (" +
         format_number(r.raw_mean, 6) + " " + r.signal_unit + "), which includes the drum and frame dead weight");
   }
-  if (r.rsd_reference_value != 0.0 && std::isfinite(r.rsd_reference_value)) {
-    r.rsd_percent = rsd_percent(r.sd, r.rsd_reference_value);
-  } else {
-    r.rsd_percent = std::numeric_limits<double>::quiet_NaN();
-    r.warnings.push_back("RSD reference is zero: rsd_percent is undefined (NaN)");
-  }
+  if (!(r.rsd_reference_value != 0.0 && std::isfinite(r.rsd_reference_value)))
+    throw std::invalid_argument(r.source + ": the RSD reference, the mean of the raw signal, is " +
+                                format_number(r.rsd_reference_value) + " " + r.signal_unit +
+                                ": the RSD is undefined; give the bed weight (bed_weight_N / --bed-mass-kg)");
+  r.rsd_percent = rsd_percent(r.sd, r.rsd_reference_value);
   // One period of band_lo in samples; the relative 1e-9 keeps a sample rate read from a time column
   // (1999.9999999 Hz) from losing a sample per block to rounding.
   const double period_samples = fs / r.band_lo_hz;
@@ -168,6 +177,7 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   r.spectrum_method = o.spectrum_method;
   r.spectrum = o.spectrum_method == SpectrumMethod::periodogram ? periodogram(signal, fs, cache)
                                                                 : welch(signal, fs, o.welch, cache);
+  for (double v : r.spectrum.psd) require_finite_value(r.source, "spectrum", v);
   PeakOptions all;
   all.max_peaks = o.n_peaks;
   all.min_separation_bins = o.peak_min_separation_bins;
@@ -180,7 +190,28 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   r.peaks_in_band = find_peaks(r.spectrum, band);
 
   r.avalanches = detect_avalanches(r.filtered, fs, rec.start_time_s, o.avalanche);
+  require_finite(r);
   return r;
+}
+
+void require_finite(const AnalysisResult& r) {
+  const auto check = [&](const char* field, double v) { require_finite_value(r.source, field, v); };
+  check("raw.mean", r.raw_mean);
+  check("raw.sd", r.raw_sd);
+  check("filtered.mean", r.mean);
+  check("filtered.variance", r.variance);
+  check("filtered.sd", r.sd);
+  check("rsd_percent", r.rsd_percent);
+  check("rsd_reference.value", r.rsd_reference_value);
+  if (r.rsd_se_percent) check("rsd_se_percent", *r.rsd_se_percent);
+  for (double v : r.rsd_block_percent) check("rsd_se.block_rsd_percent", v);
+  for (double v : r.filtered) check("filtered signal", v);
+  for (double v : r.spectrum.psd) check("spectrum", v);
+  for (const Peak& p : r.peaks) check("peaks", p.power);
+  const AvalancheStats& a = r.avalanches;
+  for (double v : {a.threshold, a.mean_amplitude, a.sd_amplitude, a.mean_interval_s, a.sd_interval_s, a.rate_hz})
+    check("avalanches", v);
+  for (double v : a.histogram_edges) check("avalanches.histogram_edges", v);
 }
 
 }  // namespace vgdr::dsp

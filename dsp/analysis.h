@@ -83,10 +83,15 @@ struct AnalysisResult {
   std::vector<std::string> warnings;
 };
 
-// Analyses one recording. Throws std::invalid_argument on bad options (validate) or when the
+// Analyses one recording. Throws std::invalid_argument on bad options (validate), when the
 // record cannot support the band (f_lo at or above Nyquist, shorter than one period of f_lo,
-// no FFT bin in the band). Reuses FFT plans from `cache` (pass one cache to many calls).
+// no FFT bin in the band), when the RSD has no reference (no bed weight and a raw mean of 0), or
+// when a result would not be finite (require_finite; samples far beyond any load cell's range). Reuses FFT plans from `cache` (pass one cache to many calls).
 AnalysisResult analyze(const Recording& recording, const AnalysisOptions& options, FftPlanCache& cache);
+// Every number of `r` that a summary reports is finite; throws std::invalid_argument naming the source
+// and the first field that is not (analyze calls it last, so it never returns a NaN or inf result).
+void require_finite(const AnalysisResult& r);
+
 // Convenience overload with a private plan cache (plans are not reused across calls).
 AnalysisResult analyze(const Recording& recording, const AnalysisOptions& options = {});
 

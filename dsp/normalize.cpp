@@ -15,7 +15,18 @@ double mean(std::span<const double> x) {
     comp += std::abs(sum) >= std::abs(v) ? (sum - t) + v : (v - t) + sum;
     sum = t;
   }
-  return (sum + comp) / static_cast<double>(x.size());
+  const double n = static_cast<double>(x.size());
+  if (std::isfinite(sum + comp)) return (sum + comp) / n;
+  // Finite samples whose sum overflows (e.g. 1e308 twice): sum x_i / n instead, which cannot.
+  sum = 0.0;
+  comp = 0.0;
+  for (double v : x) {
+    const double w = v / n;
+    const double t = sum + w;
+    comp += std::abs(sum) >= std::abs(w) ? (sum - t) + w : (w - t) + sum;
+    sum = t;
+  }
+  return sum + comp;
 }
 
 std::vector<double> remove_mean(std::span<const double> x) {

@@ -6,7 +6,9 @@
 
 namespace vgdr::dsp {
 
-// Arithmetic mean; precondition: x not empty (throws std::invalid_argument).
+// Arithmetic mean; precondition: x not empty (throws std::invalid_argument). Compensated summation;
+// finite samples whose plain sum would overflow are summed as x_i / n, so the mean of finite samples
+// is finite.
 double mean(std::span<const double> x);
 
 // x - mean(x).

@@ -55,6 +55,7 @@ std::optional<LoadUnit> unit_from_column(std::string_view name) {
 class Failer {
  public:
   explicit Failer(const std::filesystem::path& path) : path_(path.string()) {}
+  explicit Failer(std::string source) : path_(std::move(source)) {}
   [[noreturn]] void at(std::size_t line, const std::string& what) const {
     throw std::runtime_error(path_ + ":" + std::to_string(line) + ": " + what);
   }
@@ -139,6 +140,32 @@ void validate(const LoadOptions& o) {
   if (!std::isfinite(o.max_time_jitter) || o.max_time_jitter <= 0 || o.max_time_jitter >= 1)
     throw std::invalid_argument("max_time_jitter = " + format_number(o.max_time_jitter) +
                                 " must be in (0, 1)");
+  if (!std::isfinite(o.max_abs_load) || o.max_abs_load <= 0)
+    throw_invalid_value("max_abs_load", o.max_abs_load, "finite and > 0");
+  if (!std::isfinite(o.max_deviation_mads) || o.max_deviation_mads < 0)
+    throw_invalid_value("max_deviation_mads", o.max_deviation_mads, "finite and >= 0 (0: off)");
+}
+
+PlausibleLoadRange plausible_load_range(const std::vector<double>& load, const LoadOptions& o) {
+  if (load.empty()) throw std::invalid_argument("plausible_load_range: no samples");
+  const auto median_of = [](std::vector<double>& v) {
+    const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+    std::nth_element(v.begin(), mid, v.end());
+    return *mid;
+  };
+  std::vector<double> work(load);
+  PlausibleLoadRange r;
+  r.median = median_of(work);
+  // Halves keep x - median finite for any finite samples.
+  for (std::size_t i = 0; i < load.size(); ++i) work[i] = std::abs(0.5 * load[i] - 0.5 * r.median);
+  r.mad = 2.0 * median_of(work);
+  r.lo = -o.max_abs_load;
+  r.hi = o.max_abs_load;
+  if (o.max_deviation_mads > 0 && r.mad > 0 && std::isfinite(o.max_deviation_mads * r.mad)) {
+    r.lo = std::max(r.lo, r.median - o.max_deviation_mads * r.mad);
+    r.hi = std::min(r.hi, r.median + o.max_deviation_mads * r.mad);
+  }
+  return r;
 }
 
 namespace {
@@ -246,11 +273,34 @@ CsvLayout headerless_layout(const std::vector<std::string_view>& fields, std::si
   return lay;
 }
 
-// The samples as read, with the line each time stamp came from (for time-step errors).
+// The samples as read (time_s empty without a time column), with the line each sample came from.
 struct TimeColumn {
   std::vector<double> time_s;
   std::vector<std::uint32_t> line_of_sample;
 };
+
+// Refuses the first load sample outside plausible_load_range, naming its line.
+void check_plausible(const Recording& rec, const TimeColumn& rows, const LoadOptions& options, const Failer& fail) {
+  const PlausibleLoadRange p = plausible_load_range(rec.load, options);
+  for (std::size_t i = 0; i < rec.load.size(); ++i) {
+    const double x = rec.load[i];
+    if (x >= p.lo && x <= p.hi) continue;
+    const std::string unit = unit_suffix(rec.unit);
+    const bool mad_rule = options.max_deviation_mads > 0 && p.mad > 0;
+    const std::string why =
+        (mad_rule ? "median " + format_number(p.median, 6) + " " + unit + " +- max_deviation_mads = " +
+                        format_number(options.max_deviation_mads) + " x MAD " + format_number(p.mad, 6) + " " + unit +
+                        ", and "
+                  : std::string()) +
+        "|load| <= max_abs_load = " + format_number(options.max_abs_load) +
+        (mad_rule ? "" : "; the MAD rule is off: max_deviation_mads = 0 or MAD = 0");
+    fail.at(rows.line_of_sample[i],
+            rec.load_column_name + " = " + format_number(x) + " must be in the plausible range [" + format_number(p.lo, 6) +
+                ", " + format_number(p.hi, 6) + "] " + unit + " (" + why +
+                "): a load cell cannot read it; a corrupt sample? (vgdr analyze --max-deviation-mads, --max-abs-load; "
+                "docs/reliability.md)");
+  }
+}
 
 // One data row: every field a finite number, time increasing; appends to rec and time.
 void parse_data_row(const std::vector<std::string_view>& fields, std::size_t line_no, const CsvLayout& lay,
@@ -270,11 +320,11 @@ void parse_data_row(const std::vector<std::string_view>& fields, std::size_t lin
       if (!time.time_s.empty() && !(v > time.time_s.back()))
         fail.at(line_no, "time_s is not increasing: " + format_number(v) + " after " + format_number(time.time_s.back()));
       time.time_s.push_back(v);
-      time.line_of_sample.push_back(static_cast<std::uint32_t>(line_no));
     } else if (static_cast<int>(c) == lay.load_col) {
       rec.load.push_back(v);
     }
   }
+  time.line_of_sample.push_back(static_cast<std::uint32_t>(line_no));
   for (std::size_t e = 0; e < lay.extra_cols.size(); ++e) {
     double v = 0;
     parse_double(fields[lay.extra_cols[e]], v);  // already checked above
@@ -318,16 +368,20 @@ void timing_from_time_column(const TimeColumn& time, const LoadOptions& options,
 
 Recording load_recording(const std::filesystem::path& path, const LoadOptions& options) {
   validate(options);
-  const Failer fail(path);
-  const std::string text = read_text(path, fail);
+  return parse_recording(read_text(path, Failer(path)), path.string(), options);
+}
+
+Recording parse_recording(std::string_view text, const std::string& source, const LoadOptions& options) {
+  validate(options);
+  const Failer fail(source);
   Recording rec;
-  rec.source = path.string();
+  rec.source = source;
   std::vector<std::string_view> fields;
   std::optional<CsvLayout> layout;
   TimeColumn time;
   std::size_t line_no = 0;
   std::size_t pos = 0;
-  const std::string_view all(text);
+  const std::string_view all = text;
   while (pos < all.size()) {
     std::size_t eol = all.find('\n', pos);
     if (eol == std::string_view::npos) eol = all.size();
@@ -352,6 +406,7 @@ Recording load_recording(const std::filesystem::path& path, const LoadOptions& o
   }
   const std::size_t n = rec.load.size();
   if (n == 0) fail.file("no data rows");
+  check_plausible(rec, time, options, fail);
   if (layout->time_col >= 0) {
     timing_from_time_column(time, options, fail, rec);
   } else {

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -62,12 +63,31 @@ struct LoadOptions {
   // Unit of the load column when its name does not tell it: headerless files, or a load_column
   // not named load_N / load_kg / load_lbf / load_counts.
   LoadUnit default_unit = LoadUnit::newton;
+  // Plausibility of the load samples, in the load column's unit (docs/reliability.md). A sample is
+  // refused, naming its line, when |x| > max_abs_load (> 0; the default bounds every sum and power
+  // of the analysis far below overflow and is beyond any load cell or ADC), or when
+  // |x - median| > max_deviation_mads * MAD, MAD = median |x - median| of the record (>= 0; 0 turns
+  // this rule off, and so does MAD = 0, a record more than half constant).
+  double max_abs_load = 1e12;
+  double max_deviation_mads = 1e3;
 };
 void validate(const LoadOptions& options);
+
+// The load values a record's samples may take under `options`: [lo, hi] with the median and MAD it
+// was derived from. Precondition: load not empty (throws std::invalid_argument).
+struct PlausibleLoadRange {
+  double lo = 0.0;
+  double hi = 0.0;
+  double median = 0.0;
+  double mad = 0.0;  // median absolute deviation from the median (not scaled to an SD)
+};
+PlausibleLoadRange plausible_load_range(const std::vector<double>& load, const LoadOptions& options);
 
 // Loads a CSV recording (format: docs/dsp.md). Throws std::runtime_error whose message starts
 // with "<path>:<line>: " for errors tied to a line, "<path>: " otherwise.
 Recording load_recording(const std::filesystem::path& path, const LoadOptions& options = {});
+// The same from the file's text; `source` stands for the path in messages and Recording::source.
+Recording parse_recording(std::string_view text, const std::string& source, const LoadOptions& options = {});
 
 // Writes `recording` as a CSV with header (time_s, load_<unit suffix>, extra channels) and a
 // "# speed_rpm = ..." comment when the speed is set. Values are written in shortest round-trip

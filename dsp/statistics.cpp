@@ -10,17 +10,38 @@
 
 namespace vgdr::dsp {
 namespace {
-}  // namespace
-
-double variance(std::span<const double> x) {
-  if (x.empty()) throw std::invalid_argument("variance: empty signal");
-  const double m = mean(x);
+double sum_of_squared_deviations(std::span<const double> x, double m) {
   double s = 0.0;
   for (double v : x) s += (v - m) * (v - m);
-  return s / static_cast<double>(x.size());
+  return s;
+}
+}  // namespace
+
+ScaledSum scaled_sum_of_squared_deviations(std::span<const double> x) {
+  if (x.empty()) throw std::invalid_argument("variance: empty signal");
+  const double m = mean(x);
+  const double plain = sum_of_squared_deviations(x, m);
+  if (std::isfinite(plain)) return {1.0, plain};
+  // The halves keep v - m finite for any finite v and m; the largest |v - m| / 2 scales the sum.
+  double half_scale = 0.0;
+  for (double v : x) half_scale = std::max(half_scale, std::abs(0.5 * v - 0.5 * m));
+  double s = 0.0;
+  for (double v : x) {
+    const double d = (0.5 * v - 0.5 * m) / half_scale;
+    s += d * d;
+  }
+  return {2.0 * half_scale, s};
 }
 
-double standard_deviation(std::span<const double> x) { return std::sqrt(variance(x)); }
+double variance(std::span<const double> x) {
+  const ScaledSum s = scaled_sum_of_squared_deviations(x);
+  return s.scale * s.scale * (s.sum / static_cast<double>(x.size()));
+}
+
+double standard_deviation(std::span<const double> x) {
+  const ScaledSum s = scaled_sum_of_squared_deviations(x);
+  return s.scale * std::sqrt(s.sum / static_cast<double>(x.size()));
+}
 
 BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples) {
   if (block_samples == 0) throw std::invalid_argument("batch means: block_samples = 0 must be >= 1");

@@ -7,8 +7,18 @@
 
 namespace vgdr::dsp {
 
-// Population variance (1/N normalisation, as in Parseval's theorem): sum (x - mean)^2 / N.
-// Precondition: x not empty.
+// sum (x - mean)^2 = scale^2 * sum, for finite samples without overflow: scale = 1 when the plain sum
+// is finite (then sum is exactly the plain sum), else scale = max |x - mean| and sum = sum of
+// ((x - mean) / scale)^2. Precondition: x not empty (throws std::invalid_argument).
+struct ScaledSum {
+  double scale = 1.0;
+  double sum = 0.0;
+};
+ScaledSum scaled_sum_of_squared_deviations(std::span<const double> x);
+
+// Population variance (1/N normalisation, as in Parseval's theorem): sum (x - mean)^2 / N, and its
+// square root, from scaled_sum_of_squared_deviations: the SD of finite samples is finite; the
+// variance is inf only when the true variance exceeds the largest double. Precondition: x not empty.
 double variance(std::span<const double> x);
 double standard_deviation(std::span<const double> x);
 

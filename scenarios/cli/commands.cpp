@@ -144,6 +144,15 @@ dsp::LoadOptions make_load_options(const AnalyzeCliOptions& cli, double min_dura
   }
   o.min_duration_s = min_duration_s;
   o.load_column = cli.load_column;
+  if (cli.max_abs_load) {
+    if (!(*cli.max_abs_load > 0.0)) throw_invalid_value("--max-abs-load", *cli.max_abs_load, "> 0");
+    o.max_abs_load = *cli.max_abs_load;
+  }
+  if (cli.max_deviation_mads) {
+    if (!(*cli.max_deviation_mads >= 0.0))
+      throw_invalid_value("--max-deviation-mads", *cli.max_deviation_mads, ">= 0 (0: off)");
+    o.max_deviation_mads = *cli.max_deviation_mads;
+  }
   if (!cli.unit.empty()) {
     if (cli.unit == "N") o.default_unit = dsp::LoadUnit::newton;
     else if (cli.unit == "kg") o.default_unit = dsp::LoadUnit::kilogram;

@@ -25,6 +25,8 @@ struct AnalyzeCliOptions {
   std::string load_column;                    // choose among several load_* columns
   std::string unit;                           // "N" | "kg" | "lbf" | "counts" when the name does not say
   std::size_t n_peaks = 10;
+  std::optional<double> max_abs_load;         // dsp::LoadOptions::max_abs_load (the file's unit)
+  std::optional<double> max_deviation_mads;   // dsp::LoadOptions::max_deviation_mads (0: off)
   std::vector<std::string> lines;             // --line values: the rig's own lines to label (LineSpec)
 };
 

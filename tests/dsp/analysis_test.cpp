@@ -12,6 +12,7 @@ namespace {
 using test::kFs_hz;
 using test::kN;
 using test::Tone;
+using ::testing::AllOf;
 using ::testing::Contains;
 using ::testing::HasSubstr;
 
@@ -217,6 +218,32 @@ TEST(Analyze, WelchSpectrumOption) {
   EXPECT_DOUBLE_EQ(r.spectrum.resolution_hz, 0.05);
   ASSERT_FALSE(r.peaks.empty());
   EXPECT_NEAR(r.peaks[0].frequency_hz, 0.2, 0.05);
+}
+
+// A raw signal of mean 0 without a bed weight has no RSD reference: an error, not a NaN RSD.
+TEST(Analyze, ZeroRawMeanWithoutBedWeightIsAnErrorNotNan) {
+  Recording r = paper_recording();
+  for (std::size_t i = 0; i < r.load.size(); ++i) r.load[i] = (i % 2 ? 1.0 : -1.0);
+  EXPECT_THAT([&] { analyze(r, AnalysisOptions{}); },
+              ::testing::ThrowsMessage<std::invalid_argument>(
+                  AllOf(HasSubstr("synthetic: the RSD reference, the mean of the raw signal, is 0 N"),
+                        HasSubstr("--bed-mass-kg"))));
+}
+
+// Samples too large to analyse (the FFT's sums overflow) are an error naming the source and the
+// first result that is not finite, never a NaN result.
+TEST(Analyze, SamplesTooLargeToAnalyseAreAnErrorNotNan) {
+  Recording r = paper_recording();
+  r.load[1000] = 1e308;
+  AnalysisOptions o;
+  o.bed_weight_N = kBedWeight_N;
+  EXPECT_THAT([&] { analyze(r, o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(AllOf(HasSubstr("synthetic: "), HasSubstr("is not finite"))));
+  AnalysisResult ok = analyze(paper_recording(), o);
+  EXPECT_NO_THROW(require_finite(ok));
+  ok.avalanches.rate_hz = std::nan("");
+  EXPECT_THAT([&] { require_finite(ok); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("avalanches = nan is not finite")));
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "dsp/recording.h"
 
+#include "dsp/format.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -227,6 +229,65 @@ TEST(RecordingValidate, RejectsBadRecordsAndOptionsByFieldName) {
   EXPECT_THAT([&] { validate(o); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("max_time_jitter")));
   EXPECT_THAT([&] { validate(CountsCalibration{0.0, 0.0}); },
               ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("counts_calibration.newtons_per_count")));
+}
+
+// The case: a 2000 Hz recording with one sample of 1e308 N is refused naming the file, the
+// line, the value and the plausible range (the MAD rule; with it off, the absolute bound).
+TEST_F(RecordingFiles, AbsurdSampleIsRefusedNamingLineValueAndPlausibleRange) {
+  std::string text = "time_s,load_N\n";
+  for (int i = 0; i < 2000; ++i)
+    text += format_number(i / 2000.0) + "," + (i == 700 ? std::string("1e308") : format_number(5.0 + 0.01 * (i % 7))) + "\n";
+  const fs::path p = write("absurd.csv", text);
+  expect_error(p, short_ok(), {"absurd.csv:702: load_N = 1e+308 must be in the plausible range [", "] N (median 5.03 N",
+                               "max_deviation_mads = 1000 x MAD 0.02 N", "--max-abs-load"});
+  LoadOptions no_mad = short_ok();
+  no_mad.max_deviation_mads = 0.0;
+  expect_error(p, no_mad, {"absurd.csv:702: load_N = 1e+308 must be in the plausible range [-1e+12, 1e+12] N (|load| <= max_abs_load = 1e+12; the MAD rule is off"});
+}
+
+// A spike far below the absolute bound but 1e5 MADs from the median is refused; turning the MAD rule
+// off accepts it.
+TEST_F(RecordingFiles, SpikeBeyondTheMadRuleIsRefusedUnlessTheRuleIsOff) {
+  std::string text = "time_s,load_kg\n";
+  for (int i = 0; i < 100; ++i) text += format_number(i / 10.0) + "," + (i == 50 ? "3e3" : format_number(2.0 + 0.01 * (i % 5))) + "\n";
+  const fs::path p = write("spike.csv", text);
+  expect_error(p, short_ok(), {"spike.csv:52: load_kg = 3000 must be in the plausible range [-7.98, 12.02] kg"});
+  LoadOptions off = short_ok();
+  off.max_deviation_mads = 0.0;
+  EXPECT_EQ(load_recording(p, off).load[50], 3e3);
+}
+
+TEST(PlausibleLoadRange, MedianPlusMinusMadsWithinTheAbsoluteBound) {
+  LoadOptions o;
+  const PlausibleLoadRange r = plausible_load_range({1.0, 2.0, 3.0, 4.0, 100.0}, o);
+  EXPECT_EQ(r.median, 3.0);
+  EXPECT_EQ(r.mad, 1.0);  // deviations 2, 1, 0, 1, 97
+  EXPECT_EQ(r.lo, 3.0 - 1e3);
+  EXPECT_EQ(r.hi, 3.0 + 1e3);
+  // More than half the samples equal (MAD 0): only the absolute bound.
+  const PlausibleLoadRange flat = plausible_load_range({5.0, 5.0, 5.0, 7.0}, o);
+  EXPECT_EQ(flat.mad, 0.0);
+  EXPECT_EQ(flat.lo, -1e12);
+  EXPECT_EQ(flat.hi, 1e12);
+  o.max_abs_load = 10.0;
+  EXPECT_EQ(plausible_load_range({1.0, 2.0, 3.0, 4.0, 100.0}, o).hi, 10.0);
+  EXPECT_THROW(plausible_load_range({}, o), std::invalid_argument);
+  o.max_abs_load = 0.0;
+  EXPECT_THAT([&] { validate(o); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("max_abs_load = 0 must be")));
+  o.max_abs_load = 1.0;
+  o.max_deviation_mads = std::nan("");
+  EXPECT_THAT([&] { validate(o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("max_deviation_mads = nan must be")));
+}
+
+TEST(ParseRecording, ReadsTextNamingItsSource) {
+  LoadOptions o;
+  o.min_duration_s = 0.0;
+  const Recording r = parse_recording("time_s,load_N\n0,1\n0.5,2\n", "memory", o);
+  EXPECT_EQ(r.source, "memory");
+  EXPECT_EQ(r.sample_rate_hz, 2.0);
+  EXPECT_THAT([] { parse_recording("time_s,load_N\n0,x\n", "memory"); },
+              ::testing::ThrowsMessage<std::runtime_error>(HasSubstr("memory:2: ")));
 }
 
 }  // namespace

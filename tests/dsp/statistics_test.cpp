@@ -157,5 +157,33 @@ TEST(LinearFit, ExactLineAndHandComputedScatter) {
   EXPECT_THROW(linear_fit(std::vector<double>{1}, std::vector<double>{0}), std::invalid_argument);
 }
 
+// Finite samples whose squares (and sums) overflow: the scaled sums keep the mean and SD finite and
+// right; the variance is inf only because the true one (1e616 / 2) exceeds the largest double.
+TEST(Statistics, ScaledSumsKeepTheMeanAndSdOfHugeFiniteSamplesFinite) {
+  const std::vector<double> x = {1e308, -1e308, 1e308, -1e308};
+  EXPECT_EQ(mean(x), 0.0);
+  EXPECT_DOUBLE_EQ(standard_deviation(x), 1e308);
+  EXPECT_TRUE(std::isinf(variance(x)));
+  const std::vector<double> same = {1.5e308, 1.5e308, 1.5e308};
+  EXPECT_DOUBLE_EQ(mean(same), 1.5e308);
+  EXPECT_EQ(standard_deviation(same), 0.0);
+  const ScaledSum s = scaled_sum_of_squared_deviations(x);
+  EXPECT_DOUBLE_EQ(s.scale, 1e308);
+  EXPECT_DOUBLE_EQ(s.sum, 4.0);
+}
+
+// Where the plain sum is finite the scaled form is the plain one, bit for bit (results unchanged).
+TEST(Statistics, ScaledSumIsThePlainSumWhenItIsFinite) {
+  const std::vector<double> x = {0.1, 0.7, -2.3, 5.9, 1e-3};
+  const double m = mean(x);
+  double plain = 0.0;
+  for (double v : x) plain += (v - m) * (v - m);
+  const ScaledSum s = scaled_sum_of_squared_deviations(x);
+  EXPECT_EQ(s.scale, 1.0);
+  EXPECT_EQ(s.sum, plain);
+  EXPECT_EQ(variance(x), plain / 5.0);
+  EXPECT_EQ(standard_deviation(x), std::sqrt(plain / 5.0));
+}
+
 }  // namespace
 }  // namespace vgdr::dsp
