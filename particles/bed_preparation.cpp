@@ -57,6 +57,14 @@ std::size_t particle_count_for_fill(const BedPreparationParams& p) {
   }
 }
 
+double particle_count_estimate(const BedPreparationParams& p) {
+  validate(p);
+  const std::vector<double> r = sample_radii(p.sizes, kCountEstimateSamples, p.seed);
+  double v = 0.0;
+  for (double rk : r) v += 4.0 / 3.0 * std::numbers::pi * rk * rk * rk;
+  return p.fill_fraction * drum_volume(p.drum) * p.packing_fraction / (v / static_cast<double>(r.size()));
+}
+
 ParticleState insert_particles(const BedPreparationParams& p, const Material& material) {
   validate(p);
   validate(material);

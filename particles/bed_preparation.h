@@ -30,6 +30,10 @@ void validate(const BedPreparationParams& p, const char* prefix = "bed");
 // Particle count for the target fill: N = fill V_drum packing / <V_particle>, using the mean volume
 // of the sampled size distribution (the radii are those sample_radii(sizes, N, seed) returns).
 std::size_t particle_count_for_fill(const BedPreparationParams& p);
+// The same count estimated from the mean volume of the first kCountEstimateSamples radii of
+// sample_radii (O(kCountEstimateSamples), whatever the count): for bounding a fill before it is made.
+inline constexpr std::size_t kCountEstimateSamples = 4096;
+double particle_count_estimate(const BedPreparationParams& p);
 
 // Lattice insertion (no overlaps): sites inside the drum, filled from the bottom up, each jittered; in a
 // periodic slice each (x, z) column of sites has its own seeded phase along the axis (no axial planes).

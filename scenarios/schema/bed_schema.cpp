@@ -37,6 +37,12 @@ void bind_material(TableReader t, MaterialSpec& m) {
   t.finish();
 }
 
+std::string material_label(const MaterialSpec& m) {
+  if (m.set_overrides.empty()) return m.name;
+  const std::size_t n = m.set_overrides.size();
+  return m.name + " (modified: " + std::to_string(n) + (n == 1 ? " key)" : " keys)");
+}
+
 particles::Material dem_material_for(const MaterialSpec& m, double mean_diameter_m) {
   if (!(mean_diameter_m > 0.0)) throw std::invalid_argument("dem_material_for: mean_diameter_m must be > 0");
   particles::Material out = m.dem;
@@ -88,17 +94,17 @@ void bind_bed(TableReader t, BedSpec& b) {
   settle_doc += format_number(min_settle_time_s);
   settle_doc += " s first";
   t.number("max_settle_time_s", b.max_settle_time_s,
-           Range{min_settle_time_s, std::numeric_limits<double>::infinity(), false, true}, "s", settle_doc);
+           Range{min_settle_time_s, kMaxSimulatedDuration_s, false, true}, "s", settle_doc);
   t.finish();
 }
 
 void bind_dem(TableReader t, DemSpec& d) {
-  t.number("timestep_s", d.timestep_s, Range::positive(), "s", "DEM time step");
+  t.number("timestep_s", d.timestep_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s", "DEM time step");
   t.number("skin_m", d.skin_m, Range::positive(), "m", "Verlet-list and wall-candidate skin");
   t.number("timestep_safety_fraction", d.timestep_safety_fraction, Range::open_closed(0.0, 1.0), "",
            "the step must not exceed this fraction of the critical step (from K1, K2, smallest mass)");
   t.boolean("allow_unsafe_timestep", d.allow_unsafe_timestep, "run even if the step exceeds the safe fraction");
-  t.integer("threads", d.threads, 0, 1024, "OpenMP threads of the DEM (0: all cores); results depend on it");
+  t.integer("threads", d.threads, 0, kMaxThreads, "OpenMP threads of the DEM (0: all cores); results depend on it");
   t.number("gravity_m_s2", d.gravity_m_s2, Range::open_closed(0.0, 100.0), "m/s^2",
            "gravitational acceleration along -z: the one g of the scenario (the bed, the rig model, the truth "
            "channels, the bed weight of the RSD, the hopper's discharge laws)");
@@ -106,7 +112,7 @@ void bind_dem(TableReader t, DemSpec& d) {
 }
 
 void bind_coupling(TableReader t, coupling::CouplingParams& c) {
-  t.number("interval_s", c.interval_s, Range::positive(), "s",
+  t.number("interval_s", c.interval_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s",
            "coupling interval: a whole number of DEM steps that divides the sample interval 1/sample_rate_hz or "
            "is a whole multiple of it (multiples: for the convergence study; docs/coupling.md)");
   t.finish();

@@ -27,7 +27,13 @@ struct MaterialSpec {
   double bond_number_reference_diameter_m = 0.0;  // > 0: dem.bond_number holds for grains of this
                                            // diameter, m, and a bed of mean diameter d uses
                                            // K * d_ref / d (cohesive length K d kept); 0: K as given
+  // The `--set material.KEY=VALUE` items applied on top of the file and its preset, in order: the
+  // material is then not the one `name` stands for (material_label says so).
+  std::vector<std::string> set_overrides;
 };
+
+// How reports name the material: `name`, or "name (modified: N keys)" when --set changed it.
+std::string material_label(const MaterialSpec& m);
 
 // The contact-law parameters for grains of mean diameter `mean_diameter_m` (> 0): the material's
 // `dem` with the Bond number rescaled to that size when bond_number_reference_diameter_m > 0

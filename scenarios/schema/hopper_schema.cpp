@@ -74,7 +74,7 @@ void hopper_keys(Keys& t, HopperSpec& h) {
            "cone top (and bin) diameter / d");
   t.number("bin_height_over_d", h.bin_height_over_d, Range::closed(0.0, 500.0), "",
            "height of the cylindrical bin above the cone / d (0: none)");
-  t.integer("max_particles", h.max_particles, 0, 10000000, "cap on inserted particles (0: fill the vessel)");
+  t.integer("max_particles", h.max_particles, 0, kMaxParticles, "cap on inserted particles (0: fill the vessel)");
   t.choice("fill", h.fill, kFillChoices,
            "insertion: lattice (ordered, settles crystalline), random (random sequential insertion, settles random) "
            "or drum_bed (the grains of a drum bed at the end of a vgdr run, drum_bed_file, moved block by block "
@@ -89,16 +89,16 @@ void hopper_keys(Keys& t, HopperSpec& h) {
            "hopper-matrix scaling: orifice D/d = orifice in inches * this");
   t.number("vibration_amplitude_m", h.vibration_amplitude_m, Range::non_negative(), "m",
            "amplitude of the steady vertical vibration of the hopper (0: none)");
-  t.number("vibration_frequency_Hz", h.vibration_frequency_Hz, Range::non_negative(), "Hz",
+  t.number("vibration_frequency_Hz", h.vibration_frequency_Hz, Range::non_negative_up_to(kMaxRate_hz), "Hz",
            "vibration frequency (> 0 when vibrating)");
   t.number("removal_depth_over_d", h.removal_depth_over_d, Range::closed(1.0, 100.0), "",
            "particles this many d below the orifice (or beside the vessel below the cone top) are "
            "removed and counted as discharged");
-  t.number("discharge_time_s", h.discharge_time_s, Range::positive(), "s", "longest discharge simulated");
-  t.number("sample_interval_s", h.sample_interval_s, Range::positive(), "s", "discharge record interval");
-  t.number("arch_window_s", h.arch_window_s, Range::positive(), "s",
+  t.number("discharge_time_s", h.discharge_time_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s", "longest discharge simulated");
+  t.number("sample_interval_s", h.sample_interval_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s", "discharge record interval");
+  t.number("arch_window_s", h.arch_window_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s",
            "no discharge for this long while not empty counts as a stoppage (arch)");
-  t.number("stall_stop_s", h.stall_stop_s, Range::positive(), "s", "end the run after no discharge for this long");
+  t.number("stall_stop_s", h.stall_stop_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s", "end the run after no discharge for this long");
   t.number("empty_fraction", h.empty_fraction, Range::open(0.0, 1.0), "",
            "the hopper counts as empty below this fraction of the initial mass");
   t.number("stagnant_speed_fraction", h.stagnant_speed_fraction, Range::open(0.0, 1.0), "",
@@ -111,8 +111,8 @@ void hopper_keys(Keys& t, HopperSpec& h) {
            "Jenike effective angle of internal friction of the material, for the mass-flow boundary in summary.json");
   t.number("settle_ke_per_particle_J", h.settle_ke_per_particle_J, Range::positive(), "J",
            "fill counts as settled below this kinetic energy per particle");
-  t.number("max_settle_time_s", h.max_settle_time_s, Range::positive(), "s", "give up settling after this");
-  t.number("vtk_interval_s", h.vtk_interval_s, Range::non_negative(), "s", "VTK snapshot interval (0: none)");
+  t.number("max_settle_time_s", h.max_settle_time_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s", "give up settling after this");
+  t.number("vtk_interval_s", h.vtk_interval_s, Range::non_negative_up_to(kMaxSimulatedDuration_s), "s", "VTK snapshot interval (0: none)");
   t.integer("seed", h.seed, 0, std::numeric_limits<std::int64_t>::max(), "RNG seed of the lattice jitter");
 }
 

@@ -5,6 +5,8 @@ namespace {
 const Range kPos = Range::positive();
 const Range kNonNeg = Range::non_negative();
 const Range kAny{};
+const Range kDuration = Range::positive_up_to(kMaxSimulatedDuration_s);
+const Range kRate = Range::positive_up_to(kMaxRate_hz);
 
 void bind_box(TableReader t, rig::BoxPart& b, std::string_view what) {
   const std::string w(what);
@@ -58,7 +60,7 @@ void bind_rig(TableReader rig, rig::RigParams& p) {
     if (!t.documenting() && has_k && !has_f) p.load_cell.target_mode_frequency_hz.reset();
     t.optional_number("stiffness_N_m", p.load_cell.stiffness_N_m, kPos, "N/m",
                       "load-cell spring rate; give this OR target_mode_frequency_hz");
-    t.optional_number("target_mode_frequency_hz", p.load_cell.target_mode_frequency_hz, kPos, "Hz",
+    t.optional_number("target_mode_frequency_hz", p.load_cell.target_mode_frequency_hz, kRate, "Hz",
                       "frame mode frequency the stiffness is derived from");
     t.number("damping_ratio", p.load_cell.damping_ratio, Range{0.0, 1.0, true, false}, "",
              "damping ratio of the frame mode");
@@ -71,7 +73,7 @@ void bind_rig(TableReader rig, rig::RigParams& p) {
     t.integer("bits", p.adc.bits, 1, 31, "ADC resolution");
     t.number("input_min_N", p.adc.input_min_N, kAny, "N", "load mapped to count 0");
     t.number("input_max_N", p.adc.input_max_N, kAny, "N", "load mapped to the highest count");
-    t.number("sample_rate_hz", p.adc.sample_rate_hz, kPos, "Hz", "load-cell sampling rate (paper: 2000 Hz)");
+    t.number("sample_rate_hz", p.adc.sample_rate_hz, kRate, "Hz", "load-cell sampling rate (paper: 2000 Hz)");
     t.finish();
   }
   {
@@ -102,7 +104,7 @@ void bind_rig(TableReader rig, rig::RigParams& p) {
       c.boolean("enabled", co.enabled, "false: no supply, armature short-circuited");
       c.number("proportional_V_s_rad", co.proportional_V_s_rad, kNonNeg, "V s/rad", "PI proportional gain");
       c.number("integral_V_rad", co.integral_V_rad, kNonNeg, "V/rad", "PI integral gain");
-      c.number("anti_windup_time_s", co.anti_windup_time_s, kPos, "s", "back-calculation time constant");
+      c.number("anti_windup_time_s", co.anti_windup_time_s, kDuration, "s", "back-calculation time constant");
       c.number("voltage_limit_V", co.voltage_limit_V, kPos, "V", "supply voltage limit (paper: 130 V)");
       c.finish();
     }
@@ -126,7 +128,7 @@ void bind_rig(TableReader rig, rig::RigParams& p) {
   {
     auto t = rig.table("base_vibration");
     t.boolean("enabled", p.base_vibration.enabled, "sinusoidal floor vibration on/off");
-    t.number("frequency_hz", p.base_vibration.frequency_hz, kPos, "Hz", "vibration frequency (paper: ~180 Hz)");
+    t.number("frequency_hz", p.base_vibration.frequency_hz, kRate, "Hz", "vibration frequency (paper: ~180 Hz)");
     t.number("vertical_amplitude_m_s2", p.base_vibration.vertical_amplitude_m_s2, kNonNeg, "m/s^2",
              "vertical base acceleration amplitude");
     t.number("horizontal_amplitude_m_s2", p.base_vibration.horizontal_amplitude_m_s2, kNonNeg, "m/s^2",
@@ -155,7 +157,7 @@ void bind_rig(TableReader rig, rig::RigParams& p) {
     t.number("atol", in.atol, kPos, "", "absolute tolerance of the frame states (scaled)");
     t.number("drive_rtol", in.drive_rtol, Range::open(0.0, 1.0), "", "relative tolerance of the drive states");
     t.number("drive_atol", in.drive_atol, kPos, "", "absolute tolerance of the drive states (scaled)");
-    t.number("max_step_s", in.max_step_s, kPos, "s", "largest CVODE step");
+    t.number("max_step_s", in.max_step_s, kDuration, "s", "largest CVODE step");
     t.finish();
   }
   rig.finish();

@@ -20,9 +20,9 @@ void bind_run(TableReader t, RunSection& r) {
   t.integer("seed", r.seed, 0, std::numeric_limits<std::int64_t>::max(),
             "seed of every random source (same seed, same result)");
   t.number("speed_rpm", r.speed_rpm, Range::open_closed(0.0, 60.0), "rpm", "drum speed set point");
-  t.number("conditioning_revolutions", r.conditioning_revolutions, Range::non_negative(), "rev",
+  t.number("conditioning_revolutions", r.conditioning_revolutions, Range::non_negative_up_to(kMaxRevolutions), "rev",
            "drum revolutions run before recording starts (the paper waits 5 min)");
-  t.number("record_duration_s", r.record_duration_s, Range::positive(), "s", "recorded length (paper: 100 s)");
+  t.number("record_duration_s", r.record_duration_s, Range::positive_up_to(kMaxSimulatedDuration_s), "s", "recorded length (paper: 100 s)");
   t.optional_number("counterweight_preload_fraction", r.counterweight_preload_fraction, Range::open(0.0, 1.0), "",
                     "gdr: choose the counterweight mass after filling so the static preload is this fraction "
                     "of the load-cell range (empty_cylinder: the same for the empty drum)");
@@ -30,22 +30,22 @@ void bind_run(TableReader t, RunSection& r) {
 }
 
 void bind_analysis(TableReader t, AnalysisSection& a) {
-  t.number("band_lo_hz", a.band_lo_hz, Range::positive(), "Hz", "low edge of the pass band (paper: 0.1 Hz)");
-  t.number("band_hi_hz", a.band_hi_hz, Range::positive(), "Hz", "high edge of the pass band (paper: 5 Hz)");
+  t.number("band_lo_hz", a.band_lo_hz, Range::positive_up_to(kMaxRate_hz), "Hz", "low edge of the pass band (paper: 0.1 Hz)");
+  t.number("band_hi_hz", a.band_hi_hz, Range::positive_up_to(kMaxRate_hz), "Hz", "high edge of the pass band (paper: 5 Hz)");
   t.choice("filter", a.filter, {"brick-wall", "butterworth"},
            "brick-wall: zero FFT bins outside the band (paper); butterworth: zero-phase IIR");
   t.integer("butterworth_order", a.butterworth_order, 1, 20, "Butterworth prototype order");
   t.choice("spectrum", a.spectrum, {"periodogram", "welch"}, "power spectrum estimate");
   t.optional_number("density_kg_m3", a.density_kg_m3, Range::positive(), "kg/m^3",
                     "bulk density: analyse weight/(density g) as a volume signal, as the paper");
-  t.integer("n_peaks", a.n_peaks, 1, 1000, "spectral peaks listed in the summary");
+  t.integer("n_peaks", a.n_peaks, 1, kMaxPeaks, "spectral peaks listed in the summary");
   t.finish();
 }
 
 void bind_output(TableReader t, OutputSection& o) {
-  t.number("vtk_interval_s", o.vtk_interval_s, Range::non_negative(), "s",
+  t.number("vtk_interval_s", o.vtk_interval_s, Range::non_negative_up_to(kMaxSimulatedDuration_s), "s",
            "simulated time between VTK snapshots of particles and walls (0 = none)");
-  t.number("checkpoint_interval_s", o.checkpoint_interval_s, Range::non_negative(), "s",
+  t.number("checkpoint_interval_s", o.checkpoint_interval_s, Range::non_negative_up_to(kMaxSimulatedDuration_s), "s",
            "simulated time between checkpoints (0 = none)");
   t.integer("plot_max_points", o.plot_max_points, 100, 10'000'000, "points per time-series plot (min/max decimated)");
   t.finish();
@@ -127,6 +127,14 @@ void validate_bed_sections(const Scenario& s, const toml::value& root, const std
     particles::validate(bed_preparation_params(s.bed, s.drum, static_cast<std::uint64_t>(s.run.seed)));
   } catch (const std::invalid_argument& e) {
     rethrow_located(e, root, file, "bed");
+  }
+  if (const double n = particles::particle_count_estimate(
+          bed_preparation_params(s.bed, s.drum, static_cast<std::uint64_t>(s.run.seed)));
+      !(n <= static_cast<double>(kMaxParticles))) {
+    throw ScenarioError(locate(root, file, "bed.diameter_m") + ": [bed] the fill needs about " + format_number(n, 3) +
+                        " particles (bed.fill_fraction x bed.packing_fraction x drum volume / particle volume), "
+                        "more than the most a bed may hold, " + format_number(static_cast<double>(kMaxParticles)) +
+                        ": use larger particles, a smaller drum or a lower fill");
   }
   try {
     particles::validate(dem_params(s.dem));
@@ -216,6 +224,16 @@ void erase_dotted(toml::value& root, const std::vector<std::string>& parts) {
     cur = &cur->as_table().at(parts[i]);
   }
   if (cur->is_table()) cur->as_table().erase(parts.back());
+}
+
+// The --set items whose key is in [material] ("material.KEY=VALUE", spaces allowed around the key).
+std::vector<std::string> material_set_items(const std::vector<std::string>& items) {
+  std::vector<std::string> out;
+  for (const std::string& item : items) {
+    const auto start = item.find_first_not_of(" \t");
+    if (start != std::string::npos && item.compare(start, 9, "material.") == 0) out.push_back(item);
+  }
+  return out;
 }
 
 // The name under which a --set value is located ("--set key=value").
@@ -309,6 +327,7 @@ Scenario read_scenario_tree(const std::filesystem::path& path, const std::vector
   s.file = file;
   TableReader reader(root, file, "");
   bind_all(reader, s);
+  if (set_overrides) s.material.set_overrides = material_set_items(*set_overrides);
   s.rig.drive.speed_rpm = s.run.speed_rpm;
   validate_analysis(s.analysis, root, file);
   // The analysis needs at least one period of the low band edge: refuse before simulating, not after.
@@ -317,6 +336,12 @@ Scenario read_scenario_tree(const std::filesystem::path& path, const std::vector
                         format_number(s.run.record_duration_s) + " s is shorter than one period (" +
                         format_number(1.0 / s.analysis.band_lo_hz) + " s) of analysis.band_lo_hz = " +
                         format_number(s.analysis.band_lo_hz) + " Hz; allowed: >= 1 / band_lo_hz");
+  }
+  if (const double samples = s.run.record_duration_s * s.rig.adc.sample_rate_hz; samples > kMaxRecordSamples) {
+    throw ScenarioError(locate(root, file, "run.record_duration_s") + ": key 'run.record_duration_s': value " +
+                        format_number(s.run.record_duration_s) + " s at rig.adc.sample_rate_hz = " +
+                        format_number(s.rig.adc.sample_rate_hz) + " Hz makes " + format_number(samples, 3) +
+                        " samples; allowed: record_duration_s x sample_rate_hz <= " + format_number(kMaxRecordSamples));
   }
   try {
     rig::validate(s.rig);
@@ -364,7 +389,13 @@ std::string scenario_reference_markdown() {
         "that this file matches, so it cannot drift. Every key is optional: an absent key keeps the\n"
         "default shown. Unknown keys, wrong types and out-of-range values are errors naming the file,\n"
         "line, key, value and allowed range. Every number must be finite: `inf` and `nan` are refused\n"
-        "for every key, also where a range is written open to inf. Units are SI (rpm only for drum speeds).\n";
+        "for every key, also where a range is written open to inf. Units are SI (rpm only for drum speeds).\n"
+        "Keys whose cost grows with their value have a finite upper bound: every duration (s) at most "
+     << format_number(kMaxSimulatedDuration_s) << " s,\nrevolutions at most " << format_number(kMaxRevolutions)
+     << ", rates and frequencies at most " << format_number(kMaxRate_hz) << " Hz, particle counts at most "
+     << format_number(static_cast<double>(kMaxParticles))
+     << "\n(a drum bed's count, fill x packing x drum volume / particle volume, too), and a record at most "
+     << format_number(kMaxRecordSamples) << "\nsamples (run.record_duration_s x rig.adc.sample_rate_hz).\n";
   std::string section = "\x01";
   for (const auto& d : docs) {
     const auto dot = d.key.rfind('.');

@@ -20,6 +20,17 @@ std::string Range::describe() const {
   return s;
 }
 
+bool is_cost_growing_unit(std::string_view unit) { return unit == "s" || unit == "rev" || unit == "Hz"; }
+
+namespace {
+void require_upper_bound(const std::string& key, const Range& range, std::string_view unit) {
+  if (is_cost_growing_unit(unit) && !std::isfinite(range.max))
+    throw std::logic_error("scenario schema: key '" + key + "' (" + std::string(unit) +
+                           ") grows the cost of a run with its value and needs a finite upper bound, got " +
+                           range.describe());
+}
+}  // namespace
+
 TableReader::TableReader(const toml::value& table, std::string file, std::string path)
     : table_(&table), file_(std::move(file)), path_(std::move(path)) {}
 
@@ -86,6 +97,7 @@ double as_number(const TableReader& r, std::string_view key, const toml::value& 
 
 void TableReader::number(std::string_view key, double& field, Range range, std::string_view unit,
                          std::string_view description) {
+  require_upper_bound(full_key(key), range, unit);
   if (documenting()) {
     record(key, "number", std::string(unit), range.describe(), format_number(field), description);
     return;
@@ -102,6 +114,7 @@ void TableReader::number(std::string_view key, double& field, Range range, std::
 
 void TableReader::optional_number(std::string_view key, std::optional<double>& field, Range range,
                                   std::string_view unit, std::string_view description) {
+  require_upper_bound(full_key(key), range, unit);
   if (documenting()) {
     record(key, "number (optional)", std::string(unit), range.describe(),
            field ? format_number(*field) : "(unset)", description);
@@ -181,6 +194,7 @@ void TableReader::choice(std::string_view key, std::string& field, const std::ve
 
 void TableReader::number_list(std::string_view key, std::vector<double>& field, Range range,
                               std::string_view unit, std::string_view description) {
+  require_upper_bound(full_key(key), range, unit);
   if (documenting()) {
     std::string def = "[";
     for (std::size_t i = 0; i < field.size(); ++i) def += (i ? ", " : "") + format_number(field[i]);

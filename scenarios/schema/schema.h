@@ -21,6 +21,24 @@
 
 namespace vgdr::scenarios {
 
+// Upper bounds of the inputs whose cost (run time, memory) grows with their value; the scenario
+// reference and every error show them, and the command-line flags that stand for such a quantity
+// share them (scenarios/cli/flag_checks.h). Chosen so a demanding study fits: hours of simulated
+// time, hundreds of conditioning revolutions, particle counts that fit in memory.
+inline constexpr double kMaxSimulatedDuration_s = 14400.0;  // 4 h of simulated time per phase
+inline constexpr double kMaxRevolutions = 1000.0;           // drum revolutions (5 min at 60 rpm: 300)
+inline constexpr double kMaxRate_hz = 1e5;                  // sample rates, frequencies the model resolves
+inline constexpr std::int64_t kMaxParticles = 10'000'000;   // DEM particles (bed or hopper fill)
+inline constexpr double kMaxRecordSamples = 3e7;            // record_duration_s x sample_rate_hz (4 h at 2 kHz)
+inline constexpr int kMaxPeaks = 1000;                      // spectral peaks listed
+inline constexpr int kMaxThreads = 1024;                    // DEM threads, parallel child runs
+inline constexpr int kMaxSeedsPerSpeed = 1000;              // sweep seeds per speed
+
+// A duration (unit "s"), a number of revolutions ("rev") or a rate ("Hz"): its cost grows with
+// its value, so TableReader refuses to bind it without a finite upper bound (std::logic_error, raised
+// when the reference is generated: a new key cannot forget its bound).
+bool is_cost_growing_unit(std::string_view unit);
+
 // A bad scenario input: the message names the file, line, key, value and the allowed range.
 class ScenarioError : public std::runtime_error {
  public:
@@ -36,6 +54,8 @@ struct Range {
 
   static Range positive() { return {0.0, std::numeric_limits<double>::infinity(), false, true}; }
   static Range non_negative() { return {0.0, std::numeric_limits<double>::infinity(), true, true}; }
+  static Range positive_up_to(double hi) { return {0.0, hi, false, true}; }
+  static Range non_negative_up_to(double hi) { return {0.0, hi, true, true}; }
   static Range closed(double lo, double hi) { return {lo, hi, true, true}; }
   static Range open_closed(double lo, double hi) { return {lo, hi, false, true}; }
   static Range open(double lo, double hi) { return {lo, hi, false, false}; }

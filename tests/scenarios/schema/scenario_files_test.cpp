@@ -183,7 +183,7 @@ TEST(ScenarioFile, MaxSettleTimeBelowTheMinimumSettleTimeIsRefused) {
     EXPECT_NE(m.find("s.toml:2"), std::string::npos) << m;
     EXPECT_NE(m.find("bed.max_settle_time_s"), std::string::npos) << m;
     EXPECT_NE(m.find(std::string("value ") + v), std::string::npos) << m;
-    EXPECT_NE(m.find("(0.05, inf)"), std::string::npos) << m;
+    EXPECT_NE(m.find("(0.05, 14400]"), std::string::npos) << m;
   }
   EXPECT_EQ(error_of("[bed]\nmax_settle_time_s = 0.06\n"), "");
 }
