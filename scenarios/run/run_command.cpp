@@ -233,7 +233,8 @@ double process_cpu_s() {
 
 // summary["material"] of a GDR run: the preset's description and the DEM values it used.
 json material_summary_json(const Scenario& sc) {
-  return {{"name", sc.material.name}, {"description", sc.material.description},
+  return {{"name", material_label(sc.material)}, {"set_overrides", sc.material.set_overrides},
+          {"description", sc.material.description},
           {"bond_number", sc.material.dem.bond_number},
           {"bond_number_reference_diameter_m", sc.material.bond_number_reference_diameter_m},
           {"bond_number_used", dem_material_for(sc.material, nominal_diameter_m(sc.bed)).bond_number},
@@ -271,7 +272,7 @@ void print_gdr_result(const Scenario& sc, const dsp::AnalysisResult& result, con
   std::printf("%s at %g rpm: %zu particles, RSD %.4g%s %% (SD %.4g %s in %.3g-%.3g Hz), %zu avalanches in the signal, "
               "%zu in the bed (COM angle drops >= 1 deg), dilation %.3g %%%s\n"
               "results in %s (%.0f s)\n",
-              sc.material.name.c_str(), sc.run.speed_rpm, static_cast<std::size_t>(particles), result.rsd_percent,
+              material_label(sc.material).c_str(), sc.run.speed_rpm, static_cast<std::size_t>(particles), result.rsd_percent,
               plus_minus_text(result.rsd_se_percent).c_str(), result.sd, result.signal_unit.c_str(), result.band_lo_hz,
               result.band_hi_hz, result.avalanches.events.size(), truth.avalanches, dilation_percent, layer_text,
               results.string().c_str(), wall_s);
