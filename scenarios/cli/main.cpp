@@ -13,6 +13,7 @@
 
 #include "scenarios/studies/bond_sweep.h"
 #include "scenarios/cli/commands.h"
+#include "scenarios/cli/flag_checks.h"
 #include "scenarios/run/gdr_checkpoint.h"
 #include "scenarios/run/run_command.h"
 #include "scenarios/schema/scenario.h"
@@ -64,6 +65,11 @@ void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
   cmd.add_option("--unit", o.unit, "unit of the load column when its name does not say (N, kg, lbf, counts)")
       ->check(CLI::IsMember({"N", "kg", "lbf", "counts"}));
   cmd.add_option("--peaks", o.n_peaks, "number of spectral peaks to list")->capture_default_str();
+  cmd.add_option("--max-abs-load", o.max_abs_load,
+                 "refuse a recording with a sample beyond +-this, in the load column's unit (default 1e12)");
+  cmd.add_option("--max-deviation-mads", o.max_deviation_mads,
+                 "refuse a recording with a sample farther than this many median absolute deviations from its "
+                 "median (default 1000; 0: off); docs/reliability.md");
   cmd.add_option("--line", o.lines,
                  "a line your rig makes, found (strongest peak within the window) and labelled in the spectrum: "
                  "NAME=HZ[:WINDOW] or NAME=K/rev[:WINDOW] (K per drum revolution), WINDOW = relative "
@@ -452,6 +458,7 @@ int main(int argc, char** argv) {
       {add_bond_sweep(app, bond), [&] { return study_command(bond, "bond-sweep", run_bond_sweep); }},
       {add_scenario_reference(app, ref_out), [&] { return scenario_reference_command(ref_out); }},
   };
+  add_numeric_flag_checks(app);  // nan, inf, negative counts and the cost bounds, for every numeric flag
   CLI11_PARSE(app, argc, argv);
   try {
     for (const auto& [subcommand, run_it] : commands) {
