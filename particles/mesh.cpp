@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <tuple>
 
 namespace vgdr::particles {
@@ -411,9 +412,15 @@ class Welder {
 
  private:
   using Key = std::tuple<long long, long long, long long>;
+  // Cell indices beyond +-2^62 (a far vertex or a tiny tolerance) share the outermost cell: that costs
+  // only distance tests, as the weld itself compares distances (found by fuzzing: 1e39 / 1e-7 does not
+  // fit a long long).
+  static long long cell(double x_over_tol) {
+    constexpr double kMaxCell = 0x1p62;
+    return static_cast<long long>(std::clamp(std::floor(x_over_tol), -kMaxCell, kMaxCell));
+  }
   Key key(const Eigen::Vector3d& p) const {
-    return {static_cast<long long>(std::floor(p.x() / tol_)), static_cast<long long>(std::floor(p.y() / tol_)),
-            static_cast<long long>(std::floor(p.z() / tol_))};
+    return {cell(p.x() / tol_), cell(p.y() / tol_), cell(p.z() / tol_)};
   }
   double tol_;
   std::map<Key, std::vector<std::uint32_t>> cells_;
@@ -432,15 +439,20 @@ void add_facet(TriangleMesh& mesh, Welder& welder, const Eigen::Vector3d v[3]) {
 }  // namespace
 
 TriangleMesh load_stl(const std::string& path, const StlLoadOptions& options) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) stl_error(path, "cannot open");
+  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_stl(data, path, options);
+}
+
+TriangleMesh parse_stl(std::string_view bytes, const std::string& path, const StlLoadOptions& options) {
   if (!(std::isfinite(options.scale_to_m) && options.scale_to_m > 0.0)) {
     bad("scale_to_m", format_number(options.scale_to_m), "finite and > 0");
   }
   if (!(std::isfinite(options.weld_tolerance_m) && options.weld_tolerance_m >= 0.0)) {
     bad("weld_tolerance_m", format_number(options.weld_tolerance_m), "finite and >= 0");
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) stl_error(path, "cannot open");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string data(bytes);
   TriangleMesh mesh;
   Welder welder(options.weld_tolerance_m);
   bool binary = true;

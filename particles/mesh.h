@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vgdr::particles {
@@ -131,6 +132,8 @@ struct StlLoadOptions {
   double weld_tolerance_m = 1e-7;   // m (>= 0)
 };
 TriangleMesh load_stl(const std::string& path, const StlLoadOptions& options = {});
+// The same from the file's bytes; `path` names the source in messages.
+TriangleMesh parse_stl(std::string_view bytes, const std::string& path, const StlLoadOptions& options = {});
 void save_stl_binary(const std::string& path, const TriangleMesh& mesh);
 void save_stl_ascii(const std::string& path, const TriangleMesh& mesh, const std::string& solid_name = "vgdr");
 

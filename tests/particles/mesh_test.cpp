@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -328,6 +329,18 @@ TEST_F(StlRoundTrip, ErrorsNameTheFile) {
   StlLoadOptions opt;
   opt.scale_to_m = 0.0;
   expect_throws_with([&] { load_stl(junk, opt); }, "scale_to_m = 0");
+}
+
+// Found by fuzzing (tests/data/fuzz/stl/): a vertex at 1.1e39 m with the default 1e-7 m weld
+// tolerance made a weld-grid cell index beyond long long (undefined behaviour). The far vertex is
+// now read as its own vertex, and the rest welds as before.
+TEST(StlFuzzFindings, AFarVertexDoesNotOverflowTheWeldGrid) {
+  const TriangleMesh m = load_stl(std::string(VGDR_TEST_DATA_DIR) + "/fuzz/stl/weld_cell_index_overflow.stl");
+  EXPECT_EQ(m.vertices_m.size(), 5u);
+  EXPECT_EQ(m.triangles.size(), 4u);
+  double z_max = 0.0;
+  for (const auto& v : m.vertices_m) z_max = std::max(z_max, v.z());
+  EXPECT_EQ(z_max, 1.1e39);
 }
 
 }  // namespace
