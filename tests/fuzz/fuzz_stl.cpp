@@ -1,0 +1,7 @@
+// libFuzzer entry point of the stl reader; tests/fuzz/stl_target.h says what it checks.
+#include "tests/fuzz/stl_target.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  (void)vgdr::fuzz::stl_one(std::string_view(reinterpret_cast<const char*>(data), size));
+  return 0;
+}
