@@ -5,6 +5,7 @@ find_package(SUNDIALS 6.4 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(toml11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(utf8cpp REQUIRED)  # libutfcpp-dev: the UTF-8 check before TOML parsing
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # FFTW ships pkg-config files only.

@@ -271,8 +271,7 @@ void apply_set_overrides(toml::value& root, const std::vector<std::string>& sets
     // as their file name.
     toml::value doc;
     try {
-      std::istringstream in(key + " = " + item.substr(eq + 1) + "\n");
-      doc = toml::parse(in, flag);
+      doc = parse_toml_text(key + " = " + item.substr(eq + 1) + "\n", flag);
     } catch (const std::exception& e) {
       throw ScenarioError(flag + ": '" + item.substr(eq + 1) + "' is not a TOML value (numbers 2.5e5, booleans "
                           "true, strings in quotes \"butterworth\", lists [1, 2]):\n" + e.what());

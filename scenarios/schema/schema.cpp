@@ -1,7 +1,11 @@
 #include "scenarios/schema/schema.h"
 
+#include <utf8/cpp17.h>
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 namespace vgdr::scenarios {
@@ -258,11 +262,28 @@ void TableReader::finish() const {
   }
 }
 
+toml::value parse_toml_text(const std::string& text, const std::string& name) {
+  if (const std::size_t bad = utf8::find_invalid(std::string_view(text)); bad != std::string_view::npos) {
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(bad), '\n');
+    throw ScenarioError(name + ":" + std::to_string(line) + ": byte " + std::to_string(bad) +
+                        " is not valid UTF-8 (a TOML file must be UTF-8 text)");
+  }
+  std::istringstream in(text);
+  return toml::parse(in, name);
+}
+
 toml::value parse_toml_file(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ScenarioError(std::string("cannot read scenario file '") + file + "': cannot open it");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) throw ScenarioError(std::string("cannot read scenario file '") + file + "'");
   try {
-    return toml::parse(file);
+    return parse_toml_text(bytes.str(), file);
   } catch (const toml::syntax_error& e) {
     throw ScenarioError(std::string("scenario file '") + file + "' has a TOML syntax error:\n" + e.what());
+  } catch (const ScenarioError&) {
+    throw;
   } catch (const std::runtime_error& e) {
     throw ScenarioError(std::string("cannot read scenario file '") + file + "': " + e.what());
   }

@@ -131,6 +131,10 @@ class TableReader {
 
 // Parses a TOML file; syntax errors become ScenarioError naming the file and line.
 toml::value parse_toml_file(const std::string& file);
+// Parses TOML text named `name` in messages (a file's contents, a --set item). Text that is not valid
+// UTF-8 is refused first, naming the line (TOML must be UTF-8, and toml11 3.7 reads out of bounds on a
+// literal string with invalid UTF-8: found by fuzzing, fixed upstream in 3.8).
+toml::value parse_toml_text(const std::string& text, const std::string& name);
 
 // Locates a dotted key (e.g. "rig.load_cell.stiffness_N_m") in a parsed file: "file:line" or "file".
 std::string locate_key(const toml::value& root, const std::string& file, const std::string& dotted_key);

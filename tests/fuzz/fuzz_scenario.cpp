@@ -1,4 +1,8 @@
 // libFuzzer entry point of the scenario reader; tests/fuzz/scenario_target.h says what it checks.
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
 #include "tests/fuzz/scenario_target.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
