@@ -1,7 +1,11 @@
 #include "scenarios/schema/schema.h"
 
+#include <utf8/cpp17.h>
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 namespace vgdr::scenarios {
@@ -19,6 +23,17 @@ std::string Range::describe() const {
   s += max_inclusive && std::isfinite(max) ? "]" : ")";
   return s;
 }
+
+bool is_cost_growing_unit(std::string_view unit) { return unit == "s" || unit == "rev" || unit == "Hz"; }
+
+namespace {
+void require_upper_bound(const std::string& key, const Range& range, std::string_view unit) {
+  if (is_cost_growing_unit(unit) && !std::isfinite(range.max))
+    throw std::logic_error("scenario schema: key '" + key + "' (" + std::string(unit) +
+                           ") grows the cost of a run with its value and needs a finite upper bound, got " +
+                           range.describe());
+}
+}  // namespace
 
 TableReader::TableReader(const toml::value& table, std::string file, std::string path)
     : table_(&table), file_(std::move(file)), path_(std::move(path)) {}
@@ -86,6 +101,7 @@ double as_number(const TableReader& r, std::string_view key, const toml::value& 
 
 void TableReader::number(std::string_view key, double& field, Range range, std::string_view unit,
                          std::string_view description) {
+  require_upper_bound(full_key(key), range, unit);
   if (documenting()) {
     record(key, "number", std::string(unit), range.describe(), format_number(field), description);
     return;
@@ -102,6 +118,7 @@ void TableReader::number(std::string_view key, double& field, Range range, std::
 
 void TableReader::optional_number(std::string_view key, std::optional<double>& field, Range range,
                                   std::string_view unit, std::string_view description) {
+  require_upper_bound(full_key(key), range, unit);
   if (documenting()) {
     record(key, "number (optional)", std::string(unit), range.describe(),
            field ? format_number(*field) : "(unset)", description);
@@ -181,6 +198,7 @@ void TableReader::choice(std::string_view key, std::string& field, const std::ve
 
 void TableReader::number_list(std::string_view key, std::vector<double>& field, Range range,
                               std::string_view unit, std::string_view description) {
+  require_upper_bound(full_key(key), range, unit);
   if (documenting()) {
     std::string def = "[";
     for (std::size_t i = 0; i < field.size(); ++i) def += (i ? ", " : "") + format_number(field[i]);
@@ -244,11 +262,28 @@ void TableReader::finish() const {
   }
 }
 
+toml::value parse_toml_text(const std::string& text, const std::string& name) {
+  if (const std::size_t bad = utf8::find_invalid(std::string_view(text)); bad != std::string_view::npos) {
+    const auto line = 1 + std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(bad), '\n');
+    throw ScenarioError(name + ":" + std::to_string(line) + ": byte " + std::to_string(bad) +
+                        " is not valid UTF-8 (a TOML file must be UTF-8 text)");
+  }
+  std::istringstream in(text);
+  return toml::parse(in, name);
+}
+
 toml::value parse_toml_file(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ScenarioError(std::string("cannot read scenario file '") + file + "': cannot open it");
+  std::ostringstream bytes;
+  bytes << in.rdbuf();
+  if (in.bad()) throw ScenarioError(std::string("cannot read scenario file '") + file + "'");
   try {
-    return toml::parse(file);
+    return parse_toml_text(bytes.str(), file);
   } catch (const toml::syntax_error& e) {
     throw ScenarioError(std::string("scenario file '") + file + "' has a TOML syntax error:\n" + e.what());
+  } catch (const ScenarioError&) {
+    throw;
   } catch (const std::runtime_error& e) {
     throw ScenarioError(std::string("cannot read scenario file '") + file + "': " + e.what());
   }
