@@ -6,7 +6,6 @@
 #include <signal.h>
 
 #include <chrono>
-#include <regex>
 #include <thread>
 
 #include "tests/scenarios/cli_test_util.h"
@@ -69,12 +68,16 @@ TEST(MpiFarm, OneTwoAndFourRanksGiveTheRecordsOfOneMachineAndStartEveryRunOnce) 
   }
 }
 
-// The pid of the rank that started a run, from the farm's start line in the run's log ("" until then).
+// The pid of the rank that started a run, from the farm's start line in the run's log
+// ("started on rank R (host H, pid P)"; "" until then).
 std::string rank_pid(const fs::path& log, int rank) {
-  std::smatch m;
   const std::string text = read_text(log);
-  const std::regex line("started on rank " + std::to_string(rank) + " \\(host [^,]*, pid ([0-9]+)\\)");
-  return std::regex_search(text, m, line) ? m[1].str() : "";
+  const std::size_t line = text.find("started on rank " + std::to_string(rank) + " (host ");
+  if (line == std::string::npos) return "";
+  const std::size_t pid = text.find(", pid ", line);
+  const std::size_t end = pid == std::string::npos ? pid : text.find(')', pid);
+  if (end == std::string::npos) return "";
+  return text.substr(pid + 6, end - (pid + 6));
 }
 
 TEST(MpiFarm, AKilledRankEndsTheJobNamingTheLostRunsAndResumeWithOrWithoutMpiFinishesThemIdentically) {
