@@ -83,7 +83,7 @@ std::int64_t seed_of(const Matrix& x, const Job& job) { return x.base.hopper.see
 // The child `vgdr hopper` arguments of job `j`: the base scenario with the cell's material, angle,
 // orifice and seed, one DEM thread (or --threads-per-run), no VTK, into <staging>/run_<j>.
 std::vector<std::string> job_args(const Matrix& x, const Job& job, std::size_t j, const fs::path& base_scenario,
-                                  const fs::path& staging, const StudyFarmFlags& flags) {
+                                  const fs::path& staging, int threads) {
   std::vector<std::string> a{"hopper", fs::absolute(base_scenario).string(), "--out",
                              (staging / ("run_" + std::to_string(j))).string(), "--quiet",
                              "--material", x.mats[job.m].name};
@@ -91,7 +91,7 @@ std::vector<std::string> job_args(const Matrix& x, const Job& job, std::size_t j
       "hopper.wall_angle_deg=" + format_number(x.angles_deg[job.a]),
       "hopper.orifice_over_d=" + format_number(x.orifice_over_d(job.o)),
       "hopper.seed=" + std::to_string(seed_of(x, job)), "hopper.vtk_interval_s=0",
-      "dem.threads=" + std::to_string(flags.threads_per_run > 0 ? flags.threads_per_run : 1)};
+      "dem.threads=" + std::to_string(threads)};
   for (const std::string& item : set) a.insert(a.end(), {"--set", item});
   return a;
 }
@@ -132,15 +132,16 @@ std::string run_error(const fs::path& log, const FarmRunEnd& end) {
 // Runs every job on the farm; a run that failed keeps its message in Job::error.
 void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scenario, const fs::path& staging,
               RunFarm& farm, const StudyFarmFlags& flags) {
+  const int threads = flags.threads_per_run > 0 ? flags.threads_per_run : 1;  // hopper runs: 1 unless asked
   std::vector<FarmRun> runs;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     const fs::path dir = staging / ("run_" + std::to_string(j));
-    runs.push_back({dir.filename().string(), job_args(x, jobs[j], j, base_scenario, staging, flags),
+    runs.push_back({dir.filename().string(), job_args(x, jobs[j], j, base_scenario, staging, threads),
                     dir.string() + ".log", 1.0});
   }
   FarmSettings settings;
   settings.jobs = flags.jobs;
-  settings.threads_per_run = flags.threads_per_run > 0 ? flags.threads_per_run : 1;
+  settings.threads_per_run = threads;
   settings.quiet = flags.quiet;
   settings.results_dir = staging;
   settings.scenario_file = fs::absolute(base_scenario);

@@ -1,5 +1,7 @@
 #include "scenarios/studies/farm/child_slots.h"
 
+#include "scenarios/studies/farm/run_farm.h"
+
 #include <sched.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -9,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -28,13 +31,15 @@ FarmRunEnd end_of(int status) {
 }
 }  // namespace
 
-ChildSlots::ChildSlots(fs::path exe, int threads_per_run) : exe_(std::move(exe)), threads_(threads_per_run) {
+ChildSlots::ChildSlots(fs::path exe, int threads_per_run)
+    : exe_(std::move(exe)), threads_(threads_per_run), host_(farm_host_name()) {
   if (threads_ < 1) throw std::invalid_argument("run farm: threads per run must be >= 1");
 }
 
 ChildSlots::~ChildSlots() { stop_all(); }
 
-void ChildSlots::start(std::size_t id, const FarmRun& run) {
+void ChildSlots::start(std::size_t id, const FarmRun& run, int rank) {
+  std::ofstream(run.log, std::ios::app) << farm_start_line(run, rank, host_);
   std::vector<std::string> full{exe_.string()};
   full.insert(full.end(), run.args.begin(), run.args.end());
   const std::string log = run.log.string(), threads = std::to_string(threads_);

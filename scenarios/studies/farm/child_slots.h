@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "scenarios/studies/farm/farm_run.h"
@@ -22,10 +23,10 @@ class ChildSlots {
   // Kills (SIGTERM) every child still running and reaps it.
   ~ChildSlots();
 
-  // Starts `run` (its `vgdr` arguments, output appended to its log) under the caller's `id`. A child
-  // gets SIGKILL when the process that started it dies (a killed rank leaves no run behind that
-  // could write into a folder a resumed farm uses).
-  void start(std::size_t id, const FarmRun& run);
+  // Starts `run` (its `vgdr` arguments, output appended to its log after farm_start_line naming
+  // `rank`) under the caller's `id`. A child gets SIGKILL when the process that started it dies (a
+  // killed rank leaves no run behind that could write into a folder a resumed farm uses).
+  void start(std::size_t id, const FarmRun& run, int rank);
   // The children that ended since the last call, without waiting.
   std::vector<std::pair<std::size_t, FarmRunEnd>> poll();
   std::size_t running() const { return pids_.size(); }
@@ -37,6 +38,7 @@ class ChildSlots {
  private:
   std::filesystem::path exe_;
   int threads_;
+  std::string host_;
   std::map<pid_t, std::size_t> pids_;
 };
 

@@ -1,5 +1,7 @@
 #include "scenarios/studies/farm/farm_identity.h"
 
+#include "scenarios/studies/farm/run_farm.h"
+
 #include <array>
 #include <fstream>
 
@@ -23,9 +25,7 @@ std::optional<std::uint64_t> file_fingerprint(const fs::path& file) {
 }
 
 RankIdentity this_rank_identity(int rank, const fs::path& exe, const fs::path& scenario, bool sees, int slots) {
-  char host[256] = {};
-  std::ifstream("/proc/sys/kernel/hostname") >> host;
-  return {rank, host, file_fingerprint(exe), file_fingerprint(scenario), sees, slots};
+  return {rank, farm_host_name(), file_fingerprint(exe), file_fingerprint(scenario), sees, slots};
 }
 
 std::string farm_identity_error(const std::vector<RankIdentity>& ranks, const fs::path& scenario,

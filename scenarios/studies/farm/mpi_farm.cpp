@@ -170,8 +170,7 @@ bool serve_batch(const json& batch, int rank, int cores, const fs::path& exe, co
     while (pending_from_master(kAssign)) {
       const json r = json::parse(recv_text(0, kAssign));
       FarmRun run{r["name"], r["args"].get<std::vector<std::string>>(), r["log"].get<std::string>(), r["cost"]};
-      std::ofstream(run.log, std::ios::app) << farm_start_line(run, rank, host);
-      children.start(r["id"].get<std::size_t>(), run);
+      children.start(r["id"].get<std::size_t>(), run, rank);
       ++runs_here;
     }
     while (pending_from_master(kNone)) {
@@ -256,14 +255,11 @@ FarmOutcome MpiFarm::run(const std::vector<FarmRun>& runs, const FarmSettings& s
     if (i.rank != 0) worker_slots += i.slots;
   }
   state_->hosts = static_cast<int>(hosts.size());
-  std::vector<double> costs;
-  for (const FarmRun& r : runs) costs.push_back(r.cost);
-  LongestFirstQueue queue(costs);
+  LongestFirstQueue queue = farm_queue(runs);
   FarmOutcome out{std::vector<FarmRunEnd>(runs.size()), std::vector<int>(runs.size(), -1)};
   std::vector<bool> ended(runs.size(), false);
   FarmProgress progress(runs, s.quiet);
   ChildSlots own(state_->exe, s.threads_per_run);
-  const std::string host = farm_host_name();
   std::size_t n_ended = 0;
   int nones = 0;
   auto record = [&](std::size_t i, const FarmRunEnd& end, int rank) {
@@ -277,8 +273,7 @@ FarmOutcome MpiFarm::run(const std::vector<FarmRun>& runs, const FarmSettings& s
     while (static_cast<int>(own.running()) < own_slots) {
       const auto i = queue.next();
       if (!i) break;
-      std::ofstream(runs[*i].log, std::ios::app) << farm_start_line(runs[*i], 0, host);
-      own.start(*i, runs[*i]);
+      own.start(*i, runs[*i], 0);
       out.ranks[*i] = 0;
       progress.started(*i, 0);
       busy = true;

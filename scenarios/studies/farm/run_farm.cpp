@@ -72,6 +72,12 @@ bool launched_by_mpi() {
   return false;
 }
 
+LongestFirstQueue farm_queue(const std::vector<FarmRun>& runs) {
+  std::vector<double> costs;
+  for (const FarmRun& r : runs) costs.push_back(r.cost);
+  return LongestFirstQueue(costs);
+}
+
 std::string farm_host_name() {
   char b[256] = {};
   ::gethostname(b, sizeof b - 1);
@@ -100,21 +106,17 @@ class LocalFarm final : public RunFarm {
 
   FarmOutcome run(const std::vector<FarmRun>& runs, const FarmSettings& s) override {
     slots_ = farm_slots(s, cores_owned());
-    std::vector<double> costs;
-    for (const FarmRun& r : runs) costs.push_back(r.cost);
-    LongestFirstQueue queue(costs);
+    LongestFirstQueue queue = farm_queue(runs);
     FarmOutcome out{std::vector<FarmRunEnd>(runs.size()), std::vector<int>(runs.size(), 0)};
     FarmProgress progress(runs, s.quiet);
     ChildSlots children(exe_, s.threads_per_run);
     const TerminationWatch watch;
-    const std::string host = farm_host_name();
     std::size_t ended = 0;
     while (ended < runs.size()) {
       while (static_cast<int>(children.running()) < slots_) {
         const auto i = queue.next();
         if (!i) break;
-        std::ofstream(runs[*i].log, std::ios::app) << farm_start_line(runs[*i], 0, host);
-        children.start(*i, runs[*i]);
+        children.start(*i, runs[*i], 0);
         progress.started(*i, 0);
       }
       for (const auto& [i, end] : children.poll()) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "scenarios/studies/farm/farm_run.h"
+#include "scenarios/studies/farm/farm_schedule.h"
 
 namespace vgdr::scenarios {
 
@@ -62,6 +63,9 @@ std::string farm_start_line(const FarmRun& run, int rank, const std::string& hos
 // Whether this process was started by an MPI launcher (mpirun, or srun with PMI/PMIx): then the farm
 // commands use MpiFarm (scenarios/studies/farm/mpi_farm.h).
 bool launched_by_mpi();
+
+// The farm's queue of `runs`, longest estimated cost (FarmRun::cost) first.
+LongestFirstQueue farm_queue(const std::vector<FarmRun>& runs);
 
 // This machine's host name.
 std::string farm_host_name();
