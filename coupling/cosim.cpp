@@ -69,6 +69,17 @@ CoSimulation::CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_
   pivot_m_ = Eigen::Vector3d(pv.x(), 0.0, pv.y());
 }
 
+void CoSimulation::place_settled_bed_in_rig_pose() {
+  const rig::DrumPose pose = rig_->drum_pose();
+  const particles::RigidMotion m = settled_bed_to_pose(pose);
+  bed_->engine().move_rigidly(m.rotation, m.translation_m);
+  for (const std::uint32_t w : drum_walls_) bed_->walls().set_motion(w, m);
+  if (!frame_walls_.empty()) {
+    const particles::RigidMotion mf = frame_wall_motion(pose, 0.0);
+    for (const std::uint32_t w : frame_walls_) bed_->walls().set_motion(w, mf);
+  }
+}
+
 double ceil_to_coupling_interval_s(double t_s, double interval_s) {
   return std::ceil(t_s / interval_s - 1e-9) * interval_s;
 }

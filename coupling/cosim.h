@@ -68,6 +68,16 @@ class CoSimulation {
   CoSimulation(particles::Bed& bed, std::vector<std::uint32_t> drum_walls, std::vector<std::uint32_t> frame_walls,
                rig::RigModel& rig, const CouplingParams& params, double axial_scale);
 
+  // Once, before the first interval of a run that starts from a freshly settled bed: the rig starts
+  // in its static equilibrium, tilted by its frame angle about the pivot, while the bed was settled
+  // with the drum at rest in the preparation frame (drum axis through the origin). This moves the bed
+  // rigidly into the rig's current pose (settled_bed_to_pose) and sets the walls to it, so that the
+  // first DEM step finds the walls where the bed was settled instead of jumping by the frame angle
+  // times the pivot distance. Contacts are kept; gravity is then off the settled direction by the
+  // frame angle. Throws std::invalid_argument (DemEngine::move_rigidly) when a particle would leave
+  // the DEM domain.
+  void place_settled_bed_in_rig_pose();
+
   // Advances bed and rig to t_end_s (rounded down to whole intervals), appending the rig's samples
   // and one TruthSample per rig sample.
   void advance_to(double t_end_s, std::vector<rig::RigSample>& rig_out, std::vector<TruthSample>& truth_out);

@@ -22,6 +22,12 @@ particles::RigidMotion drum_wall_motion(const rig::DrumPose& pose, double elapse
 // about the pivot but not the drum's spin.
 particles::RigidMotion frame_wall_motion(const rig::DrumPose& pose, double elapsed_s);
 
+// The rigid motion that carries a bed settled in its preparation frame (drum axis = world y through
+// the origin, drum angle 0: particles::prepare_bed) into the drum pose `pose`: the motion of the drum
+// walls at that pose, drum_wall_motion(pose, 0). Moving the particles by it leaves every contact with
+// the walls as it was at the end of settling.
+inline particles::RigidMotion settled_bed_to_pose(const rig::DrumPose& pose) { return drum_wall_motion(pose, 0.0); }
+
 // y-component of (r x F) for r, F in the world frame: r_z F_x - r_x F_z.
 inline double moment_y(const Eigen::Vector3d& r, const Eigen::Vector3d& f) { return r.z() * f.x() - r.x() * f.z(); }
 

@@ -134,6 +134,16 @@ class DemEngine {
   // Removes the particles with keep[k] == 0 (k = current array index). Histories of removed particles
   // are dropped; the neighbour list is rebuilt at the next step.
   void remove_particles(const std::vector<std::uint8_t>& keep);
+  // Moves the whole assembly rigidly: x -> rotation x + translation_m for every centre; velocities,
+  // angular velocities, the forces and torques of the last evaluation, the tangential histories and
+  // the wall-contact normals turn with it, and the last step's wall loads are carried along
+  // (M_origin -> R M + t x R F). Contacts between particles are unchanged, so are those with walls that
+  // the caller moves by the same motion before the next step (e.g. a bed settled in the drum at rest
+  // placed in the rig's start pose). `rotation` must be orthonormal (|R^T R - I| <= 1e-12); with
+  // periodic_y it must keep the y axis (R e_y = e_y, e_y^T R = e_y^T) and translation_m.y() == 0.
+  // Throws std::invalid_argument, leaving the engine unchanged, for a bad motion or a centre it would
+  // move out of the domain.
+  void move_rigidly(const Eigen::Matrix3d& rotation, const Eigen::Vector3d& translation_m);
 
   // Loads of the last step, indexed by wall id (size = largest wall id seen + 1).
   const std::vector<WallLoad>& wall_loads() const { return wall_loads_; }

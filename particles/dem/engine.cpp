@@ -2,9 +2,11 @@
 // energies, state hash, memory).
 #include "particles/dem.h"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "particles/dem/engine_internal.h"
 
@@ -113,6 +115,65 @@ void DemEngine::remove_particles(const std::vector<std::uint8_t>& keep) {
   // The compacted list keeps the surviving contacts; the rebuild at the next step re-keys them by id.
   list_valid_ = false;
   forces_valid_ = false;
+}
+
+void DemEngine::move_rigidly(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+  constexpr double kOrthonormalTolerance = 1e-12;
+  if (!R.allFinite() || !t.allFinite() ||
+      (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > kOrthonormalTolerance ||
+      R.determinant() < 0.0) {
+    throw std::invalid_argument("move_rigidly: the rotation must be a finite proper orthonormal matrix and the "
+                                "translation finite");
+  }
+  const Eigen::Vector3d ey = Eigen::Vector3d::UnitY();
+  if (params_.periodic_y && (R.col(1) != ey || R.row(1).transpose() != ey || t.y() != 0.0)) {
+    throw std::invalid_argument("move_rigidly: a periodic slice may only turn about and move across its y axis");
+  }
+  const std::size_t n = p_.size();
+  const Eigen::Vector3d lo = params_.domain_lo_m, hi = params_.domain_hi_m;
+  std::vector<Eigen::Vector3d> moved(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    moved[i] = R * p_.position(i) + t;
+    if ((moved[i].array() < lo.array()).any() || (moved[i].array() >= hi.array()).any()) {
+      throw std::invalid_argument("move_rigidly: particle " + std::to_string(p_.id[i]) +
+                                  " would leave the domain (dem.domain_lo_m / domain_hi_m)");
+    }
+  }
+  const auto turn = [&R](double& x, double& y, double& z) {
+    const Eigen::Vector3d v = R * Eigen::Vector3d(x, y, z);
+    x = v.x();
+    y = v.y();
+    z = v.z();
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    p_.x[i] = moved[i].x();
+    p_.y[i] = moved[i].y();
+    p_.z[i] = moved[i].z();
+    turn(p_.vx[i], p_.vy[i], p_.vz[i]);
+    turn(p_.wx[i], p_.wy[i], p_.wz[i]);
+    turn(p_.fx[i], p_.fy[i], p_.fz[i]);
+    turn(p_.tx[i], p_.ty[i], p_.tz[i]);
+  }
+  // The list's reference positions move too: the displacement since the last build, hence the list,
+  // stays valid (pair distances are unchanged).
+  for (std::size_t i = 0; i < x_ref_.size(); ++i) {
+    const Eigen::Vector3d r = R * Eigen::Vector3d(x_ref_[i], y_ref_[i], z_ref_[i]) + t;
+    x_ref_[i] = r.x();
+    y_ref_[i] = r.y();
+    z_ref_[i] = r.z();
+  }
+  for (PairHistory& h : pair_hist_) turn(h.tx, h.ty, h.tz);
+  for (WallHistory& h : wall_hist_prev_) {
+    turn(h.tx, h.ty, h.tz);
+    turn(h.nx, h.ny, h.nz);
+  }
+  for (std::vector<WallLoad>* loads : {&wall_loads_, &wall_load_sums_}) {
+    for (WallLoad& w : *loads) {
+      w.force_N = R * w.force_N;
+      w.moment_origin_N_m = R * w.moment_origin_N_m + t.cross(w.force_N);
+    }
+  }
+  wall_hint_continuous_ = false;  // every particle jumped: the walls screen them all at the next call
 }
 
 void DemEngine::reset_wall_load_accumulators() {

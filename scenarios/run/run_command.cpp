@@ -438,7 +438,8 @@ void GdrRun::prepare_bed() {
 }
 
 // 2. Which walls turn with the drum; the match between bed and rig. 3. The rig, starting in static
-// equilibrium with the settled bed, and the coupling of the two.
+// equilibrium with the settled bed (its centre of mass as settled), the coupling of the two, and the
+// bed placed in the rig's start pose.
 void GdrRun::set_up_rig() {
   for (std::uint32_t w = 1; w < bed_->walls().wall_count(); ++w) {
     (sc_.drum.end_walls == "fixed" ? frame_walls_ : drum_walls_).push_back(w);
@@ -458,7 +459,15 @@ void GdrRun::set_up_rig() {
     rig_model_->load(in);
   }
   cosim_.emplace(*bed_, drum_walls_, frame_walls_, *rig_model_, sc_.coupling, match_.axial_scale);
-  if (options_.resume) cosim_->set_last_bed_load(rig_model_->state().bed);
+  if (options_.resume) {
+    cosim_->set_last_bed_load(rig_model_->state().bed);
+    return;
+  }
+  // The rig starts tilted by its static frame angle; the bed was settled in the untilted drum: it is
+  // carried into the rig's pose with its walls (no start-up jolt), and its settled area is taken there.
+  cosim_->place_settled_bed_in_rig_pose();
+  const auto& p = bed_->engine().particles();
+  state_.area_settled_m2 = coupling::occupied_area_m2(p.x, p.z, mean_d_m_);
 }
 
 // 4a. Conditioning and record are whole coupling intervals (e.g. 0.25 rev at 7 rpm = 2.142857 s runs

@@ -84,6 +84,76 @@ CoupledRun run_coupled(bool rotating, double duration_s, double interval_s, doub
   return out;
 }
 
+// The start-up jolt (issue 29): the rig starts at its static tilt, the bed was settled in the untilted
+// drum. A soft load cell (frame mode 2.5 Hz) tilts this rig by about 1e-3 rad, which moves the drum
+// centre by ~80 um, as the bench-scale rig of tests/data/tiny_gdr.toml does. Placed in the rig's pose
+// first, the walls do not move at the first step: every particle keeps its distance to the drum axis,
+// and the bed's largest overlap stays at the settled bed's over the first 10 ms (the drum turning up
+// from the bed at rest adds a few per cent). Left where it settled, the walls jump by the tilt times
+// the pivot distance and the overlaps change by much more.
+struct StartUp {
+  double drum_centre_shift_m = 0.0;     // |drum centre at the start| (the settle frame has it at the origin)
+  double settled_overlap = 0.0;         // max overlap / diameter of the settled bed
+  double largest_departure = 0.0;       // max over the first 10 ms of |max overlap / settled - 1|
+  double axis_distance_change_m = 0.0;  // max change of a particle's distance to the drum axis on placement
+};
+
+StartUp start_up(const particles::Bed& settled, bool place_in_rig_pose) {
+  particles::WallSet walls;
+  particles::DrumGeometry drum;
+  drum.radius_m = 0.045;
+  drum.length_m = 0.01;
+  particles::add_drum_walls(walls, drum);
+  particles::Bed bed(std::move(walls), settled.engine());
+  rig::RigParams r = quiet_rig_around_small_drum();
+  r.drive.speed_rpm = 15.0;
+  r.load_cell.target_mode_frequency_hz = 2.5;
+  rig::RigModel model(r, 7, rig::static_bed_load(r, bed.engine().total_mass_kg(), bed.engine().center_of_mass_m()));
+  CoSimulation cosim(bed, {0, 1, 2}, {}, model, CouplingParams{5e-4}, 1.0);
+  StartUp s;
+  const rig::DrumPose pose = model.drum_pose();
+  s.drum_centre_shift_m = pose.drum_centre_m.norm();
+  s.settled_overlap = bed.engine().contact_diagnostics().max_overlap_over_diameter;
+  const auto axis_distances = [&](const Eigen::Vector3d& centre) {
+    std::vector<double> d;
+    const auto& p = bed.engine().particles();
+    for (std::size_t i = 0; i < p.size(); ++i) d.push_back(std::hypot(p.x[i] - centre.x(), p.z[i] - centre.z()));
+    return d;
+  };
+  const std::vector<double> before = axis_distances(Eigen::Vector3d::Zero());
+  if (place_in_rig_pose) {
+    cosim.place_settled_bed_in_rig_pose();
+    const std::vector<double> after = axis_distances(pose.drum_centre_m);
+    for (std::size_t i = 0; i < before.size(); ++i)
+      s.axis_distance_change_m = std::max(s.axis_distance_change_m, std::abs(after[i] - before[i]));
+  }
+  std::vector<rig::RigSample> samples;
+  std::vector<TruthSample> truth;
+  constexpr int kIntervals = 20;  // 10 ms
+  for (int k = 1; k <= kIntervals; ++k) {
+    bed.engine().reset_peak_overlap();
+    cosim.advance_to(k * 5e-4, samples, truth);
+    for (const double o : {bed.engine().peak_overlap_over_diameter(),
+                           bed.engine().contact_diagnostics().max_overlap_over_diameter}) {
+      s.largest_departure = std::max(s.largest_departure, std::abs(o / s.settled_overlap - 1.0));
+    }
+  }
+  return s;
+}
+
+TEST(CoSimulation, BedPlacedInTheRigsStartPoseStartsWithoutAJolt) {
+  const particles::Bed settled = small_bed(3, 0.0);
+  const StartUp jolt = start_up(settled, false), placed = start_up(settled, true);
+  std::printf("drum centre at the start %.3g um from the settle frame's; largest departure of the max overlap "
+              "from the settled bed's (%.4g) over the first 10 ms: %.3g not placed, %.3g placed\n",
+              1e6 * placed.drum_centre_shift_m, placed.settled_overlap, jolt.largest_departure,
+              placed.largest_departure);
+  ASSERT_GT(placed.drum_centre_shift_m, 30e-6) << "the rig starts tilted (else there is nothing to test)";
+  EXPECT_LT(placed.axis_distance_change_m, 1e-12);
+  EXPECT_LT(placed.largest_departure, 0.1);
+  EXPECT_GT(jolt.largest_departure, 0.1);
+}
+
 TEST(CouplingGrid, TimesSnapUpToWholeIntervalsAndMultiplesStay) {
   EXPECT_DOUBLE_EQ(ceil_to_coupling_interval_s(0.0, 5e-4), 0.0);
   EXPECT_NEAR(ceil_to_coupling_interval_s(60.0 / 7.0 * 0.25, 5e-4), 2.1430, 1e-12);  // 2.142857 s

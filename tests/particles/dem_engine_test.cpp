@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -198,6 +199,84 @@ TEST(DemEngine, WallTouchesAreTheOverlappingWallContactsAndSurviveACheckpoint) {
     EXPECT_EQ(loaded[k].wall, touches[k].wall);
     EXPECT_EQ(loaded[k].sliding, touches[k].sliding);
   }
+}
+
+// A bed moved rigidly together with its walls (a small tilt about y and a shift, like the rig's start
+// pose; gravity off so that the moved system is exactly the turned one) continues as the turned image
+// of the unmoved bed: same contacts, same overlaps, turned velocities and wall loads.
+TEST(DemEngine, MovingRigidlyWithTheWallsContinuesAsTheTurnedImage) {
+  const double h = 6e-3;
+  DemParams prm = box_params(h, 1);
+  prm.gravity_m_s2 = Eigen::Vector3d::Zero();
+  prm.domain_lo_m -= Eigen::Vector3d::Constant(1e-3);
+  prm.domain_hi_m += Eigen::Vector3d::Constant(1e-3);
+  PlaneWalls wa = box(h);
+  DemEngine a(frictional_cohesive(20.0, 1e-4), prm, lattice(5, 1.95e-3, 11, 0.5));
+  a.run(3000, wa);  // contacts with histories, some at the walls
+  DemEngine b = a;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2e-3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  const Eigen::Vector3d t(8e-5, 0.0, -3e-5);
+  PlaneWalls wb = box(h);
+  for (Plane& pl : wb.planes()) {
+    pl.point_m = R * pl.point_m + t;
+    pl.normal = R * pl.normal;
+  }
+  b.move_rigidly(R, t);
+  ASSERT_GT(a.contact_diagnostics().pair_contacts, 4u);
+  EXPECT_EQ(b.wall_touches().size(), a.wall_touches().size());
+  a.run(1500, wa);
+  b.run(1500, wb);
+  const auto& pa = a.particles();
+  const auto& pb = b.particles();
+  ASSERT_EQ(pa.size(), pb.size());
+  std::vector<std::size_t> b_of_id(pb.size());
+  for (std::size_t k = 0; k < pb.size(); ++k) b_of_id[pb.id[k]] = k;
+  double dx = 0.0, dv = 0.0;
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    const std::size_t k = b_of_id[pa.id[i]];
+    dx = std::max(dx, (R * pa.position(i) + t - pb.position(k)).norm());
+    dv = std::max(dv, (R * pa.velocity(i) - pb.velocity(k)).norm());
+  }
+  EXPECT_LT(dx, 1e-12);  // m, after 3 ms more of colliding, rubbing, cohesive grains
+  EXPECT_LT(dv, 1e-9);   // m/s (speeds ~0.1 m/s)
+  EXPECT_NEAR(b.peak_overlap_over_diameter(), a.peak_overlap_over_diameter(), 1e-9);
+  EXPECT_EQ(b.contact_diagnostics().pair_contacts, a.contact_diagnostics().pair_contacts);
+  EXPECT_EQ(b.contact_diagnostics().wall_contacts, a.contact_diagnostics().wall_contacts);
+  // The wall loads summed over all 6 ms (those before the move carried along by it).
+  ASSERT_EQ(a.accumulated_wall_loads().size(), b.accumulated_wall_loads().size());
+  double largest_N = 0.0;
+  for (const WallLoad& l : a.accumulated_wall_loads()) largest_N = std::max(largest_N, l.force_N.norm());
+  ASSERT_GT(largest_N, 0.0) << "the grains hit the walls";
+  for (std::size_t w = 0; w < a.accumulated_wall_loads().size(); ++w) {
+    const WallLoad& la = a.accumulated_wall_loads()[w];
+    const WallLoad& lb = b.accumulated_wall_loads()[w];
+    EXPECT_LT((R * la.force_N - lb.force_N).norm(), 1e-9 * (1.0 + la.force_N.norm())) << "wall " << w;
+    const Eigen::Vector3d m_moved = R * la.moment_origin_N_m + t.cross(R * la.force_N);
+    EXPECT_LT((m_moved - lb.moment_origin_N_m).norm(), 1e-9 * (1.0 + la.moment_origin_N_m.norm())) << "wall " << w;
+  }
+}
+
+TEST(DemEngine, MoveRigidlyRefusesABadMotionAndAnEscapeAndThenChangesNothing) {
+  const double h = 6e-3;
+  PlaneWalls walls = box(h);
+  DemEngine eng(frictional_cohesive(0.0, 0.0), box_params(h, 1), lattice(3, 2.2e-3, 4));
+  eng.run(100, walls);
+  const std::uint64_t before = eng.state_hash();
+  Eigen::Matrix3d sheared = Eigen::Matrix3d::Identity();
+  sheared(0, 2) = 1e-3;
+  EXPECT_THAT([&] { eng.move_rigidly(sheared, Eigen::Vector3d::Zero()); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("orthonormal")));
+  EXPECT_THAT([&] { eng.move_rigidly(Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 1.0)); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("would leave the domain")));
+  EXPECT_EQ(eng.state_hash(), before);
+  DemParams periodic = box_params(h, 1);
+  periodic.periodic_y = true;
+  DemEngine slice(frictional_cohesive(0.0, 0.0), periodic, lattice(3, 2.2e-3, 4));
+  const Eigen::Matrix3d about_x = Eigen::AngleAxisd(1e-3, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  EXPECT_THAT([&] { slice.move_rigidly(about_x, Eigen::Vector3d::Zero()); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("periodic slice")));
+  EXPECT_NO_THROW(slice.move_rigidly(Eigen::AngleAxisd(1e-3, Eigen::Vector3d::UnitY()).toRotationMatrix(),
+                                     Eigen::Vector3d(1e-5, 0.0, 0.0)));
 }
 
 TEST(DemEngine, LoadRejectsForeignData) {
