@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "particles/contact_batch.h"
 #include "particles/dem/engine_internal.h"
 
 namespace vgdr::particles {
@@ -30,6 +31,63 @@ ContactLaw material_contact_law(const Material& m, double K2_N_m, double set_fac
 
 }  // namespace
 
+// The pair loop in batches: the list rows are walked in order and every entry in range goes into a
+// ContactBatch (entries out of range get their history reset); a full batch is evaluated at once
+// (evaluate_contact_batch, bit-identical to contact_force per contact) and its forces are then added in
+// the order of one pass over the rows, so the sums are the same bytes as a contact-by-contact loop.
+struct PairBatchRows {
+  std::uint32_t k[ContactBatch::kCapacity];  // list entry of each batch contact
+  std::uint32_t j[ContactBatch::kCapacity];  // its partner particle
+  std::uint32_t row[ContactBatch::kCapacity];     // rows (or row parts) in the batch, in order
+  std::uint32_t row_end[ContactBatch::kCapacity];  // one past each row part's last batch contact
+  bool row_last[ContactBatch::kCapacity];          // the part ends its row (adds the row's sums)
+  std::uint32_t rows = 0;
+  Eigen::Vector3d fi = Eigen::Vector3d::Zero(), ti = Eigen::Vector3d::Zero();  // open row's sums
+};
+
+// Adds the evaluated batch's forces and histories (in row and entry order) and empties the batch.
+template <class History>
+void scatter_pair_batch(ContactBatch& b, PairBatchRows& r, double* f[6], History* __restrict hist,
+                        std::uint8_t* __restrict sliding, std::size_t& contacts, std::size_t& cohesive,
+                        std::size_t& slide, double& max_ov) {
+  double* __restrict fx = f[0];
+  double* __restrict fy = f[1];
+  double* __restrict fz = f[2];
+  double* __restrict tx = f[3];
+  double* __restrict ty = f[4];
+  double* __restrict tz = f[5];
+  std::uint32_t e = 0;
+  for (std::uint32_t q = 0; q < r.rows; ++q) {
+    for (; e < r.row_end[q]; ++e) {
+      const std::uint32_t k = r.k[e], j = r.j[e];
+      hist[k] = History{b.htx[e], b.hty[e], b.htz[e], b.hmax[e]};
+      sliding[k] = b.hsliding[e] != 0.0 ? 1 : 0;
+      cohesive += b.cohesive[e] != 0.0 ? 1u : 0u;
+      if (b.acts[e] == 0.0) continue;
+      if (b.touching[e] != 0.0) {
+        ++contacts;
+        const double rsum = b.ri[e] + b.rj[e];
+        if (b.overlap[e] > max_ov * rsum) max_ov = b.overlap[e] / rsum;  // divides only when the maximum grows
+        slide += b.hsliding[e] != 0.0 ? 1u : 0u;
+      }
+      const Eigen::Vector3d fpair(b.fx[e], b.fy[e], b.fz[e]), tpair_unit(b.tux[e], b.tuy[e], b.tuz[e]);
+      const double ai = b.ai[e], aj = b.aj[e];
+      r.fi += fpair;
+      r.ti += ai * tpair_unit;
+      fx[j] -= fpair.x(); fy[j] -= fpair.y(); fz[j] -= fpair.z();
+      tx[j] += aj * tpair_unit.x(); ty[j] += aj * tpair_unit.y(); tz[j] += aj * tpair_unit.z();
+    }
+    if (!r.row_last[q]) continue;
+    const std::uint32_t i = r.row[q];
+    fx[i] += r.fi.x(); fy[i] += r.fi.y(); fz[i] += r.fi.z();
+    tx[i] += r.ti.x(); ty[i] += r.ti.y(); tz[i] += r.ti.z();
+    r.fi = Eigen::Vector3d::Zero();
+    r.ti = Eigen::Vector3d::Zero();
+  }
+  b.count = 0;
+  r.rows = 0;
+}
+
 template <bool Cohesive, bool PeriodicY>
 void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const double* __restrict x = p_.x.data();
@@ -43,12 +101,6 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const double* __restrict wz = p_.wz.data();
   const double* __restrict rad = p_.radius.data();
   const double* __restrict mass = p_.mass.data();
-  double* __restrict fx = f[0];
-  double* __restrict fy = f[1];
-  double* __restrict fz = f[2];
-  double* __restrict tx = f[3];
-  double* __restrict ty = f[4];
-  double* __restrict tz = f[5];
   const std::uint32_t* __restrict off = list_.offsets.data();
   const std::uint32_t* __restrict nbr = list_.neighbors.data();
   PairHistory* __restrict hist = pair_hist_.data();
@@ -63,12 +115,16 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
 
   std::size_t contacts = 0, cohesive = 0, slide = 0;
   double max_ov = 0.0;
+  ContactBatch b;  // on the stack: about 19 kB, in L1 while the chunk runs
+  PairBatchRows rows;
+  const auto flush = [&] {
+    evaluate_contact_batch(law, dt, b);
+    scatter_pair_batch(b, rows, f, hist, sliding, contacts, cohesive, slide, max_ov);
+  };
   const std::uint32_t rb = chunk_row_begin_[static_cast<std::size_t>(chunk)];
   const std::uint32_t re = chunk_row_begin_[static_cast<std::size_t>(chunk) + 1];
   for (std::uint32_t i = rb; i < re; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
-    const Eigen::Vector3d vi(vx[i], vy[i], vz[i]), wi(wx[i], wy[i], wz[i]);
-    Eigen::Vector3d fi = Eigen::Vector3d::Zero(), ti = Eigen::Vector3d::Zero();
     for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
       const std::uint32_t j = nbr[k];
       double dy = yi - y[j];
@@ -79,51 +135,36 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
       const Eigen::Vector3d d(xi - x[j], dy, zi - z[j]);
       const double r2 = d.squaredNorm();
       const double rj = rad[j];
-      const double rsum = ri + rj;
-      const double cut = rsum + range;
-      PairHistory& h = hist[k];
+      const double cut = ri + rj + range;
       if (r2 >= cut * cut) {
-        if (h.max_overlap_m != 0.0) { h = PairHistory{0.0, 0.0, 0.0, 0.0}; sliding[k] = 0; }
+        if (hist[k].max_overlap_m != 0.0) { hist[k] = PairHistory{0.0, 0.0, 0.0, 0.0}; sliding[k] = 0; }
         continue;
       }
-      const double dist = std::sqrt(r2);
-      ContactInput in;
-      in.overlap_m = rsum - dist;
-      in.normal = d * (1.0 / dist);  // from j to i
-      in.slip_dt_s = dt;
-      if constexpr (Cohesive) in.cohesion_mass_kg = pair_cohesion_mass(mass[i], mass[j]);
-      // Lever arms to the contact point at the middle of the overlap: a_i + a_j = dist, so the pair
-      // exerts no net torque about any point (angular momentum is conserved exactly).
-      double ai = 0.0, aj = 0.0;
-      if (in.overlap_m > 0.0) {
-        ai = ri - 0.5 * in.overlap_m;
-        aj = rj - 0.5 * in.overlap_m;
-        const Eigen::Vector3d vj(vx[j], vy[j], vz[j]), wj(wx[j], wy[j], wz[j]);
-        in.relative_velocity_m_s = (vi - vj) - (ai * wi + aj * wj).cross(in.normal);
+      if (b.count == ContactBatch::kCapacity) {  // the row continues in the next batch
+        rows.row[rows.rows] = i;
+        rows.row_end[rows.rows] = static_cast<std::uint32_t>(b.count);
+        rows.row_last[rows.rows++] = false;
+        flush();
       }
-      const ContactForce cf =
-          contact_force(law, in, ContactHistory{Eigen::Vector3d(h.tx, h.ty, h.tz), h.max_overlap_m, sliding[k] != 0});
-      const ContactHistory& after = cf.history;
-      h = PairHistory{after.tangential_force_N.x(), after.tangential_force_N.y(), after.tangential_force_N.z(),
-                      after.max_overlap_m};
-      sliding[k] = after.sliding ? 1 : 0;
-      cohesive += cf.cohesive ? 1u : 0u;
-      if (!cf.acts) continue;
-      if (cf.touching) {
-        ++contacts;
-        if (in.overlap_m > max_ov * rsum) max_ov = in.overlap_m / rsum;  // divides only when the maximum grows
-        slide += after.sliding ? 1u : 0u;
-      }
-      const Eigen::Vector3d& fpair = cf.force_N;
-      const Eigen::Vector3d& tpair_unit = cf.torque_per_lever_N;
-      fi += fpair;
-      ti += ai * tpair_unit;
-      fx[j] -= fpair.x(); fy[j] -= fpair.y(); fz[j] -= fpair.z();
-      tx[j] += aj * tpair_unit.x(); ty[j] += aj * tpair_unit.y(); tz[j] += aj * tpair_unit.z();
+      const std::size_t e = b.count++;
+      rows.k[e] = k;
+      rows.j[e] = j;
+      b.dx[e] = d.x(); b.dy[e] = d.y(); b.dz[e] = d.z(); b.r2[e] = r2;
+      b.ri[e] = ri; b.rj[e] = rj;
+      b.vx[e] = vx[i] - vx[j]; b.vy[e] = vy[i] - vy[j]; b.vz[e] = vz[i] - vz[j];
+      b.wix[e] = wx[i]; b.wiy[e] = wy[i]; b.wiz[e] = wz[i];
+      b.wjx[e] = wx[j]; b.wjy[e] = wy[j]; b.wjz[e] = wz[j];
+      b.cohesion_mass[e] = Cohesive ? pair_cohesion_mass(mass[i], mass[j]) : 0.0;
+      const PairHistory& h = hist[k];
+      b.htx[e] = h.tx; b.hty[e] = h.ty; b.htz[e] = h.tz; b.hmax[e] = h.max_overlap_m;
+      b.hsliding[e] = sliding[k] != 0 ? 1.0 : 0.0;
     }
-    fx[i] += fi.x(); fy[i] += fi.y(); fz[i] += fi.z();
-    tx[i] += ti.x(); ty[i] += ti.y(); tz[i] += ti.z();
+    rows.row[rows.rows] = i;
+    rows.row_end[rows.rows] = static_cast<std::uint32_t>(b.count);
+    rows.row_last[rows.rows++] = true;
+    if (rows.rows == ContactBatch::kCapacity || b.count + 16 > ContactBatch::kCapacity) flush();
   }
+  flush();
   s.pair_contacts += contacts;
   s.cohesive_pairs += cohesive;
   s.sliding += slide;
