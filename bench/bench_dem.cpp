@@ -3,10 +3,14 @@
 //   BM_Drum/<N>/<threads>/<variant>          real WallSet walls (Bullet BVH + exact triangles)
 //   BM_DrumAnalytic/<N>/<threads>/<variant>  analytic cylinder + end planes (engine cost alone)
 // variant 0: e = 0.9, mu_s/mu_d = 0.5/0.4, frictionless end caps (the paper's drum); 1: the same with
-// cohesion K = 60; 2: matched to the peer decks of bench/peers (e = 0.6, mu = 0.5 static and dynamic
-// on particles and on every wall, end caps included), the case compare_drum.sh times.
+// cohesion K = 60; 2: matched to the meshed-cap peer decks of bench/peers (e = 0.6, mu = 0.5 static and
+// dynamic on particles and on every wall, end caps included; compare_drum.sh's liggghts-1r/-2r,
+// lammps-1r/-2r); 3: the same material with frictionless end caps (mu = 0.5 on particles and the
+// mantle only), matched to the plane-wall peer decks (liggghts-plane-*, lammps-plane-*), the case
+// compare_drum.sh times by default.
 // N = 3600: 1 cm long drum; N = 20000: 5.5 cm long drum. The settled bed is cached in
-// $TMPDIR/vgdr_bench_dem_<N>.ckpt (delete it to re-prepare). Counters: particle_steps/s,
+// $TMPDIR/vgdr_bench_dem_<N>.ckpt (delete it to re-prepare). Counters: particle_steps/s, coordination
+// (pair contacts per particle), wall_contacts/particle_step (BM_Drum), max_overlap/d,
 // bytes_per_particle (engine), wall_fraction (share of the step spent finding wall contacts).
 #include <benchmark/benchmark.h>
 
@@ -27,12 +31,14 @@ namespace {
 
 double drum_length(int n) { return n <= 4000 ? 0.01 : 0.055; }
 
-enum class Variant { kPaperDrum = 0, kCohesive = 1, kPeerMatched = 2 };
+enum class Variant { kPaperDrum = 0, kCohesive = 1, kPeerMatched = 2, kPeerMatchedFreeCaps = 3 };
 
 Variant variant_of(std::int64_t arg) {
-  if (arg < 0 || arg > 2) throw std::invalid_argument("bench_dem: variant must be 0, 1 or 2");
+  if (arg < 0 || arg > 3) throw std::invalid_argument("bench_dem: variant must be 0, 1, 2 or 3");
   return static_cast<Variant>(arg);
 }
+
+bool peer_material(Variant v) { return v == Variant::kPeerMatched || v == Variant::kPeerMatchedFreeCaps; }
 
 vp::Material bench_material(Variant v) {
   vp::Material m;  // K1 = 2000 N/m, e = 0.9, 2500 kg/m^3: dt = 1e-5 s is 0.69 x the safe limit
@@ -41,7 +47,7 @@ vp::Material bench_material(Variant v) {
   m.mu_s_pw = 0.5;
   m.mu_d_pw = 0.4;
   m.bond_number = v == Variant::kCohesive ? 60.0 : 0.0;
-  if (v == Variant::kPeerMatched) {  // the peers' e = 0.6 and mu = 0.5 (K2 = K1 / e^2 is larger: see engine_for)
+  if (peer_material(v)) {  // the peers' e = 0.6 and mu = 0.5 (K2 = K1 / e^2 is larger: see engine_for)
     m.restitution = 0.6;
     m.mu_d_pp = 0.5;
     m.mu_d_pw = 0.5;
@@ -49,7 +55,7 @@ vp::Material bench_material(Variant v) {
   return m;
 }
 
-// End caps frictionless except in the peer-matched variant (the peers' mesh walls all have friction).
+// End caps frictionless except in variant 2 (the meshed-cap peer decks give every wall friction).
 void set_cap_friction(vp::DemEngine& eng, std::uint32_t front, std::uint32_t back, Variant v) {
   if (v == Variant::kPeerMatched) return;
   eng.set_wall_friction(front, 0.0, 0.0);
@@ -97,7 +103,7 @@ vp::DemEngine engine_for(int n, int threads, Variant v) {
   prm.num_threads = threads;
   // The peers' dt = 1e-5 s is 0.104 x the critical step of e = 0.6's unloading stiffness K2 = K1 / 0.36,
   // just above the engine's safe fraction of 0.1 (stable, 9.6x below the critical step itself).
-  prm.allow_unsafe_timestep = v == Variant::kPeerMatched;
+  prm.allow_unsafe_timestep = peer_material(v);
   vp::DemEngine fresh(bench_material(v), prm, e.particles());
   return fresh;
 }
@@ -197,8 +203,8 @@ void BM_DrumAnalytic(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK(BM_DrumAnalytic)->ArgsProduct({{3600}, {1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Drum)->ArgsProduct({{3600}, {1, 2}, {0, 1, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Drum)->ArgsProduct({{3600}, {1, 2}, {0, 1, 2, 3}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DrumAnalytic)->ArgsProduct({{20000}, {1, 2}, {0}})->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Drum)->ArgsProduct({{20000}, {1, 2}, {0, 2}})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Drum)->ArgsProduct({{20000}, {1, 2}, {0, 2, 3}})->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -2,14 +2,18 @@
 """Helpers for the DEM-drum peer benchmark (LIGGGHTS 3.8 / LAMMPS vs vgdr). Standard library only.
 
 Subcommands:
-  stl    write the drum as an ASCII STL (closed cylinder, axis along y, both end caps), metres
+  stl    write the drum as an ASCII STL (closed cylinder, axis along y, both end caps; --no-caps: the
+         mantle alone, for decks whose end walls are primitive planes), metres
   data   write a LAMMPS/LIGGGHTS data file (atom_style sphere/granular) with N spheres on a jittered
-         cubic lattice filling the drum from the bottom up (seeded, deterministic)
+         cubic lattice filling the drum from the bottom up (seeded, deterministic); --types K declares
+         K atom types (the spheres are type 1; LIGGGHTS needs a type per wall material)
   fill   fill fraction and packing fraction of a settled bed from a `write_dump ... custom x y z` file
   spin   rotation check from a prep log: bed angular velocity about y and centre-of-mass drift
   loop   particle-steps/s from a log's last "Loop time of ..." line
   vgdr   particle-steps/s from a Google Benchmark JSON file (robust counter lookup)
   rss    peak RSS (kB) from a `/usr/bin/time -v` output file
+  contacts  pair contacts and wall contacts per particle from a check run's thermo (peers), or from
+         bench_dem's JSON counters (vgdr)
   table  per-round table, medians and ratios from the results TSV written by compare_drum.sh
 
 Geometry convention (shared with the decks): drum axis along +y through x = z = 0, y in [0, L],
@@ -72,8 +76,9 @@ def cmd_stl(a):
             j = (i + 1) % n_seg
             tris.append((r0[i], r0[j], r1[j]))
             tris.append((r0[i], r1[j], r1[i]))
-    tris += _cap_triangles(a.radius, 0.0, n_rings, a.cap_seg_per_ring)
-    tris += _cap_triangles(a.radius, a.length, n_rings, a.cap_seg_per_ring)
+    if not a.no_caps:
+        tris += _cap_triangles(a.radius, 0.0, n_rings, a.cap_seg_per_ring)
+        tris += _cap_triangles(a.radius, a.length, n_rings, a.cap_seg_per_ring)
     with open(a.out, "w") as f:
         f.write("solid drum\n")
         for p, q, r in tris:
@@ -86,7 +91,8 @@ def cmd_stl(a):
                 f.write("      vertex %.9e %.9e %.9e\n" % pt)
             f.write("    endloop\n  endfacet\n")
         f.write("endsolid drum\n")
-    print("wrote %s: %d triangles (%d around, %d along, %d cap rings)" % (a.out, len(tris), n_seg, n_len, n_rings))
+    print("wrote %s: %d triangles (%d around, %d along, %s)" % (
+        a.out, len(tris), n_seg, n_len, "no caps" if a.no_caps else "%d cap rings" % n_rings))
 
 
 def cmd_data(a):
@@ -118,7 +124,7 @@ def cmd_data(a):
     pad = 2 * a.diameter
     with open(a.out, "w") as f:
         f.write("DEM drum bed: %d spheres d=%g m, drum R=%g m L=%g m, seed %d\n\n" % (a.n, a.diameter, a.radius, a.length, a.seed))
-        f.write("%d atoms\n1 atom types\n\n" % a.n)
+        f.write("%d atoms\n%d atom types\n\n" % (a.n, a.types))
         f.write("%.6f %.6f xlo xhi\n" % (-a.radius - pad, a.radius + pad))
         f.write("%.6f %.6f ylo yhi\n" % (-pad, a.length + pad))
         f.write("%.6f %.6f zlo zhi\n\n" % (-a.radius - pad, a.radius + pad))
@@ -253,6 +259,51 @@ def cmd_vgdr(a):
     print("%.6g" % statistics.median(vals))
 
 
+def cmd_contacts(a):
+    """Prints 'pair_contacts_per_particle wall_contacts_per_particle omega_bed/omega atoms_min'.
+
+    Peers (a log): the check run's thermo columns cpair (compute contact/atom averaged over the
+    atoms: contacts per particle, each pair counted for both particles), nw* (particles touching
+    each wall, summed over the walls), lz and r2 (rotation), averaged over the rows after step 0.
+    vgdr (a .json): bench_dem's counters coordination and wall_contacts/particle_step (median over
+    entries); no rotation figure or atom count (nan)."""
+    nan = float("nan")
+    if a.file.endswith(".json"):
+        with open(a.file) as f:
+            doc = json.load(f)
+        cz, wz = [], []
+        for b in doc.get("benchmarks", []):
+            if b.get("run_type") == "aggregate":
+                continue
+            if "coordination" in b:
+                cz.append(float(b["coordination"]))
+            if "wall_contacts/particle_step" in b:
+                wz.append(float(b["wall_contacts/particle_step"]))
+        print("%.4f %.4f nan nan" % (statistics.median(cz) if cz else nan, statistics.median(wz) if wz else nan))
+        return
+    rows = _thermo_rows(a.file)
+    if len(rows) > 1:
+        rows = rows[1:]  # step 0 is the restart's state before the first force evaluation
+
+    def col(row, name):  # LAMMPS prints c_x / v_x / f_x, LIGGGHTS 3.8 drops the prefix
+        for key in (name, "c_" + name, "v_" + name):
+            if key in row:
+                return row[key]
+        return nan
+
+    if not rows:
+        sys.exit("no thermo rows in " + a.file)
+    atoms = [r.get("Atoms", nan) for r in rows]
+    pair = [col(r, "cpair") for r in rows]
+    wall = []
+    for r, n in zip(rows, atoms):
+        keys = [k for k in r if re.match(r"^(c_|v_)?nw", k)]
+        wall.append(sum(r[k] for k in keys) / n if keys else nan)
+    omega = 2 * math.pi / a.period
+    spin = [col(r, "lz") / col(r, "r2") / omega for r in rows]
+    print("%.4f %.4f %.3f %d" % (statistics.mean(pair), statistics.mean(wall), statistics.mean(spin), min(atoms)))
+
+
 def cmd_rss(a):
     """Prints 'peak_rss_kB cpu_s elapsed_s' from a `/usr/bin/time -v` report (nan where missing)."""
     got = {}
@@ -271,66 +322,133 @@ def cmd_rss(a):
     print("%g %g %g" % (got.get("Maximum resident set size (kbytes)", nan), cpu, got.get("wall", nan)))
 
 
+# A peer config counts as correct when its check run kept every atom, the bed turns with the drum
+# (_OMEGA_OK: the spun-up beds turn at 0.9-1.0 x the drum's rate, docs/performance.md, "Checks that
+# the peers' drums rotate"; the range rejects a drum that does not turn) and it turns like the plain
+# decks of its problem (_REFERENCE) started from the same bed: within _OMEGA_TOL of their mean. Equal
+# decks of both codes agree to 0.003 over the 2000-step check (2026-12-23, 3,600: 0.893-0.896);
+# LIGGGHTS's surface_ang_vel mantle (liggghts-plane-sv) turns the bed at 0.79 instead of 0.90.
+_OMEGA_OK = (0.75, 1.25)
+_OMEGA_TOL = 0.05
+_REFERENCE = {"plane": ("liggghts-plane", "lammps-plane"), "mcap": ("liggghts", "lammps")}
+_ORDER = ["vgdr-1t", "vgdr-mcap-1t", "liggghts-plane-1r", "liggghts-plane-sv-1r", "liggghts-plane-c6-1r",
+          "liggghts-plane-fast-1r", "lammps-plane-1r", "liggghts-1r", "lammps-1r",
+          "vgdr-2t", "vgdr-mcap-2t", "liggghts-plane-2r", "liggghts-plane-sv-2r", "liggghts-plane-c6-2r",
+          "liggghts-plane-fast-2r", "lammps-plane-2r", "liggghts-2r", "lammps-2r"]
+
+
+def _problem_of(cfg):
+    """Problem of a config whose results row predates the problem column (vgdr then timed variant 2)."""
+    return "plane" if "-plane" in cfg else "mcap"
+
+
+def _read_contacts(path):
+    got = {}
+    if not path:
+        return got
+    try:
+        with open(path) as f:
+            for line in f:
+                t = line.rstrip("\n").split("\t")
+                if len(t) >= 6 and t[0] != "case":
+                    got[(t[0], t[1])] = [float(x) for x in t[3:7]] + [float("nan")] * (7 - len(t))
+    except FileNotFoundError:
+        pass
+    return got
+
+
+def _correct(case, cfg, contacts, problem):
+    """'ok', 'unchecked' or the reason a peer config's check failed."""
+    c = contacts.get((case, cfg))
+    if c is None:
+        return "unchecked"
+    omega, atoms = c[2], c[3]
+    if atoms == atoms and atoms < int(case):
+        return "lost atoms"
+    if not (_OMEGA_OK[0] <= omega <= _OMEGA_OK[1]):
+        return "not rotating (%.2f)" % omega
+    ref = [v[2] for (k, name), v in contacts.items()
+           if k == case and name.rsplit("-", 1)[0] in _REFERENCE.get(problem, ()) and v[2] == v[2]]
+    if ref and abs(omega - statistics.mean(ref)) > _OMEGA_TOL:
+        return "turns unlike the plain decks (%.2f vs %.2f)" % (omega, statistics.mean(ref))
+    return "ok"
+
+
 def cmd_table(a):
     rows = []
     with open(a.tsv) as f:
         for line in f:
             t = line.rstrip("\n").split("\t")
             if len(t) >= 5 and t[0] != "case":
+                if len(t) < 10:
+                    t = t + [""] * (9 - len(t)) + [_problem_of(t[2])]
                 rows.append(t)
+    contacts = _read_contacts(a.contacts)
     cases = sorted({r[0] for r in rows}, key=lambda c: int(c))
-    order = ["vgdr-1t", "liggghts-1r", "lammps-1r", "vgdr-2t", "liggghts-2r", "lammps-2r"]
     for case in cases:
         rs = [r for r in rows if r[0] == case]
-        configs = [c for c in order if any(r[2] == c for r in rs)] + sorted({r[2] for r in rs} - set(order))
+        configs = [c for c in _ORDER if any(r[2] == c for r in rs)] + sorted({r[2] for r in rs} - set(_ORDER))
         rounds = sorted({int(r[1]) for r in rs})
-        print("\n== %s particles: particle-steps/s (1e6), peak RSS per particle (kB) ==" % case)
-        print("%-12s" % "config" + "".join("%9s" % ("r%d" % k) for k in rounds) +
-              "%10s%12s%11s%11s" % ("median", "kB/part", "cpu_share", "per_cpu_s"))
-        med = {}
+        problem = {r[2]: r[9] for r in rs}
+        cores = {r[2]: r[8] for r in rs}
+
+        def rate(c, k):
+            hit = [r for r in rs if r[2] == c and int(r[1]) == k and r[3] not in ("", "nan")]
+            return float(hit[0][3]) if hit else None
+
+        print("\n== %s particles: particle-steps/s (1e6), peak RSS per particle (kB), contacts per particle ==" % case)
+        print("%-24s%-7s" % ("config", "prob.") + "".join("%8s" % ("r%d" % k) for k in rounds) +
+              "%9s%9s%7s%9s%7s%7s%8s  %s" % ("median", "kB/part", "cpu_sh", "per_cpu", "pair", "wall", "w_bed/w", "check"))
         for c in configs:
-            line = "%-12s" % c
-            v = []
-            kb = []
-            for k in rounds:
-                hit = [r for r in rs if r[2] == c and int(r[1]) == k]
-                if hit and hit[0][3] not in ("", "nan"):
-                    v.append(float(hit[0][3]))
-                    line += "%9.3f" % (float(hit[0][3]) / 1e6)
-                    if hit[0][4] not in ("", "nan"):
-                        kb.append(float(hit[0][4]) / int(case))
-                else:
-                    line += "%9s" % "-"
-            if v:
-                med[c] = statistics.median(v)
-                line += "%10.3f" % (med[c] / 1e6)
-            else:
-                line += "%10s" % "-"
-            line += "%12.2f" % statistics.median(kb) if kb else "%12s" % "-"
+            line = "%-24s%-7s" % (c, problem[c])
+            v = [x for x in (rate(c, k) for k in rounds) if x is not None]
+            line += "".join("%8.3f" % (rate(c, k) / 1e6) if rate(c, k) is not None else "%8s" % "-" for k in rounds)
+            line += "%9.3f" % (statistics.median(v) / 1e6) if v else "%9s" % "-"
+            kb = [float(r[4]) / int(case) for r in rs if r[2] == c and r[4] not in ("", "nan")]
+            line += "%9.2f" % statistics.median(kb) if kb else "%9s" % "-"
             # CPU time / (wall time x cores used): < 1 means the run was starved by other processes
             share = [float(r[6]) / (float(r[7]) * float(r[8])) for r in rs
-                     if r[2] == c and len(r) >= 9 and r[6] not in ("", "nan") and r[7] not in ("", "nan", "0")]
-            line += "%11.2f" % statistics.median(share) if share else "%11s" % "-"
+                     if r[2] == c and r[6] not in ("", "nan") and r[7] not in ("", "nan", "0")]
+            line += "%7.2f" % statistics.median(share) if share else "%7s" % "-"
             # particle-steps per CPU-second (steps = rate x loop time / N): less sensitive to sharing
             # the cores, but it includes start-up and, for MPI, busy-waiting
             pcpu = [float(r[3]) * float(r[5]) / float(r[6]) for r in rs
-                    if r[2] == c and len(r) >= 9 and "nan" not in (r[3], r[5], r[6]) and "" not in (r[3], r[5], r[6])]
-            line += "%11.3f" % (statistics.median(pcpu) / 1e6) if pcpu else "%11s" % "-"
-            print(line)
-        # ratios per round (interleaved pairs), then their median
-        print("ratios (per round, then median of per-round ratios):")
-        for num, den in (("vgdr-1t", "liggghts-1r"), ("vgdr-2t", "liggghts-2r"), ("vgdr-1t", "lammps-1r"),
-                         ("liggghts-1r", "lammps-1r"), ("liggghts-2r", "liggghts-1r")):
-            per = []
-            for k in rounds:
-                x = [r for r in rs if r[2] == num and int(r[1]) == k and r[3] not in ("", "nan")]
-                y = [r for r in rs if r[2] == den and int(r[1]) == k and r[3] not in ("", "nan")]
-                if x and y:
-                    per.append(float(x[0][3]) / float(y[0][3]))
-            if per:
-                print("  %-26s %s   median %.3f" % (num + " / " + den, " ".join("%.3f" % p for p in per), statistics.median(per)))
+                    if r[2] == c and "nan" not in (r[3], r[5], r[6]) and "" not in (r[3], r[5], r[6])]
+            line += "%9.3f" % (statistics.median(pcpu) / 1e6) if pcpu else "%9s" % "-"
+            ct = contacts.get((case, c))
+            if ct:
+                line += "%7.3f%7.3f" % (ct[0], ct[1]) + ("%8.3f" % ct[2] if ct[2] == ct[2] else "%8s" % "-")
             else:
-                print("  %-26s n/a" % (num + " / " + den))
+                line += "%7s%7s%8s" % ("-", "-", "-")
+            line += "  " + ("" if c.startswith("vgdr") else _correct(case, c, contacts, problem[c]))
+            print(line)
+        print("vgdr / the fastest correct peer config of the same problem and core count, per round (peer):")
+        for num in [c for c in configs if c.startswith("vgdr")]:
+            peers = [c for c in configs if not c.startswith("vgdr") and problem[c] == problem[num]
+                     and cores[c] == cores[num] and _correct(case, c, contacts, problem[c]) in ("ok", "unchecked")]
+            per, parts = [], []
+            for k in rounds:
+                x = rate(num, k)
+                best = max(((rate(c, k), c) for c in peers if rate(c, k) is not None), default=None)
+                if x is not None and best is not None:
+                    per.append(x / best[0])
+                    parts.append("%.3f (%s)" % (x / best[0], best[1]))
+            label = "%s (%s, %s core%s)" % (num, problem[num], cores[num], "" if cores[num] == "1" else "s")
+            if per:
+                print("  %-32s %s   median %.3f" % (label, "  ".join(parts), statistics.median(per)))
+            else:
+                print("  %-32s n/a (no correct peer config of this problem and core count)" % label)
+        print("all ratios of the same problem and core count, and own 2/1 speed-ups (per round, then median):")
+        pairs = []
+        for num in [c for c in configs if c.startswith("vgdr")]:
+            pairs += [(num, c) for c in configs if not c.startswith("vgdr") and problem[c] == problem[num]
+                      and cores[c] == cores[num]]
+        pairs += [(c, c[:-2] + "1" + c[-1]) for c in configs if c.endswith(("-2t", "-2r"))]
+        for num, den in pairs:
+            per = [rate(num, k) / rate(den, k) for k in rounds if rate(num, k) is not None and rate(den, k) is not None]
+            if per:
+                print("  %-48s %s   median %.3f" % (num + " / " + den, " ".join("%.3f" % p for p in per),
+                                                   statistics.median(per)))
     _marginal_memory(rows)
 
 
@@ -359,6 +477,7 @@ def main():
     s.add_argument("--cap-ring-width", type=float, default=0.005, help="radial width of cap rings, m")
     s.add_argument("--cap-seg-per-ring", type=int, default=8, help="points on cap ring k = this * k")
     s.add_argument("--max-edge", type=float, default=0.005, help="max side-triangle length along y, m")
+    s.add_argument("--no-caps", action="store_true", help="mantle only (end walls are primitive planes)")
     s.add_argument("--out", required=True)
     s = sub.add_parser("data")
     s.add_argument("--n", type=int, required=True)
@@ -369,6 +488,7 @@ def main():
     s.add_argument("--spacing", type=float, default=0.0022)
     s.add_argument("--jitter", type=float, default=0.00008)
     s.add_argument("--seed", type=int, default=12345)
+    s.add_argument("--types", type=int, default=1, help="atom types declared (spheres are type 1)")
     s.add_argument("--out", required=True)
     s = sub.add_parser("fill")
     s.add_argument("dump")
@@ -386,8 +506,12 @@ def main():
     s.add_argument("--counter", default=r"particle.?steps")
     s = sub.add_parser("rss")
     s.add_argument("file")
+    s = sub.add_parser("contacts")
+    s.add_argument("file", help="a check run's log (peers) or bench_dem's JSON output (vgdr)")
+    s.add_argument("--period", type=float, default=4.0)
     s = sub.add_parser("table")
     s.add_argument("tsv")
+    s.add_argument("--contacts", help="contacts.tsv written by compare_drum.sh (check runs, vgdr counters)")
     a = p.parse_args()
     globals()["cmd_" + a.cmd](a)
 
