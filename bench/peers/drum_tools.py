@@ -325,11 +325,12 @@ def cmd_rss(a):
 # A peer config counts as correct when its check run kept every atom, the bed turns with the drum
 # (_OMEGA_OK: the spun-up beds turn at 0.9-1.0 x the drum's rate, docs/performance.md, "Checks that
 # the peers' drums rotate"; the range rejects a drum that does not turn) and it turns like the plain
-# decks of its problem (_REFERENCE) started from the same bed: within _OMEGA_TOL of their mean. Equal
-# decks of both codes agree to 0.003 over the 2000-step check (2026-12-23, 3,600: 0.893-0.896);
-# LIGGGHTS's surface_ang_vel mantle (liggghts-plane-sv) turns the bed at 0.79 instead of 0.90.
+# decks of its problem (_REFERENCE) started from the same bed: within _OMEGA_TOL of their mean. The
+# plain decks of the two codes agree to 0.003 over the check (2026-12-23: 0.893-0.896 at 3,600 after
+# 2000 steps, 0.995-0.996 at 20,000 after 1000); LIGGGHTS's surface_ang_vel mantle
+# (liggghts-plane-sv) is off by 0.10 and 0.046 and has 3-5 % fewer pair contacts.
 _OMEGA_OK = (0.75, 1.25)
-_OMEGA_TOL = 0.05
+_OMEGA_TOL = 0.02
 _REFERENCE = {"plane": ("liggghts-plane", "lammps-plane"), "mcap": ("liggghts", "lammps")}
 _ORDER = ["vgdr-1t", "vgdr-mcap-1t", "liggghts-plane-1r", "liggghts-plane-sv-1r", "liggghts-plane-c6-1r",
           "liggghts-plane-fast-1r", "lammps-plane-1r", "liggghts-1r", "lammps-1r",
