@@ -40,7 +40,7 @@ SETTLE_STEPS_20000=${SETTLE_STEPS_20000:-15000}   # (the 20k lattice starts lowe
 SPIN_STEPS_20000=${SPIN_STEPS_20000:-15000}
 CHECK_STEPS=${CHECK_STEPS:-2000}              # untimed contact/rotation check per peer config (0: none)
 CHECK_EVERY=${CHECK_EVERY:-500}               # thermo interval of the check (rows averaged)
-CONFIGS=${CONFIGS:-"vgdr-1t liggghts-plane-1r liggghts-plane-fast-1r lammps-plane-1r vgdr-2t liggghts-plane-2r liggghts-plane-fast-2r"}
+CONFIGS=${CONFIGS:-"vgdr-1t liggghts-plane-1r liggghts-plane-c6-1r liggghts-plane-fast-1r lammps-plane-1r vgdr-2t liggghts-plane-2r liggghts-plane-c6-2r liggghts-plane-fast-2r lammps-plane-2r"}
 MPIRUN=${MPIRUN:-"mpirun --allow-run-as-root"}
 #
 # ---- vgdr: the one piece that depends on bench/bench_dem.cpp ---------------------------------------
