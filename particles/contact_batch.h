@@ -16,7 +16,7 @@ namespace vgdr::particles {
 // Flags (sliding, touching, ...) are held as 0.0 / 1.0 so that every array has the same element type
 // (a mixed-type loop does not vectorise).
 struct ContactBatch {
-  static constexpr std::size_t kCapacity = 64;  // 37 arrays of 64 doubles: ~19 kB, fits L1
+  static constexpr std::size_t kCapacity = 128;  // measured: 32 / 64 / 128 / 256 / 512 -> 128 fastest (docs/performance.md)
   std::size_t count = 0;  // contacts in use, <= kCapacity
 
   // Inputs (filled by the caller for e < count).

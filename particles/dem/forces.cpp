@@ -35,6 +35,10 @@ ContactLaw material_contact_law(const Material& m, double K2_N_m, double set_fac
 // ContactBatch (entries out of range get their history reset); a full batch is evaluated at once
 // (evaluate_contact_batch, bit-identical to contact_force per contact) and its forces are then added in
 // the order of one pass over the rows, so the sums are the same bytes as a contact-by-contact loop.
+// A batch is evaluated early when fewer free slots than this remain, so that a row (2-3 contacts in a
+// dense bed, rarely more than 10) seldom straddles two batches.
+constexpr std::size_t kRowReserve = 16;
+
 struct PairBatchRows {
   std::uint32_t k[ContactBatch::kCapacity];  // list entry of each batch contact
   std::uint32_t j[ContactBatch::kCapacity];  // its partner particle
@@ -115,7 +119,7 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
 
   std::size_t contacts = 0, cohesive = 0, slide = 0;
   double max_ov = 0.0;
-  ContactBatch b;  // on the stack: about 19 kB, in L1 while the chunk runs
+  ContactBatch b;  // on the stack: about 38 kB
   PairBatchRows rows;
   const auto flush = [&] {
     evaluate_contact_batch(law, dt, b);
@@ -162,7 +166,7 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
     rows.row[rows.rows] = i;
     rows.row_end[rows.rows] = static_cast<std::uint32_t>(b.count);
     rows.row_last[rows.rows++] = true;
-    if (rows.rows == ContactBatch::kCapacity || b.count + 16 > ContactBatch::kCapacity) flush();
+    if (rows.rows == ContactBatch::kCapacity || b.count + kRowReserve > ContactBatch::kCapacity) flush();
   }
   flush();
   s.pair_contacts += contacts;
