@@ -121,14 +121,18 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   double max_ov = 0.0;
   ContactBatch b;  // on the stack: about 38 kB
   PairBatchRows rows;
+  std::size_t n = 0;  // contacts in the batch (b.count while the batch fills: kept in a register)
   const auto flush = [&] {
+    b.count = n;
     evaluate_contact_batch(law, dt, b);
     scatter_pair_batch(b, rows, f, hist, sliding, contacts, cohesive, slide, max_ov);
+    n = 0;
   };
   const std::uint32_t rb = chunk_row_begin_[static_cast<std::size_t>(chunk)];
   const std::uint32_t re = chunk_row_begin_[static_cast<std::size_t>(chunk) + 1];
   for (std::uint32_t i = rb; i < re; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
+    const double vxi = vx[i], vyi = vy[i], vzi = vz[i], wxi = wx[i], wyi = wy[i], wzi = wz[i];
     for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
       const std::uint32_t j = nbr[k];
       double dy = yi - y[j];
@@ -144,19 +148,19 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
         if (hist[k].max_overlap_m != 0.0) { hist[k] = PairHistory{0.0, 0.0, 0.0, 0.0}; sliding[k] = 0; }
         continue;
       }
-      if (b.count == ContactBatch::kCapacity) {  // the row continues in the next batch
+      if (n == ContactBatch::kCapacity) {  // the row continues in the next batch
         rows.row[rows.rows] = i;
-        rows.row_end[rows.rows] = static_cast<std::uint32_t>(b.count);
+        rows.row_end[rows.rows] = static_cast<std::uint32_t>(n);
         rows.row_last[rows.rows++] = false;
         flush();
       }
-      const std::size_t e = b.count++;
+      const std::size_t e = n++;
       rows.k[e] = k;
       rows.j[e] = j;
       b.dx[e] = d.x(); b.dy[e] = d.y(); b.dz[e] = d.z(); b.r2[e] = r2;
       b.ri[e] = ri; b.rj[e] = rj;
-      b.vx[e] = vx[i] - vx[j]; b.vy[e] = vy[i] - vy[j]; b.vz[e] = vz[i] - vz[j];
-      b.wix[e] = wx[i]; b.wiy[e] = wy[i]; b.wiz[e] = wz[i];
+      b.vx[e] = vxi - vx[j]; b.vy[e] = vyi - vy[j]; b.vz[e] = vzi - vz[j];
+      b.wix[e] = wxi; b.wiy[e] = wyi; b.wiz[e] = wzi;
       b.wjx[e] = wx[j]; b.wjy[e] = wy[j]; b.wjz[e] = wz[j];
       b.cohesion_mass[e] = Cohesive ? pair_cohesion_mass(mass[i], mass[j]) : 0.0;
       const PairHistory& h = hist[k];
@@ -164,9 +168,9 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
       b.hsliding[e] = sliding[k] != 0 ? 1.0 : 0.0;
     }
     rows.row[rows.rows] = i;
-    rows.row_end[rows.rows] = static_cast<std::uint32_t>(b.count);
+    rows.row_end[rows.rows] = static_cast<std::uint32_t>(n);
     rows.row_last[rows.rows++] = true;
-    if (rows.rows == ContactBatch::kCapacity || b.count + kRowReserve > ContactBatch::kCapacity) flush();
+    if (rows.rows == ContactBatch::kCapacity || n + kRowReserve > ContactBatch::kCapacity) flush();
   }
   flush();
   s.pair_contacts += contacts;
