@@ -1,9 +1,5 @@
 #include "scenarios/studies/sweep.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -19,6 +15,7 @@
 #include "scenarios/report/analysis_report.h"
 #include "scenarios/report/results_dir.h"
 #include "scenarios/run/run_command.h"
+#include "scenarios/studies/staged_study.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -62,64 +59,15 @@ void refuse_colliding_materials(const std::vector<std::string>& materials, const
   }
 }
 
-// An exclusive lock on "<staging>/sweep.lock", held while the sweep runs. The descriptor is inherited
-// by the child runs (no close-on-exec), so the lock stays held while any run of a killed sweep is still
-// alive and a --resume then cannot start the same run twice.
-class SweepLock {
- public:
-  explicit SweepLock(const fs::path& staging) : file_(staging / "sweep.lock") {
-    fd_ = ::open(file_.c_str(), O_RDWR | O_CREAT, 0644);
-    if (fd_ < 0) throw std::runtime_error("cannot create the lock file " + file_.string());
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw std::runtime_error("another sweep, or a run it started, is still working in " + staging.string() +
-                               " (lock " + file_.string() + " held); wait for it or stop it first");
-    }
-  }
-  SweepLock(const SweepLock&) = delete;
-  SweepLock& operator=(const SweepLock&) = delete;
-  ~SweepLock() { ::close(fd_); }
-  const fs::path& file() const { return file_; }
-
- private:
-  fs::path file_;
-  int fd_ = -1;
-};
-
 // What identifies a sweep request: the runs it makes and the scenario text they read.
 json sweep_request_json(const fs::path& scenario_file, const SweepOptions& o, const std::vector<std::string>& materials,
                         const std::vector<std::string>& set) {
-  std::ifstream in(scenario_file, std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  return {{"scenario_file", fs::absolute(scenario_file).lexically_normal().string()},
-          {"scenario_text", text.str()},
-          {"speeds_rpm", o.speeds_rpm},
-          {"seeds", o.seeds},
-          {"materials", materials},
-          {"set", set}};
-}
-
-// Stores the request in a new sweep; on --resume refuses a request that differs from the stored one.
-void check_or_store_request(const fs::path& file, const json& request, bool resume) {
-  if (!resume) {
-    write_file_atomically(file, request.dump(2) + "\n");
-    return;
-  }
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("--resume: " + file.string() + " is missing; delete its folder and start again");
-  const json stored = json::parse(in);
-  for (const auto& [key, value] : request.items()) {
-    if (stored.contains(key) && stored[key] == value) continue;
-    if (key == "scenario_text") {
-      throw std::invalid_argument("--resume: the scenario file " + request["scenario_file"].get<std::string>() +
-                                  " changed since the sweep in " + file.parent_path().string() +
-                                  " started; restore it, or delete that folder to start again");
-    }
-    throw std::invalid_argument("--resume: the sweep in " + file.parent_path().string() + " was started with " + key +
-                                " = " + (stored.contains(key) ? stored[key].dump() : std::string("(none)")) +
-                                "; this command gives " + value.dump() + " (resume with the same request)");
-  }
+  json request = scenario_request_json(scenario_file);
+  request["speeds_rpm"] = o.speeds_rpm;
+  request["seeds"] = o.seeds;
+  request["materials"] = materials;
+  request["set"] = set;
+  return request;
 }
 }  // namespace
 
@@ -198,10 +146,6 @@ int run_unfinished(const std::vector<Job>& jobs, const fs::path& scenario_file, 
                    const SweepOptions& o, const std::vector<std::string>& set, const ResultsDir& out, RunFarm& farm) {
   std::vector<FarmRun> runs;
   for (const Job& j : jobs) {
-    if (fs::exists(j.dir / "summary.json")) {  // finished before the interruption: kept as it is
-      if (!o.farm.quiet) std::cerr << "vgdr: kept finished run " << j.dir.filename().string() << '\n';
-      continue;
-    }
     ScenarioOverrides ov;
     ov.speed_rpm = j.rpm;
     ov.seed = j.seed;
@@ -209,14 +153,8 @@ int run_unfinished(const std::vector<Job>& jobs, const fs::path& scenario_file, 
     ov.set = set;
     Scenario resolved = base;
     apply_overrides(resolved, ov);
-    std::vector<std::string> a;
-    if (recover_checkpoint(j.dir)) {  // continues bit-identically
-      a = {"run", "--resume", j.dir.string(), "--quiet"};
-    } else {
-      a = child_run_args(scenario_file, j.dir, ov);
-    }
-    if (o.stop_at_s) a.insert(a.end(), {"--stop-at-s", format_number(*o.stop_at_s)});
-    runs.push_back(study_run(j.dir.filename().string(), a, j.dir, resolved));
+    if (auto run = unfinished_run(j.dir, child_run_args(scenario_file, j.dir, ov), resolved, o.farm.quiet, o.stop_at_s))
+      runs.push_back(std::move(*run));
   }
   if (runs.empty()) return 0;
   const FarmSettings settings = study_farm_settings(o.farm, base, scenario_file, out.staging_dir());
@@ -346,8 +284,9 @@ int run_sweep(const fs::path& scenario_file, const SweepOptions& o, const fs::pa
   const Scenario base = read_scenario(scenario_file, set);
   const std::vector<std::string> materials = checked_materials(base, o);
   ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
-  const SweepLock lock(out.staging_dir());
-  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials, set), o.resume);
+  const StudyLock lock(out.staging_dir(), "sweep.lock", "sweep");
+  check_or_store_request(out.path("sweep_request.json"), sweep_request_json(scenario_file, o, materials, set), o.resume,
+                         "sweep");
   // Staging folders of runs killed with the sweep (no run is alive: the lock is ours).
   if (o.resume) remove_abandoned_temporaries(out.staging_dir());
   const std::vector<Job> jobs = sweep_jobs(base, materials, o, out);
