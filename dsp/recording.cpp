@@ -2,6 +2,7 @@
 #include "dsp/recording.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -22,6 +23,15 @@ std::string_view trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
   return s;
+}
+
+// A metadata key a header line may carry: [A-Za-z0-9_.]+, not the keys Recording holds itself.
+bool is_metadata_key(std::string_view key) {
+  if (key.empty() || key == "source" || key == "speed_rpm") return false;
+  for (char c : key) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.')) return false;
+  }
+  return true;
 }
 
 // Parses the whole of `s` as a double; false when it is not a number.
@@ -188,12 +198,17 @@ std::string read_text(const std::filesystem::path& path, const Failer& fail) {
   return text;
 }
 
-// A `# key = value` comment line (without the '#'): sets rec.speed_rpm for `speed_rpm`; other
-// comments are ignored.
+// A `# key = value` comment line (without the '#'): sets rec.speed_rpm for `speed_rpm`, adds other
+// keys (except source) to rec.metadata; comments without '=' are ignored.
 void parse_comment(std::string_view body, std::size_t line_no, const Failer& fail, Recording& rec) {
   body = trim(body);
   const std::size_t eq = body.find('=');
-  if (eq == std::string_view::npos || trim(body.substr(0, eq)) != "speed_rpm") return;
+  if (eq == std::string_view::npos) return;
+  const std::string_view key = trim(body.substr(0, eq));
+  if (key != "speed_rpm") {
+    if (is_metadata_key(key)) rec.metadata.emplace_back(std::string(key), std::string(trim(body.substr(eq + 1))));
+    return;
+  }
   double v = 0;
   const std::string_view value = trim(body.substr(eq + 1));
   if (!parse_double(value, v) || !std::isfinite(v))
@@ -462,6 +477,13 @@ void write_recording_csv(const std::filesystem::path& path, const Recording& r) 
   if (!r.source.empty() && r.source.find_first_of("\n\r") == std::string::npos)
     out += "# source = " + r.source + "\n";
   if (r.speed_rpm) out += "# speed_rpm = " + format_number(*r.speed_rpm) + "\n";
+  for (const auto& [key, value] : r.metadata) {
+    if (!is_metadata_key(key) || value.find_first_of("\n\r") != std::string::npos)
+      throw std::invalid_argument("recording.metadata '" + key +
+                                  "' cannot be written: keys are [A-Za-z0-9_.]+ (not source or speed_rpm), "
+                                  "values one line");
+    out += "# " + key + " = " + value + "\n";
+  }
   out += "time_s,";
   out += std::string("load_") + unit_suffix(r.unit);
   for (const auto& ch : r.extra_channels) out += "," + ch.first;

@@ -31,6 +31,9 @@ struct Recording {
   // Further channels (e.g. simulation truth: bed centre of mass), each the same length as load.
   std::vector<std::pair<std::string, std::vector<double>>> extra_channels;
   std::string source;  // provenance: a file path or a description of the simulation
+  // Further "# key = value" header lines (keys other than source and speed_rpm), in file order: what
+  // the instrument or the simulation says about the record, e.g. "rig", "bed_mass_kg" (docs/dsp.md).
+  std::vector<std::pair<std::string, std::string>> metadata;
 
   double duration_s() const { return sample_rate_hz > 0 ? load.size() / sample_rate_hz : 0.0; }
 };
@@ -108,11 +111,12 @@ Recording load_recording(const std::filesystem::path& path, const LoadOptions& o
 // The same from the file's text; `source` stands for the path in messages and Recording::source.
 Recording parse_recording(std::string_view text, const std::string& source, const LoadOptions& options = {});
 
-// Writes `recording` as a CSV with header (time_s, load_<unit suffix>, extra channels) and a
-// "# speed_rpm = ..." comment when the speed is set. Values are written in shortest round-trip
+// Writes `recording` as a CSV with header (time_s, load_<unit suffix>, extra channels), a
+// "# speed_rpm = ..." comment when the speed is set and one "# key = value" line per metadata item. Values are written in shortest round-trip
 // form, so load_recording(path) gives back identical samples. Throws std::runtime_error on I/O
-// failure and std::invalid_argument when validate(recording) fails or an extra channel is named
-// time_s or load_* (reserved column names).
+// failure and std::invalid_argument when validate(recording) fails, an extra channel is named
+// time_s or load_* (reserved column names), or a metadata key is not [A-Za-z0-9_.]+ (or is source or
+// speed_rpm) or its value holds a line break.
 void write_recording_csv(const std::filesystem::path& path, const Recording& recording);
 
 }  // namespace vgdr::dsp

@@ -29,6 +29,7 @@
 #include "scenarios/report/results_dir.h"
 #include "scenarios/report/vtk.h"
 #include "scenarios/report/version.h"
+#include "scenarios/schema/fingerprint.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -248,6 +249,31 @@ double process_cpu_s() {
   ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
+
+}  // namespace
+
+std::string rig_fingerprint(const Scenario& s) {
+  std::istringstream lines(scenario_values_text(s));
+  std::uint64_t h = kFnv1aOffsetBasis;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("rig.", 0) != 0 || line.rfind("rig.drive.speed_rpm ", 0) == 0) continue;
+    h = fnv1a_update(h, line + "\n");
+  }
+  char text[32];
+  std::snprintf(text, sizeof text, "fnv1a-%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+std::vector<std::pair<std::string, std::string>> record_metadata(const Scenario& s, double bed_mass_kg) {
+  return {{"rig", rig_fingerprint(s)},
+          {"bed_mass_kg", format_number(bed_mass_kg)},
+          {"material", s.material.name},
+          {"grain_diameter_m", format_number(nominal_diameter_m(s.bed))},
+          {"drum_diameter_m", format_number(s.drum.diameter_m)},
+          {"drum_length_m", format_number(s.drum.length_m)}};
+}
+
+namespace {
 
 // summary["material"] of a GDR run: the preset's description and the DEM values it used.
 json material_summary_json(const Scenario& sc) {
@@ -655,6 +681,7 @@ dsp::Recording GdrRun::recording(std::size_t first, const std::vector<coupling::
       {"truth_wall_layer_sliding_fraction", &TS::wall_layer_sliding_fraction},
       {"truth_cohesive_contacts", &TS::cohesive_contacts}};
   for (const auto& [name, field] : channels) rec.extra_channels.push_back({name, column(tr, field)});
+  rec.metadata = record_metadata(sc_, match_.axial_scale * bed_mass_kg_);
   return rec;
 }
 

@@ -52,6 +52,17 @@ nlohmann::json run_checkpoint_identity(const std::string& scenario_file, const S
 // The checkpoint folder of a run: <out_dir>.checkpoint beside the results folder.
 std::filesystem::path checkpoint_folder(const std::filesystem::path& out_dir);
 
+// The name of the rig a run simulates, as its record.csv gives it ("# rig = ..."): "fnv1a-" and the
+// 16 hex digits of the FNV-1a hash of the scenario's rig.* settings (scenario_values_text) without the
+// drive speed, so records of one rig at different speeds share it and `vgdr calibrate` can refuse
+// records of different rigs.
+std::string rig_fingerprint(const Scenario& s);
+
+// The "# key = value" lines of a run's record.csv (dsp::Recording::metadata): rig (rig_fingerprint),
+// bed_mass_kg (the RSD's reference mass: the full-drum equivalent, kg), material, grain_diameter_m
+// (nominal_diameter_m), drum_diameter_m, drum_length_m.
+std::vector<std::pair<std::string, std::string>> record_metadata(const Scenario& s, double bed_mass_kg);
+
 // Whether the run whose results folder is `out_dir` has a checkpoint to resume from. A kill while a
 // checkpoint was being replaced can leave the previous one only as "<checkpoint folder>.old": it is
 // moved back into place first.

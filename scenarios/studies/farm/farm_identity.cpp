@@ -1,9 +1,11 @@
 #include "scenarios/studies/farm/farm_identity.h"
 
 #include "scenarios/studies/farm/run_farm.h"
+#include "scenarios/schema/fingerprint.h"
 
 #include <array>
 #include <fstream>
+#include <string_view>
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -11,15 +13,11 @@ namespace fs = std::filesystem;
 std::optional<std::uint64_t> file_fingerprint(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   if (!in) return std::nullopt;
-  constexpr std::uint64_t kOffsetBasis = 14695981039346656037ull, kPrime = 1099511628211ull;
-  std::uint64_t h = kOffsetBasis;
+  std::uint64_t h = kFnv1aOffsetBasis;
   std::array<char, 1 << 16> buf;
   while (in) {
     in.read(buf.data(), buf.size());
-    for (std::streamsize i = 0; i < in.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[static_cast<std::size_t>(i)]);
-      h *= kPrime;
-    }
+    h = fnv1a_update(h, std::string_view(buf.data(), static_cast<std::size_t>(in.gcount())));
   }
   return h;
 }
