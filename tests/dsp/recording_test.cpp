@@ -113,6 +113,23 @@ TEST_F(RecordingFiles, CommentsSpeedUnitsAndExtraColumns) {
   EXPECT_NEAR(n[0], 4.4482216152605, 1e-13);
 }
 
+TEST_F(RecordingFiles, MetadataLinesAreKeptAndWrittenBack) {
+  const auto p = write("m.csv",
+                       "# vgdr recording\n# source = somewhere\n# speed_rpm = 10\n# rig = fnv1a-00ff\n"
+                       "#bed_mass_kg=0.015 \n# a note without an equals sign\n# bad key! = 1\ntime_s,load_N\n0,1\n0.5,2\n");
+  const Recording r = load_recording(p, short_ok());
+  using Item = std::pair<std::string, std::string>;
+  EXPECT_EQ(r.metadata, (std::vector<Item>{{"rig", "fnv1a-00ff"}, {"bed_mass_kg", "0.015"}}));
+  const fs::path q = dir_ / "m2.csv";
+  write_recording_csv(q, r);
+  EXPECT_EQ(load_recording(q, short_ok()).metadata, r.metadata);
+  Recording bad = r;
+  bad.metadata.push_back({"two words", "x"});
+  EXPECT_THROW(write_recording_csv(dir_ / "bad.csv", bad), std::invalid_argument);
+  bad.metadata.back() = {"note", "two\nlines"};
+  EXPECT_THROW(write_recording_csv(dir_ / "bad.csv", bad), std::invalid_argument);
+}
+
 TEST_F(RecordingFiles, HeaderlessOneAndTwoColumns) {
   const auto two = write("two.csv", "0,5\n0.001,6\n0.002,7\n");
   const Recording r2 = load_recording(two, short_ok());
