@@ -15,6 +15,10 @@ find_package(MPI COMPONENTS CXX)
 # FFTW ships pkg-config files only.
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 
+# NLopt (libnlopt-cxx-dev): the derivative-free optimiser of `vgdr calibrate --fit mu_pp`. Debian
+# ships two CMake configs both named NLopt (nlopt and nlopt_cxx); pkg-config names the C++ one.
+pkg_check_modules(NLOPT_CXX REQUIRED IMPORTED_TARGET nlopt_cxx)
+
 # Bullet: Debian's BulletConfig.cmake is broken and CMake's FindBullet is single precision only.
 # Use the double-precision collision libraries and define BT_USE_DOUBLE_PRECISION (mixing
 # precisions links but crashes at run time).

@@ -9,7 +9,7 @@ add_custom_target(vgdr_version
   COMMENT "vgdr: build identification from git describe"
   VERBATIM)
 vgdr_module(vgdr_scenarios DEPS vgdr_coupling vgdr_dsp vgdr_rig vgdr_particles toml11::toml11 nlohmann_json::nlohmann_json
-             CLI11::CLI11 utf8::cpp)
+             CLI11::CLI11 utf8::cpp PRIVATE_DEPS PkgConfig::NLOPT_CXX)
 target_include_directories(vgdr_scenarios PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
 add_dependencies(vgdr_scenarios vgdr_version)
 # The run farm over MPI (studies/farm/mpi_farm.cpp) where CMake found MPI (cmake/Dependencies.cmake).

@@ -1,5 +1,7 @@
 #include "scenarios/cli/flag_checks.h"
 
+#include "scenarios/studies/calibrate.h"
+
 #include <cmath>
 
 #include "dsp/format.h"
@@ -16,6 +18,11 @@ std::span<const FlagBound> flag_bounds() {
       {"sweep", "--jobs", 0.0, kMaxThreads, ""},
       {"bond-sweep", "--jobs", 0.0, kMaxThreads, ""},
       {"filter-study", "--jobs", 0.0, kMaxThreads, ""},
+      {"calibrate", "--jobs", 0.0, kMaxThreads, ""},
+      {"calibrate", "--seeds", 1.0, kMaxCalibrationSeeds, ""},
+      {"calibrate", "--design-points", 2.0, kMaxCalibrationPoints, ""},
+      {"calibrate", "--refine-points", 0.0, kMaxCalibrationPoints, ""},
+      {"calibrate", "--mu-points", 3.0, kMaxCalibrationPoints, ""},
   };
   return kBounds;
 }

@@ -1,0 +1,279 @@
+#include "scenarios/studies/calibrate.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <stdexcept>
+
+#include "dsp/format.h"
+#include "scenarios/report/results_dir.h"
+#include "scenarios/studies/calibration_output.h"
+#include "scenarios/studies/calibration_model.h"
+#include "scenarios/studies/staged_study.h"
+#include "scenarios/studies/sweep.h"
+
+namespace vgdr::scenarios {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// "LO:HI" with min_lo <= LO < HI <= max_hi (LO > 0 when positive_lo); errors name `flag`.
+std::pair<double, double> parse_range(const std::string& text, const std::string& flag, double min_lo, double max_hi,
+                                      bool positive_lo) {
+  const std::string allowed = flag + " \"" + text + "\": expected LO:HI with " +
+                              (positive_lo ? std::string("0") : format_number(min_lo)) + (positive_lo ? " < " : " <= ") +
+                              "LO < HI <= " + format_number(max_hi);
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) throw std::invalid_argument(allowed);
+  double lo = 0.0, hi = 0.0;
+  try {
+    std::size_t used_lo = 0, used_hi = 0;
+    lo = std::stod(text.substr(0, colon), &used_lo);
+    hi = std::stod(text.substr(colon + 1), &used_hi);
+    if (used_lo != colon || used_hi != text.size() - colon - 1) throw std::invalid_argument("trailing text");
+  } catch (const std::exception&) {
+    throw std::invalid_argument(allowed);
+  }
+  if (!(lo >= min_lo) || (positive_lo && !(lo > 0.0)) || !(hi > lo) || !(hi <= max_hi))
+    throw std::invalid_argument(allowed);
+  return {lo, hi};
+}
+
+// Everything the calibration needs, checked before anything is written.
+struct Plan {
+  Scenario base;                  // the scenario with the --set items (and the farm's thread count)
+  std::vector<std::string> set;   // those items, for every run
+  CalibrationTargets targets;
+  std::pair<double, double> k_range, mu_range;
+};
+
+void check_counts(const CalibrationOptions& o) {
+  auto in = [](int v, int lo, int hi) { return v >= lo && v <= hi; };
+  if (!in(o.design_points, 2, kMaxCalibrationPoints))
+    throw_invalid_value("--design-points", o.design_points, "in [2, " + std::to_string(kMaxCalibrationPoints) + "]");
+  if (!in(o.refine_points, 0, kMaxCalibrationPoints))
+    throw_invalid_value("--refine-points", o.refine_points, "in [0, " + std::to_string(kMaxCalibrationPoints) + "]");
+  if (!in(o.seeds, 1, kMaxCalibrationSeeds))
+    throw_invalid_value("--seeds", o.seeds, "in [1, " + std::to_string(kMaxCalibrationSeeds) + "]");
+  if (o.fit_mu_pp && !in(o.mu_points, 3, kMaxCalibrationPoints))
+    throw_invalid_value("--mu-points", o.mu_points, "in [3, " + std::to_string(kMaxCalibrationPoints) + "] (a quadratic "
+                        "surface needs three values)");
+  check_study_farm_flags(o.farm);
+}
+
+Plan checked_plan(const fs::path& scenario_file, const CalibrationOptions& o) {
+  check_counts(o);
+  Plan p;
+  p.set = o.set;
+  for (const std::string& item : threads_set_items(o.farm)) p.set.push_back(item);
+  for (const std::string& item : p.set) {
+    for (const char* key : {"material.bond_number=", "material.mu_s_pp=", "material.mu_d_pp=", "run.speed_rpm=",
+                            "run.seed="}) {
+      if (item.rfind(key, 0) == 0)
+        throw std::invalid_argument("--set " + item + ": the calibration sets this key in every run itself");
+    }
+  }
+  p.base = read_scenario(scenario_file, p.set);
+  if (p.base.run.kind != "gdr")
+    throw std::invalid_argument(scenario_file.string() + ": run.kind = \"" + p.base.run.kind +
+                                "\"; calibrate needs a bed (kind \"gdr\")");
+  p.targets = calibration_targets(o.targets, p.base.analysis);
+  if (p.targets.dilation_percent && !o.fit_mu_pp)
+    throw std::invalid_argument("--target-dilation-percent needs --fit mu_pp (the dilation fixes the friction)");
+  if (o.fit_mu_pp && !p.targets.dilation_percent)
+    throw std::invalid_argument("--fit mu_pp needs --target-dilation-percent (RSD alone cannot tell K from friction)");
+  p.k_range = parse_range(o.k_range, "--k-range", 0.0, kMaxCalibrationBondNumber, true);
+  if (o.fit_mu_pp) p.mu_range = parse_range(o.mu_range, "--mu-range", o.mu_dynamic_gap, 2.0, false);
+  return p;
+}
+
+// One point of the design: K, and mu_s_pp with --fit mu_pp.
+struct Point {
+  double K = 0.0;
+  std::optional<double> mu;
+};
+std::string point_tag(const Point& p) {
+  std::string tag = "K";
+  tag.append(format_number(p.K));
+  if (p.mu) tag.append("_mu").append(format_number(*p.mu));
+  return tag;
+}
+
+// One run: a point at a speed with a seed, in its folder.
+struct Job {
+  Point point;
+  double rpm = 0.0;
+  std::int64_t seed = 0;
+  int batch = 1;
+  fs::path dir;
+};
+
+ScenarioOverrides job_overrides(const Job& j, const Plan& p, const CalibrationOptions& o) {
+  ScenarioOverrides ov;
+  ov.speed_rpm = j.rpm;
+  ov.seed = j.seed;
+  ov.set = p.set;
+  ov.set.push_back("material.bond_number=" + format_number(j.point.K));
+  if (j.point.mu) {
+    ov.set.push_back("material.mu_s_pp=" + format_number(*j.point.mu));
+    ov.set.push_back("material.mu_d_pp=" + format_number(dynamic_friction(*j.point.mu, o.mu_dynamic_gap)));
+  }
+  return ov;
+}
+
+std::vector<Job> jobs_for(const std::vector<Point>& points, const Plan& p, const CalibrationOptions& o,
+                          const ResultsDir& out, int batch) {
+  std::vector<Job> jobs;
+  for (const Point& pt : points) {
+    for (double rpm : p.targets.speeds_rpm) {
+      for (int s = 0; s < o.seeds; ++s) {
+        Job j{pt, rpm, p.base.run.seed + s, batch, {}};
+        j.dir = out.path(point_tag(pt) + "_" + sweep_rpm_tag(rpm) + "_seed" + std::to_string(j.seed));
+        jobs.push_back(j);
+      }
+    }
+  }
+  return jobs;
+}
+
+// Runs the jobs not finished yet on the farm (finished ones are kept, checkpointed ones continue).
+void run_jobs(const std::vector<Job>& jobs, const fs::path& scenario_file, const Plan& p, const CalibrationOptions& o,
+              const ResultsDir& out, RunFarm& farm) {
+  std::vector<FarmRun> runs;
+  for (const Job& j : jobs) {
+    const ScenarioOverrides ov = job_overrides(j, p, o);
+    const Scenario resolved = read_scenario_with_overrides(scenario_file, ov);
+    if (auto r = unfinished_run(j.dir, child_run_args(scenario_file, j.dir, ov), resolved, o.farm.quiet))
+      runs.push_back(std::move(*r));
+  }
+  if (runs.empty()) return;
+  run_study_runs(farm, runs, study_farm_settings(o.farm, p.base, scenario_file, out.staging_dir()), "calibrate",
+                 "; after fixing the cause, continue with the same command and --resume (finished runs are kept)");
+}
+
+// The results of finished jobs, from their summary.json.
+std::vector<CalibrationRunResult> read_run_results(const std::vector<Job>& jobs) {
+  std::vector<CalibrationRunResult> out;
+  for (const Job& j : jobs) {
+    std::ifstream in(j.dir / "summary.json");
+    const json s = json::parse(in);
+    CalibrationRunResult r;
+    r.name = j.dir.filename().string();
+    r.batch = j.batch;
+    r.K = j.point.K;
+    r.mu_s_pp = j.point.mu;
+    r.speed_rpm = j.rpm;
+    r.seed = j.seed;
+    r.rsd_percent = s.at("rsd_percent").get<double>();
+    if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) r.rsd_se_percent = s["rsd_se_percent"].get<double>();
+    r.dilation_percent = s.at("bed").at("dilation_percent").get<double>();
+    out.push_back(r);
+  }
+  return out;
+}
+
+// The first batch's design points: K log-spaced over the range (x mu equally spaced with --fit mu_pp),
+// rounded to the digits a run folder holds.
+std::vector<Point> first_design(const Plan& p, const CalibrationOptions& o) {
+  std::vector<double> ks;
+  for (double k : log_spaced(p.k_range.first, p.k_range.second, o.design_points))
+    ks.push_back(round_significant(k, o.k_digits));
+  for (std::size_t i = 1; i < ks.size(); ++i) {
+    if (ks[i] == ks[i - 1])
+      throw std::invalid_argument("--design-points " + std::to_string(o.design_points) + " over --k-range " +
+                                  o.k_range + " gives K values closer than " + std::to_string(o.k_digits) +
+                                  " significant digits; use fewer points or a wider range");
+  }
+  std::vector<Point> pts;
+  for (double k : ks) {
+    if (!o.fit_mu_pp) {
+      pts.push_back({k, std::nullopt});
+      continue;
+    }
+    for (int m = 0; m < o.mu_points; ++m) {
+      const double mu = p.mu_range.first + (p.mu_range.second - p.mu_range.first) * m / (o.mu_points - 1);
+      pts.push_back({k, round_significant(mu, o.k_digits)});
+    }
+  }
+  return pts;
+}
+
+// The request a --resume must repeat.
+json request_json(const fs::path& scenario_file, const Plan& p, const CalibrationOptions& o) {
+  json r = scenario_request_json(scenario_file);
+  json targets = json::array();
+  for (const RsdTarget& t : p.targets.per_speed)
+    targets.push_back({{"speed_rpm", t.speed_rpm}, {"rsd_percent", t.rsd_percent}, {"se_percent", t.se_percent}});
+  r["targets_per_speed"] = targets;
+  if (p.targets.flow_index) r["target_flow_index"] = {p.targets.flow_index->value, p.targets.flow_index->se};
+  if (p.targets.dilation_percent)
+    r["target_dilation_percent"] = {p.targets.dilation_percent->value, p.targets.dilation_percent->se};
+  r["fit_mu_pp"] = o.fit_mu_pp;
+  r["k_range"] = o.k_range;
+  r["design_points"] = o.design_points;
+  r["refine_points"] = o.refine_points;
+  r["seeds"] = o.seeds;
+  if (o.fit_mu_pp) r["mu_range"] = o.mu_range, r["mu_points"] = o.mu_points;
+  r["set"] = p.set;
+  return r;
+}
+
+}  // namespace
+
+int run_calibration(const fs::path& scenario_file, const CalibrationOptions& o, const fs::path& out_dir,
+                    RunFarm& farm) {
+  const Plan p = checked_plan(scenario_file, o);
+  const std::vector<Point> design = first_design(p, o);
+  {  // every run's overrides are valid before anything is written
+    Job probe{design.front(), p.targets.speeds_rpm.front(), p.base.run.seed, 1, {}};
+    for (double rpm : p.targets.speeds_rpm) {
+      probe.rpm = rpm;
+      (void)read_scenario_with_overrides(scenario_file, job_overrides(probe, p, o));
+    }
+  }
+  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
+  const StudyLock lock(out.staging_dir(), "calibration.lock", "calibration");
+  check_or_store_request(out.path("calibration_request.json"), request_json(scenario_file, p, o), o.resume,
+                         "calibration");
+  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
+
+  const std::vector<Job> first = jobs_for(design, p, o, out, 1);
+  run_jobs(first, scenario_file, p, o, out, farm);
+  const CalibrationModelInput in{p.base, p.targets, p.k_range, p.mu_range, o};
+  std::vector<CalibrationRunResult> results = read_run_results(first);
+  std::vector<std::string> warnings = design_warnings(in, results);
+  for (const std::string& w : warnings) std::cerr << "vgdr: warning: " << w << '\n';
+
+  std::vector<Point> refined;
+  for (const auto& [K, mu] : refined_points(in, results)) refined.push_back({K, mu});
+  const std::vector<Job> second = jobs_for(refined, p, o, out, 2);
+  run_jobs(second, scenario_file, p, o, out, farm);
+  for (const CalibrationRunResult& r : read_run_results(second)) results.push_back(r);
+
+  CalibrationReport report = calibration_report(in, results);
+  report.warnings.insert(report.warnings.begin(), warnings.begin(), warnings.end());
+  write_file_atomically(out.path("calibrated_material.toml"), calibrated_material_toml(p.base, report, o.command_line));
+  write_file_atomically(out.path("calibration.json"), calibration_json(scenario_file, report, o.command_line).dump(2) + "\n");
+  const std::string plot_warning = write_calibration_plot(out.staging_dir(), report);
+  std::error_code ec;
+  fs::remove(lock.file(), ec);  // the flock itself ends with the object
+  out.commit();
+  if (!plot_warning.empty()) std::cerr << "vgdr: warning: " << plot_warning << '\n';
+  std::printf("calibrated: K = %s (68 %% interval %s%s .. %s%s), chi2 %.3g over %d targets\n",
+              format_number(report.K.best, 4).c_str(), report.K.lo_open ? "<= " : "",
+              format_number(report.K.lo, 3).c_str(), report.K.hi_open ? ">= " : "", format_number(report.K.hi, 3).c_str(),
+              report.chi2_min, report.targets);
+  if (report.mu_s_pp)
+    std::printf("            mu_s_pp = %s (68 %% interval %s .. %s)\n", format_number(report.mu_s_pp->best, 3).c_str(),
+                format_number(report.mu_s_pp->lo, 3).c_str(), format_number(report.mu_s_pp->hi, 3).c_str());
+  std::printf("results in %s\n", out.final_dir().string().c_str());
+  return 0;
+}
+
+}  // namespace vgdr::scenarios

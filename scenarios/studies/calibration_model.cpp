@@ -1,0 +1,348 @@
+#include "scenarios/studies/calibration_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "dsp/format.h"
+#include "dsp/statistics.h"
+
+namespace vgdr::scenarios {
+using nlohmann::json;
+
+namespace {
+using PointKey = std::pair<double, double>;  // (K, mu_s_pp or 0)
+PointKey key_of(const CalibrationRunResult& r) { return {r.K, r.mu_s_pp.value_or(0.0)}; }
+
+// The runs at `speed_rpm` grouped by design point: mean RSD and its SE (mean_with_se with the records'
+// SE of the mean).
+std::map<PointKey, MeanSe> rsd_by_point(const std::vector<CalibrationRunResult>& runs, double speed_rpm) {
+  std::map<PointKey, std::vector<double>> values;
+  std::map<PointKey, std::vector<std::optional<double>>> ses;
+  for (const CalibrationRunResult& r : runs) {
+    if (r.speed_rpm != speed_rpm) continue;
+    values[key_of(r)].push_back(r.rsd_percent);
+    ses[key_of(r)].push_back(r.rsd_se_percent);
+  }
+  std::map<PointKey, MeanSe> out;
+  for (const auto& [k, v] : values) out[k] = mean_with_se(v, dsp::standard_error_of_mean(ses[k]).value_or(0.0));
+  return out;
+}
+
+// The dilation per design point: mean and SE over all its runs (every speed and seed).
+std::map<PointKey, MeanSe> dilation_by_point(const std::vector<CalibrationRunResult>& runs) {
+  std::map<PointKey, std::vector<double>> values;
+  for (const CalibrationRunResult& r : runs) values[key_of(r)].push_back(r.dilation_percent);
+  std::map<PointKey, MeanSe> out;
+  for (const auto& [k, v] : values) out[k] = mean_with_se(v);
+  return out;
+}
+
+// The K-only fit: one monotone curve per speed (in targets.speeds_rpm order) and the chi2 profile.
+struct KFit {
+  std::vector<MonotoneCurve> curves;
+  Profile profile;
+  ProfileEstimate estimate;
+};
+
+double chi2_k(const CalibrationModelInput& in, const std::vector<MonotoneCurve>& curves, double k) {
+  return in.targets.flow_index ? chi2_flow_index(curves, *in.targets.flow_index, k)
+                               : chi2_per_speed(curves, in.targets.per_speed, k);
+}
+
+KFit fit_k(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs) {
+  KFit f;
+  for (double rpm : in.targets.speeds_rpm) {
+    std::vector<DesignPoint> pts;
+    for (const auto& [key, m] : rsd_by_point(runs, rpm)) pts.push_back({key.first, m});
+    f.curves.push_back(monotone_fit(pts));
+  }
+  f.profile = log_profile([&](double k) { return chi2_k(in, f.curves, k); }, in.k_range.first, in.k_range.second,
+                          in.options.profile_points);
+  f.estimate = profile_estimate(f.profile.x, f.profile.chi2);
+  return f;
+}
+
+// The (K, mu_s_pp) fit: a surrogate per speed and one for the dilation, the minimum, two profiles.
+struct KMuFit {
+  std::vector<QuadraticSurface> rsd;
+  QuadraticSurface dilation;
+  Minimum2 best;  // x = ln K, y = mu_s_pp
+  Profile k_profile, mu_profile;
+  ProfileEstimate k_estimate, mu_estimate;
+};
+
+double chi2_k_mu(const CalibrationModelInput& in, const KMuFit& f, double u, double v) {
+  double chi2 = 0.0;
+  if (in.targets.flow_index) {
+    double mean = 0.0, var = 0.0;
+    for (const QuadraticSurface& s : f.rsd) {
+      const auto [m, se] = s.at(u, v);
+      mean += m;
+      var += se * se;
+    }
+    const double n = static_cast<double>(f.rsd.size());
+    chi2 += chi2_term(mean / n, std::sqrt(var) / n, in.targets.flow_index->value, in.targets.flow_index->se);
+  } else {
+    for (std::size_t i = 0; i < f.rsd.size(); ++i) {
+      const auto [m, se] = f.rsd[i].at(u, v);
+      chi2 += chi2_term(m, se, in.targets.per_speed[i].rsd_percent, in.targets.per_speed[i].se_percent);
+    }
+  }
+  const auto [d, dse] = f.dilation.at(u, v);
+  return chi2 + chi2_term(d, dse, in.targets.dilation_percent->value, in.targets.dilation_percent->se);
+}
+
+std::vector<SurfacePoint> surface_points(const std::map<PointKey, MeanSe>& by_point) {
+  std::vector<SurfacePoint> pts;
+  for (const auto& [key, m] : by_point) pts.push_back({std::log(key.first), key.second, m.mean, m.se});
+  return pts;
+}
+
+// The profile of chi2 over one parameter, the other minimised on its grid of n points.
+Profile k_mu_profile(const CalibrationModelInput& in, const KMuFit& f, bool over_k) {
+  const int n = std::max(3, static_cast<int>(std::sqrt(static_cast<double>(in.options.profile_points))) * 4);
+  const auto [klo, khi] = in.k_range;
+  const auto [mlo, mhi] = in.mu_range;
+  Profile p;
+  p.x = over_k ? log_spaced(klo, khi, n) : std::vector<double>{};
+  for (int i = 0; !over_k && i < n; ++i) p.x.push_back(mlo + (mhi - mlo) * i / (n - 1));
+  const std::vector<double> k_grid = log_spaced(klo, khi, n);
+  for (double x : p.x) {
+    double best = 1e300;
+    for (int j = 0; j < n; ++j) {
+      const double u = over_k ? std::log(x) : std::log(k_grid[static_cast<std::size_t>(j)]);
+      const double v = over_k ? mlo + (mhi - mlo) * j / (n - 1) : x;
+      best = std::min(best, chi2_k_mu(in, f, u, v));
+    }
+    p.chi2.push_back(best);
+  }
+  return p;
+}
+
+KMuFit fit_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs) {
+  KMuFit f;
+  for (double rpm : in.targets.speeds_rpm) f.rsd.push_back(fit_quadratic_surface(surface_points(rsd_by_point(runs, rpm))));
+  f.dilation = fit_quadratic_surface(surface_points(dilation_by_point(runs)));
+  f.k_profile = k_mu_profile(in, f, true);
+  f.mu_profile = k_mu_profile(in, f, false);
+  f.k_estimate = profile_estimate(f.k_profile.x, f.k_profile.chi2);
+  f.mu_estimate = profile_estimate(f.mu_profile.x, f.mu_profile.chi2);
+  const auto [klo, khi] = in.k_range;
+  f.best = minimize_in_box([&](double u, double v) { return chi2_k_mu(in, f, u, v); },
+                           {std::log(klo), in.mu_range.first}, {std::log(khi), in.mu_range.second},
+                           {std::log(f.k_estimate.best), f.mu_estimate.best});
+  // The profiles' grid minimum is at most a grid step from the optimiser's; the estimate is the latter.
+  f.k_estimate.best = std::clamp(std::exp(f.best.x), f.k_estimate.lo, f.k_estimate.hi);
+  f.mu_estimate.best = std::clamp(f.best.y, f.mu_estimate.lo, f.mu_estimate.hi);
+  f.k_estimate.chi2_min = f.mu_estimate.chi2_min = std::min(f.best.f, f.k_estimate.chi2_min);
+  return f;
+}
+
+// "below" / "above" warning for a target outside [lo, hi] of what the range gives.
+void warn_if_outside(std::vector<std::string>& w, const std::string& what, double target, double lo, double hi,
+                     const std::string& range, const std::string& at_lo, const std::string& at_hi) {
+  if (target >= lo && target <= hi) return;
+  const bool below = target < lo;
+  w.push_back(what + " " + format_number(target, 4) + " % is " + (below ? "below" : "above") + " what any " + range +
+              " gives: the nearest achievable is " + format_number(below ? lo : hi, 4) + " % at " +
+              (below ? at_lo : at_hi) + "; the fit will sit at that end of the range (widen --k-range or check the "
+              "target)");
+}
+}  // namespace
+
+std::vector<std::string> design_warnings(const CalibrationModelInput& in,
+                                                     const std::vector<CalibrationRunResult>& runs) {
+  std::vector<std::string> w;
+  if (in.options.fit_mu_pp) return w;  // the surrogate's reach is its design box: the profiles show it
+  const KFit f = fit_k(in, runs);
+  for (double rpm : in.targets.speeds_rpm) {
+    std::vector<DesignPoint> pts;
+    for (const auto& [key, m] : rsd_by_point(runs, rpm)) pts.push_back({key.first, m});
+    for (const auto& [a, b] : monotonicity_violations(pts)) {
+      w.push_back("at " + format_number(rpm) + " rpm the mean RSD falls from K = " + format_number(a) + " to K = " +
+                  format_number(b) + " by more than 2 SE: the monotone model does not hold there (a strongly "
+                  "cohesive small bed can turn as a solid body); the fit pools those points; narrow --k-range");
+    }
+  }
+  const std::string range = "K in [" + format_number(in.k_range.first) + ", " + format_number(in.k_range.second) + "]";
+  const std::string at_lo = "K = " + format_number(in.k_range.first), at_hi = "K = " + format_number(in.k_range.second);
+  if (in.targets.flow_index) {
+    double lo = 0.0, hi = 0.0;
+    for (const MonotoneCurve& c : f.curves) lo += achievable_rsd(c).first, hi += achievable_rsd(c).second;
+    const double n = static_cast<double>(f.curves.size());
+    warn_if_outside(w, "--target-flow-index", in.targets.flow_index->value, lo / n, hi / n, range, at_lo, at_hi);
+    return w;
+  }
+  for (std::size_t i = 0; i < f.curves.size(); ++i) {
+    const RsdTarget& t = in.targets.per_speed[i];
+    const auto [lo, hi] = achievable_rsd(f.curves[i]);
+    warn_if_outside(w, "target RSD at " + format_number(t.speed_rpm) + " rpm (" + t.source + ")", t.rsd_percent, lo, hi,
+                    range, at_lo, at_hi);
+  }
+  return w;
+}
+
+std::vector<std::pair<double, std::optional<double>>> refined_points(const CalibrationModelInput& in,
+                                                                    const std::vector<CalibrationRunResult>& runs) {
+  std::vector<std::pair<double, std::optional<double>>> out;
+  const CalibrationOptions& o = in.options;
+  if (o.refine_points == 0) return out;
+  if (!o.fit_mu_pp) {
+    std::vector<double> design;
+    for (const CalibrationRunResult& r : runs) design.push_back(r.K);
+    std::sort(design.begin(), design.end());
+    design.erase(std::unique(design.begin(), design.end()), design.end());
+    for (double k : refined_design(design, fit_k(in, runs).estimate, o.refine_points, o.k_digits)) out.push_back({k, {}});
+    return out;
+  }
+  const KMuFit f = fit_k_mu(in, runs);
+  const ProfileEstimate& ke = f.k_estimate;
+  const ProfileEstimate& me = f.mu_estimate;
+  const std::pair<double, double> box[] = {{ke.best, me.best}, {ke.lo, me.lo}, {ke.lo, me.hi}, {ke.hi, me.lo},
+                                           {ke.hi, me.hi}};
+  for (const auto& [k, mu] : box) {
+    const std::pair<double, std::optional<double>> p{round_significant(k, o.k_digits),
+                                                     round_significant(mu, o.k_digits)};
+    const bool seen = std::any_of(runs.begin(), runs.end(), [&](const auto& r) { return r.K == p.first && r.mu_s_pp == p.second; });
+    if (!seen && std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
+  }
+  return out;
+}
+
+namespace {
+json runs_json(const std::vector<CalibrationRunResult>& runs) {
+  json j = json::array();
+  for (const CalibrationRunResult& r : runs) {
+    j.push_back({{"run", r.name}, {"batch", r.batch}, {"bond_number", r.K},
+                 {"mu_s_pp", r.mu_s_pp ? json(*r.mu_s_pp) : json(nullptr)}, {"speed_rpm", r.speed_rpm},
+                 {"seed", r.seed}, {"rsd_percent", r.rsd_percent},
+                 {"rsd_se_percent", r.rsd_se_percent ? json(*r.rsd_se_percent) : json(nullptr)},
+                 {"dilation_percent", r.dilation_percent}});
+  }
+  return j;
+}
+
+json targets_json(const CalibrationTargets& t) {
+  json j;
+  for (const RsdTarget& s : t.per_speed)
+    j["rsd_per_speed"].push_back({{"speed_rpm", s.speed_rpm}, {"rsd_percent", s.rsd_percent},
+                                  {"se_percent", s.se_percent}, {"source", s.source}});
+  if (t.flow_index) j["flow_index"] = {{"value_percent", t.flow_index->value}, {"se_percent", t.flow_index->se}};
+  if (t.dilation_percent)
+    j["dilation"] = {{"value_percent", t.dilation_percent->value}, {"se_percent", t.dilation_percent->se}};
+  if (t.bed_mass_kg) j["recordings_bed_mass_kg"] = *t.bed_mass_kg;
+  if (t.rig) j["recordings_rig"] = *t.rig;
+  j["speeds_rpm"] = t.speeds_rpm;
+  return j;
+}
+
+// The residual rows: per-speed targets (or the flow index), from the model's value and SE at each.
+void add_rsd_residuals(const CalibrationModelInput& in, const std::vector<std::pair<double, double>>& model,
+                       CalibrationReport& r) {
+  if (in.targets.flow_index) {
+    double mean = 0.0, var = 0.0;
+    for (const auto& [m, se] : model) mean += m, var += se * se;
+    const double n = static_cast<double>(model.size());
+    r.residuals.push_back({"flow index", "--target-flow-index", in.targets.flow_index->value, in.targets.flow_index->se,
+                           mean / n, std::sqrt(var) / n});
+    return;
+  }
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const RsdTarget& t = in.targets.per_speed[i];
+    r.residuals.push_back({"RSD at " + format_number(t.speed_rpm) + " rpm", t.source, t.rsd_percent, t.se_percent,
+                           model[i].first, model[i].second});
+  }
+}
+
+json profile_json(const Profile& p, std::size_t max_points) {
+  json j = json::array();
+  const std::size_t step = std::max<std::size_t>(1, p.x.size() / max_points);
+  for (std::size_t i = 0; i < p.x.size(); i += step) j.push_back({p.x[i], p.chi2[i]});
+  return j;
+}
+
+constexpr std::size_t kPlotCurvePoints = 200;     // points of each fitted curve in the plot
+constexpr std::size_t kJsonProfilePoints = 200;   // points of each chi2 profile in calibration.json
+
+void report_k(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs, CalibrationReport& r) {
+  const KFit f = fit_k(in, runs);
+  r.K = fitted_value(f.estimate);
+  r.chi2_min = f.estimate.chi2_min;
+  std::vector<std::pair<double, double>> model;
+  const std::vector<double> grid = log_spaced(in.k_range.first, in.k_range.second, kPlotCurvePoints);
+  for (std::size_t i = 0; i < f.curves.size(); ++i) {
+    const MonotoneCurve& c = f.curves[i];
+    model.push_back(c.at(r.K.best));
+    PlotSpeed ps;
+    ps.speed_rpm = in.targets.speeds_rpm[i];
+    if (!in.targets.flow_index) ps.target = in.targets.per_speed[i].rsd_percent;
+    json design = json::array();
+    for (const auto& [key, m] : rsd_by_point(runs, ps.speed_rpm)) {
+      ps.K.push_back(key.first), ps.mean.push_back(m.mean), ps.se.push_back(m.se);
+      design.push_back({{"bond_number", key.first}, {"rsd_mean_percent", m.mean}, {"rsd_se_percent", m.se}, {"runs", m.n}});
+    }
+    for (double k : grid) ps.curve_K.push_back(k), ps.curve_rsd.push_back(c.at(k).first);
+    r.fit["per_speed"].push_back({{"speed_rpm", ps.speed_rpm}, {"design_points", design},
+                                  {"monotone_fit", {{"bond_number", c.K}, {"rsd_percent", c.rsd}, {"se_percent", c.se}}}});
+    r.plot.push_back(ps);
+  }
+  add_rsd_residuals(in, model, r);
+  r.fit["method"] = "isotonic (non-decreasing) fit of the seeds' mean RSD vs K per speed, weights 1/SE^2, linear in "
+                    "ln K between design points; chi2 over the targets; 68 % interval at delta chi2 = 1";
+  r.fit["chi2_profile_K"] = profile_json(f.profile, kJsonProfilePoints);
+}
+
+void report_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs, CalibrationReport& r) {
+  const KMuFit f = fit_k_mu(in, runs);
+  r.K = fitted_value(f.k_estimate);
+  r.mu_s_pp = fitted_value(f.mu_estimate);
+  r.chi2_min = f.k_estimate.chi2_min;
+  const double u = std::log(r.K.best), v = r.mu_s_pp->best;
+  std::vector<std::pair<double, double>> model;
+  const std::vector<double> grid = log_spaced(in.k_range.first, in.k_range.second, kPlotCurvePoints);
+  for (std::size_t i = 0; i < f.rsd.size(); ++i) {
+    model.push_back(f.rsd[i].at(u, v));
+    PlotSpeed ps;
+    ps.speed_rpm = in.targets.speeds_rpm[i];
+    if (!in.targets.flow_index) ps.target = in.targets.per_speed[i].rsd_percent;
+    const auto by_point = rsd_by_point(runs, ps.speed_rpm);
+    double nearest_mu = by_point.begin()->first.second;  // the design's mu closest to the fit
+    for (const auto& [key, m] : by_point) {
+      if (std::abs(key.second - v) < std::abs(nearest_mu - v)) nearest_mu = key.second;
+    }
+    for (const auto& [key, m] : by_point) {
+      if (key.second == nearest_mu) ps.K.push_back(key.first), ps.mean.push_back(m.mean), ps.se.push_back(m.se);
+    }
+    for (double k : grid) ps.curve_K.push_back(k), ps.curve_rsd.push_back(f.rsd[i].at(std::log(k), v).first);
+    r.fit["per_speed"].push_back({{"speed_rpm", ps.speed_rpm}, {"surrogate_coefficients", f.rsd[i].coefficients},
+                                  {"plotted_design_mu_s_pp", nearest_mu}});
+    r.plot.push_back(ps);
+  }
+  add_rsd_residuals(in, model, r);
+  const auto [d, dse] = f.dilation.at(u, v);
+  r.residuals.push_back({"dilation", "--target-dilation-percent", in.targets.dilation_percent->value,
+                         in.targets.dilation_percent->se, d, dse});
+  r.fit["method"] = "weighted quadratic surrogates in (ln K, mu_s_pp) for the RSD per speed and the mean dilation; "
+                    "chi2 minimised by NLopt LN_BOBYQA; 68 % intervals from the profiles at delta chi2 = 1";
+  r.fit["dilation_surrogate_coefficients"] = f.dilation.coefficients;
+  r.fit["chi2_profile_K"] = profile_json(f.k_profile, kJsonProfilePoints);
+  r.fit["chi2_profile_mu_s_pp"] = profile_json(f.mu_profile, kJsonProfilePoints);
+}
+}  // namespace
+
+CalibrationReport calibration_report(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs) {
+  CalibrationReport r;
+  r.mu_dynamic_gap = in.options.mu_dynamic_gap;
+  if (in.options.fit_mu_pp) {
+    report_k_mu(in, runs, r);
+  } else {
+    report_k(in, runs, r);
+  }
+  r.targets = static_cast<int>(r.residuals.size());
+  r.runs = runs_json(runs);
+  r.targets_json = targets_json(in.targets);
+  return r;
+}
+
+}  // namespace vgdr::scenarios

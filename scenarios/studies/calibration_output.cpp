@@ -1,0 +1,161 @@
+#include "scenarios/studies/calibration_output.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "dsp/format.h"
+#include "scenarios/report/plot.h"
+#include "scenarios/run/run_command.h"
+
+namespace vgdr::scenarios {
+using nlohmann::json;
+
+FittedValue fitted_value(const ProfileEstimate& e) { return {e.best, e.lo, e.hi, e.lo_open, e.hi_open}; }
+
+namespace {
+// A TOML basic string: quotes, backslashes and control characters escaped.
+std::string toml_string(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += ' ';
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// "6.25 (68 %: 5.1 .. 7.4)" with "<=" / ">=" marking an open end.
+std::string interval_text(const FittedValue& v) {
+  return format_number(v.best, 4) + " (68 % interval: " + (v.lo_open ? "<= " : "") + format_number(v.lo, 3) +
+         " .. " + (v.hi_open ? ">= " : "") + format_number(v.hi, 3) + ")";
+}
+
+json fitted_json(const FittedValue& v) {
+  return {{"best", v.best}, {"lo_68", v.lo}, {"hi_68", v.hi}, {"lo_open", v.lo_open}, {"hi_open", v.hi_open}};
+}
+
+// The comment lines of the preset: what was fitted, to what, at which scale, by which command.
+std::string preset_comments(const Scenario& base, const CalibrationReport& r, const std::string& command) {
+  std::ostringstream c;
+  c << "# Material preset made by `vgdr calibrate` (docs/calibration.md). Command:\n#   " << command << "\n"
+    << "# Fitted: bond_number K = " << interval_text(r.K);
+  const double d_ref = base.material.bond_number_reference_diameter_m, d = nominal_diameter_m(base.bed);
+  if (d_ref > 0.0 && d_ref != d) {
+    c << ", K at grains of " << format_number(d_ref) << " m (the preset's reference size; the runs' " << format_number(d)
+      << " m grains used K x d_ref / d = " << format_number(r.K.best * d_ref / d, 4) << ")";
+  } else {
+    c << ", K at grains of " << format_number(d) << " m";
+  }
+  if (r.mu_s_pp) c << "; mu_s_pp = " << interval_text(*r.mu_s_pp) << ", mu_d_pp = mu_s_pp - " << r.mu_dynamic_gap;
+  c << ". chi2 = " << format_number(r.chi2_min, 3) << " over " << r.targets << " targets.\n# Targets (model at the fit):\n";
+  for (const Residual& t : r.residuals) {
+    c << "#   " << t.what << ": " << format_number(t.target, 4) << " +- " << format_number(t.target_se, 2) << " ("
+      << t.source << "); model " << format_number(t.model, 4) << " +- " << format_number(t.model_se, 2) << "\n";
+  }
+  c << "# Scale it holds at: grains " << base.bed.size_kind << " d = " << format_number(nominal_diameter_m(base.bed))
+    << " m, drum " << format_number(base.drum.diameter_m) << " m x " << format_number(base.drum.length_m) << " m"
+    << (base.drum.periodic ? " (periodic slice)" : " (closed)") << ", fill " << format_number(base.bed.fill_fraction)
+    << ", rig " << rig_fingerprint(base) << " (the scenario " << base.file << "), band "
+    << format_number(base.analysis.band_lo_hz) << "-" << format_number(base.analysis.band_hi_hz) << " Hz, record "
+    << format_number(base.run.record_duration_s) << " s.\n"
+    << "# Everything else is the scenario's material. At another grain size the preset's K*d rule\n"
+    << "# (bond_number_reference_diameter_m) rescales K; whether that carries the fit is not measured here.\n";
+  return c.str();
+}
+}  // namespace
+
+std::string calibrated_material_toml(const Scenario& base, const CalibrationReport& r, const std::string& command) {
+  const MaterialSpec& m = base.material;
+  const double mu_s = r.mu_s_pp ? r.mu_s_pp->best : m.dem.mu_s_pp;
+  const double mu_d = r.mu_s_pp ? r.mu_s_pp->best - r.mu_dynamic_gap : m.dem.mu_d_pp;
+  std::ostringstream t;
+  t << preset_comments(base, r, command) << "[material]\n"
+    << "name = " << toml_string(m.name + "_calibrated") << "\n"
+    << "description = " << toml_string("calibrated by vgdr calibrate from " + m.name + ": K " + interval_text(r.K)) << "\n"
+    << "density_kg_m3 = " << format_number(m.dem.density_kg_m3) << "\n"
+    << "bulk_density_kg_m3 = " << format_number(m.bulk_density_kg_m3) << "\n"
+    << "paper_flow_index = " << format_number(m.paper_flow_index) << "\n"
+    << "paper_bond_number = " << format_number(m.paper_bond_number) << "\n"
+    << "K1_N_m = " << format_number(m.dem.K1_N_m) << "\n"
+    << "restitution = " << format_number(m.dem.restitution) << "\n"
+    << "tangential_stiffness_ratio = " << format_number(m.dem.tangential_stiffness_ratio) << "\n"
+    << "mu_s_pp = " << format_number(mu_s) << "\n"
+    << "mu_d_pp = " << format_number(mu_d) << "\n"
+    << "mu_s_pw = " << format_number(m.dem.mu_s_pw) << "\n"
+    << "mu_d_pw = " << format_number(m.dem.mu_d_pw) << "\n"
+    << "bond_number = " << format_number(r.K.best) << "\n"
+    << "bond_number_reference_diameter_m = " << format_number(m.bond_number_reference_diameter_m) << "\n"
+    << "cohesion_range_m = " << format_number(m.dem.cohesion_range_m) << "\n";
+  return t.str();
+}
+
+json calibration_json(const std::filesystem::path& scenario_file, const CalibrationReport& r,
+                      const std::string& command) {
+  json j;
+  j["command"] = command;
+  j["scenario"] = scenario_file.string();
+  j["targets"] = r.targets_json;
+  j["fitted"]["bond_number"] = fitted_json(r.K);
+  if (r.mu_s_pp) {
+    j["fitted"]["mu_s_pp"] = fitted_json(*r.mu_s_pp);
+    j["fitted"]["mu_d_pp_rule"] = "mu_s_pp - " + format_number(r.mu_dynamic_gap);
+  }
+  j["chi2_min"] = r.chi2_min;
+  j["chi2_terms"] = r.targets;
+  j["residuals"] = json::array();
+  for (const Residual& t : r.residuals) {
+    const double pull = (t.model - t.target) / std::sqrt(t.model_se * t.model_se + t.target_se * t.target_se);
+    j["residuals"].push_back({{"what", t.what}, {"source", t.source}, {"target", t.target}, {"target_se", t.target_se},
+                              {"model", t.model}, {"model_se", t.model_se}, {"residual", t.model - t.target},
+                              {"pull", std::isfinite(pull) ? json(pull) : json(nullptr)}});
+  }
+  j["fit"] = r.fit;
+  j["runs"] = r.runs;
+  j["warnings"] = r.warnings;
+  return j;
+}
+
+std::string write_calibration_plot(const std::filesystem::path& folder, const CalibrationReport& r) {
+  static const char* const palette[] = {"#1f4e9c", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"};
+  PlotSpec spec;
+  spec.title = "RSD vs Bond number K per speed: runs (mean +- SE over seeds), fit, targets, fitted K";
+  spec.x_label = "Bond number K";
+  spec.y_label = "RSD of the band-passed load cell [% of bed weight]";
+  spec.log_x = true;
+  spec.shaded_x_bands = {{r.K.lo, r.K.hi}};
+  spec.shaded_band_title = "68 % interval of K";
+  if (!r.plot.empty() && !r.plot.front().curve_K.empty())
+    spec.x_range = std::pair{r.plot.front().curve_K.front(), r.plot.front().curve_K.back()};  // the design range
+  double y_lo = 1e300, y_hi = -1e300;
+  for (std::size_t i = 0; i < r.plot.size(); ++i) {
+    const PlotSpeed& s = r.plot[i];
+    const std::string color = palette[i % (sizeof palette / sizeof *palette)];
+    const std::string rpm = format_number(s.speed_rpm) + " rpm";
+    PlotSeries runs{rpm + ": runs", s.K, s.mean, "points", color, 1.5, false, s.se};
+    PlotSeries curve{rpm + ": fit", s.curve_K, s.curve_rsd, "lines", color, 2.0, false, {}};
+    spec.series.push_back(runs);
+    spec.series.push_back(curve);
+    if (s.target) {
+      spec.series.push_back({rpm + ": target", {s.curve_K.front(), s.curve_K.back()}, {*s.target, *s.target}, "lines",
+                             color, 1.0, false, {}});
+    }
+    for (std::size_t k = 0; k < s.mean.size(); ++k) {
+      y_lo = std::min(y_lo, s.mean[k] - s.se[k]);
+      y_hi = std::max(y_hi, s.mean[k] + s.se[k]);
+    }
+    if (s.target) y_lo = std::min(y_lo, *s.target), y_hi = std::max(y_hi, *s.target);
+  }
+  if (y_hi > y_lo) {
+    spec.series.push_back({"fitted K = " + format_number(r.K.best, 3), {r.K.best, r.K.best}, {y_lo, y_hi}, "lines",
+                           "#000000", 2.5, false, {}});
+  }
+  return write_plot(folder, "rsd_vs_K", spec);
+}
+
+}  // namespace vgdr::scenarios

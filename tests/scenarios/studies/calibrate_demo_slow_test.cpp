@@ -1,0 +1,80 @@
+// The demo of `vgdr calibrate` on a tiny bed (tests/data/tiny_calibration.toml): recordings made by
+// `vgdr run` at a known K (10 and 20 rpm, seed 50, which no calibration run uses); the calibration,
+// killed after its first finished runs and continued with --resume, recovers that K within its
+// stated 68 % interval; the preset it writes loads as a material preset; calibration.json lists every
+// run. Label slow (~1-2 min on 2 cores).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "dsp/format.h"
+#include "tests/scenarios/cli_test_util.h"
+
+namespace {
+using vgdr::testing::read_json;
+using vgdr::testing::read_text;
+using vgdr::testing::run_command;
+using vgdr::testing::run_vgdr;
+using vgdr::testing::TempDir;
+using vgdr::testing::write_text;
+namespace fs = std::filesystem;
+
+constexpr double kTrueK = 6.0;
+
+TEST(CalibrateDemo, RecoversTheKOfItsRecordingsWithinTheIntervalAfterAKillAndResume) {
+  TempDir tmp;
+  const std::string scenario = std::string(VGDR_TEST_DATA_DIR) + "/tiny_calibration.toml";
+  for (const char* rpm : {"10", "20"}) {
+    const auto r = run_vgdr("run " + scenario + " --rpm " + rpm + " --seed 50 --set material.bond_number=6 --quiet --out " +
+                            (tmp / ("rec" + std::string(rpm))).string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const std::string out = (tmp / "cal").string();
+  const std::string calibrate = std::string(VGDR_BINARY) + " calibrate " + scenario + " --recordings " +
+                                (tmp / "rec10" / "record.csv").string() + "," + (tmp / "rec20" / "record.csv").string() +
+                                " --k-range 1:12 --design-points 4 --refine-points 2 --seeds 2 --jobs 2 --out " + out;
+  // Killed (its whole process group, child runs included) once two runs have finished.
+  const fs::path partial = tmp / ".cal.partial";
+  const auto killed = run_command("bash -c 'setsid " + calibrate + " --quiet > " + (tmp / "first.log").string() +
+                                  " 2>&1 & p=$!; for i in $(seq 1200); do [ $(ls " + partial.string() +
+                                  "/*/summary.json 2>/dev/null | wc -l) -ge 2 ] && break; sleep 0.1; done; kill -KILL -- -$p; "
+                                  "wait $p; exit 0'");
+  ASSERT_EQ(killed.exit_code, 0) << killed.output;
+  ASSERT_TRUE(fs::exists(partial / "calibration_request.json")) << read_text(tmp / "first.log");
+  ASSERT_FALSE(fs::exists(out)) << "the killed calibration wrote no results";
+
+  const auto r = run_command(calibrate + " --resume");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("vgdr: kept finished run "), std::string::npos) << r.output;
+  const auto j = read_json(fs::path(out) / "calibration.json");
+  const auto& K = j["fitted"]["bond_number"];
+  const double lo = K["lo_68"].get<double>(), hi = K["hi_68"].get<double>(), best = K["best"].get<double>();
+  EXPECT_LE(lo, kTrueK) << j["fitted"].dump();
+  EXPECT_GE(hi, kTrueK) << j["fitted"].dump();
+  EXPECT_LT(hi - lo, 12.0 - 1.0) << "the interval is narrower than the design range: " << j["fitted"].dump();
+  EXPECT_GE(best, lo);
+  EXPECT_LE(best, hi);
+  // 4 design points + 2 refined, 2 speeds, 2 seeds; every target has its residual.
+  EXPECT_EQ(j["runs"].size(), 24u);
+  ASSERT_EQ(j["residuals"].size(), 2u);
+  EXPECT_NE(j["residuals"][0]["source"].get<std::string>().find("rec10"), std::string::npos);
+  EXPECT_TRUE(fs::exists(fs::path(out) / "rsd_vs_K.dat"));
+
+  // The preset loads: a scenario beside a materials/ folder holding it, checked by `vgdr check`.
+  const fs::path dir = tmp / "use";
+  fs::create_directories(dir / "materials");
+  fs::copy_file(fs::path(out) / "calibrated_material.toml", dir / "materials" / "calibrated_material.toml");
+  std::string text = read_text(scenario);
+  text.replace(text.find("preset = \"avicel_ph101\""), std::string("preset = \"avicel_ph101\"").size(),
+               "preset = \"calibrated_material\"");
+  write_text(dir / "with_calibrated.toml", text);
+  const auto check = run_vgdr("check " + (dir / "with_calibrated.toml").string());
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  const std::string preset = read_text(dir / "materials" / "calibrated_material.toml");
+  EXPECT_NE(preset.find("# Fitted: bond_number K = "), std::string::npos) << preset;
+  EXPECT_NE(preset.find("vgdr calibrate"), std::string::npos) << preset;
+  EXPECT_NE(preset.find("bond_number = " + vgdr::format_number(best)), std::string::npos) << preset;
+}
+
+}  // namespace
