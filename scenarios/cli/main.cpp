@@ -12,6 +12,7 @@
 #include "scenarios/report/results_dir.h"
 
 #include "scenarios/studies/bond_sweep.h"
+#include "scenarios/studies/calibrate.h"
 #include "scenarios/cli/commands.h"
 #include "scenarios/cli/flag_checks.h"
 #include "scenarios/run/gdr_checkpoint.h"
@@ -120,6 +121,26 @@ void add_study_flags(CLI::App& cmd, vgdr::scenarios::StudyFarmFlags& farm, std::
 // A study's results folder: `out`, or results/<prefix>-<scenario name> when not given.
 std::string study_out(const std::string& out, const std::string& prefix, const std::string& scenario_file) {
   return out.empty() ? "results/" + prefix + "-" + std::filesystem::path(scenario_file).stem().string() : out;
+}
+
+// The command line as typed, each argument shell-quoted where it needs it (for the files a command
+// writes, e.g. the calibrated preset's comments).
+std::string command_line_text(int argc, char** argv) {
+  std::string text;
+  for (int i = 0; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789_-+=.,:/@%") == std::string::npos;
+    if (i > 0) text += ' ';
+    if (plain) {
+      text += a;
+      continue;
+    }
+    text += '\'';
+    for (const char c : a) text += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    text += '\'';
+  }
+  return text;
 }
 
 // This vgdr, which the studies start as their child runs.
@@ -343,11 +364,18 @@ struct HopperMatrixArgs {
   std::string hm_out = "results/hopper-matrix";
   StudyFarmFlags hm_farm;
   int hm_seeds = 1;
+  std::vector<std::string> hm_material_files;  // --material-file: preset files (the K*d inch rule)
 };
 CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
-  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds] = a;
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds, hm_files] = a;
   auto* hmatrix = app.add_subcommand("hopper-matrix", "the paper's Table 4 grid: materials x cone angles x orifices");
-  hmatrix->add_option("--materials", hm_materials, "material presets")->delimiter(',')->capture_default_str();
+  auto* materials_opt =
+      hmatrix->add_option("--materials", hm_materials, "material presets")->delimiter(',')->capture_default_str();
+  hmatrix
+      ->add_option("--material-file", hm_files,
+                   "material preset files (e.g. calibrate's calibrated_material.toml), instead of --materials: the "
+                   "orifices then map to D/d = orifice_in x 0.0254 m / grain diameter (the K*d rule, docs/hopper.md)")
+      ->delimiter(',')->check(CLI::ExistingFile)->excludes(materials_opt);
   hmatrix->add_option("--angles", hm_angles, "cone wall angles from the horizontal [deg]")->delimiter(',')
       ->capture_default_str();
   hmatrix->add_option("--orifices-in", hm_orifices, "orifice diameters [in.] (mapped to DEM scale, docs/hopper.md)")
@@ -381,10 +409,17 @@ CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
   return hmatrix;
 }
 int hopper_matrix_command(HopperMatrixArgs& a) {
-  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds] = a;
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds, hm_files] = a;
+  const bool from_files = !hm_files.empty();
+  std::vector<std::string> materials = hm_materials;
+  if (from_files) {
+    materials.clear();  // preset files, absolute so every child run finds them
+    for (const std::string& f : hm_files) materials.push_back(std::filesystem::absolute(f).string());
+  }
   return on_run_farm("hopper-matrix", [&](RunFarm& farm) {
-    return exit_code_of_hopper_runs(
-        [&] { run_hopper_matrix(hm_materials, hm_angles, hm_orifices, hm_base, hm_out, farm, hm_farm, hm_seeds); });
+    return exit_code_of_hopper_runs([&] {
+      run_hopper_matrix(materials, hm_angles, hm_orifices, hm_base, hm_out, farm, hm_farm, hm_seeds, from_files);
+    });
   });
 }
 
@@ -449,6 +484,47 @@ CLI::App* add_bond_sweep(CLI::App& app, BondSweepArgs& a) {
   add_study_flags(*bond, bond_opts.farm, bond_opts.set, a.out);
   return bond;
 }
+using CalibrateArgs = StudyArgs<CalibrationOptions>;
+CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& a) {
+  CalibrationOptions& c = a.opts;
+  CalibrationTargetFlags& t = c.targets;
+  auto* cal = add_study_subcommand(app, "calibrate",
+                                   "fit the material's Bond number K (and with --fit mu_pp its particle friction) to "
+                                   "a powder's GDR recordings or target values: calibrated_material.toml with the "
+                                   "68 % interval, calibration.json, rsd_vs_K.png (docs/calibration.md)",
+                                   a.file);
+  cal->add_option("--recordings", t.recordings, "the powder's load-cell recordings, one per speed (the format of "
+                  "vgdr analyze), analysed with the scenario's band")->delimiter(',');
+  cal->add_option("--rpm", t.recording_speeds_rpm, "the recordings' speeds, in their order (else each file's "
+                  "'# speed_rpm' line)")->delimiter(',');
+  cal->add_option("--bed-mass-kg", t.bed_mass_kg, "the powder mass in the drum, the RSD's reference (else each "
+                  "file's '# bed_mass_kg' line)");
+  cal->add_option("--target-rsd", t.target_rsd, "targets as numbers: SPEED:RSD[:SE],... in rpm and %, e.g. "
+                  "5:1.4,10:2.1,15:2.8,20:3.4");
+  cal->add_option("--target-flow-index", t.target_flow_index, "target flow index X[:SE] in % (mean RSD over 5, 10, "
+                  "15, 20 rpm)");
+  cal->add_option("--target-dilation-percent", t.target_dilation, "target dilation D[:SE] in % (with --fit mu_pp; "
+                  "against the runs' mean dilation over the speeds)");
+  cal->add_option("--target-relative-se", t.target_relative_se, "SE of a target number given without one, relative "
+                  "to it")->capture_default_str();
+  cal->add_option_function<std::string>(
+         "--fit", [&c](const std::string& v) { c.fit_mu_pp = v == "mu_pp"; },
+         "mu_pp: fit the particle-particle friction mu_s_pp too (mu_d_pp = mu_s_pp - 0.1); K is always fitted")
+      ->check(CLI::IsMember({"K", "mu_pp"}));
+  cal->add_option("--k-range", c.k_range, "K range of the design, LO:HI (log-spaced)")->capture_default_str();
+  cal->add_option("--design-points", c.design_points, "K values of the first batch")->capture_default_str();
+  cal->add_option("--refine-points", c.refine_points, "K values of the second batch, around the estimate (0: none)")
+      ->capture_default_str();
+  cal->add_option("--seeds", c.seeds, "runs per point and speed (scenario seed, +1, ...)")->capture_default_str();
+  cal->add_option("--mu-range", c.mu_range, "mu_s_pp range of the design, LO:HI (with --fit mu_pp)")
+      ->capture_default_str();
+  cal->add_option("--mu-points", c.mu_points, "mu_s_pp values of the first batch (with --fit mu_pp)")
+      ->capture_default_str();
+  add_study_flags(*cal, c.farm, c.set, a.out);
+  cal->add_flag("--resume", c.resume, "continue the interrupted calibration of the same command: finished runs are "
+                "kept, checkpointed ones continue");
+  return cal;
+}
 CLI::App* add_scenario_reference(CLI::App& app, std::string& ref_out) {
   auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
   ref->add_option("--out", ref_out, "write to this file instead of stdout");
@@ -483,6 +559,7 @@ int main(int argc, char** argv) {
   FilterStudyArgs fstudy;
   SweepArgs sweep;
   BondSweepArgs bond;
+  CalibrateArgs calibrate;
   std::string ref_out;
   const std::vector<std::pair<CLI::App*, std::function<int()>>> commands = {
       {add_analyze(app, analyze), [&] { return analyze_command(analyze); }},
@@ -496,6 +573,11 @@ int main(int argc, char** argv) {
       {add_filter_study(app, fstudy), [&] { return study_command(fstudy, "filter-study", run_filter_study_command); }},
       {add_sweep(app, sweep), [&] { return study_command(sweep, "sweep", run_sweep); }},
       {add_bond_sweep(app, bond), [&] { return study_command(bond, "bond-sweep", run_bond_sweep); }},
+      {add_calibrate(app, calibrate),
+       [&] {
+         calibrate.opts.command_line = command_line_text(argc, argv);
+         return study_command(calibrate, "calibrate", run_calibration);
+       }},
       {add_scenario_reference(app, ref_out), [&] { return scenario_reference_command(ref_out); }},
   };
   add_numeric_flag_checks(app);  // nan, inf, negative counts and the cost bounds, for every numeric flag
