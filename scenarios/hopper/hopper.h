@@ -77,11 +77,14 @@ void run_hopper(const std::filesystem::path& scenario_file, const std::filesyste
 // regimes.md (Table-4-style grid; with one seed exactly the single-seed table) and regimes.png
 // (majority regime). Bad input (base scenario, materials, an angle or orifice out of range):
 // ScenarioError / std::invalid_argument before any run. A run that throws is an ERR row; after the
-// folder is written the command throws HopperRunFailure naming the failed runs.
+// folder is written the command throws HopperRunFailure naming the failed runs. A material is a preset
+// name or a preset file (a path ending in .toml, e.g. calibrate's calibrated_material.toml). The
+// orifices map to D/d = orifice_in x the base's hopper.particle_diameters_per_inch, or with
+// `similarity_inch` (`--material-file`) x similarity_diameters_per_inch (the K*d rule).
 inline constexpr int kMaxHopperMatrixSeeds = 100;
 void run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                        const std::vector<double>& orifices_in, const std::filesystem::path& base_scenario,
                        const std::filesystem::path& out_dir, RunFarm& farm, const StudyFarmFlags& flags = {},
-                       int seeds = 1);
+                       int seeds = 1, bool similarity_inch = false);
 
 }  // namespace vgdr::scenarios

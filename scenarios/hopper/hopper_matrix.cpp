@@ -25,6 +25,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 struct Matrix {
   HopperScenario base;
   std::vector<MaterialSpec> mats;
+  std::vector<std::string> material_args;  // each material as given (a preset name or a preset file)
   std::vector<double> angles_deg, orifices_in;
   int seeds = 1;
   std::size_t n_cols() const { return angles_deg.size() * orifices_in.size(); }
@@ -46,13 +47,16 @@ struct Job {
 };
 
 Matrix checked_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
-                      const std::vector<double>& orifices_in, const fs::path& base_scenario, int seeds) {
+                      const std::vector<double>& orifices_in, const fs::path& base_scenario, int seeds,
+                      bool similarity_inch) {
   if (seeds < 1 || seeds > kMaxHopperMatrixSeeds) {
     std::ostringstream os;
     os << "hopper-matrix: seeds = " << seeds << " is outside the allowed range [1, " << kMaxHopperMatrixSeeds << "]";
     throw std::invalid_argument(os.str());
   }
-  Matrix x{load_hopper_scenario(base_scenario), {}, angles_deg, orifices_in, seeds};
+  Matrix x{load_hopper_scenario(base_scenario), {}, materials, angles_deg, orifices_in, seeds};
+  if (similarity_inch)
+    x.base.hopper.particle_diameters_per_inch = similarity_diameters_per_inch(x.base.hopper.particle_diameter_m);
   if (x.base.hopper.seed > std::numeric_limits<std::int64_t>::max() - (seeds - 1)) {
     std::ostringstream os;
     os << base_scenario.string() << ": hopper.seed = " << x.base.hopper.seed << " + " << seeds - 1
@@ -86,7 +90,7 @@ std::vector<std::string> job_args(const Matrix& x, const Job& job, std::size_t j
                                   const fs::path& staging, int threads) {
   std::vector<std::string> a{"hopper", fs::absolute(base_scenario).string(), "--out",
                              (staging / ("run_" + std::to_string(j))).string(), "--quiet",
-                             "--material", x.mats[job.m].name};
+                             "--material", x.material_args[job.m]};
   const std::vector<std::string> set{
       "hopper.wall_angle_deg=" + format_number(x.angles_deg[job.a]),
       "hopper.orifice_over_d=" + format_number(x.orifice_over_d(job.o)),
@@ -309,9 +313,9 @@ void write_regimes_md(const Matrix& x, const std::vector<HopperCellSummary>& cel
 
 void run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                        const std::vector<double>& orifices_in, const fs::path& base_scenario, const fs::path& out_dir,
-                       RunFarm& farm, const StudyFarmFlags& flags, int seeds) {
+                       RunFarm& farm, const StudyFarmFlags& flags, int seeds, bool similarity_inch) {
   check_study_farm_flags(flags);
-  const Matrix x = checked_matrix(materials, angles_deg, orifices_in, base_scenario, seeds);
+  const Matrix x = checked_matrix(materials, angles_deg, orifices_in, base_scenario, seeds, similarity_inch);
   std::vector<Job> jobs;
   for (std::size_t m = 0; m < x.mats.size(); ++m)
     for (std::size_t a = 0; a < angles_deg.size(); ++a)

@@ -119,6 +119,10 @@ void bind_coupling(TableReader t, coupling::CouplingParams& c) {
 }
 
 fs::path find_preset(const std::string& kind, const std::string& name, const fs::path& scenario_file) {
+  if (name.ends_with(".toml")) {  // a preset file given by its path (e.g. calibrate's calibrated_material.toml)
+    if (fs::is_regular_file(name)) return fs::absolute(name);
+    throw ScenarioError("no " + kind + " preset file " + name + " (a name ending in .toml is a file path)");
+  }
   std::vector<fs::path> dirs;
   if (!scenario_file.empty()) dirs.push_back(fs::absolute(scenario_file).parent_path() / kind);
   dirs.push_back(fs::path(VGDR_SOURCE_DIR) / "scenarios" / kind);

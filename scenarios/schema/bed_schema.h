@@ -85,7 +85,8 @@ void bind_coupling(TableReader t, coupling::CouplingParams& c);
 
 // Directories searched for presets: beside the scenario file, then the source tree's scenarios/.
 // `kind` is "materials" or "rigs"; returns the preset file or throws ScenarioError listing the
-// available names.
+// available names. A name ending in ".toml" is the path of a preset file (relative to the working
+// directory), returned absolute, e.g. `vgdr run --material out/calibrated_material.toml`.
 std::filesystem::path find_preset(const std::string& kind, const std::string& name,
                                   const std::filesystem::path& scenario_file);
 

@@ -225,4 +225,10 @@ void check_drum_bed_material(const DrumBed& bed, const MaterialSpec& material, c
   throw std::invalid_argument(os.str());
 }
 
+double similarity_diameters_per_inch(double particle_diameter_m) {
+  if (!(particle_diameter_m > 0.0) || !std::isfinite(particle_diameter_m))
+    throw_invalid_value("hopper.particle_diameter_m", particle_diameter_m, "finite and > 0");
+  return kMetresPerInch / particle_diameter_m;
+}
+
 }  // namespace vgdr::scenarios

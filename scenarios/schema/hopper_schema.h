@@ -42,7 +42,9 @@ struct HopperSpec {
   double drum_bed_block_over_d = 4.0;  // fill = "drum_bed": edge of the blocks the drum bed is cut
                                        // into (x and z) / d, in [2, top_diameter_over_d / 2]
   double random_fill_solid_fraction = 0.3;  // target solid fraction of the random insertion (0.05..0.35)
-  double particle_diameters_per_inch = 8.0;  // hopper-matrix rule: D/d = orifice_in * this
+  double particle_diameters_per_inch = 8.0;  // hopper-matrix rule: D/d = orifice_in * this (a modelling
+                                       // choice; hopper-matrix --material-file uses
+                                       // similarity_diameters_per_inch instead)
   double vibration_amplitude_m = 0.0;  // steady vertical vibration of the hopper walls, m (0: none)
   double vibration_frequency_Hz = 0.0; // its frequency, Hz (> 0 when the amplitude is > 0)
   double removal_depth_over_d = 4.0;   // particles below z = -this * d are removed and counted
@@ -99,6 +101,17 @@ struct HopperOverrides {
 // "drum_bed" it also reads hopper.drum_bed_file (relative to the scenario's folder) and checks it
 // (readable, header x_m,y_m,z_m,radius_m, check_drum_bed_grains, check_drum_bed_material).
 HopperScenario load_hopper_scenario(const std::filesystem::path& file, const HopperOverrides& overrides = {});
+
+// Metres per inch (the paper's orifices are in inches).
+inline constexpr double kMetresPerInch = 0.0254;
+
+// Grain diameters per inch of orifice when the DEM hopper keeps the real hopper's size in metres:
+// 0.0254 m / d (particle_diameter_m > 0). It follows from the K*d rule of the presets and of a
+// calibrated material: the cohesive length K d (cohesive force / grain weight x grain size) is the
+// material's constant across grain sizes, so a calibrated K at the drum's real size holds the
+// powder's cohesive length in metres, and the hopper whose orifice has the real size has the real
+// ratio D / (K d) (docs/hopper.md, "The inch from the K*d rule").
+double similarity_diameters_per_inch(double particle_diameter_m);
 
 // Relative tolerance on each grain diameter of a drum bed against hopper.particle_diameter_m.
 inline constexpr double kDrumBedDiameterTolerance = 0.01;

@@ -39,9 +39,17 @@ std::pair<double, std::optional<double>> mean_sd(const std::vector<double>& v) {
   return {mu, std::sqrt(var / static_cast<double>(v.size() - 1))};
 }
 
+// The name of material `m`'s runs and results: the scenario's own material's for "", a preset file's
+// stem for a preset given by its path (".toml"), else the preset name.
+std::string material_run_name(const std::string& m, const std::string& own_name) {
+  if (m.empty()) return own_name;
+  if (m.ends_with(".toml")) return fs::path(m).stem().string();
+  return m;
+}
+
 // Refuses repeated materials, and distinct ones that name the same runs ("" is the scenario's own).
 void refuse_colliding_materials(const std::vector<std::string>& materials, const std::string& own_name) {
-  auto run_name = [&](const std::string& m) { return m.empty() ? own_name : m; };
+  auto run_name = [&](const std::string& m) { return material_run_name(m, own_name); };
   for (std::size_t i = 0; i < materials.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j) {
       if (run_name(materials[j]) != run_name(materials[i])) continue;
@@ -130,7 +138,7 @@ std::vector<Job> sweep_jobs(const Scenario& base, const std::vector<std::string>
     for (double rpm : o.speeds_rpm) {
       for (int k = 0; k < o.seeds; ++k) {
         Job j{m, rpm, base.run.seed + k, {}};
-        j.dir = out.path((m.empty() ? base.material.name : m) + "_" + sweep_rpm_tag(rpm) + "_seed" +
+        j.dir = out.path(material_run_name(m, base.material.name) + "_" + sweep_rpm_tag(rpm) + "_seed" +
                          std::to_string(j.seed));
         jobs.push_back(j);
       }
@@ -265,7 +273,7 @@ SweepTables sweep_tables(const fs::path& scenario_file, const Scenario& base, co
   t.result["seeds"] = o.seeds;
   for (std::size_t mi = 0; mi < materials.size(); ++mi) {
     const std::string& m = materials[mi];
-    const std::string name = m.empty() ? base.material.name : m;
+    const std::string name = material_run_name(m, base.material.name);
     std::vector<SpeedResult> curve;
     std::map<std::int64_t, std::vector<dsp::SpeedRsd>> per_seed;
     for (double rpm : o.speeds_rpm) curve.push_back(add_speed(jobs, m, name, mi, rpm, per_seed, t));

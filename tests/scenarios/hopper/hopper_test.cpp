@@ -162,6 +162,26 @@ TEST(HopperCommand, MatrixCohesionlessFlowsWhereCohesiveArches) {
   fs::remove_all(dir);
 }
 
+TEST(HopperCommand, MatrixFromAPresetFileMapsInchesByTheKdRule) {
+  std::random_device rd;
+  const fs::path dir = fs::temp_directory_path() / ("vgdr-hopper-file-" + std::to_string(rd()));
+  const fs::path f = small_scenario_file(dir, "max_particles = 250");
+  // A preset file outside scenarios/materials (as calibrate writes one), given by its path.
+  const fs::path preset = dir / "my_beads.toml";
+  fs::copy_file(fs::path(VGDR_SOURCE_DIR) / "scenarios" / "materials" / "glass_beads.toml", preset);
+  const auto farm = make_local_farm(VGDR_BINARY);
+  ASSERT_NO_THROW(run_hopper_matrix({preset.string()}, {60.0}, {0.5}, f, dir / "m", *farm, quiet(), 1, true));
+  std::ifstream csv(dir / "m" / "regimes.csv");
+  std::string header, r0;
+  std::getline(csv, header);
+  std::getline(csv, r0);
+  // 0.5 in = 12.7 mm over 3 mm grains: D/d = 4.2333..., not the preset rule's 8 per inch (4).
+  const std::string d_over = format_number(0.5 * similarity_diameters_per_inch(3e-3));
+  EXPECT_EQ(d_over.rfind("4.2333", 0), 0u) << d_over;
+  EXPECT_NE(r0.find("glass_beads,,60,0.5," + d_over + ","), std::string::npos) << r0;
+  fs::remove_all(dir);
+}
+
 TEST(HopperCommand, AFailedRunIsAHopperRunFailureAndABadMatrixInputIsInvalid) {
   std::random_device rd;
   const fs::path dir = fs::temp_directory_path() / ("vgdr-hopper-fail-" + std::to_string(rd()));

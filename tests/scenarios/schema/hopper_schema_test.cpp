@@ -36,6 +36,15 @@ void expect_rejected(const std::string& lines, const std::string& key) {
   fs::remove_all(f.parent_path());
 }
 
+TEST(HopperInchRule, SimilarityKeepsTheOrificeInMetres) {
+  // 3 mm grains: one inch is 25.4 / 3 = 8.47 grain diameters, so 0.5 in -> D = 12.7 mm = 4.23 d.
+  EXPECT_NEAR(similarity_diameters_per_inch(3e-3), 8.4666666666666667, 1e-12);
+  EXPECT_NEAR(0.5 * similarity_diameters_per_inch(3e-3) * 3e-3, 0.5 * 0.0254, 1e-15);
+  // Halving the grain doubles D/d: the orifice stays 1 in. in metres (K d, the cohesive length, is kept).
+  EXPECT_NEAR(similarity_diameters_per_inch(1.5e-3), 2.0 * similarity_diameters_per_inch(3e-3), 1e-12);
+  EXPECT_THROW((void)similarity_diameters_per_inch(0.0), std::invalid_argument);
+}
+
 TEST(HopperScenarioFile, BadValuesNameTheKey) {
   expect_rejected("wall_angle_deg = 95.0", "hopper.wall_angle_deg");
   expect_rejected("orifice_over_d = -1.0", "hopper.orifice_over_d");
