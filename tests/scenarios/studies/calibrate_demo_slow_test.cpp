@@ -47,6 +47,9 @@ TEST(CalibrateDemo, RecoversTheKOfItsRecordingsWithinTheIntervalAfterAKillAndRes
   const auto r = run_command(calibrate + " --resume");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("vgdr: kept finished run "), std::string::npos) << r.output;
+  // The 20 rpm recording (one high draw) lies above every design mean: warned after the first batch.
+  EXPECT_NE(r.output.find("is above what any K in [1, 12] gives: the nearest achievable is"), std::string::npos)
+      << r.output;
   const auto j = read_json(fs::path(out) / "calibration.json");
   const auto& K = j["fitted"]["bond_number"];
   const double lo = K["lo_68"].get<double>(), hi = K["hi_68"].get<double>(), best = K["best"].get<double>();
@@ -75,6 +78,33 @@ TEST(CalibrateDemo, RecoversTheKOfItsRecordingsWithinTheIntervalAfterAKillAndRes
   EXPECT_NE(preset.find("# Fitted: bond_number K = "), std::string::npos) << preset;
   EXPECT_NE(preset.find("vgdr calibrate"), std::string::npos) << preset;
   EXPECT_NE(preset.find("bond_number = " + vgdr::format_number(best)), std::string::npos) << preset;
+}
+
+TEST(CalibrateDemo, KAndFrictionFromTheSurrogateStayInTheDesignBoxWithTheirIntervals) {
+  TempDir tmp;
+  const std::string scenario = std::string(VGDR_TEST_DATA_DIR) + "/tiny_calibration.toml";
+  const fs::path out = tmp / "cal";
+  // 3 K x 3 mu_s_pp x 2 speeds, one seed, no second batch: 18 runs.
+  const auto r = run_vgdr("calibrate " + scenario + " --fit mu_pp --target-rsd 10:2,20:3.5 --target-dilation-percent 1.5 "
+                          "--k-range 1:12 --design-points 3 --mu-points 3 --seeds 1 --refine-points 0 --jobs 2 --quiet "
+                          "--out " + out.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(out / "calibration.json");
+  EXPECT_EQ(j["runs"].size(), 18u);
+  const auto& mu = j["fitted"]["mu_s_pp"];
+  const double best = mu["best"].get<double>();
+  EXPECT_GE(best, 0.3);
+  EXPECT_LE(best, 0.9);
+  EXPECT_LE(mu["lo_68"].get<double>(), best);
+  EXPECT_GE(mu["hi_68"].get<double>(), best);
+  ASSERT_EQ(j["residuals"].size(), 3u);  // two speeds and the dilation
+  EXPECT_EQ(j["residuals"][2]["what"], "dilation");
+  EXPECT_EQ(j["fit"]["chi2_profile_mu_s_pp"].size(), j["fit"]["chi2_profile_K"].size());
+  const std::string preset = read_text(out / "calibrated_material.toml");
+  EXPECT_NE(preset.find("mu_s_pp = " + vgdr::format_number(best) + "\n"), std::string::npos) << preset;
+  const auto mu_d_at = preset.find("mu_d_pp = ");
+  ASSERT_NE(mu_d_at, std::string::npos) << preset;
+  EXPECT_NEAR(std::stod(preset.substr(mu_d_at + 10)), best - 0.1, 1e-8) << preset;  // mu_d = mu_s - 0.1
 }
 
 }  // namespace
