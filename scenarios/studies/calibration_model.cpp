@@ -146,7 +146,7 @@ void warn_if_outside(std::vector<std::string>& w, const std::string& what, doubl
   const bool below = target < lo;
   w.push_back(what + " " + format_number(target, 4) + " % is " + (below ? "below" : "above") + " what any " + range +
               " gives: the nearest achievable is " + format_number(below ? lo : hi, 4) + " % at " +
-              (below ? at_lo : at_hi) + "; the fit will sit at that end of the range (widen --k-range or check the "
+              (below ? at_lo : at_hi) + "; on its own this target would put K at that end (widen --k-range or check the "
               "target)");
 }
 }  // namespace

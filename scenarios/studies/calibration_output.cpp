@@ -73,7 +73,7 @@ std::string preset_comments(const Scenario& base, const CalibrationReport& r, co
 std::string calibrated_material_toml(const Scenario& base, const CalibrationReport& r, const std::string& command) {
   const MaterialSpec& m = base.material;
   const double mu_s = r.mu_s_pp ? r.mu_s_pp->best : m.dem.mu_s_pp;
-  const double mu_d = r.mu_s_pp ? r.mu_s_pp->best - r.mu_dynamic_gap : m.dem.mu_d_pp;
+  const double mu_d = r.mu_s_pp ? dynamic_friction(r.mu_s_pp->best, r.mu_dynamic_gap) : m.dem.mu_d_pp;
   std::ostringstream t;
   t << preset_comments(base, r, command) << "[material]\n"
     << "name = " << toml_string(m.name + "_calibrated") << "\n"

@@ -175,10 +175,10 @@ TEST(HopperCommand, MatrixFromAPresetFileMapsInchesByTheKdRule) {
   std::string header, r0;
   std::getline(csv, header);
   std::getline(csv, r0);
-  // 0.5 in = 12.7 mm over 3 mm grains: D/d = 4.2333..., not the preset rule's 8 per inch (4).
-  const std::string d_over = format_number(0.5 * similarity_diameters_per_inch(3e-3));
-  EXPECT_EQ(d_over.rfind("4.2333", 0), 0u) << d_over;
-  EXPECT_NE(r0.find("glass_beads,,60,0.5," + d_over + ","), std::string::npos) << r0;
+  // 0.5 in = 12.7 mm over 3 mm grains: D/d = 4.2333 (regimes.csv writes 6 digits), not the preset
+  // rule's 8 per inch (4).
+  EXPECT_NEAR(0.5 * similarity_diameters_per_inch(3e-3), 4.23333333, 1e-8);
+  EXPECT_NE(r0.find("glass_beads,,60,0.5,4.23333,"), std::string::npos) << r0;
   fs::remove_all(dir);
 }
 

@@ -191,7 +191,7 @@ TEST(CalibrationSurface, QuadraticRecoversItsCoefficients) {
   EXPECT_LT(se, 0.1);  // nine points inform the prediction
   // Points on one line in (u, v) do not determine the surface.
   std::vector<SurfacePoint> line;
-  for (double u : {0.0, 1, 2, 3, 4, 5}) line.push_back({u, 0.5, u, 0.1});
+  for (double u : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}) line.push_back({u, 0.5, u, 0.1});
   EXPECT_THROW((void)fit_quadratic_surface(line), std::invalid_argument);
 }
 
