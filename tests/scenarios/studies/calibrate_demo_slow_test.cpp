@@ -102,9 +102,10 @@ TEST(CalibrateDemo, KAndFrictionFromTheSurrogateStayInTheDesignBoxWithTheirInter
   EXPECT_EQ(j["fit"]["chi2_profile_mu_s_pp"].size(), j["fit"]["chi2_profile_K"].size());
   const std::string preset = read_text(out / "calibrated_material.toml");
   EXPECT_NE(preset.find("mu_s_pp = " + vgdr::format_number(best) + "\n"), std::string::npos) << preset;
-  const auto mu_d_at = preset.find("mu_d_pp = ");
+  const std::string key = "\nmu_d_pp = ";  // the key's line, not the comment that states the rule
+  const auto mu_d_at = preset.find(key);
   ASSERT_NE(mu_d_at, std::string::npos) << preset;
-  EXPECT_NEAR(std::stod(preset.substr(mu_d_at + 10)), best - 0.1, 1e-8) << preset;  // mu_d = mu_s - 0.1
+  EXPECT_NEAR(std::stod(preset.substr(mu_d_at + key.size())), best - 0.1, 1e-8) << preset;  // mu_d = mu_s - 0.1
 }
 
 }  // namespace
