@@ -1,6 +1,7 @@
 #include "scenarios/studies/calibration_targets.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <stdexcept>
 
@@ -37,11 +38,8 @@ double bed_mass_of(const dsp::Recording& r, const std::string& file, const std::
                                 "or add a '# bed_mass_kg = M' line to the file");
   }
   double m = 0.0;
-  try {
-    m = std::stod(*text);
-  } catch (const std::exception&) {
-    m = 0.0;
-  }
+  const auto parsed = std::from_chars(text->data(), text->data() + text->size(), m);
+  if (parsed.ec != std::errc() || parsed.ptr != text->data() + text->size()) m = 0.0;  // not a number: refused below
   if (!(m > 0.0) || !std::isfinite(m))
     throw std::invalid_argument(file + ": '# bed_mass_kg = " + *text + "' must be a finite number > 0 (kg)");
   return m;

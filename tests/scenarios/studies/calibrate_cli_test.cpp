@@ -93,6 +93,9 @@ TEST(CalibrateCli, RecordingsWithoutSpeedMassOrLengthAreRefused) {
   expect_refused("--recordings " + ok.string(), "--recordings: give recordings at two speeds or more", tmp, 4);
   expect_refused("--recordings " + ok.string() + "," + nospeed.string(), nospeed.string() + ": no drum speed", tmp, 4);
   expect_refused("--recordings " + ok.string() + "," + nomass.string(), nomass.string() + ": no bed mass", tmp, 4);
+  write_text(nomass, recording_text(2.5, {"speed_rpm = 20", "bed_mass_kg = 0.015kg"}));
+  expect_refused("--recordings " + ok.string() + "," + nomass.string(),
+                 nomass.string() + ": '# bed_mass_kg = 0.015kg' must be a finite number > 0 (kg)", tmp, 4);
   expect_refused("--recordings " + ok.string() + "," + shortrec.string(),
                  shortrec.string() + ": 0.8 s is too short for the band", tmp, 4);
   expect_refused("--recordings " + ok.string() + "," + ok.string() + " --rpm 10", "--rpm: 1 speeds for 2 recordings",
