@@ -103,4 +103,23 @@ TEST(CalibrateCli, RecordingsWithoutSpeedMassOrLengthAreRefused) {
   expect_refused("--recordings " + ok.string() + "," + ok.string(), "are both at 10 rpm", tmp, 4);
 }
 
+TEST(CalibrateCli, ATargetNoKReachesIsAWarningWithTheNearestAchievable) {
+  TempDir tmp;
+  // 2 K values x 2 speeds, one seed, no second batch: 4 tiny runs. RSD 50 / 60 % is far above any bed's.
+  const auto r = run_vgdr("calibrate " + kScenario + " --target-rsd 10:50,20:60 --k-range 1:12 --design-points 2 "
+                          "--refine-points 0 --seeds 1 --jobs 2 --quiet --out " + (tmp / "cal").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* rpm : {"10", "20"}) {
+    const std::string w = std::string("vgdr: warning: target RSD at ") + rpm + " rpm (--target-rsd) ";
+    EXPECT_NE(r.output.find(w), std::string::npos) << r.output;
+  }
+  EXPECT_NE(r.output.find("is above what any K in [1, 12] gives: the nearest achievable is "), std::string::npos)
+      << r.output;
+  const auto j = vgdr::testing::read_json(tmp / "cal" / "calibration.json");
+  EXPECT_EQ(j["runs"].size(), 4u);
+  EXPECT_EQ(j["warnings"].size(), 2u);
+  EXPECT_TRUE(j["fitted"]["bond_number"]["hi_open"].get<bool>()) << j["fitted"].dump();  // pushed to the top end
+  EXPECT_EQ(j["fitted"]["bond_number"]["best"].get<double>(), 12.0);
+}
+
 }  // namespace
