@@ -1,5 +1,5 @@
 // The demo of `vgdr calibrate` on a tiny bed (tests/data/tiny_calibration.toml): recordings made by
-// `vgdr run` at a known K (10 and 20 rpm, seed 50, which no calibration run uses); the calibration,
+// `vgdr run` at a known K (5 and 10 rpm, seed 50, which no calibration run uses); the calibration,
 // killed after its first finished runs and continued with --resume, recovers that K within its
 // stated 68 % interval; the preset it writes loads as a material preset; calibration.json lists every
 // run. Label slow (~1-2 min on 2 cores).
@@ -25,14 +25,17 @@ constexpr double kTrueK = 6.0;
 TEST(CalibrateDemo, RecoversTheKOfItsRecordingsWithinTheIntervalAfterAKillAndResume) {
   TempDir tmp;
   const std::string scenario = std::string(VGDR_TEST_DATA_DIR) + "/tiny_calibration.toml";
-  for (const char* rpm : {"10", "20"}) {
+  // 5 and 10 rpm: since the bed starts in the rig's pose (no start-up jolt, issue 29) the tiny bed's
+  // RSD at 15 and 20 rpm barely moves with K over 1-12 (seeds 1, 2: 2.3-4.1 % at 15 rpm at every K),
+  // while at 10 rpm it rises from 1.1-1.7 % (K = 1) to 3.6-4.3 % (K = 12).
+  for (const char* rpm : {"5", "10"}) {
     const auto r = run_vgdr("run " + scenario + " --rpm " + rpm + " --seed 50 --set material.bond_number=6 --quiet --out " +
                             (tmp / ("rec" + std::string(rpm))).string());
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
   const std::string out = (tmp / "cal").string();
   const std::string calibrate = std::string(VGDR_BINARY) + " calibrate " + scenario + " --recordings " +
-                                (tmp / "rec10" / "record.csv").string() + "," + (tmp / "rec20" / "record.csv").string() +
+                                (tmp / "rec5" / "record.csv").string() + "," + (tmp / "rec10" / "record.csv").string() +
                                 " --k-range 1:12 --design-points 4 --refine-points 2 --seeds 2 --jobs 2 --out " + out;
   // Killed (its whole process group, child runs included) once two runs have finished.
   const fs::path partial = tmp / ".cal.partial";
@@ -47,9 +50,6 @@ TEST(CalibrateDemo, RecoversTheKOfItsRecordingsWithinTheIntervalAfterAKillAndRes
   const auto r = run_command(calibrate + " --resume");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("vgdr: kept finished run "), std::string::npos) << r.output;
-  // The 20 rpm recording (one high draw) lies above every design mean: warned after the first batch.
-  EXPECT_NE(r.output.find("is above what any K in [1, 12] gives: the nearest achievable is"), std::string::npos)
-      << r.output;
   const auto j = read_json(fs::path(out) / "calibration.json");
   const auto& K = j["fitted"]["bond_number"];
   const double lo = K["lo_68"].get<double>(), hi = K["hi_68"].get<double>(), best = K["best"].get<double>();
@@ -61,7 +61,7 @@ TEST(CalibrateDemo, RecoversTheKOfItsRecordingsWithinTheIntervalAfterAKillAndRes
   // 4 design points + 2 refined, 2 speeds, 2 seeds; every target has its residual.
   EXPECT_EQ(j["runs"].size(), 24u);
   ASSERT_EQ(j["residuals"].size(), 2u);
-  EXPECT_NE(j["residuals"][0]["source"].get<std::string>().find("rec10"), std::string::npos);
+  EXPECT_NE(j["residuals"][0]["source"].get<std::string>().find("rec5"), std::string::npos);
   EXPECT_TRUE(fs::exists(fs::path(out) / "rsd_vs_K.dat"));
 
   // The preset loads: a scenario beside a materials/ folder holding it, checked by `vgdr check`.
