@@ -30,7 +30,9 @@ VGDR_BATCH_CLONES void evaluate_contact_batch(const ContactLaw& law, double slip
   const double depth_per_kg = law.well_depth_per_kg_N_kg;
 #pragma omp simd
   for (std::size_t e = 0; e < n; ++e) {
-    // Geometry (the pair loop): unit normal from j to i, overlap, lever arms.
+    // Geometry (the pair loop): unit normal from j to i, overlap, lever arms to the contact point at
+    // the middle of the overlap: a_i + a_j = dist, so the pair exerts no net torque about any point
+    // (angular momentum is conserved exactly).
     const double dist = std::sqrt(b.r2[e]);
     const double ov = (b.ri[e] + b.rj[e]) - dist;
     const double inv = 1.0 / dist;

@@ -31,14 +31,12 @@ ContactLaw material_contact_law(const Material& m, double K2_N_m, double set_fac
 
 }  // namespace
 
-// The pair loop in batches: the list rows are walked in order and every entry in range goes into a
-// ContactBatch (entries out of range get their history reset); a full batch is evaluated at once
-// (evaluate_contact_batch, bit-identical to contact_force per contact) and its forces are then added in
-// the order of one pass over the rows, so the sums are the same bytes as a contact-by-contact loop.
 // A batch is evaluated early when fewer free slots than this remain, so that a row (2-3 contacts in a
 // dense bed, rarely more than 10) seldom straddles two batches.
 constexpr std::size_t kRowReserve = 16;
 
+// Where each contact of a ContactBatch came from (list entry, partner, row), and the sums of the row
+// that is still open when a batch is evaluated in the middle of it.
 struct PairBatchRows {
   std::uint32_t k[ContactBatch::kCapacity];  // list entry of each batch contact
   std::uint32_t j[ContactBatch::kCapacity];  // its partner particle
@@ -92,6 +90,10 @@ void scatter_pair_batch(ContactBatch& b, PairBatchRows& r, double* f[6], History
   r.rows = 0;
 }
 
+// The pair loop in batches: the list rows are walked in order and every entry in range goes into a
+// ContactBatch (entries out of range get their history reset); a full batch is evaluated at once
+// (evaluate_contact_batch, bit-identical to contact_force per contact) and its forces are then added in
+// the order of one pass over the rows, so the sums are the same bytes as a contact-by-contact loop.
 template <bool Cohesive, bool PeriodicY>
 void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const double* __restrict x = p_.x.data();
