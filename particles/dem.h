@@ -224,15 +224,18 @@ class DemEngine {
   // From chunk_row_begin_: each chunk's write range and force buffers.
   void partition_chunks();
   // Forces and torques at the current state (particles/dem/forces.cpp), in steps: the wall contacts
-  // (query_wall_contacts, match_wall_histories, assign_wall_contacts_to_chunks), each chunk's pair and
+  // (query_wall_contacts, assign_wall_contacts_to_chunks), each chunk's wall histories and pair and
   // wall forces into its buffer (chunk_forces), the fixed-order sum of the buffers, the diagnostics.
-  void compute_forces(WallContactSource& walls);
+  // With reduce = false the sum is left to the caller (add_chunk_buffers over every row, e.g. fused
+  // with the half kick that follows): p_.f then holds chunk 0's part only.
+  void compute_forces(WallContactSource& walls, bool reduce = true);
   // The contacts from `walls` with the motion hint, sorted by (particle, wall) and checked; sizes
   // the wall loads (particles/dem/wall_contacts.cpp).
   void query_wall_contacts(WallContactSource& walls);
-  // wall_hist_ from wall_hist_prev_: each contact takes the history of the same (particle, wall)
-  // contact whose normal turned least (by less than 60 degrees).
-  void match_wall_histories();
+  // wall_hist_ of the chunk's wall contacts from wall_hist_prev_: each contact takes the history of
+  // the same (particle, wall) contact whose normal turned least (by less than 60 degrees).
+  // Preconditions: assign_wall_contacts_to_chunks done, wall_hist_ sized to the contacts.
+  void match_wall_histories(int chunk);
   // chunk_wall_begin_: the wall contacts of each chunk's rows.
   void assign_wall_contacts_to_chunks();
   void chunk_forces(int chunk, ChunkStats& s);
@@ -240,13 +243,15 @@ class DemEngine {
   void pair_forces(int chunk, double* f[6], ChunkStats& s);
   template <bool Cohesive>
   void wall_forces(int chunk, double* f[6], ChunkStats& s, std::vector<WallLoad>& loads);
-  // F += F_c for chunks c = 1, 2, ... in order (threads split the rows when par).
-  void reduce_chunk_forces(bool par);
+  // F += F_c over rows [begin, end) for chunks c = 1, 2, ... in order (the fixed-order reduction).
+  void add_chunk_buffers(std::size_t begin, std::size_t end);
   // diag_, wall_loads_ and peak_overlap_ from the chunks' statistics and loads.
   void collect_contact_diagnostics(const std::vector<ChunkStats>& stats);
-  // Calls f(begin, end, thread) over a static split of [0, n): threads when par, else f(0, n, 0).
+  // Calls f(begin, end, chunk) for each force chunk's rows [chunk_row_begin_[c], chunk_row_begin_[c+1]):
+  // chunk c on thread c when par, so that a chunk's particles stay in the cache of the core that
+  // computes their forces; else every chunk in order on this thread. Precondition: the list is valid.
   template <class F>
-  void for_ranges(bool par, std::size_t n, F&& f) const;
+  void for_chunk_rows(bool par, F&& f) const;
   [[noreturn]] void report_bad_state() const;
   // Threads are used only with >= 512 particles per chunk (results do not depend on it).
   bool use_threads() const { return chunks_ > 1 && p_.size() >= 512u * static_cast<std::size_t>(chunks_); }

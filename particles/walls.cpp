@@ -499,11 +499,13 @@ void WallSet::find_contacts(const double* x, const double* y, const double* z, c
   im.group_frames();
   const bool rebuilt = im.fit_caches(n);
   const Impl::Search q{x, y, z, radius, n, cohesion_range_m, chunk, im.advance_motion_hint(hint, rebuilt, n)};
+  // Static schedule: a thread gets the same contiguous particles at every call, so their positions
+  // and candidate caches stay in its core's cache (the engine's threads own contiguous rows too).
 #pragma omp parallel if (n_chunks > 1)
   {
     ChunkScratch s;
     s.resize(nw, chunk);
-#pragma omp for schedule(dynamic, 1)
+#pragma omp for schedule(static)
     for (std::size_t ch = 0; ch < n_chunks; ++ch) im.search_chunk(q, ch, s);
   }
   im.gather_chunks(n_chunks, out);

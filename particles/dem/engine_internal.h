@@ -1,5 +1,5 @@
 // Internals of DemEngine shared by its translation units (particles/dem/*.cpp): the error and key
-// helpers and the static-split loop runner. Not part of the engine's API.
+// helpers and the loop runner over the force chunks' rows. Not part of the engine's API.
 #pragma once
 #include <omp.h>
 
@@ -34,16 +34,19 @@ inline std::uint64_t wall_key(std::uint32_t particle, std::uint32_t wall) {
 }  // namespace dem_detail
 
 template <class F>
-void DemEngine::for_ranges(bool par, std::size_t n, F&& f) const {
+void DemEngine::for_chunk_rows(bool par, F&& f) const {
+  const auto rows = [&](int c) {
+    const auto cu = static_cast<std::size_t>(c);
+    f(std::size_t{chunk_row_begin_[cu]}, std::size_t{chunk_row_begin_[cu + 1]}, c);
+  };
   if (!par) {
-    f(std::size_t{0}, n, 0);
+    for (int c = 0; c < chunks_; ++c) rows(c);
     return;
   }
 #pragma omp parallel num_threads(chunks_)
   {
-    const auto t = static_cast<std::size_t>(omp_get_thread_num());
-    const auto nt = static_cast<std::size_t>(omp_get_num_threads());
-    f(n * t / nt, n * (t + 1) / nt, static_cast<int>(t));
+    const int nt = omp_get_num_threads();
+    for (int c = omp_get_thread_num(); c < chunks_; c += nt) rows(c);
   }
 }
 

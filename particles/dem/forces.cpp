@@ -231,10 +231,10 @@ void DemEngine::wall_forces(int chunk, double* f[6], ChunkStats& s, std::vector<
   }
 }
 
-void DemEngine::compute_forces(WallContactSource& walls) {
+void DemEngine::compute_forces(WallContactSource& walls, bool reduce) {
   query_wall_contacts(walls);
-  match_wall_histories();
   assign_wall_contacts_to_chunks();
+  wall_hist_.resize(wall_contacts_.size());
   std::vector<ChunkStats> stats(static_cast<std::size_t>(chunks_), ChunkStats{0, 0, 0, 0, 0, 0.0});
   if (chunks_ == 1) {
     chunk_forces(0, stats[0]);
@@ -248,7 +248,7 @@ void DemEngine::compute_forces(WallContactSource& walls) {
     } else {
       for (int c = 0; c < chunks_; ++c) chunk_forces(c, stats[static_cast<std::size_t>(c)]);
     }
-    reduce_chunk_forces(par);
+    if (reduce) for_chunk_rows(par, [&](std::size_t b, std::size_t e, int) { add_chunk_buffers(b, e); });
   }
   collect_contact_diagnostics(stats);
   std::swap(wall_hist_, wall_hist_prev_);
@@ -259,16 +259,22 @@ void DemEngine::chunk_forces(int c, ChunkStats& stats) {
   const std::size_t n = p_.size();
   const auto cu = static_cast<std::size_t>(c);
   double* f[6];
-  std::uint32_t zero_begin = 0, zero_end = static_cast<std::uint32_t>(n);
+  double* total[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+  // Chunk 0 adds into the particle arrays over [0, chunk_write_end_[0]); the other chunks into their
+  // buffers, and each zeroes the particle arrays' rows of its own beyond chunk 0's reach (the sum is
+  // added there later by the thread that owns them, so no other core touches those cache lines).
+  const std::uint32_t reach0 = chunks_ == 1 ? static_cast<std::uint32_t>(n) : chunk_write_end_[0];
   if (c == 0) {
-    f[0] = p_.fx.data(); f[1] = p_.fy.data(); f[2] = p_.fz.data();
-    f[3] = p_.tx.data(); f[4] = p_.ty.data(); f[5] = p_.tz.data();
+    for (int a = 0; a < 6; ++a) f[a] = total[a];
+    for (int a = 0; a < 6; ++a) std::fill(f[a], f[a] + reach0, 0.0);
   } else {
     for (int a = 0; a < 6; ++a) f[a] = buffers_[cu].data() + static_cast<std::size_t>(a) * n;
-    zero_begin = chunk_row_begin_[cu];
-    zero_end = chunk_write_end_[cu];
+    for (int a = 0; a < 6; ++a) std::fill(f[a] + chunk_row_begin_[cu], f[a] + chunk_write_end_[cu], 0.0);
+    const std::uint32_t own_lo = std::max(chunk_row_begin_[cu], reach0), own_hi = chunk_row_begin_[cu + 1];
+    if (own_lo < own_hi)
+      for (int a = 0; a < 6; ++a) std::fill(total[a] + own_lo, total[a] + own_hi, 0.0);
   }
-  for (int a = 0; a < 6; ++a) std::fill(f[a] + zero_begin, f[a] + zero_end, 0.0);
+  match_wall_histories(c);
   auto& loads = chunk_wall_loads_[cu];
   loads.assign(wall_loads_.size(), WallLoad{});
   const bool periodic = params_.periodic_y;
@@ -283,21 +289,21 @@ void DemEngine::chunk_forces(int c, ChunkStats& stats) {
   }
 }
 
-void DemEngine::reduce_chunk_forces(bool par) {
-  // Fixed-order reduction: F = F_0 + F_1 + ... + F_{chunks-1}.
+void DemEngine::add_chunk_buffers(std::size_t begin, std::size_t end) {
+  // Fixed-order reduction: F = F_0 + F_1 + ... + F_{chunks-1}, chunk c's buffer holding its rows and
+  // the partners they reach, [chunk_row_begin_[c], chunk_write_end_[c]).
   const std::size_t n = p_.size();
+  double* dst[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
   for (int c = 1; c < chunks_; ++c) {
     const auto cu = static_cast<std::size_t>(c);
-    const std::size_t b = chunk_row_begin_[cu], e = chunk_write_end_[cu];
-    double* dst[6] = {p_.fx.data(), p_.fy.data(), p_.fz.data(), p_.tx.data(), p_.ty.data(), p_.tz.data()};
+    const std::size_t lo = std::max<std::size_t>(begin, chunk_row_begin_[cu]);
+    const std::size_t hi = std::min<std::size_t>(end, chunk_write_end_[cu]);
     const double* src = buffers_[cu].data();
-    for_ranges(par, e - b, [&](std::size_t lo, std::size_t hi, int) {
-      for (int a = 0; a < 6; ++a) {
-        const double* sa = src + static_cast<std::size_t>(a) * n + b;
-        double* da = dst[a] + b;
-        for (std::size_t i = lo; i < hi; ++i) da[i] += sa[i];
-      }
-    });
+    for (int a = 0; a < 6; ++a) {
+      const double* __restrict sa = src + static_cast<std::size_t>(a) * n;
+      double* __restrict da = dst[a];
+      for (std::size_t i = lo; i < hi; ++i) da[i] += sa[i];
+    }
   }
 }
 

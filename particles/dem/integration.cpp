@@ -121,7 +121,7 @@ void DemEngine::step(WallContactSource& walls) {
     rebuild_t[static_cast<std::size_t>(t)] |= rebuild;
     max_v2_t[static_cast<std::size_t>(t)] = std::max(max_v2_t[static_cast<std::size_t>(t)], max_v2);
   };
-  for_ranges(par, n, kick_drift);
+  for_chunk_rows(par, kick_drift);
   int ok = 1, rebuild = 0;
   double max_v2 = 0.0;
   for (int t = 0; t < chunks_; ++t) {
@@ -137,9 +137,13 @@ void DemEngine::step(WallContactSource& walls) {
   if (!ok) report_bad_state();
   if (rebuild) rebuild_neighbor_list();
   slip_dt_ = dt;
-  compute_forces(walls);
-  auto kick = [&](std::size_t b, std::size_t e, int) { half_kick(p_, b, e, hdt, g); };
-  for_ranges(par, n, kick);
+  compute_forces(walls, /*reduce=*/false);
+  // The chunks' force sum fused with the half kick: each thread sums and kicks the rows it owns.
+  auto kick = [&](std::size_t b, std::size_t e, int) {
+    add_chunk_buffers(b, e);
+    half_kick(p_, b, e, hdt, g);
+  };
+  for_chunk_rows(par, kick);
   for (std::size_t w = 0; w < wall_loads_.size(); ++w) {
     wall_load_sums_[w].force_N += wall_loads_[w].force_N;
     wall_load_sums_[w].moment_origin_N_m += wall_loads_[w].moment_origin_N_m;

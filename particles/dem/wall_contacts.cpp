@@ -62,13 +62,18 @@ void DemEngine::assign_wall_contacts_to_chunks() {
   chunk_wall_begin_[static_cast<std::size_t>(chunks_)] = static_cast<std::uint32_t>(wall_contacts_.size());
 }
 
-void DemEngine::match_wall_histories() {
-  const std::size_t m = wall_contacts_.size();
-  wall_hist_.resize(m);
-  std::size_t ip = 0;
+void DemEngine::match_wall_histories(int chunk) {
+  const auto cu = static_cast<std::size_t>(chunk);
+  const std::size_t m = chunk_wall_begin_[cu + 1];
+  const std::uint32_t first_row = chunk_row_begin_[cu];
+  // Histories are matched within one (particle, wall) key, so the chunk's rows see only theirs.
+  std::size_t ip = static_cast<std::size_t>(
+      std::lower_bound(wall_hist_prev_.begin(), wall_hist_prev_.end(), first_row,
+                       [](const WallHistory& h, std::uint32_t r) { return h.particle < r; }) -
+      wall_hist_prev_.begin());
   const std::size_t np = wall_hist_prev_.size();
   std::vector<std::uint8_t> used;
-  for (std::size_t k = 0; k < m;) {
+  for (std::size_t k = chunk_wall_begin_[cu]; k < m;) {
     const std::uint64_t key = wall_key(wall_contacts_[k].particle, wall_contacts_[k].wall);
     std::size_t k2 = k + 1;
     while (k2 < m && wall_key(wall_contacts_[k2].particle, wall_contacts_[k2].wall) == key) ++k2;
