@@ -4,6 +4,8 @@
 #                             `cli` (scenarios/: end-to-end runs of the vgdr command)
 #   vgdr_<module>_slow_tests  every *_slow_test.cpp (a test that takes more than ~30 s on one core:
 #                             short versions of the long validations); label `slow`
+#   vgdr_scenarios_unit_tests every tests/scenarios/**/*_unit_test.cpp: pure functions of scenarios/
+#                             (no run of the vgdr command); label `unit`
 # `ctest -L unit` is the quick check; `ctest -LE slow` everything but the slow ones.
 include(GoogleTest)
 
@@ -31,6 +33,12 @@ foreach(module dsp rig particles coupling scenarios)
   list(FILTER fast_srcs EXCLUDE REGEX "_slow_test\\.cpp$")
   if(module STREQUAL "scenarios")
     set(label cli)
+    set(unit_srcs ${fast_srcs})
+    list(FILTER unit_srcs INCLUDE REGEX "_unit_test\\.cpp$")
+    list(FILTER fast_srcs EXCLUDE REGEX "_unit_test\\.cpp$")
+    if(unit_srcs)
+      vgdr_test_executable(vgdr_${module}_unit_tests unit ${module} ${unit_srcs})
+    endif()
   else()
     set(label unit)
   endif()

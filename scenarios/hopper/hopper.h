@@ -74,8 +74,10 @@ void run_hopper(const std::filesystem::path& scenario_file, const std::filesyste
 // std::invalid_argument), each a child `vgdr hopper BASE --material M --set ...` on the run farm
 // (scenarios/studies/farm/run_farm.h: this machine, or MPI ranks). Writes regimes.csv (one row per run, with its seed),
 // cells.csv (per cell: regime counts, majority, mean +- SD over the seeds; scenarios/hopper/hopper_cells.h),
-// regimes.md (Table-4-style grid; with one seed exactly the single-seed table) and regimes.png
-// (majority regime). Bad input (base scenario, materials, an angle or orifice out of range):
+// regimes.md (Table-4-style grid; with one seed exactly the single-seed table) and regimes.png (the
+// Table-4 map: the paper's regime beside the majority, scenarios/hopper/regime_map.h); with paper
+// regimes in the presets (paper_hopper_regimes) cells.csv and regimes.md add the paper's regime and
+// the agreement counts. Bad input (base scenario, materials, an angle or orifice out of range):
 // ScenarioError / std::invalid_argument before any run. A run that throws is an ERR row; after the
 // folder is written the command throws HopperRunFailure naming the failed runs. A material is a preset
 // name or a preset file (a path ending in .toml, e.g. calibrate's calibrated_material.toml). The

@@ -112,4 +112,24 @@ std::string hopper_cell_label(const HopperCellSummary& c) {
   return os.str();
 }
 
+std::string hopper_majority_count_text(const HopperCellSummary& c) {
+  if (c.runs <= 1 || !c.majority) return {};
+  return std::to_string(c.counts[static_cast<std::size_t>(*c.majority)]) + "/" + std::to_string(c.runs);
+}
+
+bool hopper_flows(HopperRegime r) { return r != HopperRegime::no_flow; }
+
+HopperAgreement count_agreement(const std::vector<PaperComparison>& cells) {
+  HopperAgreement a;
+  for (const PaperComparison& c : cells) {
+    if (!c.paper) continue;
+    ++a.paper_cells;
+    if (!c.predicted) continue;
+    ++a.compared;
+    if (*c.predicted == *c.paper) ++a.same_regime;
+    if (hopper_flows(*c.predicted) == hopper_flows(*c.paper)) ++a.same_flow;
+  }
+  return a;
+}
+
 }  // namespace vgdr::scenarios

@@ -57,4 +57,31 @@ HopperCellSummary summarize_hopper_cell(const std::vector<HopperSeedRun>& runs);
 // last in the brackets as "ERR k/N"; all failed: "ERR N/N".
 std::string hopper_cell_label(const HopperCellSummary& c);
 
+// The majority's count over the seeds, "2/3" (the map's seed count); empty with one seed or when
+// every run failed.
+std::string hopper_majority_count_text(const HopperCellSummary& c);
+
+// One cell of the grid against the paper (Faqih et al. 2006, Table 4): the paper's regime (empty:
+// the paper has no entry for this cell) and the prediction (the cell's majority; empty: every run
+// failed).
+struct PaperComparison {
+  std::optional<HopperRegime> paper;
+  std::optional<HopperRegime> predicted;
+};
+
+// Agreement with the paper over a set of cells (e.g. one material's row).
+struct HopperAgreement {
+  int paper_cells = 0;    // cells with a paper entry
+  int compared = 0;       // of them, the cells with a prediction (the denominator of both counts)
+  int same_regime = 0;    // predicted regime == the paper's
+  int same_flow = 0;      // right on flow vs no flow: both NF, or both not NF (hopper_flows)
+};
+
+// Whether a regime discharges: MF, FF and IF flow, NF does not.
+bool hopper_flows(HopperRegime r);
+
+// Counts the agreement of `cells`; cells without a paper entry are skipped, cells with one but no
+// prediction count in paper_cells only.
+HopperAgreement count_agreement(const std::vector<PaperComparison>& cells);
+
 }  // namespace vgdr::scenarios

@@ -11,7 +11,7 @@
 #include "scenarios/hopper/hopper.h"
 #include "scenarios/hopper/hopper_cells.h"
 #include "scenarios/hopper/hopper_output.h"
-#include "scenarios/report/heatmap.h"
+#include "scenarios/hopper/regime_map.h"
 #include "scenarios/report/results_dir.h"
 
 namespace vgdr::scenarios {
@@ -28,7 +28,17 @@ struct Matrix {
   std::vector<std::string> material_args;  // each material as given (a preset name or a preset file)
   std::vector<double> angles_deg, orifices_in;
   int seeds = 1;
+  bool similarity_inch = false;  // --material-file: D/d = orifice_in x 0.0254 m / d (the K*d rule)
   std::size_t n_cols() const { return angles_deg.size() * orifices_in.size(); }
+  // The paper's regime (Table 4, the preset's paper_hopper_regimes) at material m, angle a, orifice o.
+  std::optional<ph::HopperRegime> paper(std::size_t m, std::size_t a, std::size_t o) const {
+    return paper_regime_at(mats[m].paper_hopper_regimes, angles_deg[a], orifices_in[o]);
+  }
+  bool any_paper() const {
+    for (const MaterialSpec& m : mats)
+      if (!m.paper_hopper_regimes.empty()) return true;
+    return false;
+  }
   double orifice_over_d(std::size_t o) const { return orifices_in[o] * base.hopper.particle_diameters_per_inch; }
   // The paper's MEASURED GDR flow index (Faqih et al. 2006, Table 3) carried by the preset
   // (MaterialSpec::paper_flow_index, -1 = not measured: empty cell), not a simulated one.
@@ -54,7 +64,7 @@ Matrix checked_matrix(const std::vector<std::string>& materials, const std::vect
     os << "hopper-matrix: seeds = " << seeds << " is outside the allowed range [1, " << kMaxHopperMatrixSeeds << "]";
     throw std::invalid_argument(os.str());
   }
-  Matrix x{load_hopper_scenario(base_scenario), {}, materials, angles_deg, orifices_in, seeds};
+  Matrix x{load_hopper_scenario(base_scenario), {}, materials, angles_deg, orifices_in, seeds, similarity_inch};
   if (similarity_inch)
     x.base.hopper.particle_diameters_per_inch = similarity_diameters_per_inch(x.base.hopper.particle_diameter_m);
   if (x.base.hopper.seed > std::numeric_limits<std::int64_t>::max() - (seeds - 1)) {
@@ -110,10 +120,9 @@ ph::FlowStatistics read_run_stats(const fs::path& summary_file) {
   const nlohmann::json j = nlohmann::json::parse(in);
   ph::FlowStatistics st;
   const std::string code = j.at("regime").get<std::string>();
-  for (ph::HopperRegime r : {ph::HopperRegime::mass_flow, ph::HopperRegime::funnel_flow, ph::HopperRegime::intermittent,
-                             ph::HopperRegime::no_flow}) {
-    if (code == ph::regime_code(r)) st.regime = r;
-  }
+  const std::optional<ph::HopperRegime> regime = hopper_regime_from_code(code);
+  if (!regime) throw std::runtime_error(summary_file.string() + ": regime \"" + code + "\" is not a regime code");
+  st.regime = *regime;
   st.steady_rate_kg_s = number_or_nan(j, "steady_rate_kg_s");
   st.discharged_fraction = number_or_nan(j, "discharged_fraction");
   st.wall_to_core_speed_ratio = number_or_nan(j, "wall_to_core_speed_ratio");
@@ -188,12 +197,17 @@ std::vector<HopperCellSummary> summarize_cells(const Matrix& x, const std::vecto
   return cells;
 }
 
+// The paper's regime of cell c (cell = m * n_cols + a * n_orifices + o) against its majority.
+PaperComparison paper_comparison(const Matrix& x, const Job& first_seed, const HopperCellSummary& s) {
+  return {x.paper(first_seed.m, first_seed.a, first_seed.o), s.majority};
+}
+
 void write_cells_csv(const Matrix& x, const std::vector<Job>& jobs, const std::vector<HopperCellSummary>& cells,
                      const fs::path& file) {
   std::ofstream ccsv(file);
   ccsv << "material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,seeds,first_seed,majority_regime,tie,"
           "label,MF,FF,IF,NF,ERR,flowed_fraction,discharged_fraction_mean,discharged_fraction_sd,"
-          "steady_rate_mean_kg_s,steady_rate_sd_kg_s\n";
+          "steady_rate_mean_kg_s,steady_rate_sd_kg_s,paper_regime,same_regime_as_paper,same_flow_as_paper\n";
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const Job& b = jobs[c * static_cast<std::size_t>(x.seeds)];
     const HopperCellSummary& s = cells[c];
@@ -202,7 +216,14 @@ void write_cells_csv(const Matrix& x, const std::vector<Job>& jobs, const std::v
          << (s.majority ? ph::regime_code(*s.majority) : "ERR") << ',' << (s.tie ? 1 : 0) << ",\"" << hopper_cell_label(s)
          << "\"," << s.counts[0] << ',' << s.counts[1] << ',' << s.counts[2] << ',' << s.counts[3] << ',' << s.errors
          << ',' << s.flowed_fraction << ',' << s.discharged_fraction_mean << ',' << s.discharged_fraction_sd << ','
-         << s.steady_rate_mean_kg_s << ',' << s.steady_rate_sd_kg_s << '\n';
+         << s.steady_rate_mean_kg_s << ',' << s.steady_rate_sd_kg_s << ',';
+    // The paper's regime (blank: no entry) and the agreement of this cell (blank: not compared).
+    const PaperComparison pc = paper_comparison(x, b, s);
+    const HopperAgreement one = count_agreement({pc});
+    ccsv << (pc.paper ? ph::regime_code(*pc.paper) : "") << ',';
+    if (one.compared == 1) ccsv << one.same_regime << ',' << one.same_flow;
+    else ccsv << ',';
+    ccsv << '\n';
   }
 }
 
@@ -215,47 +236,23 @@ void write_md_header(const Matrix& x, std::ostream& md) {
   md << '\n';
 }
 
-// The regime figure: colour = majority regime; text = its code, with several seeds the majority
-// count and the fraction of seeds that flowed (not NF).
-HeatmapSpec regime_heatmap(const Matrix& x, const std::vector<HopperCellSummary>& cells) {
-  HeatmapSpec hm;
-  hm.title = "hopper regime";
-  if (x.seeds > 1) hm.title.append(", majority of ").append(std::to_string(x.seeds)).append(" seeds");
-  hm.title.append(" (0 MF, 1 FF, 2 IF, 3 NF)");
-  hm.x_label = "cone wall angle from the horizontal [deg] / orifice [in.]";
-  hm.y_label = "material";
-  hm.x_tic_rotate_deg = 45.0;
-  hm.value_label = "regime";
-  hm.log_x = hm.log_y = false;
-  hm.value_range = std::make_pair(0.0, 3.0);
-  for (std::size_t a = 0; a < x.angles_deg.size(); ++a)
-    for (std::size_t o = 0; o < x.orifices_in.size(); ++o) {
-      hm.x_tics.push_back(double(a * x.orifices_in.size() + o) + 0.5);
-      std::string label = format_number(x.angles_deg[a]);
-      label.append("/").append(format_number(x.orifices_in[o]));
-      hm.x_tic_labels.push_back(label);
-    }
-  for (std::size_t m = 0; m < x.mats.size(); ++m) {
-    hm.y_tics.push_back(double(m) + 0.5);
-    hm.y_tic_labels.push_back(x.mats[m].name);
-  }
-  // Wide enough for each cell's text ("NF 3/3, flow 0/3" needs ~110 px at 9 pt).
-  const std::size_t px_per_col = x.seeds > 1 ? 110 : 60;
-  hm.width_px = std::max(hm.width_px, static_cast<int>(300 + px_per_col * x.n_cols()));
+// The Table-4 map (scenarios/hopper/regime_map.h): rows = materials, columns = angle x orifice, each
+// cell the paper's regime beside the majority with its seed count.
+RegimeMapInput regime_map_input(const Matrix& x, const std::vector<HopperCellSummary>& cells) {
+  RegimeMapInput in;
+  in.title = "hopper regimes: the paper's Table 4 and vgdr";
+  if (x.seeds > 1) in.title.append(" (majority of ").append(std::to_string(x.seeds)).append(" seeds)");
+  in.x_label = "cone wall angle from the horizontal [deg] / orifice [in.]";
+  for (double a : x.angles_deg)
+    for (double o : x.orifices_in) in.column_labels.push_back(format_number(a) + "°/" + format_number(o));
+  for (const MaterialSpec& m : x.mats) in.row_labels.push_back(m.name);
   for (std::size_t m = 0; m < x.mats.size(); ++m)
-    for (std::size_t col = 0; col < x.n_cols(); ++col) {
-      const HopperCellSummary& c = cells[m * x.n_cols() + col];
-      std::string text = c.majority ? ph::regime_code(*c.majority) : "ERR";
-      if (x.seeds > 1 && c.majority) {
-        std::ostringstream t;
-        t << ' ' << c.counts[static_cast<std::size_t>(*c.majority)] << '/' << x.seeds << ", flow "
-          << (c.runs - c.errors - c.counts[static_cast<std::size_t>(ph::HopperRegime::no_flow)]) << '/' << x.seeds;
-        text += t.str();
+    for (std::size_t a = 0; a < x.angles_deg.size(); ++a)
+      for (std::size_t o = 0; o < x.orifices_in.size(); ++o) {
+        const HopperCellSummary& c = cells[m * x.n_cols() + a * x.orifices_in.size() + o];
+        in.cells.push_back({x.paper(m, a, o), c.majority, hopper_majority_count_text(c)});
       }
-      hm.cells.push_back({double(col), double(col + 1), double(m), double(m + 1),
-                          c.majority ? double(static_cast<int>(*c.majority)) : kNaN, text});
-    }
-  return hm;
+  return in;
 }
 
 // With several seeds: discharged fraction and steady rate, mean +- sample SD per cell.
@@ -287,25 +284,78 @@ void write_md_spread_table(const Matrix& x, const std::vector<HopperCellSummary>
   }
 }
 
+// The orifice mapping and each material's Bond number at the hopper's grains, as regimes.md states them.
+void write_md_scale(const Matrix& x, std::ostream& md) {
+  const double d = x.base.hopper.particle_diameter_m;
+  md << "Orifices: D/d = orifice_in x ";
+  if (x.similarity_inch)
+    md << format_number(kMetresPerInch) << " m / d = orifice_in x " << format_number(x.base.hopper.particle_diameters_per_inch)
+       << " (d = " << format_number(d) << " m; the K*d rule of --material-file, docs/hopper.md).";
+  else
+    md << format_number(x.base.hopper.particle_diameters_per_inch) << " (hopper.particle_diameters_per_inch, d = "
+       << format_number(d) << " m).";
+  md << " Bond number K at these grains:";
+  for (std::size_t m = 0; m < x.mats.size(); ++m)
+    md << (m ? "," : "") << ' ' << x.mats[m].name << " K = " << format_number(dem_material_for(x.mats[m], d).bond_number);
+  md << ".\n\n";
+}
+
+// With paper regimes (the presets' paper_hopper_regimes): per material the agreement counts, and the
+// cells as "paper / vgdr".
+void write_md_paper(const Matrix& x, const std::vector<HopperCellSummary>& cells, std::ostream& md) {
+  md << "\n## Against the paper (Faqih et al. 2006, Table 4; the presets' paper_hopper_regimes)\n\n"
+        "Same regime: the majority is the paper's regime; flow vs no flow: both NF or both flowing (MF, FF, IF). "
+        "Cells without a paper entry, and cells whose every run failed, are not compared.\n\n"
+        "| material | paper cells in this grid | compared | same regime | right on flow vs no flow |\n|---|---|---|---|---|\n";
+  std::vector<PaperComparison> all;
+  for (std::size_t m = 0; m < x.mats.size(); ++m) {
+    std::vector<PaperComparison> row;
+    for (std::size_t a = 0; a < x.angles_deg.size(); ++a)
+      for (std::size_t o = 0; o < x.orifices_in.size(); ++o)
+        row.push_back({x.paper(m, a, o), cells[m * x.n_cols() + a * x.orifices_in.size() + o].majority});
+    all.insert(all.end(), row.begin(), row.end());
+    const HopperAgreement g = count_agreement(row);
+    md << "| " << x.mats[m].name << " | " << g.paper_cells << " | " << g.compared << " | " << g.same_regime << " of "
+       << g.compared << " | " << g.same_flow << " of " << g.compared << " |\n";
+  }
+  const HopperAgreement t = count_agreement(all);
+  md << "| all | " << t.paper_cells << " | " << t.compared << " | " << t.same_regime << " of " << t.compared << " | "
+     << t.same_flow << " of " << t.compared << " |\n\nEach cell: paper / vgdr (– : no paper entry).\n\n"
+     << "| material | flow index (paper) |";
+  write_md_header(x, md);
+  for (std::size_t m = 0; m < x.mats.size(); ++m) {
+    md << "| " << x.mats[m].name << " | " << x.flow_index_text(m) << " |";
+    for (std::size_t a = 0; a < x.angles_deg.size(); ++a)
+      for (std::size_t o = 0; o < x.orifices_in.size(); ++o) {
+        const std::optional<ph::HopperRegime> p = x.paper(m, a, o);
+        md << ' ' << (p ? ph::regime_code(*p) : "–") << " / "
+           << hopper_cell_label(cells[m * x.n_cols() + a * x.orifices_in.size() + o]) << " |";
+      }
+    md << '\n';
+  }
+}
+
 void write_regimes_md(const Matrix& x, const std::vector<HopperCellSummary>& cells, const fs::path& file) {
   std::ofstream md(file);
   md << "# Hopper regimes (MF mass flow, FF funnel flow, IF intermittent, NF no flow)\n\n"
-        "DEM regimes of `vgdr hopper-matrix` (columns: cone wall angle from the horizontal / orifice; "
-        "D/d = orifice_in x " << format_number(x.base.hopper.particle_diameters_per_inch) << "). The flow index is the "
-        "paper's measured GDR flow index (Faqih et al. 2006, Table 3; RSD %, from the material preset's "
-        "paper_flow_index), not a simulated one; blank: not measured in the paper.";
+        "DEM regimes of `vgdr hopper-matrix` (columns: cone wall angle from the horizontal / orifice). "
+        "The flow index is the paper's measured GDR flow index (Faqih et al. 2006, Table 3; RSD %, from the "
+        "material preset's paper_flow_index), not a simulated one; blank: not measured in the paper.";
   if (x.seeds > 1)
     md << " Each cell ran " << x.seeds << " seeds (hopper.seed = " << x.base.hopper.seed << " .. "
        << x.base.hopper.seed + x.seeds - 1 << "): the majority regime with its count, the other regimes seen in "
           "brackets; a tie goes to the less-flowing regime (NF > IF > FF > MF). Per-seed rows: regimes.csv; per "
           "cell: cells.csv.";
-  md << "\n\n| material | flow index (paper) |";
+  md << "\n\n";
+  write_md_scale(x, md);
+  md << "| material | flow index (paper) |";
   write_md_header(x, md);
   for (std::size_t m = 0; m < x.mats.size(); ++m) {
     md << "| " << x.mats[m].name << " | " << x.flow_index_text(m) << " |";
     for (std::size_t col = 0; col < x.n_cols(); ++col) md << ' ' << hopper_cell_label(cells[m * x.n_cols() + col]) << " |";
     md << '\n';
   }
+  if (x.any_paper()) write_md_paper(x, cells, md);
   if (x.seeds > 1) write_md_spread_table(x, cells, md);
 }
 
@@ -328,7 +378,7 @@ void run_hopper_matrix(const std::vector<std::string>& materials, const std::vec
     write_regimes_csv(x, jobs, out.path("regimes.csv"));
     write_cells_csv(x, jobs, cells, out.path("cells.csv"));
     write_regimes_md(x, cells, out.path("regimes.md"));
-    const std::string w = write_heatmap(out.staging_dir(), "regimes", regime_heatmap(x, cells));
+    const std::string w = write_regime_map(out.staging_dir(), "regimes", regime_map_input(x, cells));
     if (!w.empty() && !flags.quiet) std::cerr << "warning: " << w << "\n";
     out.commit();
   } catch (const FarmInterrupted&) {

@@ -34,6 +34,7 @@ void bind_material(TableReader t, MaterialSpec& m) {
            "Bond number K: square-well cohesive force = K m g (paper: 0..90)");
   t.number("cohesion_range_m", d.cohesion_range_m, Range::non_negative(), "m",
            "square-well width as a surface gap (0: in contact only; at most the particle radius)");
+  bind_paper_hopper_regimes(t, m.paper_hopper_regimes);
   t.finish();
 }
 

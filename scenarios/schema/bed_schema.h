@@ -10,6 +10,7 @@
 #include "particles/bed_preparation.h"
 #include "particles/contact_laws.h"
 #include "particles/dem.h"
+#include "scenarios/schema/paper_hopper.h"
 #include "scenarios/schema/schema.h"
 
 namespace vgdr::scenarios {
@@ -27,6 +28,8 @@ struct MaterialSpec {
   double bond_number_reference_diameter_m = 0.0;  // > 0: dem.bond_number holds for grains of this
                                            // diameter, m, and a bed of mean diameter d uses
                                            // K * d_ref / d (cohesive length K d kept); 0: K as given
+  std::vector<PaperHopperRegime> paper_hopper_regimes;  // the paper's Table 4 cells of this powder
+                                           // (scenarios/schema/paper_hopper.h); empty: none
   // The `--set material.KEY=VALUE` items applied on top of the file and its preset, in order: the
   // material is then not the one `name` stands for (material_label says so).
   std::vector<std::string> set_overrides;

@@ -68,7 +68,7 @@ template <class Keys>
 void hopper_keys(Keys& t, HopperSpec& h) {
   t.choice("vessel", h.vessel, kVesselChoices,
            "cone: conical hopper (+ optional bin); flat_bottom: bin on a flat plate with the orifice (needs bin_height_over_d > 0)");
-  t.number("wall_angle_deg", h.wall_angle_deg, Range::closed(15.0, 85.0), "deg",
+  t.number("wall_angle_deg", h.wall_angle_deg, Range::closed(kMinHopperWallAngle_deg, kMaxHopperWallAngle_deg), "deg",
            "hopper wall angle from the horizontal (paper: 35..75); half-angle from vertical = 90 - this; unused for vessel = flat_bottom");
   t.number("particle_diameter_m", h.particle_diameter_m, Range::positive(), "m", "DEM particle diameter d");
   t.number("orifice_over_d", h.orifice_over_d, Range::closed(1.0, 50.0), "", "orifice diameter / d");

@@ -249,6 +249,24 @@ TableReader TableReader::table(std::string_view key) {
   return TableReader(*v, file_, full_key(key));
 }
 
+std::vector<TableReader> TableReader::table_list(std::string_view key, std::string_view description) {
+  if (documenting()) {
+    record(key, "list of tables", "", "", "[]", description);
+    return {TableReader(docs_, full_key(key) + "[]")};
+  }
+  const toml::value* v = find(key);
+  std::vector<TableReader> out;
+  if (v == nullptr) return out;
+  if (!v->is_array()) fail(key, "expected a list of tables, got " + type_name(*v));
+  const auto& elements = v->as_array();
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    if (!elements[i].is_table())
+      fail(key, "element " + std::to_string(i) + ": expected a table { ... }, got " + type_name(elements[i]));
+    out.emplace_back(elements[i], file_, full_key(key) + "[" + std::to_string(i) + "]");
+  }
+  return out;
+}
+
 void TableReader::finish() const {
   if (documenting() || table_ == nullptr || !table_->is_table()) return;
   std::set<std::string> unknown;

@@ -165,7 +165,9 @@ TEST(HopperMatrixSeeds, TwoSeedsPerCellEndToEnd) {
   EXPECT_EQ(column(cells[1], 5), "2");
   EXPECT_TRUE(fs::exists(tmp / "two" / "regimes.dat"));
   const std::string dat = text_of(tmp / "two" / "regimes.dat");
-  EXPECT_NE(dat.find("flow 2/2"), std::string::npos) << dat;  // the figure: both seeds flowed
+  // The map: the majority's seed count under its code (the "k/2" of the label).
+  const std::string count = label.substr(label.find(' ') + 1, 3);
+  EXPECT_NE(dat.find('"' + count + '"'), std::string::npos) << label << "\n" << dat;
 
   // One seed: the same first run, and the single-seed markdown cell (the bare code).
   const auto one = run_vgdr(common + " --out " + (tmp / "one").string());
