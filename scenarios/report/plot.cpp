@@ -1,6 +1,9 @@
 #include "scenarios/report/plot.h"
 
+#include "dsp/format.h"
+
 #include <cmath>
+#include <ostream>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -21,7 +24,37 @@ std::string gnuplot_quote(const std::string& s) {
 
 namespace {
 std::string quote(const std::string& s) { return gnuplot_quote(s); }
+
+// The ticks of a log axis: log_axis_ticks over its range when it has one and they exist, else
+// gnuplot's powers of ten labelled 10^k.
+void log_axis_format(std::ostream& g, const char* axis, const std::optional<std::pair<double, double>>& range) {
+  const std::vector<double> ticks = range ? log_axis_ticks(range->first, range->second) : std::vector<double>{};
+  if (ticks.empty()) {
+    g << "set format " << axis << " '10^{%L}'\n";
+    return;
+  }
+  g << "set " << axis << "tics (";
+  for (std::size_t i = 0; i < ticks.size(); ++i) g << (i ? ", " : "") << quote(format_number(ticks[i])) << ' ' << ticks[i];
+  g << ")\n";
+}
 }  // namespace
+
+std::vector<double> log_axis_ticks(double lo, double hi, double max_decades) {
+  if (!(lo > 0.0 && hi > lo && std::isfinite(hi)) || std::log10(hi / lo) > max_decades) return {};
+  auto ticks_with = [&](const std::vector<int>& mantissas) {
+    std::vector<double> out;
+    for (int k = static_cast<int>(std::floor(std::log10(lo))); k <= static_cast<int>(std::ceil(std::log10(hi))); ++k)
+      for (int m : mantissas) {
+        const double v = m * std::pow(10.0, k);
+        const double slack = 1e-9 * v;  // a tick at an end of the range, e.g. 1 of [1, 30], is inside
+        if (v >= lo - slack && v <= hi + slack) out.push_back(v);
+      }
+    return out;
+  };
+  std::vector<double> ticks = ticks_with({1, 2, 5});
+  if (ticks.size() < 3) ticks = ticks_with({1, 2, 3, 4, 5, 6, 7, 8, 9});
+  return ticks;
+}
 
 std::string gnuplot_png_header(const std::string& png_name, int width_px, int height_px, const std::string& title) {
   std::ostringstream g;
@@ -72,8 +105,14 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
   g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";
   if (!spec.y2_label.empty()) g << "set y2label " << quote(spec.y2_label) << "\nset y2tics\nset ytics nomirror\n";
   g << "set grid\nset key outside bottom center horizontal\n";
-  if (spec.log_x) g << "set logscale x\nset format x '10^{%L}'\n";
-  if (spec.log_y) g << "set logscale y\nset format y '10^{%L}'\n";
+  if (spec.log_x) {
+    g << "set logscale x\n";
+    log_axis_format(g, "x", spec.x_range);
+  }
+  if (spec.log_y) {
+    g << "set logscale y\n";
+    log_axis_format(g, "y", spec.y_range);
+  }
   if (spec.x_range) g << "set xrange [" << spec.x_range->first << ":" << spec.x_range->second << "]\n";
   if (spec.y_range) g << "set yrange [" << spec.y_range->first << ":" << spec.y_range->second << "]\n";
   int obj = 1;

@@ -36,7 +36,7 @@ struct PlotSpec {
   std::string y2_label;
   bool log_x = false;
   bool log_y = false;
-  std::optional<std::pair<double, double>> x_range;
+  std::optional<std::pair<double, double>> x_range;  // a log axis with a range gets log_axis_ticks
   std::optional<std::pair<double, double>> y_range;
   std::vector<std::pair<double, double>> shaded_x_bands;  // e.g. the pass band [f_lo, f_hi]
   std::string shaded_band_title;                          // legend text for the shaded band
@@ -59,6 +59,12 @@ std::string gnuplot_png_header(const std::string& png_name, int width_px, int he
 // std::runtime_error when the script cannot be written.
 std::string render_gnuplot_script(const std::filesystem::path& folder, const std::string& stem,
                                   const std::string& script, const std::string& what);
+
+// Readable ticks of a logarithmic axis over [lo, hi]: the values 1, 2, 5 x 10^k inside the range (1..9 x
+// 10^k when that gives fewer than three), for a range of at most `max_decades` decades. Empty when
+// 0 < lo < hi does not hold or the range is wider (gnuplot's ticks at the powers of ten are then kept).
+inline constexpr double kMaxDecadesOfLogTicks = 3.0;
+std::vector<double> log_axis_ticks(double lo, double hi, double max_decades = kMaxDecadesOfLogTicks);
 
 // Writes <stem>.dat, <stem>.gp and renders <stem>.png in `folder`. Returns an empty string on
 // success, else a warning (gnuplot missing or failed) — the data and script are written anyway.
