@@ -30,28 +30,41 @@ std::vector<std::string> hopper_regime_codes() {
   return out;
 }
 
+std::string paper_hopper_regimes_toml(const std::vector<PaperHopperRegime>& cells) {
+  std::string t = "[";
+  for (std::size_t i = 0; i < cells.size(); ++i)
+    t.append(i ? ", " : "")
+        .append("{ wall_angle_deg = ").append(format_number(cells[i].wall_angle_deg))
+        .append(", orifice_in = ").append(format_number(cells[i].orifice_in))
+        .append(", regime = \"").append(ph::regime_code(cells[i].regime)).append("\" }");
+  return t + "]";
+}
+
 void bind_paper_hopper_regimes(TableReader& material, std::vector<PaperHopperRegime>& cells) {
+  const Range angle = Range::closed(kMinHopperWallAngle_deg, kMaxHopperWallAngle_deg), orifice = Range::positive();
+  std::string codes;
+  for (const std::string& c : hopper_regime_codes()) codes += (codes.empty() ? "\"" : ", \"") + c + "\"";
+  const std::string allowed = "each { wall_angle_deg in " + angle.describe() + " deg, orifice_in in " +
+                              orifice.describe() + " in., regime one of " + codes + " }, every key required, each cell once";
   std::vector<TableReader> elements = material.table_list(
-      kListKey, "the paper's hopper regimes of this powder (Faqih et al. 2006, Table 4): a list of "
-                "{ wall_angle_deg, orifice_in, regime }; hopper-matrix compares its cells with them (none: no comparison)");
+      kListKey, allowed, paper_hopper_regimes_toml(cells),
+      "the paper's hopper regimes of this powder (Faqih et al. 2006, Table 4: cone wall angle from the horizontal, "
+      "orifice in inches, MF mass flow, FF funnel flow, IF intermittent, NF no flow); hopper-matrix compares its "
+      "cells with them (none: no comparison)");
   std::vector<PaperHopperRegime> out;
   for (std::size_t i = 0; i < elements.size(); ++i) {
     TableReader& t = elements[i];
+    for (const char* key : {"wall_angle_deg", "orifice_in", "regime"})
+      if (!t.has(key))
+        material.fail(kListKey, "element " + std::to_string(i) + " has no key '" + key +
+                                    "' (each element needs wall_angle_deg, orifice_in and regime)");
     PaperHopperRegime c;
-    std::string code = ph::regime_code(c.regime);
-    if (!t.documenting())
-      for (const char* key : {"wall_angle_deg", "orifice_in", "regime"})
-        if (!t.has(key))
-          material.fail(kListKey, "element " + std::to_string(i) + " has no key '" + key +
-                                      "' (each element needs wall_angle_deg, orifice_in and regime)");
-    t.number("wall_angle_deg", c.wall_angle_deg, Range::closed(kMinHopperWallAngle_deg, kMaxHopperWallAngle_deg),
-             "deg", "required: cone wall angle from the horizontal of the paper's hopper");
-    t.number("orifice_in", c.orifice_in, Range::positive(), "in", "required: orifice diameter of the paper's hopper, inches");
-    t.choice("regime", code, hopper_regime_codes(),
-             "required: the regime the paper observed: MF mass flow, FF funnel flow, IF intermittent, NF no flow");
+    std::string code;
+    t.number("wall_angle_deg", c.wall_angle_deg, angle, "deg", "cone wall angle from the horizontal");
+    t.number("orifice_in", c.orifice_in, orifice, "in", "orifice diameter, inches");
+    t.choice("regime", code, hopper_regime_codes(), "the regime the paper observed");
     t.finish();
-    if (t.documenting()) return;
-    c.regime = *hopper_regime_from_code(code);  // choice() admitted only the codes
+    c.regime = *hopper_regime_from_code(code);  // choice() admitted only the codes, and the key is present
     for (std::size_t k = 0; k < out.size(); ++k)
       if (same_cell(out[k], c.wall_angle_deg, c.orifice_in))
         material.fail(kListKey, "element " + std::to_string(i) + " repeats the cell of element " + std::to_string(k) +
@@ -59,7 +72,7 @@ void bind_paper_hopper_regimes(TableReader& material, std::vector<PaperHopperReg
                                     ", orifice_in = " + format_number(c.orifice_in) + "): each cell once");
     out.push_back(c);
   }
-  cells = std::move(out);
+  if (!material.documenting()) cells = std::move(out);
 }
 
 std::optional<ph::HopperRegime> paper_regime_at(const std::vector<PaperHopperRegime>& cells, double wall_angle_deg,

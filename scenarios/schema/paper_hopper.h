@@ -5,6 +5,7 @@
 // them. The regime codes are particles::hopper::regime_code's (MF, FF, IF, NF).
 #pragma once
 #include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -41,6 +42,10 @@ inline constexpr double kPaperCellMatchTolerance = 1e-9;
 // [kMinHopperWallAngle_deg, kMaxHopperWallAngle_deg], O > 0, the regime one of the codes, no cell
 // twice. Errors (ScenarioError) name the file, line, key, value and the allowed range or set.
 void bind_paper_hopper_regimes(TableReader& material, std::vector<PaperHopperRegime>& cells);
+
+// The list as TOML text, "[{ wall_angle_deg = 35, orifice_in = 0.5, regime = \"FF\" }, ...]" ("[]" when
+// empty): its value in scenario_values_text and the scenario reference.
+std::string paper_hopper_regimes_toml(const std::vector<PaperHopperRegime>& cells);
 
 // The paper's regime at (angle, orifice) from `cells`, or empty when the list has no such cell.
 std::optional<particles::hopper::HopperRegime> paper_regime_at(const std::vector<PaperHopperRegime>& cells,

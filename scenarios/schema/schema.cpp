@@ -249,10 +249,11 @@ TableReader TableReader::table(std::string_view key) {
   return TableReader(*v, file_, full_key(key));
 }
 
-std::vector<TableReader> TableReader::table_list(std::string_view key, std::string_view description) {
+std::vector<TableReader> TableReader::table_list(std::string_view key, std::string_view allowed,
+                                                 std::string_view current_value, std::string_view description) {
   if (documenting()) {
-    record(key, "list of tables", "", "", "[]", description);
-    return {TableReader(docs_, full_key(key) + "[]")};
+    record(key, "list of tables", "", std::string(allowed), std::string(current_value), description);
+    return {};
   }
   const toml::value* v = find(key);
   std::vector<TableReader> out;

@@ -103,9 +103,10 @@ class TableReader {
   // Sub-table reader for `key` (absent table: an empty table, every default kept).
   TableReader table(std::string_view key);
   // A list of tables at `key` (e.g. an array of inline tables): one reader per element, its path
-  // "key[i]" (absent: none). Documenting mode records the key and returns one documenting reader
-  // with the path "key[]" for the elements' fields.
-  std::vector<TableReader> table_list(std::string_view key, std::string_view description);
+  // "key[i]" (absent: none). Documenting mode records the key with `allowed` (the elements' keys and
+  // ranges, stated by the caller) and `current_value` (the list as TOML text), and returns none.
+  std::vector<TableReader> table_list(std::string_view key, std::string_view allowed, std::string_view current_value,
+                                      std::string_view description);
   bool has(std::string_view key) const;
 
   // Rejects keys that no binding asked for. Call once after all bindings.

@@ -10,6 +10,7 @@
 #include "scenarios/hopper/hopper_cells.h"
 #include "scenarios/hopper/regime_map.h"
 #include "scenarios/schema/bed_schema.h"
+#include "scenarios/schema/scenario.h"
 
 namespace vgdr::scenarios {
 namespace {
@@ -198,6 +199,23 @@ TEST(PaperHopperRegimes, TheFourPaperPowdersCarryTheSevenCellsOfTable4AndGlassBe
     for (const auto& [a, o] : table4) EXPECT_TRUE(paper_regime_at(m.paper_hopper_regimes, a, o)) << name << " " << a;
   }
   EXPECT_TRUE(load_material_preset("glass_beads").paper_hopper_regimes.empty());
+}
+
+TEST(PaperHopperRegimes, TheScenarioValuesCarryTheListAsTomlThatReadsBackToTheSameCells) {
+  const Scenario s = read_scenario(default_scenario_file());  // Avicel PH101's preset
+  ASSERT_FALSE(s.material.paper_hopper_regimes.empty());
+  const std::string values = scenario_values_text(s);
+  const std::string key = "material.paper_hopper_regimes = ";
+  const std::size_t at = values.find(key);
+  ASSERT_NE(at, std::string::npos) << values;
+  const std::string list = values.substr(at + key.size(), values.find('\n', at) - at - key.size());
+  EXPECT_EQ(list, paper_hopper_regimes_toml(s.material.paper_hopper_regimes));
+  const MaterialSpec back = bind_text("[material]\npaper_hopper_regimes = " + list + "\n");
+  ASSERT_EQ(back.paper_hopper_regimes.size(), s.material.paper_hopper_regimes.size());
+  for (const PaperHopperRegime& c : s.material.paper_hopper_regimes)
+    EXPECT_EQ(paper_regime_at(back.paper_hopper_regimes, c.wall_angle_deg, c.orifice_in), c.regime);
+  EXPECT_EQ(paper_hopper_regimes_toml({}), "[]");
+  EXPECT_EQ(values.find("paper_hopper_regimes["), std::string::npos) << "no per-element keys";
 }
 
 TEST(PaperHopperRegimes, ABadCodeOrCellIsAnErrorNamingFileKeyValueAndTheAllowedSet) {
