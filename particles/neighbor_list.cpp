@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace vgdr::particles {
 
@@ -78,36 +80,50 @@ std::vector<std::uint32_t> cell_sort_order(const ParticleState& p, const CellGri
   return order;
 }
 
-void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_m, HalfNeighborList& out) {
+namespace {
+
+// Particles grouped by cell: members[start[c] .. start[c+1]) are cell c's particles, ascending.
+struct CellMembers {
+  std::vector<std::uint32_t> cell, start, members;
+};
+
+CellMembers group_by_cell(const ParticleState& p, const CellGrid& grid) {
   const std::size_t n = p.size();
   const std::uint32_t ncell = grid.cell_count();
-  std::vector<std::uint32_t> cell(n), start(ncell + 1, 0), members(n);
+  CellMembers g;
+  g.cell.resize(n);
+  g.start.assign(ncell + 1, 0);
+  g.members.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    cell[i] = grid.cell_of(p.x[i], p.y[i], p.z[i]);
-    ++start[cell[i] + 1];
+    g.cell[i] = grid.cell_of(p.x[i], p.y[i], p.z[i]);
+    ++g.start[g.cell[i] + 1];
   }
-  for (std::uint32_t c = 0; c < ncell; ++c) start[c + 1] += start[c];
-  {
-    std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) members[fill[cell[i]]++] = static_cast<std::uint32_t>(i);
-  }
+  for (std::uint32_t c = 0; c < ncell; ++c) g.start[c + 1] += g.start[c];
+  std::vector<std::uint32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) g.members[fill[g.cell[i]]++] = static_cast<std::uint32_t>(i);
+  return g;
+}
+
+// Rows [begin, end) of the half list: their neighbours appended to `neighbors`, and count[i - begin]
+// the length of row i.
+void build_rows(const ParticleState& p, const CellGrid& grid, const CellMembers& g, double extra_m,
+                std::size_t begin, std::size_t end, std::vector<std::uint32_t>& neighbors,
+                std::vector<std::uint32_t>& count) {
   const bool periodic = grid.periodic_y();
   const double L = grid.period_y_m(), half_L = 0.5 * L;
-  out.offsets.assign(n + 1, 0);
-  out.neighbors.clear();
   std::vector<std::uint32_t> st;
   std::vector<std::pair<double, std::uint32_t>> row;  // (surface gap, j) of the current row
   std::uint32_t last_cell = ~0u;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (cell[i] != last_cell) {
-      grid.stencil(cell[i], st);
-      last_cell = cell[i];
+  for (std::size_t i = begin; i < end; ++i) {
+    if (g.cell[i] != last_cell) {
+      grid.stencil(g.cell[i], st);
+      last_cell = g.cell[i];
     }
     row.clear();
     const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     for (const std::uint32_t c : st) {
-      for (std::uint32_t k = start[c]; k < start[c + 1]; ++k) {
-        const std::uint32_t j = members[k];
+      for (std::uint32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
+        const std::uint32_t j = g.members[k];
         if (j <= i) continue;
         const double dx = xi - p.x[j], dz = zi - p.z[j];
         double dy = yi - p.y[j];
@@ -121,9 +137,38 @@ void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_
       }
     }
     std::sort(row.begin(), row.end());
-    for (const auto& e : row) out.neighbors.push_back(e.second);
-    out.offsets[i + 1] = static_cast<std::uint32_t>(out.neighbors.size());
+    for (const auto& e : row) neighbors.push_back(e.second);
+    count[i - begin] = static_cast<std::uint32_t>(row.size());
   }
+}
+
+}  // namespace
+
+void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_m, HalfNeighborList& out,
+                     int threads) {
+  const std::size_t n = p.size();
+  const CellMembers g = group_by_cell(p, grid);
+  const auto parts = static_cast<std::size_t>(std::max(1, threads));
+  std::vector<std::vector<std::uint32_t>> nbr(parts), count(parts);
+  out.neighbors.clear();
+#pragma omp parallel for num_threads(threads) schedule(static, 1) if (parts > 1)
+  for (std::size_t t = 0; t < parts; ++t) {
+    const std::size_t b = n * t / parts, e = n * (t + 1) / parts;
+    count[t].resize(e - b);
+    build_rows(p, grid, g, extra_m, b, e, t == 0 ? out.neighbors : nbr[t], count[t]);
+  }
+  // Part 0 was built in place; the others are appended in order (rows in order: the serial list).
+  out.offsets.assign(n + 1, 0);
+  std::size_t total = 0;
+  for (std::size_t t = 0; t < parts; ++t) {
+    const std::size_t b = n * t / parts;
+    for (std::size_t r = 0; r < count[t].size(); ++r) {
+      total += count[t][r];
+      out.offsets[b + r + 1] = static_cast<std::uint32_t>(total);
+    }
+  }
+  out.neighbors.reserve(total);
+  for (std::size_t t = 1; t < parts; ++t) out.neighbors.insert(out.neighbors.end(), nbr[t].begin(), nbr[t].end());
 }
 
 }  // namespace vgdr::particles

@@ -44,6 +44,9 @@ struct HalfNeighborList {
   std::size_t pair_count() const { return neighbors.size(); }
 };
 
-void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_m, HalfNeighborList& out);
+// Builds the list. threads > 1 builds contiguous row ranges on that many OpenMP threads; the list does
+// not depend on it. Precondition: threads >= 1.
+void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_m, HalfNeighborList& out,
+                     int threads = 1);
 
 }  // namespace vgdr::particles

@@ -56,10 +56,12 @@ void DemEngine::rebuild_neighbor_list() {
     return wall_key(l.particle, l.wall) < wall_key(r.particle, r.wall);
   });
   // 3. New list; histories matched by pair identity.
-  build_half_list(p_, grid_, material_.cohesion_range_m + params_.skin_m, list_);
+  build_half_list(p_, grid_, material_.cohesion_range_m + params_.skin_m, list_, use_threads() ? chunks_ : 1);
   pair_hist_.assign(list_.pair_count(), PairHistory{0.0, 0.0, 0.0, 0.0});
   pair_sliding_.assign(list_.pair_count(), 0);
   if (!saved.empty()) {
+    // Rows are independent: each writes only its own entries' histories.
+#pragma omp parallel for num_threads(chunks_) schedule(static) if (use_threads())
     for (std::size_t i = 0; i < n; ++i) {
       for (std::uint32_t k = list_.offsets[i]; k < list_.offsets[i + 1]; ++k) {
         const std::uint32_t a = p_.id[i], b = p_.id[list_.neighbors[k]];

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "particles/dem.h"
+#include "particles/neighbor_list.h"
 #include "particles/size_distribution.h"
 #include "tests/particles/dem_test_support.h"
 
@@ -313,6 +314,25 @@ TEST(DemEngine, NeighbourListFindsEveryOverlappingPair) {
     EXPECT_GT(overlapping, 20u);
   }
   EXPECT_GT(eng.neighbor_list_builds(), 2u);
+}
+
+TEST(DemEngine, NeighbourListDoesNotDependOnTheThreadsThatBuildIt) {
+  // A jittered lattice of 1331 spheres, periodic in y and not: the rows built in 2 or 3 parts on
+  // OpenMP threads are the list built on one, entry for entry.
+  const ParticleState p = lattice(11, 2.05e-3, 7, 1.5);
+  for (bool periodic : {false, true}) {
+    CellGrid grid;
+    grid.configure(Eigen::Vector3d::Constant(-13e-3), Eigen::Vector3d::Constant(13e-3), 2.6e-3, periodic);
+    HalfNeighborList one;
+    build_half_list(p, grid, 0.5e-3, one, 1);
+    ASSERT_GT(one.pair_count(), 2 * p.size());
+    for (int threads : {2, 3}) {
+      HalfNeighborList many;
+      build_half_list(p, grid, 0.5e-3, many, threads);
+      EXPECT_EQ(many.offsets, one.offsets) << threads << " threads, periodic " << periodic;
+      EXPECT_EQ(many.neighbors, one.neighbors) << threads << " threads, periodic " << periodic;
+    }
+  }
 }
 
 // A cohesive sliding-and-sticking pair on a frictionless floor: histories must survive rebuilds.
