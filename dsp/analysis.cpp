@@ -75,6 +75,15 @@ void validate(const AnalysisOptions& o) {
     throw std::invalid_argument("density_kg_m3 = " + format_number(*o.density_kg_m3, 6) + " must be finite and > 0");
   if (o.bed_weight_N && (!std::isfinite(*o.bed_weight_N) || *o.bed_weight_N <= 0))
     throw std::invalid_argument("bed_weight_N = " + format_number(*o.bed_weight_N, 6) + " must be finite and > 0");
+  if (o.load_cell_full_scale_N && (!std::isfinite(*o.load_cell_full_scale_N) || *o.load_cell_full_scale_N <= 0))
+    throw std::invalid_argument("load_cell_full_scale_N = " + format_number(*o.load_cell_full_scale_N, 6) +
+                                " must be finite and > 0");
+  if (o.rsd_reference == RsdReference::bed_weight && !o.bed_weight_N)
+    throw std::invalid_argument("rsd_reference = bed_weight needs bed_weight_N (--bed-mass-kg)");
+  if (o.rsd_reference == RsdReference::load_cell_full_scale && !o.load_cell_full_scale_N)
+    throw std::invalid_argument("rsd_reference = load_cell_full_scale needs load_cell_full_scale_N (--rig)");
+  if (o.rsd_reference == RsdReference::sd_cm3 && !o.density_kg_m3)
+    throw std::invalid_argument("rsd_reference = sd_cm3 needs density_kg_m3 (--density-kg-m3)");
   if (o.counts_calibration) validate(*o.counts_calibration);
   validate(o.welch);
   if (o.n_peaks < 1) throw std::invalid_argument("n_peaks = 0 must be >= 1");
@@ -82,6 +91,30 @@ void validate(const AnalysisOptions& o) {
   if (o.clip_run_min_samples < 2)
     throw std::invalid_argument("clip_run_min_samples = " + std::to_string(o.clip_run_min_samples) +
                                 " must be >= 2");
+}
+
+RsdReferenceValue rsd_reference_value(const AnalysisOptions& o, double raw_mean_signal) {
+  const RsdReference kind =
+      o.rsd_reference ? *o.rsd_reference : (o.bed_weight_N ? RsdReference::bed_weight : RsdReference::raw_mean);
+  // A force [N] in the analysed signal's unit.
+  auto signal_unit = [&](double force_N) {
+    return o.density_kg_m3 ? force_N / (*o.density_kg_m3 * kStandardGravity_m_s2) : force_N;
+  };
+  RsdReferenceValue r{kind, 0.0};
+  switch (kind) {
+    case RsdReference::bed_weight: r.value = signal_unit(o.bed_weight_N.value_or(0.0)); break;
+    case RsdReference::raw_mean: r.value = raw_mean_signal; break;
+    case RsdReference::load_cell_full_scale: r.value = signal_unit(o.load_cell_full_scale_N.value_or(0.0)); break;
+    case RsdReference::sd_grams: r.value = signal_unit(kSdGramsReferenceMass_kg * kStandardGravity_m_s2); break;
+    case RsdReference::sd_cm3: r.value = kSdCm3ReferenceVolume_m3; break;
+  }
+  if (!(r.value != 0.0 && std::isfinite(r.value))) {
+    const std::string what = kind == RsdReference::raw_mean ? "the mean of the raw signal" : to_string(kind);
+    throw std::invalid_argument("the RSD reference, " + what + ", is " + format_number(r.value) +
+                                (o.density_kg_m3 ? " m3" : " N") +
+                                ": the RSD is undefined; give the bed weight (bed_weight_N / --bed-mass-kg)");
+  }
+  return r;
 }
 
 AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o) {
@@ -146,21 +179,18 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   r.variance = variance(r.filtered);
   r.sd = standard_deviation(r.filtered);
 
-  if (o.bed_weight_N) {
-    r.rsd_reference = RsdReference::bed_weight;
-    r.rsd_reference_value =
-        o.density_kg_m3 ? *o.bed_weight_N / (*o.density_kg_m3 * kStandardGravity_m_s2) : *o.bed_weight_N;
-  } else {
-    r.rsd_reference = RsdReference::raw_mean;
-    r.rsd_reference_value = r.raw_mean;
+  if (!o.rsd_reference && !o.bed_weight_N) {
     r.warnings.push_back(
         "no bed weight given (bed_weight_N / --bed-mass-kg): RSD is relative to the mean of the raw signal (" +
         format_number(r.raw_mean, 6) + " " + r.signal_unit + "), which includes the drum and frame dead weight");
   }
-  if (!(r.rsd_reference_value != 0.0 && std::isfinite(r.rsd_reference_value)))
-    throw std::invalid_argument(r.source + ": the RSD reference, the mean of the raw signal, is " +
-                                format_number(r.rsd_reference_value) + " " + r.signal_unit +
-                                ": the RSD is undefined; give the bed weight (bed_weight_N / --bed-mass-kg)");
+  try {
+    const RsdReferenceValue ref = rsd_reference_value(o, r.raw_mean);
+    r.rsd_reference = ref.kind;
+    r.rsd_reference_value = ref.value;
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(r.source + ": " + e.what());
+  }
   r.rsd_percent = rsd_percent(r.sd, r.rsd_reference_value);
   // One period of band_lo in samples; the relative 1e-9 keeps a sample rate read from a time column
   // (1999.9999999 Hz) from losing a sample per block to rounding.

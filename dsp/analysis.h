@@ -31,6 +31,12 @@ struct AnalysisOptions {
   // Mean weight of the powder bed [N] (> 0): the RSD reference. When absent, the mean of the raw
   // signal is used instead and a warning says so.
   std::optional<double> bed_weight_N;
+  // What the RSD is relative to. Absent: bed_weight when bed_weight_N is set, else raw_mean with a
+  // warning. bed_weight needs bed_weight_N, load_cell_full_scale needs load_cell_full_scale_N, sd_cm3
+  // needs density_kg_m3.
+  std::optional<RsdReference> rsd_reference;
+  // The load cell's rated capacity [N] (> 0), for rsd_reference = load_cell_full_scale.
+  std::optional<double> load_cell_full_scale_N;
   std::optional<CountsCalibration> counts_calibration;  // required for recordings in counts
   SpectrumMethod spectrum_method = SpectrumMethod::periodogram;
   WelchOptions welch;
@@ -41,8 +47,25 @@ struct AnalysisOptions {
   std::size_t clip_run_min_samples = 20;
 };
 // Throws std::invalid_argument naming the option (band_lo_hz, band_hi_hz, butterworth.order,
-// density_kg_m3, bed_weight_N, welch.segment_samples, n_peaks, clip_run_min_samples, ...).
+// density_kg_m3, bed_weight_N, rsd_reference, load_cell_full_scale_N, welch.segment_samples, n_peaks,
+// clip_run_min_samples, ...).
 void validate(const AnalysisOptions& options);
+
+// Mass [kg] whose weight is the sd_grams reference: 100 g, so that 100 * SD / reference is the SD in
+// grams of weight.
+inline constexpr double kSdGramsReferenceMass_kg = 0.1;
+// Volume [m^3] of the sd_cm3 reference: 100 cm^3, so that 100 * SD / reference is the SD in cm^3.
+inline constexpr double kSdCm3ReferenceVolume_m3 = 1.0e-4;
+
+// The RSD's reference: its kind and value in the analysed signal's unit (N, or m^3 with
+// options.density_kg_m3, where a force reference F becomes F / (density g)). raw_mean_signal is the
+// mean of the analysed raw signal (that unit). Preconditions: validate(options) passed; throws
+// std::invalid_argument when the chosen reference is zero or not finite (a raw mean of 0).
+struct RsdReferenceValue {
+  RsdReference kind = RsdReference::bed_weight;
+  double value = 0.0;
+};
+RsdReferenceValue rsd_reference_value(const AnalysisOptions& options, double raw_mean_signal);
 
 struct AnalysisResult {
   std::string source;

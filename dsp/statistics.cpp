@@ -84,6 +84,9 @@ const char* to_string(RsdReference reference) {
   switch (reference) {
     case RsdReference::bed_weight: return "bed_weight";
     case RsdReference::raw_mean: return "raw_mean";
+    case RsdReference::load_cell_full_scale: return "load_cell_full_scale";
+    case RsdReference::sd_grams: return "sd_grams";
+    case RsdReference::sd_cm3: return "sd_cm3";
   }
   return "?";
 }

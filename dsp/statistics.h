@@ -55,10 +55,16 @@ struct LinearFit {
 };
 LinearFit linear_fit(std::span<const double> x, std::span<const double> y);
 
-// What the RSD is relative to.
+// What the RSD is relative to (the paper never says; docs/filter-study.md, "The paper's R.S.D.
+// normalisation", compares them on the virtual paper rig).
 enum class RsdReference {
-  bed_weight,  // the caller-supplied mean weight of the powder bed (the definition)
-  raw_mean,    // fallback: the mean of the raw load signal (includes drum and frame dead weight)
+  bed_weight,            // the caller-supplied mean weight of the powder bed (vgdr's definition, default)
+  raw_mean,              // the mean of the raw load signal, as the rig reads it (incl. drum, frame and
+                         // counterweight share): the fallback without a bed weight, or asked for
+  load_cell_full_scale,  // the load cell's rated capacity (the rig's load_cell.range_N; 5 lb in the paper)
+  sd_grams,              // no normalisation: 100 gram-force, so the "RSD" is the band SD in grams of weight
+  sd_cm3,                // no normalisation of the volume signal: 100 cm^3, so the "RSD" is the band SD of
+                         // the density-normalised ("volume") signal in cm^3 (needs a density)
 };
 const char* to_string(RsdReference reference);
 
