@@ -11,7 +11,11 @@
 #include "scenarios/report/analysis_report.h"
 #include "scenarios/report/demo_recording.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/schema/bed_schema.h"
+#include "scenarios/schema/scenario.h"
 #include "scenarios/schema/schema.h"
+#include "rig/rsd_references.h"
+#include "rig/statics.h"
 #include "scenarios/studies/sweep.h"
 
 namespace vgdr::scenarios {
@@ -92,8 +96,37 @@ std::vector<dsp::ExpectedLine> expected_lines(const std::vector<LineSpec>& specs
   return lines;
 }
 
+std::span<const RsdReferenceName> rsd_reference_names() {
+  static constexpr RsdReferenceName kNames[] = {
+      {"bed-weight", dsp::RsdReference::bed_weight},
+      {"load-cell-mean", dsp::RsdReference::raw_mean},
+      {"load-cell-full-scale", dsp::RsdReference::load_cell_full_scale},
+      {"sd-grams", dsp::RsdReference::sd_grams},
+      {"sd-cm3", dsp::RsdReference::sd_cm3},
+  };
+  return kNames;
+}
+
+dsp::RsdReference parse_rsd_reference(const std::string& text) {
+  std::string allowed;
+  for (const auto& n : rsd_reference_names()) {
+    if (text == n.name) return n.kind;
+    allowed += (allowed.empty() ? "" : ", ") + std::string(n.name);
+  }
+  throw std::invalid_argument("--rsd-reference '" + text + "': allowed values are " + allowed);
+}
+
 dsp::AnalysisOptions make_analysis_options(const AnalyzeCliOptions& cli) {
   dsp::AnalysisOptions o;
+  if (cli.rsd_reference) o.rsd_reference = parse_rsd_reference(*cli.rsd_reference);
+  if (cli.rig_scenario) o.load_cell_full_scale_N = read_scenario(*cli.rig_scenario).rig.load_cell.range_N;
+  if (o.rsd_reference == dsp::RsdReference::load_cell_full_scale && !cli.rig_scenario)
+    throw std::invalid_argument("--rsd-reference load-cell-full-scale needs --rig-scenario FILE (the rig's "
+                                "load_cell.range_N)");
+  if (o.rsd_reference == dsp::RsdReference::bed_weight && !cli.bed_mass_kg)
+    throw std::invalid_argument("--rsd-reference bed-weight needs --bed-mass-kg");
+  if (o.rsd_reference == dsp::RsdReference::sd_cm3 && !cli.density_kg_m3)
+    throw std::invalid_argument("--rsd-reference sd-cm3 needs --density-kg-m3 (the volume signal)");
   std::tie(o.band_lo_hz, o.band_hi_hz) = parse_band(cli.band);
   if (cli.filter == "brick-wall") {
     o.filter = dsp::FilterKind::brickwall;
@@ -201,6 +234,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
   std::vector<dsp::SpeedRsd> rsds;
   std::vector<SpeedResult> curve;
   json per_speed = json::array();
+  dsp::RsdReference reference = dsp::RsdReference::bed_weight;  // the same options for every record
   for (std::size_t i = 0; i < recordings.size(); ++i) {
     dsp::Recording rec = dsp::load_recording(recordings[i], load_options);
     if (!speeds_rpm.empty()) rec.speed_rpm = speeds_rpm[i];
@@ -216,6 +250,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
                            warnings, expected_lines(line_specs, rec.speed_rpm, recordings[i].string()));
     print_warnings(r.warnings, recordings[i].string());
     rsds.push_back({*rec.speed_rpm, r.rsd_percent, r.rsd_se_percent});
+    reference = r.rsd_reference;
     curve.push_back({*rec.speed_rpm, r.rsd_percent, std::nullopt, r.sd, std::nullopt, r.signal_unit});
     per_speed.push_back({{"file", recordings[i].string()}, {"speed_rpm", *rec.speed_rpm}, {"sd", r.sd},
                          {"signal_unit", r.signal_unit}, {"rsd_percent", r.rsd_percent},
@@ -229,6 +264,7 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
   j["flow_index"] = fi.value;
   j["flow_index_record_se"] = json_or_null(fi.record_se_percent);
   j["definition"] = "mean RSD [%] of the band-passed load-cell signal over 5, 10, 15 and 20 rpm (Faqih et al. 2006)";
+  j["rsd_reference"] = dsp::to_string(reference);
   j["per_speed"] = per_speed;
   j["ignored_speeds_rpm"] = fi.ignored_speeds;
   j["band_hz"] = {options.band_lo_hz, options.band_hi_hz};
@@ -239,8 +275,8 @@ int run_flow_index(const std::vector<fs::path>& recordings, const std::vector<do
   if (!w.empty()) std::cerr << "vgdr: warning: " << w << '\n';
   const std::string se_text =
       fi.record_se_percent ? plus_minus_text(fi.record_se_percent) + " (record-length SE)" : std::string();
-  std::printf("flow index %.4g%s (mean RSD over 5, 10, 15, 20 rpm)\nresults in %s\n", fi.value, se_text.c_str(),
-              out.final_dir().string().c_str());
+  std::printf("flow index %.4g%s (mean RSD over 5, 10, 15, 20 rpm; RSD relative to %s)\nresults in %s\n", fi.value,
+              se_text.c_str(), dsp::to_string(reference), out.final_dir().string().c_str());
   return 0;
 }
 
@@ -262,6 +298,77 @@ int run_demo_recording(const fs::path& out_csv, double speed_rpm, double duratio
   fs::rename(tmp, out_csv);
   std::printf("wrote %s (%zu samples at %g Hz, %g rpm)\n", out_csv.string().c_str(), rec.load.size(),
               rec.sample_rate_hz, speed_rpm);
+  return 0;
+}
+
+namespace {
+// "x:z" in metres (--bed-com-m); throws naming the flag.
+Eigen::Vector3d parse_com_m(const std::string& text) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos)
+    throw std::invalid_argument("--bed-com-m '" + text + "': expected x:z in metres, e.g. -0.024:-0.041");
+  return {parse_double(text.substr(0, colon), "--bed-com-m x"), 0.0,
+          parse_double(text.substr(colon + 1), "--bed-com-m z")};
+}
+
+// One material's candidate references on the scenario's rig, as JSON (N; factor = bed weight / reference).
+json rsd_references_json(const Scenario& sc, const MaterialSpec& m, const RsdReferencesArgs& a,
+                         std::optional<double> preload) {
+  const double mass_kg =
+      a.bed_mass_kg ? *a.bed_mass_kg : rig::fill_bed_mass_kg(sc.rig.drum, sc.bed.fill_fraction, m.bulk_density_kg_m3);
+  const Eigen::Vector3d com =
+      a.bed_com_m ? parse_com_m(*a.bed_com_m)
+                  : rig::settled_bed_com_m(rig::drum_mass_properties(sc.rig.drum).inner_radius_m, sc.bed.fill_fraction);
+  const rig::RsdReferenceLoads l = rig::rsd_reference_loads(sc.rig, mass_kg, com, preload);
+  const double g = sc.rig.gravity_m_s2;
+  const double grams_N = dsp::kSdGramsReferenceMass_kg * g;
+  // The sd-cm3 reference as a force: 100 cm^3 of this powder's bulk density.
+  const double cm3_N = dsp::kSdCm3ReferenceVolume_m3 * m.bulk_density_kg_m3 * g;
+  json refs = json::array();
+  auto add = [&](const char* name, const char* flag, double value_N) {
+    refs.push_back({{"name", name}, {"rsd_reference_flag", flag}, {"reference_N", value_N},
+                    {"factor_from_bed_weight", rig::rsd_factor_from_bed_weight(l.bed_weight_N, value_N)}});
+  };
+  add("bed weight", "bed-weight", l.bed_weight_N);
+  add("load-cell mean with the counterweight at the preload", "load-cell-mean", l.load_cell_mean_N);
+  add("load-cell mean without counterweight (bed + drum + frame share)", "", l.load_cell_no_counterweight_N);
+  add("load-cell full scale", "load-cell-full-scale", l.load_cell_full_scale_N);
+  add("drum + bed weight", "", l.drum_and_bed_weight_N);
+  add("bed share of the reading (empty rig tared)", "", l.bed_share_N);
+  add("none: the SD in grams of weight (100 g-force)", "sd-grams", grams_N);
+  add("none: the SD of the volume signal in cm3 (100 cm3 of the powder)", "sd-cm3", cm3_N);
+  return {{"material", m.name}, {"bulk_density_kg_m3", m.bulk_density_kg_m3},
+          {"paper_flow_index", m.paper_flow_index < 0 ? json(nullptr) : json(m.paper_flow_index)},
+          {"fill_fraction", sc.bed.fill_fraction}, {"bed_mass_kg", mass_kg},
+          {"bed_com_m", {com.x(), com.z()}},
+          {"counterweight_preload_fraction", preload ? json(*preload) : json(nullptr)},
+          {"counterweight_mass_kg", l.counterweight_mass_kg}, {"references", refs}};
+}
+}  // namespace
+
+int run_rsd_references(const RsdReferencesArgs& a) {
+  Scenario sc = read_scenario(a.scenario);
+  if (a.counterweight_kg && a.preload_fraction)
+    throw std::invalid_argument("--counterweight-kg and --preload exclude each other");
+  if (a.counterweight_kg && !(*a.counterweight_kg >= 0.0))
+    throw std::invalid_argument("--counterweight-kg " + std::to_string(*a.counterweight_kg) + " must be >= 0");
+  if (a.counterweight_kg) sc.rig.counterweight.body.mass_kg = *a.counterweight_kg;
+  const std::optional<double> preload =
+      a.counterweight_kg ? std::nullopt : (a.preload_fraction ? a.preload_fraction : sc.run.counterweight_preload_fraction);
+  if (a.preload_fraction && !(*a.preload_fraction > 0.0 && *a.preload_fraction < 1.0))
+    throw std::invalid_argument("--preload " + std::to_string(*a.preload_fraction) + " must be in (0, 1)");
+  if (a.bed_mass_kg && !(*a.bed_mass_kg > 0.0)) throw std::invalid_argument("--bed-mass-kg must be > 0");
+  std::vector<MaterialSpec> materials;
+  for (const auto& name : a.materials) materials.push_back(load_material_preset(name));
+  if (materials.empty()) materials.push_back(sc.material);
+  json out;
+  out["scenario"] = a.scenario;
+  out["definition"] = "RSD_reference = RSD_bed_weight x factor_from_bed_weight (the same band-passed SD); loads "
+                      "of the rig in static equilibrium with a rigid bed (rig/rsd_references.h)";
+  out["load_cell_range_N"] = sc.rig.load_cell.range_N;
+  out["materials"] = json::array();
+  for (const auto& m : materials) out["materials"].push_back(rsd_references_json(sc, m, a, preload));
+  std::cout << out.dump(2) << '\n';
   return 0;
 }
 

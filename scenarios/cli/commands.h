@@ -3,6 +3,7 @@
 #pragma once
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,22 @@ struct AnalyzeCliOptions {
   std::optional<double> max_abs_load;         // dsp::LoadOptions::max_abs_load (the file's unit)
   std::optional<double> max_deviation_mads;   // dsp::LoadOptions::max_deviation_mads (0: off)
   std::vector<std::string> lines;             // --line values: the rig's own lines to label (LineSpec)
+  // --rsd-reference: what the RSD is relative to (rsd_reference_names(); absent: bed-weight, or the raw
+  // mean with a warning when no --bed-mass-kg is given).
+  std::optional<std::string> rsd_reference;
+  std::optional<std::string> rig_scenario;    // --rig-scenario: the scenario whose rig made the record
+                                              // (its rig.load_cell.range_N, for load-cell-full-scale)
 };
+
+// The --rsd-reference values, in the order the help and errors list them, with their dsp kinds.
+struct RsdReferenceName {
+  const char* name;            // e.g. "bed-weight"
+  dsp::RsdReference kind;
+};
+std::span<const RsdReferenceName> rsd_reference_names();
+// The kind of one --rsd-reference value; throws std::invalid_argument naming --rsd-reference, the
+// value and the allowed set.
+dsp::RsdReference parse_rsd_reference(const std::string& text);
 
 // One `--line` value: "NAME=HZ[:WINDOW]" (a fixed frequency, e.g. "vibration=180") or
 // "NAME=K/rev[:WINDOW]" (K per drum revolution, e.g. "wobble=2/rev", from the record's speed).
@@ -61,6 +77,22 @@ int run_analyze(const std::filesystem::path& recording, const AnalyzeCliOptions&
 // `speeds_rpm` (same order as the files).
 int run_flow_index(const std::vector<std::filesystem::path>& recordings, const std::vector<double>& speeds_rpm,
                    const AnalyzeCliOptions& cli, const std::filesystem::path& out_dir);
+
+// `vgdr rsd-references SCENARIO`: the candidate RSD references of the scenario's rig (rig/rsd_references.h)
+// for a bed at its fill (bed.fill_fraction) and each material's bulk density (`materials`: preset names;
+// empty: the scenario's material), at rest (settled_bed_com_m) or at `bed_com_m` ("x:z", m), with the
+// counterweight at `preload_fraction` (default: the scenario's run.counterweight_preload_fraction) or
+// fixed at `counterweight_kg` (a run's reported mass); `bed_mass_kg` replaces the fill's mass. Prints JSON (per material: the loads in N and the factor
+// bed weight / reference) to stdout; returns the exit code.
+struct RsdReferencesArgs {
+  std::string scenario;
+  std::vector<std::string> materials;
+  std::optional<std::string> bed_com_m;
+  std::optional<double> preload_fraction;
+  std::optional<double> counterweight_kg;
+  std::optional<double> bed_mass_kg;
+};
+int run_rsd_references(const RsdReferencesArgs& args);
 
 // `vgdr demo-recording OUT.csv`: the demonstration record (scenarios/report/demo_recording.h).
 int run_demo_recording(const std::filesystem::path& out_csv, double speed_rpm, double duration_s,

@@ -75,6 +75,15 @@ void add_analysis_flags(CLI::App& cmd, vgdr::scenarios::AnalyzeCliOptions& o) {
   cmd.add_option("--max-deviation-mads", o.max_deviation_mads,
                  "refuse a recording with a sample farther than this many median absolute deviations from its "
                  "median (default 1000; 0: off); docs/reliability.md");
+  cmd.add_option("--rsd-reference", o.rsd_reference,
+                 "what the RSD is relative to (default bed-weight; the paper never says): bed-weight (needs "
+                 "--bed-mass-kg), load-cell-mean (the mean raw reading, counterweight and dead weight included), "
+                 "load-cell-full-scale (needs --rig-scenario), sd-grams (none: the band SD in grams of weight), "
+                 "sd-cm3 (none: the band SD of the volume signal in cm3, needs --density-kg-m3); "
+                 "docs/filter-study.md");
+  cmd.add_option("--rig-scenario", o.rig_scenario,
+                 "scenario file whose rig made the record (its rig.load_cell.range_N is the full scale)")
+      ->check(CLI::ExistingFile);
   cmd.add_option("--line", o.lines,
                  "a line your rig makes, found (strongest peak within the window) and labelled in the spectrum: "
                  "NAME=HZ[:WINDOW] or NAME=K/rev[:WINDOW] (K per drum revolution), WINDOW = relative "
@@ -525,6 +534,24 @@ CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& a) {
                 "kept, checkpointed ones continue");
   return cal;
 }
+CLI::App* add_rsd_references(CLI::App& app, RsdReferencesArgs& a) {
+  auto* cmd = app.add_subcommand("rsd-references",
+                                 "the candidate RSD references of a scenario's rig for a bed at its fill (JSON)");
+  cmd->add_option("scenario", a.scenario, "scenario file (TOML): its rig, bed.fill_fraction, material")
+      ->required()->check(CLI::ExistingFile);
+  cmd->add_option("--materials", a.materials, "material presets (bulk density each; default: the scenario's)")
+      ->delimiter(',');
+  cmd->add_option("--bed-com-m", a.bed_com_m, "bed centre of mass x:z in m, world (default: the bed at rest)");
+  cmd->add_option("--preload", a.preload_fraction,
+                  "counterweight preload, fraction of the load-cell range (default: run.counterweight_preload_fraction)");
+  cmd->add_option("--counterweight-kg", a.counterweight_kg,
+                  "keep the counterweight at this mass (e.g. a run's rig.counterweight_mass_kg) instead of --preload");
+  cmd->add_option("--bed-mass-kg", a.bed_mass_kg, "bed mass instead of fill x drum volume x bulk density");
+  cmd->footer("Example: vgdr rsd-references scenarios/full_scale_slice.toml "
+              "--materials fast_flo_lactose,avicel_ph102,avicel_ph101,regular_lactose");
+  return cmd;
+}
+
 CLI::App* add_scenario_reference(CLI::App& app, std::string& ref_out) {
   auto* ref = app.add_subcommand("scenario-reference", "print the reference of every scenario key (Markdown)");
   ref->add_option("--out", ref_out, "write to this file instead of stdout");
@@ -560,6 +587,7 @@ int main(int argc, char** argv) {
   SweepArgs sweep;
   BondSweepArgs bond;
   CalibrateArgs calibrate;
+  RsdReferencesArgs rsd_refs;
   std::string ref_out;
   const std::vector<std::pair<CLI::App*, std::function<int()>>> commands = {
       {add_analyze(app, analyze), [&] { return analyze_command(analyze); }},
@@ -578,6 +606,7 @@ int main(int argc, char** argv) {
          calibrate.opts.command_line = command_line_text(argc, argv);
          return study_command(calibrate, "calibrate", run_calibration);
        }},
+      {add_rsd_references(app, rsd_refs), [&] { return run_rsd_references(rsd_refs); }},
       {add_scenario_reference(app, ref_out), [&] { return scenario_reference_command(ref_out); }},
   };
   add_numeric_flag_checks(app);  // nan, inf, negative counts and the cost bounds, for every numeric flag

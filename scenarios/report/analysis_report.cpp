@@ -158,9 +158,12 @@ json analysis_summary_json(const dsp::AnalysisResult& r, const dsp::AnalysisOpti
                                 "the band-passed signal's variance over blocks of 1 / band_lo (docs/dsp.md); null "
                                 "below 2 blocks; not the spread between beds (seeds)"}};
   j["rsd_reference"] = {{"kind", dsp::to_string(r.rsd_reference)}, {"value", r.rsd_reference_value},
-                        {"definition", "RSD = 100 * SD(band-passed signal) / reference; reference = mean bed "
-                                       "weight (bed_weight) or, when not given, the mean of the raw signal "
-                                       "(raw_mean, includes dead weight)"}};
+                        {"definition", "RSD = 100 * SD(band-passed signal) / reference; reference (kind, "
+                                       "--rsd-reference) = mean bed weight (bed_weight, the default), the mean "
+                                       "of the raw signal (raw_mean: includes dead weight and counterweight; "
+                                       "also the fallback without a bed weight), the load cell's full scale "
+                                       "(load_cell_full_scale), 100 g-force (sd_grams: the SD in grams) or "
+                                       "100 cm3 (sd_cm3: the SD of the volume signal in cm3)"}};
   j["spectrum"] = {{"method", dsp::to_string(r.spectrum_method)}, {"resolution_hz", r.spectrum.resolution_hz}};
   j["peaks"] = peaks_json(r.peaks);
   j["peaks_in_band"] = peaks_json(r.peaks_in_band);

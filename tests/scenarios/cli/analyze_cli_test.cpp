@@ -6,6 +6,10 @@
 
 #include "tests/scenarios/cli_test_util.h"
 #include "scenarios/cli/commands.h"
+#include "rig/rsd_references.h"
+#include "rig/statics.h"
+#include "scenarios/schema/bed_schema.h"
+#include "scenarios/schema/scenario.h"
 
 namespace vgdr::testing {
 namespace {
@@ -202,6 +206,115 @@ TEST(Cli, HelpIsReadable) {
   const auto a = run_vgdr("analyze --help");
   EXPECT_NE(a.output.find("--band"), std::string::npos);
   EXPECT_NE(a.output.find("--bed-mass-kg"), std::string::npos);
+}
+
+// --rsd-reference picks what the RSD is relative to and every summary states it; the RSDs of one record
+// are in the inverse ratio of their references (the same band-passed SD).
+TEST(AnalyzeCli, RsdReferenceFlagChoosesAndStatesTheReference) {
+  TempDir tmp;
+  const fs::path rec = tmp / "demo.csv";
+  ASSERT_EQ(run_vgdr("demo-recording " + rec.string() + " --duration-s 20").exit_code, 0);
+  const std::string slice = std::string(VGDR_SOURCE_DIR) + "/scenarios/full_scale_slice.toml";
+  auto summary_with = [&](const std::string& flags, const std::string& name) {
+    const auto r = run_vgdr("analyze " + rec.string() + " --bed-mass-kg 2 " + flags + " --out " + (tmp / name).string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return read_json(tmp / name / "summary.json");
+  };
+  const auto bed = summary_with("", "bed");
+  EXPECT_EQ(bed["rsd_reference"]["kind"], "bed_weight");  // the default with a bed mass
+  EXPECT_NEAR(bed["rsd_reference"]["value"].get<double>(), 2.0 * 9.80665, 1e-12);
+  const double sd = bed["filtered"]["sd"].get<double>();
+  const auto mean = summary_with("--rsd-reference load-cell-mean", "mean");
+  EXPECT_EQ(mean["rsd_reference"]["kind"], "raw_mean");
+  EXPECT_NEAR(mean["rsd_reference"]["value"].get<double>(), mean["raw"]["mean"].get<double>(), 0.0);
+  EXPECT_NEAR(mean["rsd_percent"].get<double>(), 100.0 * sd / mean["raw"]["mean"].get<double>(), 1e-9);
+  const auto full = summary_with("--rsd-reference load-cell-full-scale --rig-scenario " + slice, "full");
+  EXPECT_EQ(full["rsd_reference"]["kind"], "load_cell_full_scale");
+  EXPECT_DOUBLE_EQ(full["rsd_reference"]["value"].get<double>(),
+                   scenarios::read_scenario(slice).rig.load_cell.range_N);  // the rig preset's 5 lb
+  const auto grams = summary_with("--rsd-reference sd-grams", "grams");
+  EXPECT_EQ(grams["rsd_reference"]["kind"], "sd_grams");
+  EXPECT_NEAR(grams["rsd_percent"].get<double>(), sd / 9.80665 * 1000.0, 1e-9);
+  const auto cm3 = summary_with("--rsd-reference sd-cm3 --density-kg-m3 500", "cm3");
+  EXPECT_EQ(cm3["rsd_reference"]["kind"], "sd_cm3");
+  EXPECT_NEAR(cm3["rsd_percent"].get<double>(), 2.0 * grams["rsd_percent"].get<double>(),
+              1e-9 * grams["rsd_percent"].get<double>());  // 500 kg/m3: 2 cm3 per gram
+}
+
+TEST(AnalyzeCli, BadRsdReferenceIsRejectedNamingFlagValueAndAllowedSet) {
+  TempDir tmp;
+  const fs::path rec = tmp / "demo.csv";
+  ASSERT_EQ(run_vgdr("demo-recording " + rec.string() + " --duration-s 20").exit_code, 0);
+  const std::string out = " --out " + (tmp / "res").string();
+  const auto bad = run_vgdr("analyze " + rec.string() + " --rsd-reference volume" + out);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--rsd-reference 'volume': allowed values are bed-weight, load-cell-mean, "
+                            "load-cell-full-scale, sd-grams, sd-cm3"),
+            std::string::npos)
+      << bad.output;
+  const auto no_rig = run_vgdr("analyze " + rec.string() + " --rsd-reference load-cell-full-scale" + out);
+  EXPECT_EQ(no_rig.exit_code, 2);
+  EXPECT_NE(no_rig.output.find("needs --rig-scenario"), std::string::npos) << no_rig.output;
+  const auto no_mass = run_vgdr("analyze " + rec.string() + " --rsd-reference bed-weight" + out);
+  EXPECT_EQ(no_mass.exit_code, 2);
+  EXPECT_NE(no_mass.output.find("needs --bed-mass-kg"), std::string::npos) << no_mass.output;
+  const auto no_density = run_vgdr("analyze " + rec.string() + " --rsd-reference sd-cm3" + out);
+  EXPECT_EQ(no_density.exit_code, 2);
+  EXPECT_NE(no_density.output.find("needs --density-kg-m3"), std::string::npos) << no_density.output;
+  EXPECT_FALSE(fs::exists(tmp / "res"));
+  EXPECT_THROW(scenarios::parse_rsd_reference("Bed-Weight"), std::invalid_argument);
+  EXPECT_EQ(scenarios::parse_rsd_reference("load-cell-mean"), dsp::RsdReference::raw_mean);
+}
+
+TEST(FlowIndexCli, StatesItsRsdReference) {
+  TempDir tmp;
+  std::string files;
+  for (int rpm : {5, 10, 15, 20}) {
+    const fs::path rec = tmp / ("demo" + std::to_string(rpm) + ".csv");
+    ASSERT_EQ(run_vgdr("demo-recording " + rec.string() + " --duration-s 10 --rpm " + std::to_string(rpm)).exit_code,
+              0);
+    files.append(" ").append(rec.string());
+  }
+  const auto r = run_vgdr("flow-index" + files + " --rsd-reference sd-grams --out " + (tmp / "fi").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = read_json(tmp / "fi" / "flow_index.json");
+  EXPECT_EQ(j["rsd_reference"], "sd_grams");
+  for (const auto& s : j["per_speed"]) EXPECT_EQ(s["rsd_reference"], "sd_grams");
+  EXPECT_NE(r.output.find("RSD relative to sd_grams"), std::string::npos) << r.output;
+  const auto bad = run_vgdr("flow-index" + files + " --rsd-reference x --out " + (tmp / "bad").string());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--rsd-reference 'x'"), std::string::npos) << bad.output;
+}
+
+// `vgdr rsd-references` prints what rig::rsd_reference_loads gives for the scenario's rig and each
+// preset's bed at the scenario's fill.
+TEST(RsdReferencesCli, PrintsTheRigsCandidateReferencesPerMaterial) {
+  const std::string slice = std::string(VGDR_SOURCE_DIR) + "/scenarios/full_scale_slice.toml";
+  const auto r = run_vgdr("rsd-references " + slice + " --materials fast_flo_lactose,avicel_ph101");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto j = nlohmann::json::parse(r.output);
+  const scenarios::Scenario sc = scenarios::read_scenario(slice);
+  ASSERT_EQ(j["materials"].size(), 2u);
+  const auto& m = j["materials"][1];
+  EXPECT_EQ(m["material"], "avicel_ph101");
+  const double mass = rig::fill_bed_mass_kg(sc.rig.drum, sc.bed.fill_fraction,
+                                            scenarios::load_material_preset("avicel_ph101").bulk_density_kg_m3);
+  EXPECT_DOUBLE_EQ(m["bed_mass_kg"].get<double>(), mass);
+  const Eigen::Vector3d com =
+      rig::settled_bed_com_m(rig::drum_mass_properties(sc.rig.drum).inner_radius_m, sc.bed.fill_fraction);
+  const rig::RsdReferenceLoads l =
+      rig::rsd_reference_loads(sc.rig, mass, com, *sc.run.counterweight_preload_fraction);
+  const auto& refs = m["references"];
+  ASSERT_EQ(refs.size(), 8u);
+  EXPECT_DOUBLE_EQ(refs[0]["reference_N"].get<double>(), l.bed_weight_N);
+  EXPECT_DOUBLE_EQ(refs[1]["reference_N"].get<double>(), l.load_cell_mean_N);
+  EXPECT_DOUBLE_EQ(refs[2]["reference_N"].get<double>(), l.load_cell_no_counterweight_N);
+  EXPECT_DOUBLE_EQ(refs[3]["reference_N"].get<double>(), l.load_cell_full_scale_N);
+  EXPECT_DOUBLE_EQ(refs[5]["reference_N"].get<double>(), l.bed_share_N);
+  EXPECT_DOUBLE_EQ(refs[1]["factor_from_bed_weight"].get<double>(), l.bed_weight_N / l.load_cell_mean_N);
+  const auto bad = run_vgdr("rsd-references " + slice + " --preload 1.5");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--preload"), std::string::npos) << bad.output;
 }
 
 }  // namespace
