@@ -52,19 +52,20 @@ def main():
             r = m["references"][i]
             value = fi * r["factor_from_bed_weight"]
             paper = m["paper_flow_index"]
-            ratio = f" ({value / paper:.3g})" if paper else ""
+            ratio = f" ({value / paper:.3g})" if paper else ""  # paper_flow_index is null without one
             cells.append(f"{value:.4g}{ratio}")
         print(f"| {ref_name} | " + " | ".join(cells) + " |")
     cells = []
     for name, fi in fis.items():
         m = materials[name]
         paper = m["paper_flow_index"]
-        bed_weight = m["references"][0]["reference_N"]
-        needed_N = bed_weight * fi / paper if paper else float("nan")
-        cells.append(f"{needed_N:.4g} N = {needed_N / refs['load_cell_range_N']:.3g} of range" if paper else "-")
-        cells[-1] = cells[-1]
+        if not paper:
+            cells.append("-")
+            continue
+        needed_N = m["references"][0]["reference_N"] * fi / paper  # bed weight x FI / paper FI
+        cells.append(f"{needed_N:.4g} N = {needed_N / refs['load_cell_range_N']:.3g} of range")
     print("| reference that gives the paper's value | " + " | ".join(cells) + " |")
-    print("| paper (Table 3) | " + " | ".join(f"{materials[n]['paper_flow_index']:g}" for n in fis) + " |")
+    print("| paper (Table 3) | " + " | ".join(str(materials[n]["paper_flow_index"]) for n in fis) + " |")
 
 
 if __name__ == "__main__":
