@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "dsp/analysis.h"
 #include "dsp/units.h"
@@ -46,7 +47,13 @@ TEST(RsdReference, EachKindDividesTheSameBandSd) {
   const AnalysisResult r = analyze(tone_recording(), o);
   EXPECT_EQ(r.rsd_reference, RsdReference::sd_grams);
   EXPECT_STREQ(to_string(r.rsd_reference), "sd_grams");
-  EXPECT_TRUE(r.warnings.empty());  // an explicit reference is no fallback
+  for (const auto& w : r.warnings) EXPECT_EQ(w.find("no bed weight"), std::string::npos) << w;  // no fallback
+  AnalysisOptions none;  // without a bed weight or a reference: the raw mean, with the fallback's warning
+  const AnalysisResult fallback = analyze(tone_recording(), none);
+  EXPECT_EQ(fallback.rsd_reference, RsdReference::raw_mean);
+  bool warned = false;
+  for (const auto& w : fallback.warnings) warned = warned || w.find("no bed weight") != std::string::npos;
+  EXPECT_TRUE(warned);
 }
 
 TEST(RsdReference, TheVolumeSignalChangesOnlyTheUnreferencedSd) {

@@ -271,7 +271,7 @@ TEST(FlowIndexCli, StatesItsRsdReference) {
   std::string files;
   for (int rpm : {5, 10, 15, 20}) {
     const fs::path rec = tmp / ("demo" + std::to_string(rpm) + ".csv");
-    ASSERT_EQ(run_vgdr("demo-recording " + rec.string() + " --duration-s 10 --rpm " + std::to_string(rpm)).exit_code,
+    ASSERT_EQ(run_vgdr("demo-recording " + rec.string() + " --duration-s 12 --rpm " + std::to_string(rpm)).exit_code,
               0);
     files.append(" ").append(rec.string());
   }
