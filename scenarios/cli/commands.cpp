@@ -330,7 +330,9 @@ json rsd_references_json(const Scenario& sc, const MaterialSpec& m, const RsdRef
                     {"factor_from_bed_weight", rig::rsd_factor_from_bed_weight(l.bed_weight_N, value_N)}});
   };
   add("bed weight", "bed-weight", l.bed_weight_N);
-  add("load-cell mean with the counterweight at the preload", "load-cell-mean", l.load_cell_mean_N);
+  add(preload ? "load-cell mean with the counterweight chosen at the preload"
+              : "load-cell mean with the given counterweight",
+      "load-cell-mean", l.load_cell_mean_N);
   add("load-cell mean without counterweight (bed + drum + frame share)", "", l.load_cell_no_counterweight_N);
   add("load-cell full scale", "load-cell-full-scale", l.load_cell_full_scale_N);
   add("drum + bed weight", "", l.drum_and_bed_weight_N);
