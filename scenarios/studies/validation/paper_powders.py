@@ -1,0 +1,447 @@
+#!/usr/bin/env python3
+"""The validation run of issue 28 (run_paper_powders.sh beside this file, docs/validation.md): the
+flow-index targets from the anchor, the calibrated presets with the paper's hopper regimes appended
+for the comparison, and the collected table (paper / today's presets / calibrated, cell by cell).
+
+    paper_powders.py targets --anchor-sweep SWEEP.json --anchor NAME --materials-dir DIR --dilation CSV --out FILE
+    paper_powders.py target-arg --targets FILE --powder NAME --quantity flow_index|dilation_percent
+    paper_powders.py hopper-material --calibrated TOML --preset TOML --out FILE
+    paper_powders.py table --results DIR --materials-dir DIR --hopper-doc docs/hopper.md --out FILE
+
+Units: flow index and RSD in % of the bed weight, dilation in % of the settled bed's volume, wall
+angles in degrees from the horizontal, orifices in inches (the paper's). Every file is written
+atomically (a temporary beside it, then renamed). Pure functions do the work; main() only reads and
+writes files."""
+
+import argparse
+import csv
+import io
+import json
+import math
+import os
+import re
+import sys
+import tomllib
+from pathlib import Path
+
+REGIMES = ("MF", "FF", "IF", "NF")  # mass, funnel, intermittent, no flow (the paper's Table 4 codes)
+NO_FLOW = "NF"
+CELL_MATCH_TOLERANCE = 1e-9  # angle [deg] and orifice [in.] equality, as hopper-matrix matches cells
+TARGET_DIGITS = 6  # significant digits of a target handed to vgdr calibrate
+PRESETS_TABLE_HEADER = "| material | paper, 7 cells | DEM majority, same 7 cells |"
+STAGES = (("K", "stage 1: K alone, the preset's friction"),
+          ("K-mu", "stage 2: K and mu_s_pp, flow index and Table 3 dilation"))
+
+
+class InputError(ValueError):
+    """A malformed input: the message names the file or field and what was expected."""
+
+
+def finite(value, what):
+    """value as a float, refused with a message naming `what` unless it is a finite number."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{what}: {value!r} is not a number") from None
+    if not math.isfinite(x):
+        raise InputError(f"{what}: {value!r} is not finite")
+    return x
+
+
+def positive(value, what):
+    x = finite(value, what)
+    if x <= 0.0:
+        raise InputError(f"{what}: {value!r} must be > 0")
+    return x
+
+
+# ---------------------------------------------------------------- targets
+
+def anchor_flow_index(sweep, material):
+    """(flow index, its SE, seeds) of `material` in a `vgdr sweep` sweep.json: the SE is the SD over
+    seeds of the per-seed flow index / sqrt(seeds), seeds the fewest runs of any speed (>= 2)."""
+    try:
+        m = sweep["materials"][material]
+        speeds = m["speeds"]
+        fi, sd = m["flow_index"], m["flow_index_sd"]
+    except (KeyError, TypeError):
+        raise InputError(f"sweep.json: no materials.{material} with flow_index, flow_index_sd and speeds") from None
+    if not speeds:
+        raise InputError(f"sweep.json: materials.{material}.speeds is empty")
+    n = min(int(s["runs"]) for s in speeds)
+    if n < 2:
+        raise InputError(f"sweep.json: materials.{material} has {n} run(s) at a speed; the anchor's SE needs >= 2 seeds")
+    fi = positive(fi, f"sweep.json materials.{material}.flow_index")
+    sd = finite(sd, f"sweep.json materials.{material}.flow_index_sd")
+    if sd < 0.0:
+        raise InputError(f"sweep.json materials.{material}.flow_index_sd = {sd} is negative")
+    return fi, sd / math.sqrt(n), n
+
+
+def flow_index_targets(anchor_fi, anchor_se, paper_fi, anchor):
+    """{powder: (target, SE)} with target = anchor_fi x paper_fi[powder] / paper_fi[anchor]: only the
+    paper's ratios are used (its RSD normalisation is not stated); the SE is the anchor's, scaled alike
+    (the paper states none)."""
+    if anchor not in paper_fi:
+        raise InputError(f"the anchor {anchor!r} has no paper flow index")
+    ref = positive(paper_fi[anchor], f"paper flow index of {anchor}")
+    out = {}
+    for powder, value in paper_fi.items():
+        ratio = positive(value, f"paper flow index of {powder}") / ref
+        out[powder] = (anchor_fi * ratio, anchor_se * ratio)
+    return out
+
+
+def read_dilation_csv(text, source="dilation csv"):
+    """{material: dilation [%]} from the CSV (comment lines '#'); each value finite and > 0, no name twice."""
+    rows = [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+    reader = csv.DictReader(rows)
+    if reader.fieldnames != ["material", "dilation_percent"]:
+        raise InputError(f"{source}: header must be 'material,dilation_percent', found {reader.fieldnames}")
+    out = {}
+    for row in reader:
+        name = row["material"].strip()
+        if name in out:
+            raise InputError(f"{source}: {name} twice")
+        out[name] = positive(row["dilation_percent"], f"{source}: dilation_percent of {name}")
+    if not out:
+        raise InputError(f"{source}: no rows")
+    return out
+
+
+def targets_document(anchor, anchor_fi, anchor_se, seeds, paper_fi, dilation):
+    """The targets file's content: per powder the flow-index target and SE, Table 3's dilation."""
+    missing = sorted(set(paper_fi) - set(dilation))
+    if missing:
+        raise InputError(f"no Table 3 dilation for {', '.join(missing)}")
+    fi_targets = flow_index_targets(anchor_fi, anchor_se, paper_fi, anchor)
+    return {
+        "method": "flow_index_target = anchor flow index x paper flow index / paper flow index of the anchor "
+                  "(Faqih et al. 2006, Table 3); SE = anchor SE x the same ratio; dilation = Table 3 (7 rpm), "
+                  "its SE is vgdr calibrate's --target-relative-se",
+        "anchor": {"material": anchor, "flow_index_percent": anchor_fi, "se_percent": anchor_se, "seeds": seeds},
+        "powders": {p: {"paper_flow_index": paper_fi[p], "flow_index_percent": fi_targets[p][0],
+                        "flow_index_se_percent": fi_targets[p][1], "dilation_percent": dilation[p]}
+                    for p in paper_fi},
+    }
+
+
+def target_arg(targets, powder, quantity):
+    """The calibrate flag value: 'X:SE' for the flow index, 'D' for the dilation (calibrate's default SE)."""
+    try:
+        entry = targets["powders"][powder]
+    except KeyError:
+        raise InputError(f"targets: no powder {powder!r}") from None
+    if quantity == "flow_index":
+        x = positive(entry["flow_index_percent"], f"targets {powder} flow_index_percent")
+        se = positive(entry["flow_index_se_percent"], f"targets {powder} flow_index_se_percent")
+        return f"{x:.{TARGET_DIGITS}g}:{se:.{TARGET_DIGITS}g}"
+    if quantity == "dilation_percent":
+        return f"{positive(entry['dilation_percent'], f'targets {powder} dilation_percent'):.{TARGET_DIGITS}g}"
+    raise InputError(f"--quantity {quantity!r}: expected flow_index or dilation_percent")
+
+
+# ---------------------------------------------------------------- hopper material
+
+def paper_cells(material):
+    """[(angle_deg, orifice_in, regime)] of a preset's [material] table, in its order (Table 4's)."""
+    cells = []
+    for i, c in enumerate(material.get("paper_hopper_regimes", [])):
+        regime = c.get("regime")
+        if regime not in REGIMES:
+            raise InputError(f"paper_hopper_regimes[{i}].regime = {regime!r}: expected one of {', '.join(REGIMES)}")
+        cells.append((finite(c.get("wall_angle_deg"), f"paper_hopper_regimes[{i}].wall_angle_deg"),
+                      positive(c.get("orifice_in"), f"paper_hopper_regimes[{i}].orifice_in"), regime))
+    return cells
+
+
+def hopper_material_text(calibrated_text, cells):
+    """The calibrated preset with the paper's regimes appended, so that hopper-matrix compares against
+    them (after the fit, which never saw them). Refused if the preset has a list already."""
+    if "paper_hopper_regimes" in tomllib.loads(calibrated_text).get("material", {}):
+        raise InputError("the calibrated preset has paper_hopper_regimes already")
+    if not cells:
+        raise InputError("no paper regimes to append")
+    lines = ["", "# Appended by paper_powders.py hopper-material for the comparison (not seen by the fit):",
+             "# the paper's Table 4 regimes of this powder, copied from its preset.", "paper_hopper_regimes = ["]
+    for angle, orifice, regime in cells:
+        lines.append(f'  {{ wall_angle_deg = {angle:g}, orifice_in = {orifice:g}, regime = "{regime}" }},')
+    lines.append("]")
+    return calibrated_text.rstrip("\n") + "\n" + "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------- today's presets (docs/hopper.md)
+
+CELL_TOKEN = re.compile(r"\b(MF|FF|IF|NF)\b(?:\s*\((\d+)/(\d+)\))?")
+
+
+def parse_cell_tokens(text):
+    """[(regime, seeds that flowed or None, seeds or None)] of a cell list such as 'NF NF FF (2/3)'."""
+    return [(m.group(1), int(m.group(2)) if m.group(2) else None, int(m.group(3)) if m.group(3) else None)
+            for m in CELL_TOKEN.finditer(text)]
+
+
+def presets_table(doc_text):
+    """{paper flow index: (paper regimes, presets' majority regimes)} from docs/hopper.md's 7-cell table
+    (rows 'Name (flow index) | paper | DEM majority'); refused if the table is missing or a row has not
+    7 cells in each column."""
+    lines = doc_text.splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines) if line.strip() == PRESETS_TABLE_HEADER)
+    except StopIteration:
+        raise InputError(f"hopper doc: no table with the header {PRESETS_TABLE_HEADER!r}") from None
+    out = {}
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        cols = [c.strip() for c in line.strip().strip("|").split("|")]
+        m = re.search(r"\(([0-9.]+)\)\s*$", cols[0]) if len(cols) == 3 else None
+        if not m:
+            raise InputError(f"hopper doc: row {line!r}: expected 'name (flow index) | paper | DEM'")
+        paper = [t[0] for t in parse_cell_tokens(cols[1])]
+        dem = [t[0] for t in parse_cell_tokens(cols[2])]
+        if len(paper) != 7 or len(dem) != 7:
+            raise InputError(f"hopper doc: row {cols[0]!r} has {len(paper)} paper and {len(dem)} DEM cells, expected 7")
+        out[float(m.group(1))] = (paper, dem)
+    if not out:
+        raise InputError("hopper doc: the presets' table has no rows")
+    return out
+
+
+# ---------------------------------------------------------------- comparison
+
+def agreement(predicted, paper):
+    """(cells with the paper's regime, cells right on flow vs no flow, cells compared); a None
+    prediction (not run, or every seed failed) is not compared."""
+    same = flow = compared = 0
+    for pred, ref in zip(predicted, paper, strict=True):
+        if pred is None:
+            continue
+        compared += 1
+        same += pred == ref
+        flow += (pred == NO_FLOW) == (ref == NO_FLOW)
+    return same, flow, compared
+
+
+def read_cells_csv(text):
+    """hopper-matrix's cells.csv as a list of dicts."""
+    rows = list(csv.DictReader(io.StringIO(text)))
+    need = {"material", "wall_angle_deg", "orifice_in", "majority_regime", "label", "seeds"}
+    if rows and not need <= set(rows[0]):
+        raise InputError(f"cells.csv: missing columns {sorted(need - set(rows[0]))}")
+    return rows
+
+
+def predicted_cells(rows, cells):
+    """[(majority regime or None, label)] of the cells.csv rows at each paper cell (angle, orifice);
+    None where the grid lacks the cell or every run failed (ERR). The rows must be of one material."""
+    materials = {r["material"] for r in rows}
+    if len(materials) > 1:
+        raise InputError(f"cells.csv: {len(materials)} materials ({', '.join(sorted(materials))}); expected one")
+    out = []
+    for angle, orifice, _ in cells:
+        hit = [r for r in rows if abs(float(r["wall_angle_deg"]) - angle) <= CELL_MATCH_TOLERANCE
+               and abs(float(r["orifice_in"]) - orifice) <= CELL_MATCH_TOLERANCE]
+        if len(hit) > 1:
+            raise InputError(f"cells.csv: the cell {angle:g} deg / {orifice:g} in. appears {len(hit)} times")
+        regime = hit[0]["majority_regime"] if hit else None
+        out.append((regime if regime in REGIMES else None, hit[0]["label"] if hit else "not run"))
+    return out
+
+
+def dilation_near_fit(runs, k_best):
+    """(design K nearest the fitted K, mean dilation [%] of its runs over speeds and seeds, runs):
+    what the runs measured closest to the fit (stage 1 does not fit the dilation)."""
+    ks = sorted({float(r["bond_number"]) for r in runs})
+    if not ks:
+        raise InputError("calibration.json: no runs")
+    k = min(ks, key=lambda v: (abs(math.log(v / k_best)), v))
+    values = [finite(r["dilation_percent"], f"run {r.get('run')} dilation_percent") for r in runs
+              if float(r["bond_number"]) == k]
+    return k, sum(values) / len(values), len(values)
+
+
+def interval_text(fitted):
+    lo = ("<= " if fitted["lo_open"] else "") + f"{fitted['lo_68']:.3g}"
+    hi = (">= " if fitted["hi_open"] else "") + f"{fitted['hi_68']:.3g}"
+    return f"**{fitted['best']:.3g}** ({lo} – {hi})"
+
+
+def calibration_row(powder, preset, target, cal):
+    """One row of the calibration table (markdown cells) from a finished calibration.json."""
+    fitted = cal["fitted"]
+    mu = interval_text(fitted["mu_s_pp"]) if "mu_s_pp" in fitted else f"{preset['mu_s_pp']:g} (preset)"
+    res = "; ".join(f"{r['what']}: {r['model']:.3g} ± {r['model_se']:.2g} vs {r['target']:.3g}"
+                    + (f" (pull {r['pull']:+.2f})" if r.get("pull") is not None else "") for r in cal["residuals"])
+    k_near, dil, n = dilation_near_fit(cal["runs"], fitted["bond_number"]["best"])
+    return [powder, f"{preset['paper_flow_index']:g}", f"{target['flow_index_percent']:.3f} ± {target['flow_index_se_percent']:.3f}",
+            f"{preset['bond_number']:g}", interval_text(fitted["bond_number"]), mu, f"{cal['chi2_min']:.3g}", res,
+            f"{dil:.1f} (K {k_near:g}, {n} runs)", f"{target['dilation_percent']:g}", str(len(cal["runs"])),
+            str(len(cal.get("warnings", [])))]
+
+
+def markdown_table(header, rows):
+    return "\n".join(["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+                     + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def step_status(folder):
+    """'finished', 'partial: N runs finished' (a .partial staging folder), or 'not started'."""
+    if folder.exists():
+        return "finished"
+    partial = folder.parent / f".{folder.name}.partial"
+    if partial.is_dir():
+        done = sum(1 for d in partial.iterdir() if (d / "summary.json").is_file())
+        return f"partial: {done} runs finished"
+    return "not started"
+
+
+def cells_section(title, powders, presets, docs_rows, predictions):
+    """The cell-by-cell table of one stage (per powder: the paper's row, today's preset's, the
+    calibrated one's) and the agreement counts of the calibrated prediction and of today's presets
+    over the same powders (those with a calibrated prediction)."""
+    first = paper_cells(presets[powders[0]])
+    header = ["powder", "row"] + [f"{a:g}° {o:g} in." for a, o, _ in first] + ["same regime", "flow vs no flow"]
+    rows, cal_total, pre_total = [], [0, 0, 0], [0, 0, 0]
+    for p in powders:
+        paper = [c[2] for c in paper_cells(presets[p])]
+        doc_paper, doc_dem = docs_rows[presets[p]["paper_flow_index"]]
+        if doc_paper != paper:
+            raise InputError(f"docs/hopper.md's paper regimes of {p} {doc_paper} differ from its preset's {paper}")
+        pre = agreement(doc_dem, paper)
+        rows.append([p, "paper (Table 4)"] + paper + ["", ""])
+        rows.append([p, "today's preset"] + doc_dem + [f"{pre[0]}/{pre[2]}", f"{pre[1]}/{pre[2]}"])
+        if p not in predictions:
+            rows.append([p, "calibrated"] + ["not run"] * len(paper) + ["", ""])
+            continue
+        regimes = [r for r, _ in predictions[p]]
+        cal = agreement(regimes, paper)
+        rows.append([p, "calibrated"] + [label for _, label in predictions[p]] + [f"{cal[0]}/{cal[2]}", f"{cal[1]}/{cal[2]}"])
+        for i in range(3):
+            cal_total[i] += cal[i]
+            pre_total[i] += pre[i]
+    done = [p for p in powders if p in predictions]
+    summary = (f"Over the powders with a calibrated prediction ({', '.join(done) or 'none yet'}): calibrated "
+               f"{cal_total[0]}/{cal_total[2]} cells with the paper's regime, {cal_total[1]}/{cal_total[2]} right on "
+               f"flow vs no flow; today's presets on the same powders {pre_total[0]}/{pre_total[2]} and "
+               f"{pre_total[1]}/{pre_total[2]}.")
+    return f"### {title}\n\n" + markdown_table(header, rows) + "\n\n" + summary + "\n"
+
+
+def table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses):
+    """The whole table.md: targets, per stage the calibrations and the cells, the steps' status."""
+    out = ["# Calibrated paper powders: Table 3 targets, Table 4 cells (collected by paper_powders.py table)", "",
+           f"Results folder: `{results}`. Cells: the paper's regime, today's presets' majority over 3 seeds "
+           "(docs/hopper.md; D/d = 8 per inch), the calibrated prediction (hopper-matrix --material-file, "
+           "D/d = 0.0254 m / d per inch; majority and its seed count, other regimes in brackets).", ""]
+    if targets:
+        a = targets["anchor"]
+        out += [f"Anchor: {a['material']} preset, flow index {a['flow_index_percent']:.3f} ± {a['se_percent']:.3f} % "
+                f"({a['seeds']} seeds).", ""]
+    for stage, title in STAGES:
+        rows = [calibration_row(p, presets[p], targets["powders"][p], calibrations[stage][p])
+                for p in powders if p in calibrations.get(stage, {})]
+        out += [f"## {title}", ""]
+        if rows:
+            out += [markdown_table(["powder", "paper FI", "target FI [%]", "preset K", "calibrated K (68 %)", "mu_s_pp",
+                                    "chi²", "model at the fit vs target", "dilation near the fit [%]",
+                                    "Table 3 dilation [%]", "runs", "warnings"], rows), ""]
+        else:
+            out += ["No calibration of this stage has finished.", ""]
+        if predictions.get(stage):
+            out += [cells_section(f"Table 4 cells, {title}", powders, presets, docs_rows, predictions[stage]), ""]
+    out += ["## Steps", "", markdown_table(["step", "status"], [[k, v] for k, v in statuses]), ""]
+    return "\n".join(out)
+
+
+# ---------------------------------------------------------------- files
+
+def write_atomically(path, text):
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def load_presets(materials_dir, names):
+    presets = {}
+    for name in names:
+        f = Path(materials_dir) / f"{name}.toml"
+        try:
+            presets[name] = tomllib.loads(f.read_text())["material"]
+        except (OSError, KeyError, tomllib.TOMLDecodeError) as e:
+            raise InputError(f"{f}: {e}") from None
+    return presets
+
+
+def collect(results, materials_dir, hopper_doc):
+    results = Path(results)
+    targets_file = results / "targets.json"
+    targets = json.loads(targets_file.read_text()) if targets_file.exists() else None
+    powders = list(targets["powders"]) if targets else []
+    order = ["regular_lactose", "fast_flo_lactose", "avicel_ph101", "avicel_ph102"]
+    powders = [p for p in order if p in powders] + [p for p in powders if p not in order]
+    presets = load_presets(materials_dir, powders)
+    docs_rows = presets_table(Path(hopper_doc).read_text())
+    calibrations, predictions, statuses = {}, {}, [("anchor", step_status(results / "anchor"))]
+    for stage, _ in STAGES:
+        calibrations[stage], predictions[stage] = {}, {}
+        for p in powders:
+            cal_dir, hop_dir = results / f"calibrate-{stage}" / p, results / f"hoppers-{stage}" / p / "matrix"
+            statuses += [(f"calibrate-{stage}/{p}", step_status(cal_dir)), (f"hoppers-{stage}/{p}", step_status(hop_dir))]
+            if (cal_dir / "calibration.json").exists():
+                calibrations[stage][p] = json.loads((cal_dir / "calibration.json").read_text())
+            if (hop_dir / "cells.csv").exists():
+                rows = read_cells_csv((hop_dir / "cells.csv").read_text())
+                predictions[stage][p] = predicted_cells(rows, paper_cells(presets[p]))
+        if stage == "K":
+            statuses.append(("hoppers-K/all (the map of the four)", step_status(results / "hoppers-K" / "all" / "matrix")))
+    return table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    t = sub.add_parser("targets")
+    t.add_argument("--anchor-sweep", required=True)
+    t.add_argument("--anchor", required=True)
+    t.add_argument("--materials-dir", required=True)
+    t.add_argument("--dilation", required=True)
+    t.add_argument("--out", required=True)
+    a = sub.add_parser("target-arg")
+    a.add_argument("--targets", required=True)
+    a.add_argument("--powder", required=True)
+    a.add_argument("--quantity", required=True)
+    h = sub.add_parser("hopper-material")
+    h.add_argument("--calibrated", required=True)
+    h.add_argument("--preset", required=True)
+    h.add_argument("--out", required=True)
+    c = sub.add_parser("table")
+    c.add_argument("--results", required=True)
+    c.add_argument("--materials-dir", required=True)
+    c.add_argument("--hopper-doc", required=True)
+    c.add_argument("--out", required=True)
+    args = ap.parse_args(argv)
+    try:
+        if args.command == "targets":
+            dilation = read_dilation_csv(Path(args.dilation).read_text(), args.dilation)
+            presets = load_presets(args.materials_dir, sorted(dilation))
+            paper_fi = {p: positive(m.get("paper_flow_index"), f"{p}.toml paper_flow_index") for p, m in presets.items()}
+            fi, se, n = anchor_flow_index(json.loads(Path(args.anchor_sweep).read_text()), args.anchor)
+            doc = targets_document(args.anchor, fi, se, n, paper_fi, dilation)
+            write_atomically(args.out, json.dumps(doc, indent=2) + "\n")
+        elif args.command == "target-arg":
+            print(target_arg(json.loads(Path(args.targets).read_text()), args.powder, args.quantity))
+        elif args.command == "hopper-material":
+            preset = tomllib.loads(Path(args.preset).read_text())["material"]
+            write_atomically(args.out, hopper_material_text(Path(args.calibrated).read_text(), paper_cells(preset)))
+        else:
+            write_atomically(args.out, collect(args.results, args.materials_dir, args.hopper_doc))
+    except (InputError, OSError, KeyError, json.JSONDecodeError, tomllib.TOMLDecodeError) as e:
+        print(f"paper_powders.py {args.command}: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,183 @@
+"""scenarios/studies/validation/paper_powders.py: the validation run's targets, hopper material and
+collected table (issue 28), on constructed inputs and on the repository's presets and docs/hopper.md."""
+
+import importlib.util
+import json
+import math
+import tomllib
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+SPEC = importlib.util.spec_from_file_location("paper_powders", ROOT / "scenarios/studies/validation/paper_powders.py")
+pp = importlib.util.module_from_spec(SPEC)
+SPEC.loader.exec_module(pp)
+
+POWDERS = ["fast_flo_lactose", "avicel_ph102", "avicel_ph101", "regular_lactose"]
+
+
+def sweep(material, fi, sd, runs=(3, 3, 3, 3)):
+    return {"materials": {material: {"flow_index": fi, "flow_index_sd": sd,
+                                     "speeds": [{"speed_rpm": r, "runs": n} for r, n in zip((5, 10, 15, 20), runs)]}}}
+
+
+def test_anchor_flow_index_is_the_mean_with_the_seed_se():
+    fi, se, n = pp.anchor_flow_index(sweep("a", 2.5, 0.06, runs=(3, 4, 3, 3)), "a")
+    assert (fi, n) == (2.5, 3)
+    assert se == pytest.approx(0.06 / math.sqrt(3))
+
+
+@pytest.mark.parametrize("doc, message", [
+    (sweep("a", 2.5, 0.06), "no materials.b"),
+    (sweep("b", 2.5, 0.06, runs=(1, 3, 3, 3)), ">= 2 seeds"),
+    (sweep("b", float("nan"), 0.06), "not finite"),
+    (sweep("b", 2.5, -0.1), "negative"),
+])
+def test_anchor_flow_index_refuses_bad_sweeps(doc, message):
+    with pytest.raises(pp.InputError, match=message):
+        pp.anchor_flow_index(doc, "b")
+
+
+def test_targets_keep_the_paper_ratios_and_map_the_anchor_to_itself():
+    t = pp.flow_index_targets(2.0, 0.1, {"a": 20.0, "b": 30.0}, "a")
+    assert t["a"] == (2.0, 0.1)
+    assert t["b"][0] == pytest.approx(3.0) and t["b"][1] == pytest.approx(0.15)
+    with pytest.raises(pp.InputError, match="anchor 'c'"):
+        pp.flow_index_targets(2.0, 0.1, {"a": 20.0}, "c")
+
+
+def test_dilation_csv_is_read_and_checked():
+    assert pp.read_dilation_csv("# c\nmaterial,dilation_percent\na,11\nb,15\n") == {"a": 11.0, "b": 15.0}
+    with pytest.raises(pp.InputError, match="twice"):
+        pp.read_dilation_csv("material,dilation_percent\na,11\na,12\n")
+    with pytest.raises(pp.InputError, match="header"):
+        pp.read_dilation_csv("name,dilation\na,11\n")
+    with pytest.raises(pp.InputError, match="must be > 0"):
+        pp.read_dilation_csv("material,dilation_percent\na,0\n")
+
+
+def test_the_repository_table3_file_and_presets_give_the_four_targets():
+    dilation = pp.read_dilation_csv((ROOT / "scenarios/studies/validation/paper_table3_dilation.csv").read_text())
+    presets = pp.load_presets(ROOT / "scenarios/materials", sorted(dilation))
+    paper_fi = {p: m["paper_flow_index"] for p, m in presets.items()}
+    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, paper_fi, dilation)
+    assert sorted(doc["powders"]) == sorted(POWDERS)
+    ratio = paper_fi["regular_lactose"] / paper_fi["fast_flo_lactose"]
+    assert doc["powders"]["regular_lactose"]["flow_index_percent"] == pytest.approx(2.4 * ratio)
+    assert pp.target_arg(doc, "fast_flo_lactose", "flow_index") == "2.4:0.02"
+    assert pp.target_arg(doc, "regular_lactose", "dilation_percent") == f"{dilation['regular_lactose']:g}"
+    with pytest.raises(pp.InputError, match="quantity"):
+        pp.target_arg(doc, "regular_lactose", "rsd")
+    with pytest.raises(pp.InputError, match="no Table 3 dilation"):
+        pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, paper_fi, {"fast_flo_lactose": 11.0})
+
+
+CELLS = [(35.0, 0.5, "FF"), (75.0, 0.5, "MF"), (75.0, 1.0, "NF")]
+
+
+def test_hopper_material_appends_the_paper_cells_as_toml():
+    text = pp.hopper_material_text('[material]\nname = "x_calibrated"\nbond_number = 7.5\n', CELLS)
+    m = tomllib.loads(text)["material"]
+    assert m["bond_number"] == 7.5
+    assert pp.paper_cells(m) == CELLS
+    with pytest.raises(pp.InputError, match="already"):
+        pp.hopper_material_text(text, CELLS)
+
+
+def test_paper_cells_refuse_an_unknown_regime():
+    with pytest.raises(pp.InputError, match="regime = 'XF'"):
+        pp.paper_cells({"paper_hopper_regimes": [{"wall_angle_deg": 35, "orifice_in": 0.5, "regime": "XF"}]})
+
+
+def test_agreement_counts_regime_and_flow_and_skips_missing_predictions():
+    assert pp.agreement(["FF", "NF", "MF", None], ["FF", "IF", "NF", "MF"]) == (1, 1, 3)
+    assert pp.agreement(["IF", "NF"], ["MF", "NF"]) == (1, 2, 2)
+
+
+def test_cell_tokens_keep_the_seed_counts():
+    assert pp.parse_cell_tokens("NF (1/3) NF FF (3/3)") == [("NF", 1, 3), ("NF", None, None), ("FF", 3, 3)]
+
+
+def test_the_presets_table_of_docs_hopper_gives_its_16_and_19_of_28():
+    rows = pp.presets_table((ROOT / "docs/hopper.md").read_text())
+    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
+    same = flow = n = 0
+    for p in POWDERS:
+        paper_doc, dem = rows[presets[p]["paper_flow_index"]]
+        paper = [c[2] for c in pp.paper_cells(presets[p])]
+        assert paper_doc == paper  # the doc's paper column is the presets' Table 4
+        s, f, c = pp.agreement(dem, paper)
+        same, flow, n = same + s, flow + f, n + c
+    assert (same, flow, n) == (16, 19, 28)
+
+
+def test_presets_table_refuses_a_row_without_seven_cells():
+    doc = pp.PRESETS_TABLE_HEADER + "\n|---|---|---|\n| A (27.8) | FF FF | NF NF |\n"
+    with pytest.raises(pp.InputError, match="expected 7"):
+        pp.presets_table(doc)
+
+
+CSV_HEADER = "material,wall_angle_deg,orifice_in,seeds,majority_regime,label\n"
+
+
+def test_predicted_cells_match_the_paper_cells_and_leave_missing_or_failed_ones_out():
+    rows = pp.read_cells_csv(CSV_HEADER + 'x,35,0.5,3,NF,"NF 2/3 (FF 1/3)"\nx,75,0.5,3,ERR,"ERR 3/3"\n')
+    assert pp.predicted_cells(rows, CELLS) == [("NF", "NF 2/3 (FF 1/3)"), (None, "ERR 3/3"), (None, "not run")]
+    two = pp.read_cells_csv(CSV_HEADER + "x,35,0.5,3,NF,NF\ny,35,0.5,3,NF,NF\n")
+    with pytest.raises(pp.InputError, match="2 materials"):
+        pp.predicted_cells(two, CELLS)
+
+
+def test_dilation_near_fit_takes_the_design_k_nearest_in_log():
+    runs = [{"run": "a", "bond_number": 4.0, "dilation_percent": 6.0},
+            {"run": "b", "bond_number": 9.8, "dilation_percent": 10.0},
+            {"run": "c", "bond_number": 9.8, "dilation_percent": 12.0}]
+    assert pp.dilation_near_fit(runs, 7.0) == (9.8, 11.0, 2)  # ln(9.8/7) < ln(7/4)
+
+
+def write(path, text):
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(text)
+
+
+def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_path):
+    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
+    paper_fi = {p: m["paper_flow_index"] for p, m in presets.items()}
+    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, paper_fi, {p: 10.0 for p in POWDERS})
+    write(tmp_path / "targets.json", json.dumps(doc))
+    (tmp_path / "anchor").mkdir()
+    fitted = {"best": 12.0, "lo_68": 10.0, "hi_68": 14.0, "lo_open": False, "hi_open": True}
+    cal = {"fitted": {"bond_number": fitted}, "chi2_min": 0.5,
+           "residuals": [{"what": "flow index", "model": 4.1, "model_se": 0.1, "target": 4.2, "pull": -0.7}],
+           "runs": [{"run": "r", "bond_number": 12.0, "dilation_percent": 9.0}], "warnings": []}
+    write(tmp_path / "calibrate-K/regular_lactose/calibration.json", json.dumps(cal))
+    cells = "".join(f'regular_lactose_calibrated,{a:g},{o:g},3,{r},"{r} 3/3"\n'
+                    for a, o, r in [(35, 0.5, "NF"), (45, 0.5, "NF"), (55, 0.5, "FF"), (65, 0.5, "NF"),
+                                    (75, 0.5, "NF"), (75, 0.75, "NF"), (75, 1.0, "NF")])
+    write(tmp_path / "hoppers-K/regular_lactose/matrix/cells.csv", CSV_HEADER + cells)
+    partial = tmp_path / "calibrate-K/.fast_flo_lactose.partial/K4_rpm05.0_seed1"
+    partial.mkdir(parents=True)
+    (partial / "summary.json").write_text("{}")
+    text = pp.collect(tmp_path, ROOT / "scenarios/materials", ROOT / "docs/hopper.md")
+    assert "**12** (10 – >= 14)" in text
+    assert "9.0 (K 12, 1 runs)" in text
+    assert "calibrated 6/7 cells with the paper's regime, 6/7 right on flow vs no flow" in text
+    assert "today's presets on the same powders 7/7 and 7/7" in text
+    assert "| calibrate-K/fast_flo_lactose | partial: 1 runs finished |" in text
+    assert "| calibrate-K/avicel_ph101 | not started |" in text
+    assert "nan" not in text and "inf" not in text
+
+
+def test_main_writes_the_targets_file_atomically_and_fails_clearly(tmp_path, capsys):
+    anchor = tmp_path / "sweep.json"
+    anchor.write_text(json.dumps(sweep("fast_flo_lactose", 2.4, 0.03)))
+    out = tmp_path / "targets.json"
+    args = ["targets", "--anchor-sweep", str(anchor), "--anchor", "fast_flo_lactose", "--materials-dir",
+            str(ROOT / "scenarios/materials"), "--dilation", str(ROOT / "scenarios/studies/validation/paper_table3_dilation.csv"),
+            "--out", str(out)]
+    assert pp.main(args) == 0
+    assert json.loads(out.read_text())["anchor"]["flow_index_percent"] == 2.4
+    assert {f.name for f in tmp_path.iterdir()} == {"sweep.json", "targets.json"}  # no temporary left
+    assert pp.main(["target-arg", "--targets", str(out), "--powder", "glass_beads", "--quantity", "flow_index"]) == 2
+    assert "no powder 'glass_beads'" in capsys.readouterr().err
