@@ -163,10 +163,21 @@ def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_
     assert "**12** (10 – >= 14)" in text
     assert "9.0 (K 12, 1 runs)" in text
     assert "calibrated 6/7 cells with the paper's regime, 6/7 right on flow vs no flow" in text
-    assert "today's presets on the same powders 7/7 and 7/7" in text
+    assert "today's presets on the same cells 7/7 and 7/7" in text
     assert "| calibrate-K/fast_flo_lactose | partial: 1 runs finished |" in text
     assert "| calibrate-K/avicel_ph101 | not started |" in text
     assert "nan" not in text and "inf" not in text
+
+
+def test_cells_section_counts_the_presets_on_the_cells_the_calibration_predicted():
+    presets = pp.load_presets(ROOT / "scenarios/materials", ["fast_flo_lactose"])
+    docs_rows = pp.presets_table((ROOT / "docs/hopper.md").read_text())
+    # docs/hopper.md: Fast-Flo's preset has FF at 55 deg / 0.5 in. (the paper's FF) and FF at 75 deg / 1.0 in. (paper MF)
+    prediction = [(None, "not run")] * 2 + [("FF", "FF 3/3")] + [(None, "not run")] * 3 + [("NF", "NF 2/3 (FF 1/3)")]
+    text = pp.cells_section("t", ["fast_flo_lactose"], presets, docs_rows, {"fast_flo_lactose": prediction})
+    assert "calibrated 1/2 cells with the paper's regime, 1/2 right on flow vs no flow" in text
+    assert "today's presets on the same cells 1/2 and 2/2" in text
+    assert "| fast_flo_lactose | today's preset | NF | NF | FF | NF | NF | MF | FF | 2/7 | 3/7 |" in text
 
 
 def test_main_writes_the_targets_file_atomically_and_fails_clearly(tmp_path, capsys):

@@ -299,7 +299,7 @@ def step_status(folder):
 def cells_section(title, powders, presets, docs_rows, predictions):
     """The cell-by-cell table of one stage (per powder: the paper's row, today's preset's, the
     calibrated one's) and the agreement counts of the calibrated prediction and of today's presets
-    over the same powders (those with a calibrated prediction)."""
+    over the same cells (those with a calibrated prediction)."""
     first = paper_cells(presets[powders[0]])
     header = ["powder", "row"] + [f"{a:g}° {o:g} in." for a, o, _ in first] + ["same regime", "flow vs no flow"]
     rows, cal_total, pre_total = [], [0, 0, 0], [0, 0, 0]
@@ -317,13 +317,14 @@ def cells_section(title, powders, presets, docs_rows, predictions):
         regimes = [r for r, _ in predictions[p]]
         cal = agreement(regimes, paper)
         rows.append([p, "calibrated"] + [label for _, label in predictions[p]] + [f"{cal[0]}/{cal[2]}", f"{cal[1]}/{cal[2]}"])
+        pre_same_cells = agreement([d if r is not None else None for d, r in zip(doc_dem, regimes)], paper)
         for i in range(3):
             cal_total[i] += cal[i]
-            pre_total[i] += pre[i]
+            pre_total[i] += pre_same_cells[i]
     done = [p for p in powders if p in predictions]
     summary = (f"Over the powders with a calibrated prediction ({', '.join(done) or 'none yet'}): calibrated "
                f"{cal_total[0]}/{cal_total[2]} cells with the paper's regime, {cal_total[1]}/{cal_total[2]} right on "
-               f"flow vs no flow; today's presets on the same powders {pre_total[0]}/{pre_total[2]} and "
+               f"flow vs no flow; today's presets on the same cells {pre_total[0]}/{pre_total[2]} and "
                f"{pre_total[1]}/{pre_total[2]}.")
     return f"### {title}\n\n" + markdown_table(header, rows) + "\n\n" + summary + "\n"
 
