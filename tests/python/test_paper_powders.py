@@ -158,7 +158,7 @@ def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_
     write(tmp_path / "hoppers-K/regular_lactose/matrix/cells.csv", CSV_HEADER + cells)
     partial = tmp_path / "calibrate-K/.fast_flo_lactose.partial/K4_rpm05.0_seed1"
     partial.mkdir(parents=True)
-    (partial / "summary.json").write_text("{}")
+    (partial / "summary.json").write_text(json.dumps({"rsd_percent": 2.0, "bed": {"dilation_percent": 5.0}}))
     text = pp.collect(tmp_path, ROOT / "scenarios/materials", ROOT / "docs/hopper.md")
     assert "**12** (10 – >= 14)" in text
     assert "9.0 (K 12, 1 runs)" in text
@@ -166,6 +166,7 @@ def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_
     assert "today's presets on the same cells 7/7 and 7/7" in text
     assert "| calibrate-K/fast_flo_lactose | partial: 1 runs finished |" in text
     assert "| calibrate-K/avicel_ph101 | not started |" in text
+    assert "| 4 |  | 1 | 2.000 |  | 5.0 |" in text  # its finished run, no flow index with one speed
     assert "nan" not in text and "inf" not in text
 
 
@@ -192,3 +193,39 @@ def test_main_writes_the_targets_file_atomically_and_fails_clearly(tmp_path, cap
     assert {f.name for f in tmp_path.iterdir()} == {"sweep.json", "targets.json"}  # no temporary left
     assert pp.main(["target-arg", "--targets", str(out), "--powder", "glass_beads", "--quantity", "flow_index"]) == 2
     assert "no powder 'glass_beads'" in capsys.readouterr().err
+
+
+def test_run_names_of_calibrate_are_parsed():
+    assert pp.parse_run_name("K9.8_rpm05.0_seed2") == (9.8, None, 5.0, 2)
+    assert pp.parse_run_name("K15.3_mu0.6_rpm20.0_seed3") == (15.3, 0.6, 20.0, 3)
+    assert pp.parse_run_name("K4_rpm05.0_seed1.checkpoint") is None
+    assert pp.parse_run_name("calibration.lock") is None
+
+
+def test_partial_design_points_average_the_seeds_and_give_a_flow_index_only_when_every_speed_ran():
+    runs = [(4.0, None, 5.0, 1, 1.0, 6.0), (4.0, None, 5.0, 2, 2.0, 8.0), (4.0, None, 10.0, 1, 3.0, 7.0),
+            (9.8, None, 5.0, 1, 2.5, 9.0)]
+    points = pp.partial_design_points(runs, (5.0, 10.0))
+    assert list(points) == [(4.0, None), (9.8, None)]
+    assert points[(4.0, None)] == {"runs": 3, "rsd": {5.0: 1.5, 10.0: 3.0}, "flow_index": 2.25, "dilation": 7.0}
+    assert points[(9.8, None)]["flow_index"] is None  # 10 rpm not run yet
+    text = pp.partial_section("calibrate-K/x", points)
+    assert "PARTIAL" in text and "| 4 |  | 3 | 1.500 | 3.000 | 2.250 | 7.0 |" in text
+
+
+def test_collect_lists_the_finished_runs_of_a_running_calibration(tmp_path):
+    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
+    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, {p: m["paper_flow_index"] for p, m in presets.items()},
+                              {p: 10.0 for p in POWDERS})
+    write(tmp_path / "targets.json", json.dumps(doc))
+    for name, rsd in (("K4_rpm05.0_seed1", 1.25), ("K4_rpm05.0_seed2", 1.75)):
+        write(tmp_path / f"calibrate-K/.regular_lactose.partial/{name}/summary.json",
+              json.dumps({"rsd_percent": rsd, "bed": {"dilation_percent": 8.0}}))
+    (tmp_path / "calibrate-K/.regular_lactose.partial/K4_rpm10.0_seed1.checkpoint").mkdir()
+    text = pp.collect(tmp_path, ROOT / "scenarios/materials", ROOT / "docs/hopper.md")
+    assert "### calibrate-K/regular_lactose: PARTIAL" in text
+    assert "| 4 |  | 2 | 1.500 |  | 8.0 |" in text  # one speed of four: no flow index yet
+    assert "| calibrate-K/regular_lactose | partial: 2 runs finished |" in text
+    (tmp_path / "calibrate-K/.regular_lactose.partial/K4_rpm05.0_seed1/summary.json").write_text("{}")
+    with pytest.raises(pp.InputError, match="K4_rpm05.0_seed1/summary.json: no rsd_percent"):
+        pp.collect(tmp_path, ROOT / "scenarios/materials", ROOT / "docs/hopper.md")

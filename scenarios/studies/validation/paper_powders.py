@@ -29,6 +29,7 @@ NO_FLOW = "NF"
 CELL_MATCH_TOLERANCE = 1e-9  # angle [deg] and orifice [in.] equality, as hopper-matrix matches cells
 TARGET_DIGITS = 6  # significant digits of a target handed to vgdr calibrate
 PRESETS_TABLE_HEADER = "| material | paper, 7 cells | DEM majority, same 7 cells |"
+FLOW_INDEX_SPEEDS_RPM = (5.0, 10.0, 15.0, 20.0)  # the paper's flow index: mean RSD over these speeds
 STAGES = (("K", "stage 1: K alone, the preset's friction"),
           ("K-mu", "stage 2: K and mu_s_pp, flow index and Table 3 dilation"))
 
@@ -296,6 +297,63 @@ def step_status(folder):
     return "not started"
 
 
+RUN_NAME = re.compile(r"^K([0-9.eE+-]+)(?:_mu([0-9.eE+-]+))?_rpm([0-9.]+)_seed(\d+)$")
+
+
+def parse_run_name(name):
+    """(K, mu_s_pp or None, speed [rpm], seed) of a calibrate run folder K<k>[_mu<m>]_rpm<r>_seed<s>, or None."""
+    m = RUN_NAME.match(name)
+    if not m:
+        return None
+    return float(m.group(1)), float(m.group(2)) if m.group(2) else None, float(m.group(3)), int(m.group(4))
+
+
+def partial_design_points(runs, speeds_rpm):
+    """Per design point (K, mu) of the finished runs so far: {(K, mu): {"runs": n, "rsd": {rpm: mean},
+    "flow_index": mean of the per-speed means or None unless each of `speeds_rpm` has a run,
+    "dilation": mean}}; `runs` = [(K, mu, rpm, seed, rsd [%], dilation [%])]."""
+    speeds = sorted(speeds_rpm)
+    points = {}
+    for K, mu, rpm, _, rsd, dilation in runs:
+        p = points.setdefault((K, mu), {"rsd_values": {}, "dilation_values": []})
+        p["rsd_values"].setdefault(rpm, []).append(finite(rsd, f"RSD of K {K} at {rpm} rpm"))
+        p["dilation_values"].append(finite(dilation, f"dilation of K {K} at {rpm} rpm"))
+    out = {}
+    for key, p in sorted(points.items(), key=lambda kv: (kv[0][0], kv[0][1] if kv[0][1] is not None else -1.0)):
+        rsd = {rpm: sum(v) / len(v) for rpm, v in sorted(p["rsd_values"].items())}
+        complete = sorted(rsd) == speeds
+        out[key] = {"runs": sum(len(v) for v in p["rsd_values"].values()), "rsd": rsd,
+                    "flow_index": sum(rsd.values()) / len(rsd) if complete else None,
+                    "dilation": sum(p["dilation_values"]) / len(p["dilation_values"])}
+    return out
+
+
+def read_partial_runs(partial):
+    """[(K, mu, rpm, seed, rsd, dilation)] of the run folders with a summary.json in a .partial folder."""
+    runs = []
+    for d in sorted(partial.iterdir()):
+        parsed = parse_run_name(d.name)
+        if parsed and (d / "summary.json").is_file():
+            s = json.loads((d / "summary.json").read_text())
+            try:
+                runs.append((*parsed, s["rsd_percent"], s["bed"]["dilation_percent"]))
+            except (KeyError, TypeError):
+                raise InputError(f"{d / 'summary.json'}: no rsd_percent or bed.dilation_percent") from None
+    return runs
+
+
+def partial_section(step, points):
+    """A markdown block of the finished runs of an unfinished calibration (marked partial)."""
+    speeds = sorted({rpm for p in points.values() for rpm in p["rsd"]})
+    rows = [[f"{K:g}", "" if mu is None else f"{mu:g}", str(p["runs"])]
+            + [f"{p['rsd'][r]:.3f}" if r in p["rsd"] else "" for r in speeds]
+            + ["" if p["flow_index"] is None else f"{p['flow_index']:.3f}", f"{p['dilation']:.1f}"]
+            for (K, mu), p in points.items()]
+    header = ["K", "mu_s_pp", "runs"] + [f"RSD {r:g} rpm [%]" for r in speeds] + ["FI so far [%]", "dilation [%]"]
+    return (f"### {step}: PARTIAL, the finished runs so far (means over the seeds finished; no fit yet)\n\n"
+            + markdown_table(header, rows) + "\n")
+
+
 def cells_section(title, powders, presets, docs_rows, predictions):
     """The cell-by-cell table of one stage (per powder: the paper's row, today's preset's, the
     calibrated one's) and the agreement counts of the calibrated prediction and of today's presets
@@ -329,8 +387,9 @@ def cells_section(title, powders, presets, docs_rows, predictions):
     return f"### {title}\n\n" + markdown_table(header, rows) + "\n\n" + summary + "\n"
 
 
-def table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses):
-    """The whole table.md: targets, per stage the calibrations and the cells, the steps' status."""
+def table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses, partials=()):
+    """The whole table.md: targets, per stage the calibrations and the cells, the steps' status and the
+    finished runs of unfinished calibrations."""
     out = ["# Calibrated paper powders: Table 3 targets, Table 4 cells (collected by paper_powders.py table)", "",
            f"Results folder: `{results}`. Cells: the paper's regime, today's presets' majority over 3 seeds "
            "(docs/hopper.md; D/d = 8 per inch), the calibrated prediction (hopper-matrix --material-file, "
@@ -352,6 +411,8 @@ def table_document(results, powders, presets, docs_rows, targets, calibrations, 
         if predictions.get(stage):
             out += [cells_section(f"Table 4 cells, {title}", powders, presets, docs_rows, predictions[stage]), ""]
     out += ["## Steps", "", markdown_table(["step", "status"], [[k, v] for k, v in statuses]), ""]
+    for block in partials:
+        out += [block]
     return "\n".join(out)
 
 
@@ -385,11 +446,17 @@ def collect(results, materials_dir, hopper_doc):
     presets = load_presets(materials_dir, powders)
     docs_rows = presets_table(Path(hopper_doc).read_text())
     calibrations, predictions, statuses = {}, {}, [("anchor", step_status(results / "anchor"))]
+    partials = []
     for stage, _ in STAGES:
         calibrations[stage], predictions[stage] = {}, {}
         for p in powders:
             cal_dir, hop_dir = results / f"calibrate-{stage}" / p, results / f"hoppers-{stage}" / p / "matrix"
             statuses += [(f"calibrate-{stage}/{p}", step_status(cal_dir)), (f"hoppers-{stage}/{p}", step_status(hop_dir))]
+            partial = cal_dir.parent / f".{cal_dir.name}.partial"
+            if not cal_dir.exists() and partial.is_dir():
+                points = partial_design_points(read_partial_runs(partial), FLOW_INDEX_SPEEDS_RPM)
+                if points:
+                    partials.append(partial_section(f"calibrate-{stage}/{p}", points))
             if (cal_dir / "calibration.json").exists():
                 calibrations[stage][p] = json.loads((cal_dir / "calibration.json").read_text())
             if (hop_dir / "cells.csv").exists():
@@ -397,7 +464,8 @@ def collect(results, materials_dir, hopper_doc):
                 predictions[stage][p] = predicted_cells(rows, paper_cells(presets[p]))
         if stage == "K":
             statuses.append(("hoppers-K/all (the map of the four)", step_status(results / "hoppers-K" / "all" / "matrix")))
-    return table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses)
+    return table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses,
+                          partials)
 
 
 def main(argv=None):
