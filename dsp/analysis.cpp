@@ -154,10 +154,12 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
     }
   }
   const double period = 1.0 / o.band_lo_hz;
-  if (r.duration_s < period)
+  // A record of exactly one (or ten) periods passes whatever the rounding of its sample rate.
+  const double duration_s = r.duration_s * (1.0 + kRecordDurationRelativeTolerance);
+  if (duration_s < period)
     throw std::invalid_argument("record of " + format_number(r.duration_s, 6) + " s is shorter than one period (" + format_number(period, 6) +
                                 " s) of band_lo_hz = " + format_number(o.band_lo_hz, 6) + " Hz");
-  if (r.duration_s < 10 * period)
+  if (duration_s < 10 * period)
     r.warnings.push_back("record of " + format_number(r.duration_s, 6) + " s is shorter than 10 periods (" + format_number(10 * period, 6) +
                          " s) of band_lo_hz = " + format_number(o.band_lo_hz, 6) + " Hz: the low band edge is poorly resolved");
 

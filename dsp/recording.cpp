@@ -459,7 +459,7 @@ Recording parse_recording(std::string_view text, const std::string& source, cons
     rec.sample_rate_hz = *options.sample_rate_hz;
   }
   const double duration = static_cast<double>(n) / rec.sample_rate_hz;
-  if (duration < options.min_duration_s)
+  if (duration * (1.0 + kRecordDurationRelativeTolerance) < options.min_duration_s)
     fail.file("record too short: " + std::to_string(n) + " samples at " + format_number(rec.sample_rate_hz) +
               " Hz = " + format_number(duration) + " s < min_duration_s = " + format_number(options.min_duration_s) + " s");
   return rec;

@@ -54,6 +54,11 @@ std::vector<double> to_newtons(const Recording& recording,
 // finite); throws std::invalid_argument naming the field.
 void validate(const Recording& recording);
 
+// Relative slack of every "record at least T long" check: a sample rate read back from a text time
+// column as (n - 1) / (t_last - t_first) carries that column's rounding (~1e-15 relative), so a record
+// of exactly T must not come out a hair short.
+inline constexpr double kRecordDurationRelativeTolerance = 1e-9;
+
 struct LoadOptions {
   // [Hz] Required for one-column files and for header files without a time_s column; if the file
   // has a time column as well, both must agree to 1e-6 relative.

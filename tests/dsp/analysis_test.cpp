@@ -167,6 +167,22 @@ TEST(Analyze, WarnsAboutShortRecordBandAboveNyquistAndClipping) {
   EXPECT_THAT([&] { analyze(r, o); }, ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("band_hi_hz = 1500")));
 }
 
+TEST(Analyze, ARecordOfExactlyOnePeriodPassesWhateverTheRateRoundingOfItsTimeColumn) {
+  // 20,000 samples at 2 kHz are 10 s, one period of 0.1 Hz; a rate read back 1 ulp high makes the
+  // duration 9.999999999999998 s, which must not count as shorter than the period.
+  Recording r = paper_recording(20000);
+  r.sample_rate_hz = std::nextafter(2000.0, 3000.0);
+  ASSERT_LT(double(r.load.size()) / r.sample_rate_hz, 10.0);
+  AnalysisOptions o;
+  o.bed_weight_N = kBedWeight_N;
+  const AnalysisResult a = analyze(r, o);
+  EXPECT_GT(a.rsd_percent, 0.0);
+  EXPECT_TRUE(any_warning_has(a, "shorter than 10 periods"));
+  r.load.resize(19990);  // 5 ms short of the period: still refused
+  EXPECT_THAT([&] { analyze(r, o); },
+              ::testing::ThrowsMessage<std::invalid_argument>(HasSubstr("shorter than one period (10 s) of band_lo_hz")));
+}
+
 TEST(Analyze, RejectsRecordsThatCannotSupportTheBand) {
   Recording r = paper_recording(10000);  // 5 s < one period of 0.1 Hz
   EXPECT_THAT([&] { analyze(r, {}); },

@@ -252,6 +252,10 @@ TEST_F(RecordingFiles, TooShortAndEmptyAreRejected) {
   expect_error(write("short.csv", "time_s,load_N\n" + rows(50)), o,
                {"short.csv:", "record too short: 50 samples at 10 Hz = 5 s < min_duration_s = 10 s"});
   EXPECT_NO_THROW(load_recording(write("long.csv", "time_s,load_N\n" + rows(100)), o));
+  // Exactly 10 s at 2 kHz: the rate read back from the time column is 2000.0000000000002 Hz, so n / fs
+  // is 9.999999999999998 s; that is not "too short" (kRecordDurationRelativeTolerance).
+  const Recording exact = load_recording(write("exact.csv", "time_s,load_N\n" + rows(20000, 2000.0)), o);
+  EXPECT_LT(double(exact.load.size()) / exact.sample_rate_hz, 10.0);
   expect_error(write("empty.csv", "# nothing\ntime_s,load_N\n"), o, {"empty.csv: no data rows"});
   expect_error(dir_ / "missing.csv", o, {"missing.csv: cannot open"});
 }
