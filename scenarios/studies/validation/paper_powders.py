@@ -471,25 +471,17 @@ def collect(results, materials_dir, hopper_doc):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="command", required=True)
-    t = sub.add_parser("targets")
-    t.add_argument("--anchor-sweep", required=True)
-    t.add_argument("--anchor", required=True)
-    t.add_argument("--materials-dir", required=True)
-    t.add_argument("--dilation", required=True)
-    t.add_argument("--out", required=True)
-    a = sub.add_parser("target-arg")
-    a.add_argument("--targets", required=True)
-    a.add_argument("--powder", required=True)
-    a.add_argument("--quantity", required=True)
-    h = sub.add_parser("hopper-material")
-    h.add_argument("--calibrated", required=True)
-    h.add_argument("--preset", required=True)
-    h.add_argument("--out", required=True)
-    c = sub.add_parser("table")
-    c.add_argument("--results", required=True)
-    c.add_argument("--materials-dir", required=True)
-    c.add_argument("--hopper-doc", required=True)
-    c.add_argument("--out", required=True)
+    # Every flag of every subcommand is a required path or name.
+    flags = {
+        "targets": ("anchor-sweep", "anchor", "materials-dir", "dilation", "out"),
+        "target-arg": ("targets", "powder", "quantity"),
+        "hopper-material": ("calibrated", "preset", "out"),
+        "table": ("results", "materials-dir", "hopper-doc", "out"),
+    }
+    for name, names in flags.items():
+        parser = sub.add_parser(name)
+        for flag in names:
+            parser.add_argument("--" + flag, required=True)
     args = ap.parse_args(argv)
     try:
         if args.command == "targets":
