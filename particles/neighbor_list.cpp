@@ -151,7 +151,7 @@ void build_half_list(const ParticleState& p, const CellGrid& grid, double extra_
   const auto parts = static_cast<std::size_t>(std::max(1, threads));
   std::vector<std::vector<std::uint32_t>> nbr(parts), count(parts);
   out.neighbors.clear();
-#pragma omp parallel for num_threads(threads) schedule(static, 1) if (parts > 1)
+#pragma omp parallel for num_threads(static_cast<int>(parts)) schedule(static, 1) if (parts > 1)
   for (std::size_t t = 0; t < parts; ++t) {
     const std::size_t b = n * t / parts, e = n * (t + 1) / parts;
     count[t].resize(e - b);
