@@ -156,8 +156,8 @@ std::string command_line_text(int argc, char** argv) {
 std::filesystem::path this_executable() { return std::filesystem::read_symlink("/proc/self/exe"); }
 
 // Runs `body` on the run farm: over MPI ranks when an MPI launcher started vgdr (rank 0 runs `body`, the
-// other ranks serve it), else on this machine. A stopped farm (FarmInterrupted) exits with 1 after
-// naming the runs lost.
+// other ranks serve it), else on this machine. A stopped farm (FarmInterrupted) exits with 1; it has
+// already named the runs lost.
 int on_run_farm([[maybe_unused]] const std::string& name, const std::function<int(vgdr::scenarios::RunFarm&)>& body) {
   using namespace vgdr::scenarios;
   try {
@@ -172,9 +172,8 @@ int on_run_farm([[maybe_unused]] const std::string& name, const std::function<in
 #endif
     }
     return body(*make_local_farm(this_executable()));
-  } catch (const FarmInterrupted& e) {
-    std::cerr << "vgdr: error: " << e.what() << '\n';
-    return 1;
+  } catch (const FarmInterrupted&) {
+    return 1;  // end_stopped_farm has written what was lost
   }
 }
 

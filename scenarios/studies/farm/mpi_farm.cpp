@@ -213,7 +213,7 @@ std::vector<RankIdentity> check_ranks(const json& batch, int size, const RankIde
   for (int r = 1; r < size; ++r) send_text(batch.dump(), r, kControl);
   std::vector<RankIdentity> ids{own};
   for (int r = 1; r < size; ++r) {
-    if (wait_for(r, kIdentity, watch) < 0) throw FarmInterrupted("the run farm was stopped during its start-up check");
+    if (wait_for(r, kIdentity, watch) < 0) end_stopped_farm("the run farm was stopped during its start-up check", nullptr);
     ids.push_back(identity_from_json(json::parse(recv_text(r, kIdentity))));
   }
   const std::string err = farm_identity_error(ids, batch["scenario_file"].get<std::string>(),
@@ -300,9 +300,8 @@ FarmOutcome MpiFarm::run(const std::vector<FarmRun>& runs, const FarmSettings& s
       std::vector<std::pair<std::size_t, int>> lost;
       for (std::size_t i = 0; i < runs.size(); ++i)
         if (out.ranks[i] >= 0 && !ended[i]) lost.push_back({i, out.ranks[i]});
-      own.stop_all();
       state_->interrupted = true;
-      throw FarmInterrupted(lost_runs_message(runs, lost, *sig));
+      end_stopped_farm(lost_runs_message(runs, lost, *sig), &own);
     }
     if (!busy) farm_poll_pause();
   }

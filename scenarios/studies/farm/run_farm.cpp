@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 
 #include "dsp/format.h"
 #include "scenarios/studies/farm/child_slots.h"
@@ -98,6 +99,12 @@ std::string lost_runs_message(const std::vector<FarmRun>& runs, const std::vecto
   return msg;
 }
 
+void end_stopped_farm(const std::string& message, ChildSlots* runs) {
+  std::cerr << "vgdr: error: " << message << std::endl;
+  if (runs) runs->stop_all();
+  throw FarmInterrupted(message);
+}
+
 namespace {
 
 class LocalFarm final : public RunFarm {
@@ -127,8 +134,7 @@ class LocalFarm final : public RunFarm {
       if (const auto sig = watch.received()) {
         std::vector<std::pair<std::size_t, int>> lost;
         for (std::size_t i : children.running_ids()) lost.push_back({i, 0});
-        children.stop_all();
-        throw FarmInterrupted(lost_runs_message(runs, lost, *sig));
+        end_stopped_farm(lost_runs_message(runs, lost, *sig), &children);
       }
       if (ended < runs.size()) farm_poll_pause();
     }

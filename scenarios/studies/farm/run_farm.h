@@ -29,11 +29,19 @@ struct FarmSettings {
 };
 
 // Thrown when the farm was stopped (SIGTERM, SIGINT, a rank that died): what() names every run that
-// was lost (unfinished) and how to continue.
+// was lost (unfinished) and how to continue. end_stopped_farm has already written it to stderr.
 class FarmInterrupted : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+class ChildSlots;
+
+// Ends a farm that a signal stopped: writes "vgdr: error: <message>" to stderr at once, then stops
+// `runs` (SIGTERM, and waits while they checkpoint; none when null) and throws FarmInterrupted(message).
+// The message comes first because a launcher kills a rank soon after its SIGTERM (Open MPI:
+// odls_base_sigkill_timeout, 1 s), sooner than runs that write checkpoints may take to stop.
+[[noreturn]] void end_stopped_farm(const std::string& message, ChildSlots* runs);
 
 class RunFarm {
  public:

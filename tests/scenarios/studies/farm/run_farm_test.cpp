@@ -4,8 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
+#include <thread>
 
 #include "scenarios/studies/farm/child_slots.h"
 #include "scenarios/studies/farm/farm_progress.h"
@@ -104,6 +108,46 @@ TEST(FarmMessages, TheLostRunsAreNamedWithTheirRanksAndHowToContinue) {
   EXPECT_NE(m.find("r10 (rank 3)"), std::string::npos) << m;
   EXPECT_EQ(m.find("r5"), std::string::npos) << m;
   EXPECT_NE(m.find("--resume"), std::string::npos) << m;
+}
+
+// An MPI launcher kills a rank about a second after its SIGTERM, and a run that writes its checkpoint
+// can take longer to stop: the lost runs are written to stderr before the farm waits for its runs.
+TEST(FarmStop, NamesTheLostRunsBeforeWaitingForTheRunsToStop) {
+  using Clock = std::chrono::steady_clock;
+  TempDir tmp;
+  const std::string started = (tmp / "started").string();
+  ChildSlots runs("/bin/sh", 1);
+  runs.start(0, shell_run("slow", "trap 'sleep 2; exit 1' TERM; touch " + started + "; while :; do sleep 0.05; done",
+                          tmp, 1), 0);
+  for (int i = 0; i < 1000 && !fs::exists(started); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(started)) << read_text(tmp / "slow.log");
+  int pipe_fds[2];
+  ASSERT_EQ(::pipe(pipe_fds), 0);
+  const int saved_stderr = ::dup(2);
+  ::dup2(pipe_fds[1], 2);
+  ::close(pipe_fds[1]);
+  std::string what;
+  const Clock::time_point t0 = Clock::now();
+  std::thread stopper([&] {
+    try {
+      end_stopped_farm("runs lost (unfinished): slow (rank 0)", &runs);
+    } catch (const FarmInterrupted& e) {
+      what = e.what();
+    }
+  });
+  std::string line;
+  for (char c = 0; c != '\n' && ::read(pipe_fds[0], &c, 1) == 1;) line += c;
+  const double message_after_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  stopper.join();
+  const double stopped_after_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  ::dup2(saved_stderr, 2);
+  ::close(saved_stderr);
+  ::close(pipe_fds[0]);
+  EXPECT_EQ(line, "vgdr: error: runs lost (unfinished): slow (rank 0)\n");
+  EXPECT_EQ(what, "runs lost (unfinished): slow (rank 0)");
+  EXPECT_LT(message_after_s, 1.0) << "the message waited for the runs to stop";
+  EXPECT_GE(stopped_after_s, 1.9) << "the run's 2 s stop was not waited for";
+  EXPECT_EQ(runs.running(), 0u);
 }
 
 TEST(FarmProgress, TheEtaIsTheRemainingCostAtTheThroughputSoFar) {
