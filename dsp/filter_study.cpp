@@ -58,8 +58,10 @@ const char* to_string(TruthScalingMethod method) {
 }
 
 std::string label(const StudyRun& run) {
-  if (!run.speed_rpm) return run.material;
-  return run.material + " " + format_number(*run.speed_rpm, 6) + " rpm";
+  std::string text = run.material;
+  if (run.speed_rpm) text += " " + format_number(*run.speed_rpm, 6) + " rpm";
+  if (run.seed) text += " seed " + std::to_string(*run.seed);
+  return text;
 }
 
 void validate(const StudyRun& run) {
@@ -98,6 +100,7 @@ StudyRun study_run_from_recording(const Recording& recording, const StudyRunSpec
   StudyRun run;
   run.material = spec.material;
   run.speed_rpm = recording.speed_rpm;
+  run.seed = spec.seed;
   run.is_control = spec.is_control;
   run.sample_rate_hz = recording.sample_rate_hz;
   run.load_N = to_newtons(recording);
@@ -386,6 +389,7 @@ RunInfo describe_run(const StudyRun& run, const FilterStudyOptions& options, Fft
   info.label = label(run);
   info.material = run.material;
   info.speed_rpm = run.speed_rpm;
+  info.seed = run.seed;
   info.is_control = run.is_control;
   info.has_truth = !run.truth.empty();
   info.truth_name = run.truth_name;

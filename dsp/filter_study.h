@@ -38,7 +38,8 @@ struct StructuralFrequencies {
 // One run: a load-cell record with (optionally) a truth channel of the same length.
 struct StudyRun {
   std::string material;                // e.g. "lactose", "empty_drum", "glass_beads"
-  std::optional<double> speed_rpm;     // drum speed [rpm], for labels only
+  std::optional<double> speed_rpm;     // drum speed [rpm], for labels and the per-speed summaries
+  std::optional<long long> seed;       // the run's scenario seed, when a study repeats runs over seeds
   bool is_control = false;             // control (empty drum, free-flowing beads) vs cohesive
   double sample_rate_hz = 0.0;         // [Hz], > 0
   std::vector<double> load_N;          // load-cell signal [N], >= 2 samples
@@ -49,7 +50,7 @@ struct StudyRun {
   double bed_weight_N = 0.0;           // RSD reference [N], >= 0; 0 (empty drum): RSDs are NaN
   StructuralFrequencies structure;
 };
-// "lactose 15 rpm" (material alone when the speed is unknown).
+// "lactose 15 rpm" (material alone when the speed is unknown), "lactose 15 rpm seed 2" with a seed.
 std::string label(const StudyRun& run);
 // Throws std::invalid_argument naming the field (sample_rate_hz, load_N, truth, truth_to_load_factor,
 // bed_weight_N, structure.frame_mode_hz, structure.vibration_hz, structure.wobble_hz), prefixed by
@@ -61,6 +62,7 @@ void validate(const StudyRun& run);
 // (listing the channels present) or when the record is in counts.
 struct StudyRunSpec {
   std::string material;
+  std::optional<long long> seed;  // StudyRun::seed
   bool is_control = false;
   std::string truth_channel = "truth_weight_moment_about_pivot_Nm";
   std::optional<double> truth_to_load_factor;  // [N per truth unit]; absent: regression
@@ -170,6 +172,7 @@ struct RunInfo {
   std::string label;
   std::string material;
   std::optional<double> speed_rpm;
+  std::optional<long long> seed;
   bool is_control = false;
   bool has_truth = false;
   std::string truth_name;

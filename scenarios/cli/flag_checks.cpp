@@ -18,6 +18,7 @@ std::span<const FlagBound> flag_bounds() {
       {"sweep", "--jobs", 0.0, kMaxThreads, ""},
       {"bond-sweep", "--jobs", 0.0, kMaxThreads, ""},
       {"filter-study", "--jobs", 0.0, kMaxThreads, ""},
+      {"filter-study", "--seeds", 1.0, kMaxSeedsPerSpeed, ""},
       {"calibrate", "--jobs", 0.0, kMaxThreads, ""},
       {"calibrate", "--seeds", 1.0, kMaxCalibrationSeeds, ""},
       {"calibrate", "--design-points", 2.0, kMaxCalibrationPoints, ""},

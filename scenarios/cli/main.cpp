@@ -440,6 +440,17 @@ CLI::App* add_filter_study(CLI::App& app, FilterStudyArgs& a) {
                                       a.file);
   fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
   fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
+  fstudy->add_option("--seeds", fs_opts.seeds,
+                     "runs per material and speed (scenario seed, +1, ...; controls too); more than 1 adds the "
+                     "summary over seeds (seeds.md)")
+      ->check(positive_number)->capture_default_str();
+  fstudy->add_flag("--resume", fs_opts.resume,
+                   "continue the interrupted study of the same command: finished runs are kept, runs with a "
+                   "checkpoint (output.checkpoint_interval_s) continue from it, the others start again");
+  fstudy->add_option("--stop-at-s", fs_opts.stop_at_s,
+                     "stop every unfinished run at this simulated time with a checkpoint (exit 3; continue with "
+                     "--resume)")
+      ->check(positive_number);
   fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
   add_farm_flags(*fstudy, fs_opts.farm);
   fstudy->add_option("--out", a.out, "results folder (default: results/filter-study-<scenario name>)");

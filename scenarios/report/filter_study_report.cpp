@@ -57,20 +57,6 @@ void write_text(const fs::path& file, const std::string& text) {
 
 bool is_paper(const StudyResult& s, std::size_t band) { return band == s.grid.paper_index; }
 
-// Cell boundaries of log-spaced edges: geometric midpoints, the ends extended by half a step.
-std::vector<std::pair<double, double>> log_cells(const std::vector<double>& edges) {
-  std::vector<std::pair<double, double>> cells(edges.size());
-  for (std::size_t i = 0; i < edges.size(); ++i) {
-    const double prev = i > 0 ? std::sqrt(edges[i - 1] * edges[i]) : 0.0;
-    const double next = i + 1 < edges.size() ? std::sqrt(edges[i] * edges[i + 1]) : 0.0;
-    double lo = prev, hi = next;
-    if (i == 0) lo = edges.size() > 1 ? edges[0] * edges[0] / next : edges[0] / 1.5;
-    if (i + 1 == edges.size()) hi = edges.size() > 1 ? edges[i] * edges[i] / prev : edges[i] * 1.5;
-    cells[i] = {lo, hi};
-  }
-  return cells;
-}
-
 std::size_t edge_index(const std::vector<double>& edges, double v) {
   return static_cast<std::size_t>(std::find(edges.begin(), edges.end(), v) - edges.begin());
 }
@@ -416,7 +402,7 @@ std::vector<std::string> write_filter_study(const fs::path& folder, const StudyR
   write_text(folder / "runs.csv", runs_csv(s));
   write_text(folder / "bands.md", filter_study_bands_markdown(s));
   write_text(folder / "report.md", filter_study_report_markdown(s));
-  const BandCells cells{log_cells(s.grid.lo_edges_hz), log_cells(s.grid.hi_edges_hz)};
+  const BandCells cells{log_edge_cells(s.grid.lo_edges_hz), log_edge_cells(s.grid.hi_edges_hz)};
   for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
     const char* filter = dsp::to_string(s.options.filters[f]);
     for (const HeatmapMetric& metric : heatmap_metrics()) {

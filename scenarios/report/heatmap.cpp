@@ -145,4 +145,17 @@ std::string write_heatmap(const fs::path& folder, const std::string& stem, const
                                "heat-map");
 }
 
+std::vector<std::pair<double, double>> log_edge_cells(const std::vector<double>& edges) {
+  std::vector<std::pair<double, double>> cells(edges.size());
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    const double prev = i > 0 ? std::sqrt(edges[i - 1] * edges[i]) : 0.0;
+    const double next = i + 1 < edges.size() ? std::sqrt(edges[i] * edges[i + 1]) : 0.0;
+    double lo = prev, hi = next;
+    if (i == 0) lo = edges.size() > 1 ? edges[0] * edges[0] / next : edges[0] / 1.5;
+    if (i + 1 == edges.size()) hi = edges.size() > 1 ? edges[i] * edges[i] / prev : edges[i] * 1.5;
+    cells[i] = {lo, hi};
+  }
+  return cells;
+}
+
 }  // namespace vgdr::scenarios

@@ -47,6 +47,10 @@ struct HeatmapSpec {
   int height_px = 800;
 };
 
+// The cells around log-spaced edge values (ascending, > 0), one per edge: bounded by the geometric
+// midpoints between neighbours, the first and last extended by half a step (x 1.5 for a single edge).
+std::vector<std::pair<double, double>> log_edge_cells(const std::vector<double>& edges);
+
 // Writes <stem>.dat, <stem>.gp and renders <stem>.png in `folder` (which must exist). Returns an
 // empty string on success, else a warning (gnuplot missing or failed); data and script are kept.
 std::string write_heatmap(const std::filesystem::path& folder, const std::string& stem, const HeatmapSpec& spec);

@@ -14,8 +14,11 @@
 #include "dsp/recording.h"
 #include "rig/laws.h"
 #include "rig/statics.h"
+#include "dsp/filter_study_seeds.h"
 #include "scenarios/report/filter_study_report.h"
+#include "scenarios/report/filter_study_seeds_report.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/studies/staged_study.h"
 #include "scenarios/studies/sweep.h"
 
 namespace vgdr::scenarios {
@@ -41,6 +44,7 @@ struct Case {
   std::size_t variant = 0;
   std::string material;  // "" = scenario's own; "empty_drum" = rig only
   double rpm = 0.0;
+  long long seed = 0;    // the run's scenario seed
   bool control = false;
   fs::path dir;
   ScenarioOverrides overrides;
@@ -134,22 +138,26 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
         }
       }
       for (const auto& [m, control] : list) {
-        Case c{vi, m, rpm, control, {}, {}};
-        c.overrides.speed_rpm = rpm;
-        if (m == "empty_drum") {
-          c.overrides.kind = "empty_cylinder";
-        } else if (!m.empty()) {
-          c.overrides.material = m;
+        for (int k = 0; k < o.seeds; ++k) {
+          Case c{vi, m, rpm, base.run.seed + k, control, {}, {}};
+          c.overrides.speed_rpm = rpm;
+          c.overrides.seed = c.seed;
+          if (m == "empty_drum") {
+            c.overrides.kind = "empty_cylinder";
+          } else if (!m.empty()) {
+            c.overrides.material = m;
+          }
+          c.overrides.set = o.set;
+          for (const std::string& item : threads_set_items(o.farm)) c.overrides.set.push_back(item);
+          // The variant's items follow from the run as the baseline would do it (its bed, its rig).
+          const Scenario run_scenario = read_scenario_with_overrides(scenario_file, c.overrides);
+          for (auto& item : variant_set_items(run_scenario, v)) c.overrides.set.push_back(std::move(item));
+          // Rejects a bad variant before any run starts.
+          c.cost = run_cost_estimate(read_scenario_with_overrides(scenario_file, c.overrides));
+          c.dir = runs_dir / ((m.empty() ? base.material.name : m) + "_rpm" + format_number(rpm) +
+                              (o.seeds > 1 ? "_seed" + std::to_string(c.seed) : ""));
+          cases.push_back(std::move(c));
         }
-        c.overrides.set = o.set;
-        for (const std::string& item : threads_set_items(o.farm)) c.overrides.set.push_back(item);
-        // The variant's items follow from the run as the baseline would do it (its bed, its rig).
-        const Scenario run_scenario = read_scenario_with_overrides(scenario_file, c.overrides);
-        for (auto& item : variant_set_items(run_scenario, v)) c.overrides.set.push_back(std::move(item));
-        // Rejects a bad variant before any run starts.
-        c.cost = run_cost_estimate(read_scenario_with_overrides(scenario_file, c.overrides));
-        c.dir = runs_dir / ((m.empty() ? base.material.name : m) + "_rpm" + format_number(rpm));
-        cases.push_back(std::move(c));
       }
     }
   }
@@ -158,7 +166,8 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
 
 // The finished runs of variant `vi` as the filter study's inputs (record, truth channel, bed weight,
 // structural lines).
-std::vector<dsp::StudyRun> variant_study_runs(const std::vector<Case>& cases, std::size_t vi, const Scenario& base) {
+std::vector<dsp::StudyRun> variant_study_runs(const std::vector<Case>& cases, std::size_t vi, const Scenario& base,
+                                              int seeds) {
   std::vector<dsp::StudyRun> runs;
   double bed_weight_N = 0.0;  // the cohesive runs' bed weight is the RSD reference of the empty drum too
   for (const auto& c : cases) {
@@ -174,6 +183,7 @@ std::vector<dsp::StudyRun> variant_study_runs(const std::vector<Case>& cases, st
     const dsp::Recording rec = dsp::load_recording(c.dir / "record.csv", short_record_options(0.0));
     dsp::StudyRunSpec spec;
     spec.material = c.material.empty() ? base.material.name : c.material;
+    if (seeds > 1) spec.seed = c.seed;
     spec.is_control = c.control;
     spec.truth_channel = c.material == "empty_drum" ? "" : "truth_weight_moment_about_pivot_Nm";
     spec.bed_weight_N = s.contains("bed")
@@ -189,29 +199,93 @@ std::vector<dsp::StudyRun> variant_study_runs(const std::vector<Case>& cases, st
 
 }  // namespace
 
+namespace {
+
+// What identifies a filter study: the runs it makes and the scenario text they read.
+json filter_study_request_json(const fs::path& scenario_file, const FilterStudyCliOptions& o) {
+  json request = scenario_request_json(scenario_file);
+  request["materials"] = o.materials;
+  request["speeds_rpm"] = o.speeds_rpm;
+  request["seeds"] = o.seeds;
+  request["controls"] = o.controls;
+  request["set"] = o.set;
+  request["threads_per_run"] = o.farm.threads_per_run;
+  request["frame_modes_hz"] = o.frame_modes_hz;
+  request["vibration_scales"] = o.vibration_scales;
+  request["variant_speeds_rpm"] = o.variant_speeds_rpm;
+  return request;
+}
+
+// Runs the cases not finished yet on the farm; returns how many stopped at --stop-at-s.
+int run_unfinished_cases(const std::vector<Case>& cases, const fs::path& scenario_file, const Scenario& base,
+                         const FilterStudyCliOptions& o, const ResultsDir& out, RunFarm& farm) {
+  std::vector<FarmRun> runs;
+  for (const Case& c : cases) {
+    const Scenario resolved = read_scenario_with_overrides(scenario_file, c.overrides);
+    if (auto run = unfinished_run(c.dir, child_run_args(scenario_file, c.dir, c.overrides), resolved, o.farm.quiet,
+                                  o.stop_at_s)) {
+      run->name = fs::relative(c.dir, out.staging_dir()).string();
+      runs.push_back(std::move(*run));
+    }
+  }
+  if (runs.empty()) return 0;
+  return run_study_runs(farm, runs, study_farm_settings(o.farm, base, scenario_file, out.staging_dir()),
+                        "filter-study", "; after fixing the cause, continue with --resume (finished runs are kept)")
+      .stopped();
+}
+
+// The simulation CPU time [s] of every case's run (summary.json timing), in case order.
+std::vector<double> case_cpu_s(const std::vector<Case>& cases) {
+  std::vector<double> cpu;
+  for (const Case& c : cases) {
+    std::ifstream in(c.dir / "summary.json");
+    const json s = json::parse(in);
+    cpu.push_back(s.contains("timing") ? s["timing"].value("simulation_cpu_time_s", 0.0) : 0.0);
+  }
+  return cpu;
+}
+
+}  // namespace
+
 int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
                              RunFarm& farm) {
+  if (o.seeds < 1) throw std::invalid_argument("--seeds " + std::to_string(o.seeds) + " must be >= 1");
   const Scenario base = read_scenario(scenario_file, o.set);
   const std::vector<StudyVariant> variants = study_variants(o, base);
-  ResultsDir out(out_dir);
+  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
+  const StudyLock lock(out.staging_dir(), "filter_study.lock", "filter study");
+  check_or_store_request(out.path("filter_study_request.json"), filter_study_request_json(scenario_file, o), o.resume,
+                         "filter study");
+  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
   const std::vector<Case> cases = study_cases(scenario_file, o, base, variants, out);
-  std::vector<FarmRun> runs;
-  for (const auto& c : cases) {
-    runs.push_back({fs::relative(c.dir, out.staging_dir()).string(), child_run_args(scenario_file, c.dir, c.overrides), c.dir.string() + ".log", c.cost});
+  if (const int stopped = run_unfinished_cases(cases, scenario_file, base, o, out, farm); stopped > 0) {
+    std::printf("%d of %zu runs stopped at t = %s s with a checkpoint; the runs are in %s; continue with the same "
+                "command and --resume\n",
+                stopped, cases.size(), format_number(*o.stop_at_s).c_str(), out.staging_dir().string().c_str());
+    return 3;
   }
-  run_study_runs(farm, runs, study_farm_settings(o.farm, base, scenario_file, out.staging_dir()), "filter-study");
-
   dsp::FilterStudyOptions fo;
   fo.threads = 0;
   dsp::FftPlanCache cache;
   std::vector<FilterStudyVariantResult> results;
+  const std::vector<double> cpu_s = case_cpu_s(cases);
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
-    results.push_back({variants[vi].name, variants[vi].description,
-                       dsp::run_filter_study(variant_study_runs(cases, vi, base), fo, cache)});
+    const std::vector<dsp::StudyRun> runs = variant_study_runs(cases, vi, base, o.seeds);
+    results.push_back({variants[vi].name, variants[vi].description, dsp::run_filter_study(runs, fo, cache)});
     const fs::path folder = vi == 0 ? out.staging_dir() : out.path("variants") / variants[vi].name;
     for (const auto& w : write_filter_study(folder, results.back().study)) std::cerr << "vgdr: warning: " << w << '\n';
+    {
+      std::vector<double> variant_cpu;
+      for (std::size_t i = 0; i < cases.size(); ++i)
+        if (cases[i].variant == vi) variant_cpu.push_back(cpu_s[i]);
+      const dsp::SeedStudySummary summary = dsp::summarize_over_seeds(results.back().study, runs, {}, cache);
+      for (const auto& w : write_filter_study_seeds(folder, results.back().study, summary, variant_cpu))
+        std::cerr << "vgdr: warning: " << w << '\n';
+    }
   }
   if (variants.size() > 1) write_filter_study_variants(out.staging_dir(), results);
+  std::error_code ec;
+  fs::remove(lock.file(), ec);  // the flock itself ends with the object
   out.commit();
   std::size_t n_runs = 0;
   for (const auto& r : results) n_runs += r.study.runs.size();

@@ -17,13 +17,18 @@ namespace vgdr::scenarios {
 struct FilterStudyCliOptions {
   std::vector<std::string> materials;  // cohesive presets; empty: the scenario's material
   std::vector<double> speeds_rpm;      // empty: the scenario's speed
-  bool controls = true;                // add the empty drum and glass beads at every speed
+  int seeds = 1;                       // runs per material and speed: scenario seed, +1, ... (controls too)
+  bool controls = true;                // add the empty drum and glass beads at every speed and seed
   StudyFarmFlags farm;                 // --jobs, --threads-per-run, --quiet
   std::vector<std::string> set;        // --set items applied to every run of every variant
   // Robustness variants, each a set of runs (materials x speeds + controls) evaluated as its own study:
   std::vector<double> frame_modes_hz;      // loaded frame mode moved to each frequency [Hz], > 0
   std::vector<double> vibration_scales;    // base-vibration amplitudes multiplied by each factor, > 0
   std::vector<double> variant_speeds_rpm;  // the baseline rig at each speed alone [rpm], in (0, 60]
+  // Continue the interrupted study of the same request in "<out>.partial" (scenarios/studies/staged_study.h).
+  bool resume = false;
+  // Stop every unfinished run at this simulated time [s] with a checkpoint; the study exits with 3.
+  std::optional<double> stop_at_s;
 };
 
 // One robustness variant: what changes against the baseline (the scenario as given).
@@ -53,6 +58,13 @@ double frame_mode_stiffness_N_m(const Scenario& s, double mode_hz);
 // stiffness); empty for the baseline.
 std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant& variant);
 
+// Runs the study. The runs live in the staging folder ".<out name>.partial" (kept when the study is
+// interrupted or a run fails); its request (scenario text, materials, speeds, seeds, controls, --set,
+// variants) is stored there as filter_study_request.json, and `resume` keeps finished runs, continues
+// checkpointed ones and refuses a changed request. Returns 0 when the results were committed, 3 when
+// runs stopped at stop_at_s. With seeds > 1 the runs are named <material>_rpm<rpm>_seed<seed>. Every
+// study's folder (and each variant's) also gets the summary per material and speed over its seeds
+// (seeds.md and its tables: scenarios/report/filter_study_seeds_report.h).
 int run_filter_study_command(const std::filesystem::path& scenario_file, const FilterStudyCliOptions& options,
                              const std::filesystem::path& out_dir, RunFarm& farm);
 

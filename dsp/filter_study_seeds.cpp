@@ -1,0 +1,474 @@
+#include "dsp/filter_study_seeds.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include "dsp/format.h"
+#include "dsp/normalize.h"
+#include "dsp/statistics.h"
+
+namespace vgdr::dsp {
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool same_speed(double a, double b) { return std::abs(a - b) <= kFlowIndexSpeedTolerance_rpm; }
+
+// The brick-wall spectrum of x in `band` with the line windows removed (when `notch`), inverse
+// transformed: the filtered signal.
+std::vector<double> masked_bandpass(std::span<const double> x, double fs, const Band& band,
+                                    std::span<const double> lines_hz, double half_width_hz, FftPlanCache& cache) {
+  const std::size_t n = x.size();
+  const BinRange keep = brickwall_bins(n, fs, band.lo_hz, band.hi_hz);
+  auto fft = cache.acquire(n);
+  std::copy(x.begin(), x.end(), fft->real().begin());
+  fft->forward();
+  auto X = fft->spectrum();
+  const double df = fs / static_cast<double>(n);
+  for (std::size_t k = 0; k < X.size(); ++k) {
+    bool kept = k >= keep.first && k <= keep.last;
+    for (double line : lines_hz) kept = kept && std::abs(static_cast<double>(k) * df - line) > half_width_hz;
+    if (!kept) X[k] = {0.0, 0.0};
+  }
+  fft->inverse();
+  std::vector<double> out(n);
+  const auto y = fft->real();
+  for (std::size_t i = 0; i < n; ++i) out[i] = y[i] / static_cast<double>(n);
+  return out;
+}
+
+double rsd_percent(std::span<const double> f, double bed_weight_N) {
+  return bed_weight_N > 0 ? 100.0 * standard_deviation(f) / bed_weight_N : kNaN;
+}
+
+double ratio_minus_one(double a, double b) { return b > 0 && std::isfinite(a) ? a / b - 1.0 : kNaN; }
+}  // namespace
+
+SeedSpread seed_spread(std::span<const double> values) {
+  std::vector<double> v;
+  for (double x : values)
+    if (std::isfinite(x)) v.push_back(x);
+  SeedSpread s{kNaN, kNaN, v.size()};
+  if (v.empty()) return s;
+  s.mean = mean(v);
+  if (v.size() >= 2) s.sd = std::sqrt(variance(v) * static_cast<double>(v.size()) / static_cast<double>(v.size() - 1));
+  return s;
+}
+
+std::vector<double> drum_locked_lines_hz(double line_hz, const Band& band) {
+  if (!(line_hz > 0)) throw std::invalid_argument("drum-locked line " + format_number(line_hz, 6) + " Hz must be > 0");
+  std::vector<double> lines;
+  for (int k = 1; k * line_hz <= band.hi_hz; ++k)
+    if (k * line_hz >= band.lo_hz) lines.push_back(k * line_hz);
+  return lines;
+}
+
+std::vector<double> notched_brickwall_bandpass(std::span<const double> x, double fs, const Band& band,
+                                               std::span<const double> lines_hz, double half_width_hz,
+                                               FftPlanCache& cache) {
+  if (!(half_width_hz >= 0))
+    throw std::invalid_argument("notch half width " + format_number(half_width_hz, 6) + " Hz must be >= 0");
+  return masked_bandpass(x, fs, band, lines_hz, half_width_hz, cache);
+}
+
+DrumLineEffect drum_line_effect(std::span<const double> load, std::span<const double> e, double fs, double w,
+                                double line_hz, const Band& band, double half_width_hz, FftPlanCache& cache) {
+  const std::vector<double> lines = drum_locked_lines_hz(line_hz, band);
+  const std::vector<double> f = brickwall_bandpass(load, fs, band.lo_hz, band.hi_hz, cache);
+  const std::vector<double> fn = notched_brickwall_bandpass(load, fs, band, lines, half_width_hz, cache);
+  DrumLineEffect d;
+  d.lines = lines.size();
+  const double var_f = variance(f);
+  // Parseval: the band's variance splits into the notched part and the lines' windows (F - F_n).
+  d.share_of_in_band_variance = var_f > 0 ? std::clamp(1.0 - variance(fn) / var_f, 0.0, 1.0) : 0.0;
+  d.rsd_percent = rsd_percent(f, w);
+  d.rsd_notched_percent = rsd_percent(fn, w);
+  d.rsd_change = ratio_minus_one(standard_deviation(fn), standard_deviation(f));
+  d.rsd_error_band = d.rsd_error_notched = d.rsd_error_band_notched = kNaN;
+  if (!e.empty()) {
+    const double sd_t = standard_deviation(brickwall_bandpass(e, fs, band.lo_hz, band.hi_hz, cache));
+    const double sd_tn = standard_deviation(notched_brickwall_bandpass(e, fs, band, lines, half_width_hz, cache));
+    d.rsd_error_band = ratio_minus_one(standard_deviation(f), sd_t);
+    d.rsd_error_notched = ratio_minus_one(standard_deviation(fn), sd_t);
+    d.rsd_error_band_notched = ratio_minus_one(standard_deviation(fn), sd_tn);
+  }
+  return d;
+}
+
+std::vector<double> block_rsd_percent(std::span<const double> load, double fs, const Band& band, double block_s,
+                                      double w, FftPlanCache& cache) {
+  if (!(block_s > 0)) throw std::invalid_argument("block_s = " + format_number(block_s, 6) + " must be > 0");
+  const auto block = static_cast<std::size_t>(std::floor(block_s * fs));
+  if (block < 2 || load.size() < 2 * block) return {};
+  const std::vector<double> f = brickwall_bandpass(load, fs, band.lo_hz, band.hi_hz, cache);
+  std::vector<double> out;
+  for (std::size_t start = 0; start + block <= f.size(); start += block)
+    out.push_back(rsd_percent(std::span<const double>(f).subspan(start, block), w));
+  return out;
+}
+
+Band rule_band(const SpeedBandRule& rule, double speed_rpm, double max_hi_hz, double min_width_ratio) {
+  const double hi = rule.hi_per_revolution * speed_rpm / 60.0;
+  return {rule.lo_hz, std::clamp(hi, rule.lo_hz * min_width_ratio, max_hi_hz)};
+}
+
+double fit_hi_per_revolution(std::span<const Band> best, std::span<const double> speeds_rpm) {
+  if (best.empty() || best.size() != speeds_rpm.size())
+    throw std::invalid_argument("fit_hi_per_revolution: need as many speeds as bands, at least one");
+  double sum_log = 0.0;
+  for (std::size_t i = 0; i < best.size(); ++i) {
+    if (!(best[i].hi_hz > 0) || !(speeds_rpm[i] > 0))
+      throw std::invalid_argument("fit_hi_per_revolution: band high edge " + format_number(best[i].hi_hz, 6) +
+                                  " Hz and speed " + format_number(speeds_rpm[i], 6) + " rpm must be > 0");
+    sum_log += std::log(best[i].hi_hz / (speeds_rpm[i] / 60.0));
+  }
+  return std::exp(sum_log / static_cast<double>(best.size()));
+}
+
+}  // namespace vgdr::dsp
+
+namespace vgdr::dsp {
+namespace {
+
+bool is_cohesive(const RunInfo& r) { return !r.is_control && r.has_truth && r.speed_rpm.has_value(); }
+
+// The cohesive runs grouped by (material, speed), material in first-seen order, speeds ascending,
+// each group's runs in seed order.
+std::vector<std::vector<std::size_t>> cohesive_groups(const StudyResult& s) {
+  std::vector<std::vector<std::size_t>> groups;
+  for (std::size_t r = 0; r < s.runs.size(); ++r) {
+    if (!is_cohesive(s.runs[r])) continue;
+    auto g = std::find_if(groups.begin(), groups.end(), [&](const auto& grp) {
+      const RunInfo& a = s.runs[grp.front()];
+      return a.material == s.runs[r].material && same_speed(*a.speed_rpm, *s.runs[r].speed_rpm);
+    });
+    if (g == groups.end()) groups.push_back({r});
+    else g->push_back(r);
+  }
+  std::vector<std::string> order;
+  for (const auto& g : groups)
+    if (std::find(order.begin(), order.end(), s.runs[g.front()].material) == order.end())
+      order.push_back(s.runs[g.front()].material);
+  auto key = [&](const std::vector<std::size_t>& g) {
+    const RunInfo& a = s.runs[g.front()];
+    return std::make_pair(std::find(order.begin(), order.end(), a.material) - order.begin(), *a.speed_rpm);
+  };
+  std::stable_sort(groups.begin(), groups.end(), [&](const auto& a, const auto& b) { return key(a) < key(b); });
+  for (auto& g : groups)
+    std::stable_sort(g.begin(), g.end(), [&](std::size_t a, std::size_t b) {
+      return s.runs[a].seed.value_or(0) < s.runs[b].seed.value_or(0);
+    });
+  return groups;
+}
+
+// The SD(F) of the control runs at `speed_rpm` in band b under filter f.
+std::vector<double> control_sds(const StudyResult& s, std::size_t f, std::size_t b, double speed_rpm) {
+  std::vector<double> sd;
+  for (std::size_t r = 0; r < s.runs.size(); ++r)
+    if (s.runs[r].is_control && s.runs[r].speed_rpm && same_speed(*s.runs[r].speed_rpm, speed_rpm))
+      sd.push_back(s.metrics_at(r, f, b).sd_load_N);
+  return sd;
+}
+
+GroupBand group_band(const StudyResult& s, std::span<const std::size_t> runs, std::size_t f, std::size_t b) {
+  GroupBand g;
+  g.band_index = b;
+  g.band = s.grid.bands[b];
+  std::vector<double> score, corr, err, err_bb, rsd, sd;
+  bool within = true;
+  for (std::size_t r : runs) {
+    const BandMetrics& m = s.metrics_at(r, f, b);
+    score.push_back(m.corr_broadband_truth);
+    corr.push_back(m.corr_filtered_truth);
+    err.push_back(m.rsd_error_band);
+    err_bb.push_back(m.rsd_error_broadband);
+    rsd.push_back(m.rsd_load_percent);
+    sd.push_back(m.sd_load_N);
+    within = within && std::isfinite(m.rsd_error_band) &&
+             std::abs(m.rsd_error_band) <= s.options.ranking.max_rsd_error;
+  }
+  g.score = seed_spread(score);
+  g.corr_filtered = seed_spread(corr);
+  g.rsd_error_band = seed_spread(err);
+  g.rsd_error_broadband = seed_spread(err_bb);
+  g.rsd_load_percent = seed_spread(rsd);
+  const std::vector<double> controls = control_sds(s, f, b, *s.runs[runs.front()].speed_rpm);
+  g.separation_ratio = separation_ratio(sd, controls);
+  g.eligible = within && (controls.empty() || g.separation_ratio >= s.options.ranking.min_separation_ratio);
+  return g;
+}
+
+// The best band for `runs` under filter f: eligible bands first, then the highest mean score, ties by
+// band order.
+GroupBand best_band(const StudyResult& s, std::span<const std::size_t> runs, std::size_t f) {
+  std::optional<GroupBand> best;
+  for (std::size_t b = 0; b < s.grid.bands.size(); ++b) {
+    GroupBand g = group_band(s, runs, f, b);
+    if (!std::isfinite(g.score.mean)) continue;
+    if (!best || (g.eligible && !best->eligible) ||
+        (g.eligible == best->eligible && g.score.mean > best->score.mean))
+      best = std::move(g);
+  }
+  return best ? *best : group_band(s, runs, f, s.grid.paper_index);
+}
+
+GroupSummary summarize_group(const StudyResult& s, const std::vector<std::size_t>& runs, std::size_t f) {
+  GroupSummary g;
+  g.material = s.runs[runs.front()].material;
+  g.speed_rpm = *s.runs[runs.front()].speed_rpm;
+  g.filter = f;
+  g.runs = runs;
+  g.paper = group_band(s, runs, f, s.grid.paper_index);
+  g.best = best_band(s, runs, f);
+  std::vector<double> lo, hi, peak;
+  for (std::size_t r : runs) {
+    const std::size_t one[] = {r};
+    g.best_per_seed.push_back(best_band(s, one, f).band);
+    lo.push_back(g.best_per_seed.back().lo_hz);
+    hi.push_back(g.best_per_seed.back().hi_hz);
+    peak.push_back(s.runs[r].truth_peak_hz);
+    const BandAssessment a = assess_band(s, r, f, s.grid.paper_index, s.options.adequacy);
+    if (a.adequate) ++g.paper_adequate_seeds;
+    for (const std::string& why : a.reasons) g.paper_reasons.push_back(s.runs[r].label + ": " + why);
+  }
+  g.best_lo_hz = seed_spread(lo);
+  g.best_hi_hz = seed_spread(hi);
+  g.truth_peak_hz = seed_spread(peak);
+  return g;
+}
+
+std::vector<LowEdgeRow> low_edge_rows(const StudyResult& s) {
+  std::vector<double> speeds;
+  for (const RunInfo& r : s.runs)
+    if (is_cohesive(r) && std::none_of(speeds.begin(), speeds.end(), [&](double v) { return same_speed(v, *r.speed_rpm); }))
+      speeds.push_back(*r.speed_rpm);
+  std::sort(speeds.begin(), speeds.end());
+  std::vector<LowEdgeRow> rows;
+  for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+    for (double rpm : speeds) {
+      for (std::size_t b = 0; b < s.grid.bands.size(); ++b) {
+        if (s.grid.bands[b].hi_hz != s.options.grid.paper_hi_hz) continue;
+        std::vector<double> score, err, wob;
+        for (std::size_t r = 0; r < s.runs.size(); ++r) {
+          if (!is_cohesive(s.runs[r]) || !same_speed(*s.runs[r].speed_rpm, rpm)) continue;
+          const BandMetrics& m = s.metrics_at(r, f, b);
+          score.push_back(m.corr_broadband_truth);
+          err.push_back(m.rsd_error_band);
+          wob.push_back(m.wobble_residual_fraction);
+        }
+        rows.push_back({f, rpm, s.grid.bands[b].lo_hz, seed_spread(score), seed_spread(err), seed_spread(wob)});
+      }
+    }
+  }
+  return rows;
+}
+
+// The speed rule of filter f fitted on the groups' best bands, leaving out `without` (empty: none).
+std::optional<SpeedBandRule> fit_rule(const StudyResult& s, const std::vector<GroupSummary>& groups, std::size_t f,
+                                      const std::string& without) {
+  std::vector<Band> best;
+  std::vector<double> rpm;
+  for (const GroupSummary& g : groups) {
+    if (g.filter != f || (!without.empty() && g.material == without)) continue;
+    best.push_back(g.best.band);
+    rpm.push_back(g.speed_rpm);
+  }
+  if (best.empty()) return std::nullopt;
+  return SpeedBandRule{s.options.grid.paper_lo_hz, fit_hi_per_revolution(best, rpm)};
+}
+
+}  // namespace
+}  // namespace vgdr::dsp
+
+namespace vgdr::dsp {
+namespace {
+
+// What the second pass over the signals gives per cohesive run.
+struct RunExtras {
+  std::optional<DrumLineEffect> lines;     // in the paper band, brick-wall
+  std::vector<double> blocks;              // block RSDs [%] in the paper band
+  double block_cv = kNaN;                  // SD / mean of the block RSDs
+  std::vector<double> rule_rsd_percent;    // [filter * 2 + (0: rule, 1: rule without the material)]
+};
+
+double coefficient_of_variation(const std::vector<double>& v) {
+  const SeedSpread s = seed_spread(v);
+  return s.mean > 0 ? s.sd / s.mean : kNaN;
+}
+
+RunExtras run_extras(const StudyResult& s, std::size_t r, const StudyRun& run,
+                     const std::vector<std::optional<SpeedBandRule>>& rules, const SeedSummaryOptions& o,
+                     FftPlanCache& cache) {
+  const RunInfo& info = s.runs[r];
+  std::vector<double> e(run.truth.size());
+  const double m = run.truth.empty() ? 0.0 : mean(run.truth);
+  for (std::size_t i = 0; i < e.size(); ++i) e[i] = info.truth_to_load_factor * (run.truth[i] - m);
+  const Band paper = s.grid.bands[s.grid.paper_index];
+  RunExtras x;
+  if (info.structure.wobble_hz)
+    x.lines = drum_line_effect(run.load_N, e, run.sample_rate_hz, run.bed_weight_N, *info.structure.wobble_hz, paper,
+                               o.line_half_width_hz, cache);
+  x.blocks = block_rsd_percent(run.load_N, run.sample_rate_hz, paper, o.block_s, run.bed_weight_N, cache);
+  x.block_cv = coefficient_of_variation(x.blocks);
+  for (std::size_t k = 0; k < rules.size(); ++k) {
+    x.rule_rsd_percent.push_back(kNaN);
+    if (!rules[k]) continue;
+    const std::size_t f = k / 2;
+    const Band b = rule_band(*rules[k], *info.speed_rpm, s.options.grid.hi_max_hz);
+    x.rule_rsd_percent.back() = evaluate_band(run.load_N, e, run.sample_rate_hz, run.bed_weight_N, info.structure, b,
+                                              s.options.filters[f], s.options, cache)
+                                    .rsd_load_percent;
+  }
+  return x;
+}
+
+// The flow index of one seed's runs (speed -> run) with `rsd_of(run)`; NaN unless every speed of
+// kFlowIndexSpeeds_rpm has a run.
+template <class RsdOf>
+double seed_flow_index(const std::vector<std::pair<double, std::size_t>>& by_speed, RsdOf rsd_of) {
+  std::vector<SpeedRsd> m;
+  for (const auto& [rpm, r] : by_speed)
+    for (double fi_rpm : kFlowIndexSpeeds_rpm)
+      if (same_speed(rpm, fi_rpm)) m.push_back({rpm, rsd_of(r)});
+  if (m.size() != std::size(kFlowIndexSpeeds_rpm)) return kNaN;
+  for (const SpeedRsd& x : m)
+    if (!std::isfinite(x.rsd_percent)) return kNaN;
+  return flow_index(m).value;
+}
+
+}  // namespace
+}  // namespace vgdr::dsp
+
+namespace vgdr::dsp {
+namespace {
+
+const GroupSummary* find_group(const std::vector<GroupSummary>& groups, const std::string& material, double rpm,
+                               std::size_t f) {
+  for (const GroupSummary& g : groups)
+    if (g.filter == f && g.material == material && same_speed(g.speed_rpm, rpm)) return &g;
+  return nullptr;
+}
+
+// Per material: per seed, its cohesive runs as (speed, run index).
+std::map<std::string, std::map<long long, std::vector<std::pair<double, std::size_t>>>> runs_by_seed(
+    const StudyResult& s) {
+  std::map<std::string, std::map<long long, std::vector<std::pair<double, std::size_t>>>> out;
+  for (std::size_t r = 0; r < s.runs.size(); ++r)
+    if (is_cohesive(s.runs[r])) out[s.runs[r].material][s.runs[r].seed.value_or(0)].push_back({*s.runs[r].speed_rpm, r});
+  return out;
+}
+
+std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vector<GroupSummary>& groups,
+                                          const std::vector<RunExtras>& extras,
+                                          const std::vector<std::vector<std::optional<SpeedBandRule>>>& rules,
+                                          std::vector<std::string>& notes) {
+  const std::size_t paper = s.grid.paper_index;
+  std::vector<FlowIndexRow> rows;
+  for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+    for (const auto& [material, seeds] : runs_by_seed(s)) {
+      const std::string choices[] = {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it"};
+      std::vector<std::vector<double>> fi(4), truth(4);
+      for (const auto& [seed, by_speed] : seeds) {
+        const double t = seed_flow_index(by_speed, [&](std::size_t r) { return s.metrics_at(r, f, paper).rsd_truth_broadband_percent; });
+        fi[0].push_back(seed_flow_index(by_speed, [&](std::size_t r) { return s.metrics_at(r, f, paper).rsd_load_percent; }));
+        fi[1].push_back(seed_flow_index(by_speed, [&](std::size_t r) {
+          const GroupSummary* g = find_group(groups, material, *s.runs[r].speed_rpm, f);
+          return s.metrics_at(r, f, g->best.band_index).rsd_load_percent;
+        }));
+        for (std::size_t k = 0; k < 2; ++k)
+          fi[2 + k].push_back(seed_flow_index(by_speed, [&](std::size_t r) { return extras[r].rule_rsd_percent[f * 2 + k]; }));
+        for (auto& v : truth) v.push_back(t);
+      }
+      if (std::none_of(fi[0].begin(), fi[0].end(), [](double v) { return std::isfinite(v); })) {
+        if (f == 0) notes.push_back(material + ": no seed has all four flow-index speeds (5, 10, 15, 20 rpm)");
+        continue;
+      }
+      for (std::size_t c = 0; c < 4; ++c) {
+        FlowIndexRow row{f, material, choices[c], {}, seed_spread(fi[c]), seed_spread(truth[c]), {}};
+        if (c >= 2) {
+          const std::size_t r0 = seeds.begin()->second.front().second;
+          if (rules[r0][f * 2 + (c - 2)]) row.rule = *rules[r0][f * 2 + (c - 2)];
+        }
+        std::vector<double> err;
+        for (std::size_t i = 0; i < fi[c].size(); ++i) err.push_back(ratio_minus_one(fi[c][i], truth[c][i]));
+        row.relative_error = seed_spread(err);
+        rows.push_back(row);
+      }
+    }
+  }
+  return rows;
+}
+
+// Per filter: does the out-of-sample speed rule beat the paper band on every material's flow index?
+std::vector<bool> rule_beats_paper(const std::vector<FlowIndexRow>& rows, std::size_t filters) {
+  std::vector<bool> out(filters, false);
+  for (std::size_t f = 0; f < filters; ++f) {
+    bool any = false, all = true;
+    for (const FlowIndexRow& p : rows) {
+      if (p.filter != f || p.choice != "paper band") continue;
+      for (const FlowIndexRow& q : rows) {
+        if (q.filter != f || q.material != p.material || q.choice != "speed rule, fitted without it") continue;
+        any = true;
+        all = all && std::abs(q.relative_error.mean) < std::abs(p.relative_error.mean);
+      }
+    }
+    out[f] = any && all;
+  }
+  return out;
+}
+
+}  // namespace
+
+SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const StudyRun> runs,
+                                      const SeedSummaryOptions& o, FftPlanCache& cache) {
+  if (runs.size() != s.runs.size())
+    throw std::invalid_argument("summarize_over_seeds: " + std::to_string(runs.size()) + " runs for a study of " +
+                                std::to_string(s.runs.size()));
+  if (!(o.block_s > 0)) throw std::invalid_argument("block_s = " + format_number(o.block_s, 6) + " must be > 0");
+  if (!(o.line_half_width_hz >= 0))
+    throw std::invalid_argument("line_half_width_hz = " + format_number(o.line_half_width_hz, 6) + " must be >= 0");
+  const std::size_t n_filters = s.options.filters.size();
+  SeedStudySummary out;
+  const auto groups = cohesive_groups(s);
+  for (const auto& g : groups)
+    for (std::size_t f = 0; f < n_filters; ++f) out.groups.push_back(summarize_group(s, g, f));
+  std::vector<std::vector<std::optional<SpeedBandRule>>> rules(s.runs.size());
+  std::vector<RunExtras> extras(s.runs.size());
+  for (std::size_t f = 0; f < n_filters; ++f) out.rules.push_back(fit_rule(s, out.groups, f, "").value_or(SpeedBandRule{}));
+  for (std::size_t r = 0; r < s.runs.size(); ++r) {
+    if (!is_cohesive(s.runs[r])) continue;
+    for (std::size_t f = 0; f < n_filters; ++f) {
+      rules[r].push_back(fit_rule(s, out.groups, f, ""));
+      rules[r].push_back(o.leave_one_material_out ? fit_rule(s, out.groups, f, s.runs[r].material) : std::nullopt);
+    }
+    extras[r] = run_extras(s, r, runs[r], rules[r], o, cache);
+  }
+  for (GroupSummary& g : out.groups) {
+    std::vector<double> share, change, err, err_n, cv;
+    for (std::size_t r : g.runs) {
+      if (extras[r].lines) {
+        share.push_back(extras[r].lines->share_of_in_band_variance);
+        change.push_back(extras[r].lines->rsd_change);
+        err.push_back(extras[r].lines->rsd_error_notched);
+        err_n.push_back(extras[r].lines->rsd_error_band_notched);
+      }
+      cv.push_back(extras[r].block_cv);
+    }
+    g.line_share = seed_spread(share);
+    g.notch_rsd_change = seed_spread(change);
+    g.notch_rsd_error = seed_spread(err);
+    g.notch_rsd_error_band = seed_spread(err_n);
+    g.block_rsd_cv = seed_spread(cv);
+  }
+  out.low_edges = low_edge_rows(s);
+  for (const RunExtras& x : extras) out.run_block_rsd_percent.push_back(x.blocks);
+  out.flow_index = flow_index_rows(s, out.groups, extras, rules, out.notes);
+  out.rule_beats_paper_on_all = rule_beats_paper(out.flow_index, n_filters);
+  if (groups.empty()) out.notes.push_back("no cohesive run with a truth channel and a speed: nothing to summarise");
+  return out;
+}
+
+}  // namespace vgdr::dsp

@@ -1,0 +1,315 @@
+#include "scenarios/report/filter_study_seeds_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <sstream>
+
+#include "dsp/format.h"
+#include "scenarios/report/heatmap.h"
+#include "scenarios/report/results_dir.h"
+#include "scenarios/studies/farm/farm_schedule.h"
+
+namespace vgdr::scenarios {
+namespace fs = std::filesystem;
+using dsp::GroupSummary;
+using dsp::SeedSpread;
+using dsp::SeedStudySummary;
+using dsp::StudyResult;
+
+namespace {
+
+std::string num(double v, int digits = 3) {
+  if (std::isnan(v)) return "n/a";
+  if (std::isinf(v)) return v > 0 ? "+inf" : "-inf";
+  return format_number(v, digits);
+}
+
+// "0.123 ± 0.004" (the SD over seeds), "0.123" for one seed, "n/a" without a value.
+std::string spread(const SeedSpread& s, int digits = 3) {
+  if (s.n == 0) return "n/a";
+  return s.n >= 2 ? num(s.mean, digits) + " ± " + num(s.sd, 2) : num(s.mean, digits);
+}
+
+// As spread(), in per cent of a fraction: "+8.1 ± 1.2 %" (a share, `signed_` false: "8.1 ± 1.2 %").
+std::string spread_pct(const SeedSpread& s, bool signed_ = true) {
+  if (s.n == 0) return "n/a";
+  std::string text = (signed_ && s.mean >= 0 ? "+" : "") + format_fixed(100 * s.mean, 1);
+  if (s.n >= 2) text += " ± " + format_fixed(100 * s.sd, 1);
+  return text + " %";
+}
+
+std::string band_text(const dsp::Band& b) { return num(b.lo_hz) + "–" + num(b.hi_hz) + " Hz"; }
+
+std::string csv_number(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return format_number(v, 9);
+}
+
+std::string filter_name(const StudyResult& s, std::size_t f) { return dsp::to_string(s.options.filters[f]); }
+
+std::string groups_table(const SeedStudySummary& m, std::size_t f) {
+  std::ostringstream o;
+  o << "| material | rpm | seeds | paper r(F, T) | paper RSD error (band truth) | paper adequate | best band | "
+       "best r(F, e) vs paper | best RSD error | seeds' best high edge [Hz] | truth peak [Hz] |\n"
+       "|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const GroupSummary& g : m.groups) {
+    if (g.filter != f) continue;
+    o << "| " << g.material << " | " << num(g.speed_rpm) << " | " << g.runs.size() << " | "
+      << spread(g.paper.corr_filtered) << " | " << spread_pct(g.paper.rsd_error_band) << " | "
+      << g.paper_adequate_seeds << " of " << g.runs.size() << " | " << band_text(g.best.band)
+      << (g.best.eligible ? "" : " (none eligible)") << " | " << spread(g.best.score) << " vs "
+      << spread(g.paper.score) << " | " << spread_pct(g.best.rsd_error_band) << " | " << spread(g.best_hi_hz) << " | "
+      << spread(g.truth_peak_hz) << " |\n";
+  }
+  return o.str();
+}
+
+std::string reasons_list(const SeedStudySummary& m, std::size_t f) {
+  std::ostringstream o;
+  for (const GroupSummary& g : m.groups) {
+    if (g.filter != f || g.paper_reasons.empty()) continue;
+    o << "- **" << g.material << " " << num(g.speed_rpm) << " rpm** (paper band adequate in " << g.paper_adequate_seeds
+      << " of " << g.runs.size() << " seeds):\n";
+    for (const std::string& r : g.paper_reasons) o << "  - " << r << "\n";
+  }
+  const std::string text = o.str();
+  return text.empty() ? "The paper band passes every check on every seed.\n" : text;
+}
+
+std::string lines_table(const StudyResult& s, const SeedStudySummary& m) {
+  std::ostringstream o;
+  o << "| material | rpm | wobble line [Hz] | share of the in-band variance | RSD change with a notch | RSD error "
+       "against the band truth: plain / notched / notched against the notched truth | block RSD CV |\n"
+       "|---|---|---|---|---|---|---|\n";
+  for (const GroupSummary& g : m.groups) {
+    if (g.filter != 0) continue;
+    const auto& wobble = s.runs[g.runs.front()].structure.wobble_hz;
+    o << "| " << g.material << " | " << num(g.speed_rpm) << " | " << (wobble ? num(*wobble) : "none") << " | "
+      << spread_pct(g.line_share, false) << " | " << spread_pct(g.notch_rsd_change) << " | "
+      << (s.options.filters[0] == dsp::FilterKind::brickwall ? spread_pct(g.paper.rsd_error_band) : "n/a") << " / "
+      << spread_pct(g.notch_rsd_error) << " / " << spread_pct(g.notch_rsd_error_band) << " | "
+      << spread_pct(g.block_rsd_cv, false) << " |\n";
+  }
+  return o.str();
+}
+
+std::string blocks_table(const StudyResult& s, const SeedStudySummary& m) {
+  std::ostringstream o;
+  o << "| run | block RSDs in the paper band [%], in record order |\n|---|---|\n";
+  for (std::size_t r = 0; r < s.runs.size() && r < m.run_block_rsd_percent.size(); ++r) {
+    if (m.run_block_rsd_percent[r].empty()) continue;
+    o << "| " << s.runs[r].label << " |";
+    for (double v : m.run_block_rsd_percent[r]) o << " " << num(v);
+    o << " |\n";
+  }
+  return o.str();
+}
+
+std::string low_edge_table(const StudyResult& s, const SeedStudySummary& m, std::size_t f) {
+  std::ostringstream o;
+  o << "| rpm | low edge [Hz] | r(F, e) | RSD error (band truth) | wobble residual / var T |\n|---|---|---|---|---|\n";
+  for (const dsp::LowEdgeRow& row : m.low_edges) {
+    if (row.filter != f) continue;
+    o << "| " << num(row.speed_rpm) << " | " << num(row.lo_hz) << (row.lo_hz == s.options.grid.paper_lo_hz ? " (paper)" : "")
+      << " | " << spread(row.score) << " | " << spread_pct(row.rsd_error_band) << " | "
+      << spread_pct(row.wobble_residual_fraction) << " |\n";
+  }
+  return o.str();
+}
+
+}  // namespace
+}  // namespace vgdr::scenarios
+
+namespace vgdr::scenarios {
+namespace {
+
+// The speed rule on the flow index, and whether it beats the paper band on every material.
+std::string rule_section(const SeedStudySummary& m, std::size_t f) {
+  std::ostringstream o;
+  const dsp::SpeedBandRule& rule = m.rules[f];
+  o << "Rule fitted on every material's best band per speed: **" << num(rule.lo_hz) << " Hz to "
+    << num(rule.hi_per_revolution) << " × rpm / 60** (the high edge " << num(rule.hi_per_revolution)
+    << " times the drum's revolution frequency; " << num(rule.hi_per_revolution * 5 / 60) << " Hz at 5 rpm, "
+    << num(rule.hi_per_revolution * 20 / 60) << " Hz at 20 rpm).\n\n";
+  if (m.flow_index.empty()) return o.str() + "No material has all four flow-index speeds: no flow-index comparison.\n";
+  o << "| material | band choice | flow index [%] | bed-signal flow index [%] | error |\n|---|---|---|---|---|\n";
+  for (const dsp::FlowIndexRow& r : m.flow_index) {
+    if (r.filter != f) continue;
+    std::string choice = r.choice;
+    if (r.choice == "speed rule, fitted without it")
+      choice += r.flow_index_percent.n ? " (× " + num(r.rule.hi_per_revolution) + ")" : " (one material: none)";
+    o << "| " << r.material << " | " << choice << " | " << spread(r.flow_index_percent) << " | "
+      << spread(r.truth_flow_index_percent) << " | " << spread_pct(r.relative_error) << " |\n";
+  }
+  o << "\nThe rule fitted without each material "
+    << (m.rule_beats_paper_on_all[f] ? "**beats** the paper band's flow-index error on every material."
+                                     : "does **not** beat the paper band's flow-index error on every material "
+                                       "(or could not be fitted out of sample).")
+    << "\n";
+  return o.str();
+}
+
+// CPU per run, the total, and the study's wall time modelled on P ranks of 2 slots (longest first).
+std::string cost_section(const std::vector<double>& cpu_s) {
+  std::ostringstream o;
+  if (cpu_s.empty()) return "Not measured (no run timing).\n";
+  const double total = std::accumulate(cpu_s.begin(), cpu_s.end(), 0.0);
+  o << cpu_s.size() << " runs, " << num(total, 4) << " CPU-s of simulation (" << num(total / 3600, 3) << " CPU-h; "
+    << num(total / static_cast<double>(cpu_s.size()), 3) << " s per run on average, the longest "
+    << num(*std::max_element(cpu_s.begin(), cpu_s.end()), 3) << " s).\n\n";
+  o << "| ranks × 2 runs at once | modelled wall | efficiency |\n|---|---|---|\n";
+  for (int p : {1, 2, 4, 8, 16}) {
+    const FarmModel fm = model_farm(cpu_s, p, 2);
+    o << "| " << p << " | " << num(fm.makespan_s / 3600, 3) << " h | " << format_fixed(100 * fm.efficiency, 0) << " % |\n";
+  }
+  o << "\n(One rank = one machine of 2 cores running 2 one-thread runs; the model hands the costliest run to the "
+       "next free slot, as the run farm does.)\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::string filter_study_seeds_markdown(const StudyResult& s, const SeedStudySummary& m,
+                                        const std::vector<double>& run_cpu_s) {
+  std::ostringstream o;
+  o << "# The filter study over seeds\n\n" << s.runs.size() << " runs. Every number is the mean ± SD over the seeds "
+    << "of a material and speed (docs/filter-study.md, \"The study over presets, speeds and seeds\").\n\n";
+  for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+    o << "## " << filter_name(s, f) << ": the paper band and the best band per material and speed\n\n"
+      << groups_table(m, f) << "\n### Why the paper band fails where it does\n\n" << reasons_list(m, f) << "\n";
+  }
+  o << "## The drum-locked lines in the paper band (brick-wall) and a notch at them\n\n" << lines_table(s, m) << "\n";
+  o << "## Stationarity: each record's block RSDs\n\n" << blocks_table(s, m) << "\n";
+  for (std::size_t f = 0; f < s.options.filters.size(); ++f)
+    o << "## " << filter_name(s, f) << ": the low edge, with the paper's high edge\n\n" << low_edge_table(s, m, f) << "\n";
+  for (std::size_t f = 0; f < s.options.filters.size(); ++f)
+    o << "## " << filter_name(s, f) << ": a band that follows the drum speed, on the flow index\n\n"
+      << rule_section(m, f) << "\n";
+  o << "## Cost\n\n" << cost_section(run_cpu_s);
+  if (!m.notes.empty()) {
+    o << "\n## Notes\n\n";
+    for (const std::string& n : m.notes) o << "- " << n << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace vgdr::scenarios
+
+namespace vgdr::scenarios {
+namespace {
+
+std::string groups_csv(const StudyResult& s, const SeedStudySummary& m) {
+  std::ostringstream o;
+  o << "material,speed_rpm,filter,seeds,paper_corr_filtered_mean,paper_corr_filtered_sd,paper_rsd_error_band_mean,"
+       "paper_rsd_error_band_sd,paper_score_mean,paper_score_sd,paper_adequate_seeds,best_lo_hz,best_hi_hz,"
+       "best_eligible,best_score_mean,best_score_sd,best_rsd_error_band_mean,best_rsd_error_band_sd,"
+       "seed_best_hi_hz_mean,seed_best_hi_hz_sd,truth_peak_hz_mean,line_share_mean,line_share_sd,"
+       "notch_rsd_change_mean,notch_rsd_error_mean,notch_rsd_error_band_mean,block_rsd_cv_mean\n";
+  for (const GroupSummary& g : m.groups) {
+    const double v[] = {g.paper.corr_filtered.mean, g.paper.corr_filtered.sd, g.paper.rsd_error_band.mean,
+                        g.paper.rsd_error_band.sd, g.paper.score.mean, g.paper.score.sd,
+                        static_cast<double>(g.paper_adequate_seeds), g.best.band.lo_hz, g.best.band.hi_hz,
+                        g.best.eligible ? 1.0 : 0.0, g.best.score.mean, g.best.score.sd, g.best.rsd_error_band.mean,
+                        g.best.rsd_error_band.sd, g.best_hi_hz.mean, g.best_hi_hz.sd, g.truth_peak_hz.mean,
+                        g.line_share.mean, g.line_share.sd, g.notch_rsd_change.mean, g.notch_rsd_error.mean,
+                        g.notch_rsd_error_band.mean,
+                        g.block_rsd_cv.mean};
+    o << g.material << "," << csv_number(g.speed_rpm) << "," << filter_name(s, g.filter) << "," << g.runs.size();
+    for (double x : v) o << "," << csv_number(x);
+    o << "\n";
+  }
+  return o.str();
+}
+
+std::string flow_index_csv(const StudyResult& s, const SeedStudySummary& m) {
+  std::ostringstream o;
+  o << "filter,material,choice,hi_per_revolution,seeds,flow_index_percent_mean,flow_index_percent_sd,"
+       "truth_flow_index_percent_mean,relative_error_mean,relative_error_sd\n";
+  for (const dsp::FlowIndexRow& r : m.flow_index) {
+    o << filter_name(s, r.filter) << "," << r.material << ",\"" << r.choice << "\","
+      << csv_number(r.choice.rfind("speed rule", 0) == 0 ? r.rule.hi_per_revolution : std::nan("")) << ","
+      << r.flow_index_percent.n << "," << csv_number(r.flow_index_percent.mean) << ","
+      << csv_number(r.flow_index_percent.sd) << "," << csv_number(r.truth_flow_index_percent.mean) << ","
+      << csv_number(r.relative_error.mean) << "," << csv_number(r.relative_error.sd) << "\n";
+  }
+  return o.str();
+}
+
+std::string low_edge_csv(const StudyResult& s, const SeedStudySummary& m) {
+  std::ostringstream o;
+  o << "filter,speed_rpm,lo_hz,runs,score_mean,score_sd,rsd_error_band_mean,rsd_error_band_sd,"
+       "wobble_residual_fraction_mean\n";
+  for (const dsp::LowEdgeRow& r : m.low_edges)
+    o << filter_name(s, r.filter) << "," << csv_number(r.speed_rpm) << "," << csv_number(r.lo_hz) << "," << r.score.n
+      << "," << csv_number(r.score.mean) << "," << csv_number(r.score.sd) << "," << csv_number(r.rsd_error_band.mean)
+      << "," << csv_number(r.rsd_error_band.sd) << "," << csv_number(r.wobble_residual_fraction.mean) << "\n";
+  return o.str();
+}
+
+std::pair<std::pair<double, double>, std::pair<double, double>> band_cell(const StudyResult& s, const dsp::Band& b) {
+  const auto x = log_edge_cells(s.grid.lo_edges_hz), y = log_edge_cells(s.grid.hi_edges_hz);
+  const auto i = std::find(s.grid.lo_edges_hz.begin(), s.grid.lo_edges_hz.end(), b.lo_hz) - s.grid.lo_edges_hz.begin();
+  const auto j = std::find(s.grid.hi_edges_hz.begin(), s.grid.hi_edges_hz.end(), b.hi_hz) - s.grid.hi_edges_hz.begin();
+  return {x[static_cast<std::size_t>(i)], y[static_cast<std::size_t>(j)]};
+}
+
+// Per speed and filter: every band's mean score over the cohesive runs at that speed; the paper band in
+// red, each material's best band at that speed in orange.
+HeatmapSpec speed_heatmap(const StudyResult& s, const SeedStudySummary& m, std::size_t f, double rpm) {
+  HeatmapSpec spec;
+  spec.title = filter_name(s, f) + ", " + num(rpm) + " rpm: mean r(filtered load, bed signal) over the presets and seeds";
+  spec.x_label = "low band edge [Hz]";
+  spec.y_label = "high band edge [Hz]";
+  spec.value_label = "r(F, e)";
+  spec.x_tics = s.grid.lo_edges_hz;
+  spec.y_tics = s.grid.hi_edges_hz;
+  spec.value_format = "%.2f";
+  for (std::size_t b = 0; b < s.grid.bands.size(); ++b) {
+    std::vector<double> v;
+    for (const GroupSummary& g : m.groups)
+      if (g.filter == f && g.speed_rpm == rpm)
+        for (std::size_t r : g.runs) v.push_back(s.metrics_at(r, f, b).corr_broadband_truth);
+    const auto [x, y] = band_cell(s, s.grid.bands[b]);
+    spec.cells.push_back({x.first, x.second, y.first, y.second, dsp::seed_spread(v).mean, {}});
+  }
+  const auto [px, py] = band_cell(s, s.grid.bands[s.grid.paper_index]);
+  spec.markers.push_back({px.first, px.second, py.first, py.second,
+                          "paper band " + band_text(s.grid.bands[s.grid.paper_index]), "#e41a1c"});
+  for (const GroupSummary& g : m.groups) {
+    if (g.filter != f || g.speed_rpm != rpm) continue;
+    const auto [bx, by] = band_cell(s, g.best.band);
+    spec.markers.push_back({bx.first, bx.second, by.first, by.second,
+                            "best for " + g.material + ": " + band_text(g.best.band), "#ff7f00"});
+  }
+  return spec;
+}
+
+}  // namespace
+
+std::vector<std::string> write_filter_study_seeds(const fs::path& folder, const StudyResult& s,
+                                                  const SeedStudySummary& m, const std::vector<double>& run_cpu_s) {
+  fs::create_directories(folder);
+  write_file_atomically(folder / "seeds.md", filter_study_seeds_markdown(s, m, run_cpu_s));
+  write_file_atomically(folder / "seed_groups.csv", groups_csv(s, m));
+  write_file_atomically(folder / "seed_flow_index.csv", flow_index_csv(s, m));
+  write_file_atomically(folder / "seed_low_edge.csv", low_edge_csv(s, m));
+  std::vector<double> speeds;
+  for (const GroupSummary& g : m.groups)
+    if (std::find(speeds.begin(), speeds.end(), g.speed_rpm) == speeds.end()) speeds.push_back(g.speed_rpm);
+  std::sort(speeds.begin(), speeds.end());
+  std::vector<std::string> warnings;
+  for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+    for (double rpm : speeds) {
+      std::string tag = num(rpm);
+      std::replace(tag.begin(), tag.end(), '.', 'p');
+      const std::string w =
+          write_heatmap(folder, "heatmap_rpm" + tag + "_" + filter_name(s, f) + "_score", speed_heatmap(s, m, f, rpm));
+      if (!w.empty()) warnings.push_back(w);
+    }
+  }
+  return warnings;
+}
+
+}  // namespace vgdr::scenarios

@@ -1,0 +1,188 @@
+// The filter study over seeds on constructed records whose answers are known in closed form: a bed
+// tone (the truth) plus a drum-locked wobble tone that only the load cell sees, both on exact FFT bins.
+#include "dsp/filter_study_seeds.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "synthetic.h"
+
+namespace vgdr::dsp {
+namespace {
+using test::make_signal;
+using test::Tone;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kFs = 100.0;  // [Hz]
+constexpr double kT = 60.0;    // [s]: 1/60 Hz bins, so every tone below sits on a bin
+constexpr std::size_t kN = 6000;
+constexpr double kW = 10.0;    // bed weight [N]
+
+TEST(SeedSpread, MeanAndSampleSdOfTheFiniteValues) {
+  const double v[] = {1.0, 2.0, 3.0, kNaN};
+  const SeedSpread s = seed_spread(v);
+  EXPECT_EQ(s.n, 3u);
+  EXPECT_DOUBLE_EQ(s.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.sd, 1.0);
+  const double one[] = {5.0};
+  EXPECT_TRUE(std::isnan(seed_spread(one).sd));
+  EXPECT_TRUE(std::isnan(seed_spread(std::span<const double>{}).mean));
+}
+
+TEST(DrumLockedLines, AreTheMultiplesOfTheLineInsideTheBand) {
+  const std::vector<double> lines = drum_locked_lines_hz(0.5, {0.1, 5.0});
+  ASSERT_EQ(lines.size(), 10u);
+  EXPECT_DOUBLE_EQ(lines.front(), 0.5);
+  EXPECT_DOUBLE_EQ(lines.back(), 5.0);
+  EXPECT_EQ(drum_locked_lines_hz(0.25, {1.3, 1.45}).size(), 0u);
+  EXPECT_THROW(drum_locked_lines_hz(0.0, {0.1, 5.0}), std::invalid_argument);
+}
+
+TEST(DrumLineEffect, TheWobbleShareAndTheNotchAreTheToneAlgebra) {
+  // Bed tone A at 0.85 Hz (bin 51), wobble B at 1/6 Hz (bin 10, 2 per revolution at 5 rpm); its
+  // multiples 1/3, 1/2, ... never reach bin 51.
+  const double a = 0.3, b = 0.2;
+  const Tone bed[] = {{51.0 / kT, a}};
+  const Tone both[] = {{51.0 / kT, a}, {10.0 / kT, b}};
+  FftPlanCache cache;
+  const auto e = make_signal(bed, 0.0, 0.0, 1, kN, kFs);
+  const auto load = make_signal(both, 4.0, 0.0, 1, kN, kFs);
+  const DrumLineEffect d = drum_line_effect(load, e, kFs, kW, 10.0 / kT, {0.1, 4.9}, 0.005, cache);
+  EXPECT_EQ(d.lines, 29u);  // k / 6 Hz for k = 1..29
+  EXPECT_NEAR(d.share_of_in_band_variance, b * b / (a * a + b * b), 1e-9);
+  EXPECT_NEAR(d.rsd_percent, 100 * std::sqrt((a * a + b * b) / 2) / kW, 1e-9);
+  EXPECT_NEAR(d.rsd_notched_percent, 100 * (a / std::sqrt(2.0)) / kW, 1e-9);
+  EXPECT_NEAR(d.rsd_change, a / std::sqrt(a * a + b * b) - 1, 1e-9);
+  EXPECT_NEAR(d.rsd_error_band, std::sqrt(a * a + b * b) / a - 1, 1e-9);
+  EXPECT_NEAR(d.rsd_error_notched, 0.0, 1e-9);  // the bed tone is not on a line: the notch keeps it
+  EXPECT_NEAR(d.rsd_error_band_notched, 0.0, 1e-9);
+  const DrumLineEffect no_truth = drum_line_effect(load, {}, kFs, kW, 10.0 / kT, {0.1, 4.9}, 0.005, cache);
+  EXPECT_TRUE(std::isnan(no_truth.rsd_error_band));
+}
+
+TEST(BlockRsd, IsEachBlocksRsdAndShowsAGrowingSignal) {
+  FftPlanCache cache;
+  const Tone tone[] = {{1.0, 0.5}};
+  auto x = make_signal(tone, 0.0, 0.0, 1, kN, kFs);
+  const std::vector<double> steady = block_rsd_percent(x, kFs, {0.1, 5.0}, 10.0, kW, cache);
+  ASSERT_EQ(steady.size(), 6u);
+  for (double r : steady) EXPECT_NEAR(r, 100 * 0.5 / std::sqrt(2.0) / kW, 1e-9);
+  for (std::size_t i = kN / 2; i < kN; ++i) x[i] *= 2;  // the second half twice as strong
+  const std::vector<double> grown = block_rsd_percent(x, kFs, {0.1, 5.0}, 10.0, kW, cache);
+  EXPECT_LT(grown.front(), 0.8 * grown.back());
+  EXPECT_TRUE(block_rsd_percent(x, kFs, {0.1, 5.0}, 40.0, kW, cache).empty());  // one block only
+}
+
+TEST(SpeedBandRule, FitsTheHighEdgePerRevolutionAndClampsIt) {
+  const Band best[] = {{0.1, 2.7}, {0.1, 3.6}};
+  const double rpm[] = {15.0, 20.0};
+  const double c = fit_hi_per_revolution(best, rpm);
+  EXPECT_NEAR(c, 10.8, 1e-12);
+  const Band at10 = rule_band({0.1, c}, 10.0, 50.0);
+  EXPECT_NEAR(at10.hi_hz, 1.8, 1e-12);
+  EXPECT_DOUBLE_EQ(at10.lo_hz, 0.1);
+  EXPECT_DOUBLE_EQ(rule_band({0.1, c}, 0.5, 50.0).hi_hz, 0.2);   // at least twice the low edge
+  EXPECT_DOUBLE_EQ(rule_band({0.1, c}, 600.0, 50.0).hi_hz, 50.0);
+  const double bad_rpm[] = {0.0, 20.0};
+  EXPECT_THROW(fit_hi_per_revolution(best, bad_rpm), std::invalid_argument);
+  EXPECT_THROW(fit_hi_per_revolution(std::span<const Band>{}, std::span<const double>{}), std::invalid_argument);
+}
+
+// Material "m" at the four flow-index speeds, seeds 1 and 2: bed tone A_seed at bin 3 rpm + 1, the
+// wobble (2 per revolution, bin 2 rpm) of amplitude B in the load only.
+std::vector<StudyRun> seed_runs(double a, double b) {
+  std::vector<StudyRun> runs;
+  for (long long seed : {1LL, 2LL}) {
+    for (double rpm : {5.0, 10.0, 15.0, 20.0}) {
+      const double as = a * (1.0 + 0.1 * static_cast<double>(seed));
+      const Tone bed[] = {{(3 * rpm + 1) / kT, as}};
+      const Tone both[] = {{(3 * rpm + 1) / kT, as}, {2 * rpm / kT, b}};
+      StudyRun r;
+      r.material = "m";
+      r.speed_rpm = rpm;
+      r.seed = seed;
+      r.sample_rate_hz = kFs;
+      r.load_N = make_signal(both, 3.0, 0.0, 1, kN, kFs);
+      r.truth = make_signal(bed, 0.0, 0.0, 1, kN, kFs);
+      r.truth_to_load_factor = 1.0;
+      r.bed_weight_N = kW;
+      r.structure = {20.0, 45.0, 2 * rpm / 60.0};
+      runs.push_back(std::move(r));
+    }
+  }
+  return runs;
+}
+
+FilterStudyOptions small_grid() {
+  FilterStudyOptions o;
+  o.grid.lo_min_hz = 0.05;
+  o.grid.lo_max_hz = 0.5;
+  o.grid.lo_count = 3;
+  o.grid.hi_min_hz = 1.0;
+  o.grid.hi_max_hz = 20.0;
+  o.grid.hi_count = 3;
+  return o;
+}
+
+TEST(SummarizeOverSeeds, GroupsBySpeedGivesTheToneAlgebraWithItsSeedSpreadAndTheFlowIndex) {
+  const double a = 0.3, b = 0.15;
+  const std::vector<StudyRun> runs = seed_runs(a, b);
+  FftPlanCache cache;
+  const StudyResult study = run_filter_study(runs, small_grid(), cache);
+  SeedSummaryOptions o;
+  o.line_half_width_hz = 0.005;  // below the 1/60 Hz bin: the notch takes the line's bin alone
+  const SeedStudySummary s = summarize_over_seeds(study, runs, o, cache);
+  ASSERT_EQ(s.groups.size(), 8u);  // 4 speeds x 2 filters
+  const GroupSummary& g5 = s.groups[0];
+  EXPECT_EQ(g5.material, "m");
+  EXPECT_DOUBLE_EQ(g5.speed_rpm, 5.0);
+  EXPECT_EQ(g5.filter, 0u);
+  ASSERT_EQ(g5.runs.size(), 2u);
+  EXPECT_EQ(g5.paper.rsd_error_band.n, 2u);
+  // Brick-wall, paper band: the error is sqrt(A^2 + B^2) / A - 1 for each seed's A.
+  const double a1 = 1.1 * a, a2 = 1.2 * a;
+  const double e1 = std::sqrt(a1 * a1 + b * b) / a1 - 1, e2 = std::sqrt(a2 * a2 + b * b) / a2 - 1;
+  EXPECT_NEAR(g5.paper.rsd_error_band.mean, (e1 + e2) / 2, 1e-9);
+  EXPECT_NEAR(g5.paper.rsd_error_band.sd, std::abs(e1 - e2) / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(g5.line_share.mean, (b * b / (a1 * a1 + b * b) + b * b / (a2 * a2 + b * b)) / 2, 1e-9);
+  EXPECT_NEAR(g5.notch_rsd_error.mean, 0.0, 1e-9);
+  EXPECT_NEAR(g5.notch_rsd_error_band.mean, 0.0, 1e-9);
+  // Stationary tones: the 10 s blocks vary only by their partial cycles (2.7 of the bed tone, 1.7 of
+  // the wobble), a few per cent.
+  EXPECT_GT(g5.block_rsd_cv.mean, 0.0);
+  EXPECT_LT(g5.block_rsd_cv.mean, 0.1);
+  EXPECT_EQ(g5.best_per_seed.size(), 2u);
+  // The wobble at 1/6 Hz makes the paper band miss the 10 % error limit only where B / A is large
+  // enough; every band that keeps the bed tone scores r(F, e) = A / sqrt(A^2 + B^2) or better.
+  EXPECT_GE(g5.best.score.mean, g5.paper.score.mean);
+  ASSERT_EQ(s.rules.size(), 2u);
+  EXPECT_GT(s.rules[0].hi_per_revolution, 0.0);
+  // Flow index rows: per filter the four band choices; the paper band's error over seeds as above.
+  ASSERT_EQ(s.flow_index.size(), 8u);
+  const FlowIndexRow& paper = s.flow_index[0];
+  EXPECT_EQ(paper.choice, "paper band");
+  EXPECT_EQ(paper.flow_index_percent.n, 2u);
+  EXPECT_NEAR(paper.truth_flow_index_percent.mean, 100 * (a1 + a2) / 2 / std::sqrt(2.0) / kW, 1e-9);
+  EXPECT_NEAR(paper.relative_error.mean, (e1 + e2) / 2, 1e-9);
+  EXPECT_EQ(s.flow_index[3].choice, "speed rule, fitted without it");
+  // One material: the rule fitted without it does not exist.
+  EXPECT_EQ(s.flow_index[3].flow_index_percent.n, 0u);
+  EXPECT_FALSE(s.rule_beats_paper_on_all[0]);
+  // The low edge at the paper's high edge: one row per filter, speed and low edge.
+  EXPECT_EQ(s.low_edges.size(), 2u * 4u * study.grid.lo_edges_hz.size());
+}
+
+TEST(SummarizeOverSeeds, RefusesRunsThatAreNotTheStudys) {
+  const std::vector<StudyRun> runs = seed_runs(0.3, 0.1);
+  FftPlanCache cache;
+  const StudyResult study = run_filter_study(runs, small_grid(), cache);
+  EXPECT_THROW(summarize_over_seeds(study, std::span<const StudyRun>(runs).first(3), {}, cache), std::invalid_argument);
+  SeedSummaryOptions bad;
+  bad.block_s = 0.0;
+  EXPECT_THROW(summarize_over_seeds(study, runs, bad, cache), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace vgdr::dsp

@@ -1,0 +1,66 @@
+// `vgdr filter-study --seeds`: the runs per seed, the summary over seeds in the results folder, and
+// the staged protocol (stopped with checkpoints, a changed request refused, resumed to the end), on
+// tests/data/tiny_gdr.toml (four tiny runs).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "tests/scenarios/cli_test_util.h"
+
+namespace vgdr::testing {
+namespace {
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+const fs::path kTiny = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
+
+std::vector<std::string> lines_of(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+TEST(FilterStudySeeds, TwoSeedsStoppedRefusedWhenChangedResumedAndSummarised) {
+  TempDir tmp;
+  const fs::path out = tmp / "fs";
+  // 2.5 s records: every band of the default grid holds an FFT bin (0.4 Hz apart).
+  const std::string args = "filter-study " + kTiny.string() +
+                           " --no-controls --rpm 10,15 --jobs 2 --quiet --set run.record_duration_s=2.5 --out " +
+                           out.string();
+  const auto stopped = run_vgdr(args + " --seeds 2 --stop-at-s 0.4");
+  ASSERT_EQ(stopped.exit_code, 3) << stopped.output;
+  EXPECT_FALSE(fs::exists(out));
+  const fs::path partial = tmp / ".fs.partial";
+  EXPECT_TRUE(fs::exists(partial / "filter_study_request.json")) << stopped.output;
+  EXPECT_FALSE(fs::is_empty(partial / "runs")) << "the stopped runs keep their checkpoints";
+  const auto changed = run_vgdr(args + " --seeds 3 --resume");
+  EXPECT_NE(changed.exit_code, 0);
+  EXPECT_THAT(changed.output, HasSubstr("seeds")) << changed.output;
+  const auto done = run_vgdr(args + " --seeds 2 --resume");
+  ASSERT_EQ(done.exit_code, 0) << done.output;
+  for (const char* run : {"avicel_ph101_rpm10_seed5", "avicel_ph101_rpm10_seed6", "avicel_ph101_rpm15_seed5",
+                          "avicel_ph101_rpm15_seed6"})
+    EXPECT_TRUE(fs::exists(out / "runs" / run / "record.csv")) << run;
+  // Two speeds x two filters, each over both seeds.
+  const std::vector<std::string> groups = lines_of(out / "seed_groups.csv");
+  ASSERT_EQ(groups.size(), 5u);
+  EXPECT_EQ(groups[1].rfind("avicel_ph101,10,brickwall,2,", 0), 0u) << groups[1];
+  EXPECT_EQ(groups[4].rfind("avicel_ph101,15,butterworth,2,", 0), 0u) << groups[4];
+  const std::string md = read_text(out / "seeds.md");
+  EXPECT_THAT(md, HasSubstr("## brickwall: the paper band and the best band per material and speed"));
+  EXPECT_THAT(md, HasSubstr("| avicel_ph101 | 10 | 2 |"));
+  EXPECT_THAT(md, HasSubstr("## The drum-locked lines in the paper band"));
+  EXPECT_THAT(md, HasSubstr("no seed has all four flow-index speeds"));
+  EXPECT_THAT(md, HasSubstr("4 runs, "));  // the cost section, from the runs' timing
+  EXPECT_TRUE(fs::exists(out / "heatmap_rpm10_brickwall_score.dat"));
+  EXPECT_TRUE(fs::exists(out / "heatmap_rpm15_butterworth_score.gp"));
+  // The runs' labels carry their seeds.
+  EXPECT_THAT(read_text(out / "runs.csv"), HasSubstr("avicel_ph101 15 rpm seed 6"));
+}
+
+}  // namespace
+}  // namespace vgdr::testing
