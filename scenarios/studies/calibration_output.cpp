@@ -1,5 +1,7 @@
 #include "scenarios/studies/calibration_output.h"
 
+#include "scenarios/schema/paper_hopper.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -92,6 +94,9 @@ std::string calibrated_material_toml(const Scenario& base, const CalibrationRepo
     << "bond_number = " << format_number(r.K.best) << "\n"
     << "bond_number_reference_diameter_m = " << format_number(m.bond_number_reference_diameter_m) << "\n"
     << "cohesion_range_m = " << format_number(m.dem.cohesion_range_m) << "\n";
+  // The powder's own Table 4 cells travel with it, so a hopper map of the calibrated file compares them.
+  if (!m.paper_hopper_regimes.empty())
+    t << "paper_hopper_regimes = " << paper_hopper_regimes_toml(m.paper_hopper_regimes) << "\n";
   return t.str();
 }
 

@@ -15,7 +15,9 @@
 
 #include "dsp/format.h"
 #include "scenarios/schema/hopper_schema.h"
+#include "scenarios/schema/paper_hopper.h"
 #include "scenarios/schema/scenario.h"
+#include "scenarios/schema/scenario_overrides.h"
 #include "scenarios/studies/calibration_output.h"
 #include "tests/scenarios/cli_test_util.h"
 
@@ -115,12 +117,43 @@ TEST(HopperMapCli, TheMapShowsThePaperBesideThePredictionAndTheTablesCountTheAgr
 }
 
 // A calibrated material as `vgdr calibrate` writes it (calibrated_material_toml), fitted K = `K`, from
-// the tiny calibration scenario (Avicel PH101 preset: its calibrated file carries no paper regimes).
+// the tiny calibration scenario (Avicel PH101 preset), without the preset's paper regimes (as the file
+// of a powder the paper did not test).
 std::string calibrated_material_text(double K) {
   const sc::Scenario base = sc::read_scenario(std::string(VGDR_TEST_DATA_DIR) + "/tiny_calibration.toml");
   sc::CalibrationReport rep;
   rep.K = {K, 0.8 * K, 1.25 * K, false, false};
-  return sc::calibrated_material_toml(base, rep, "vgdr calibrate (test)");
+  std::string text = sc::calibrated_material_toml(base, rep, "vgdr calibrate (test)");
+  const std::size_t line = text.find("paper_hopper_regimes = ");
+  if (line != std::string::npos) text.erase(line, text.find('\n', line) + 1 - line);
+  return text;
+}
+
+TEST(HopperMapCli, ACalibratedFileCarriesItsPresetsPaperRegimes) {
+  const sc::Scenario base = sc::read_scenario(std::string(VGDR_TEST_DATA_DIR) + "/tiny_calibration.toml");
+  ASSERT_FALSE(base.material.paper_hopper_regimes.empty());
+  sc::CalibrationReport rep;
+  rep.K = {4.5, 3.6, 5.6, false, false};
+  const std::string text = sc::calibrated_material_toml(base, rep, "vgdr calibrate (test)");
+  EXPECT_NE(text.find("paper_hopper_regimes = " + sc::paper_hopper_regimes_toml(base.material.paper_hopper_regimes) +
+                      "\n"),
+            std::string::npos)
+      << text;
+  // Read back as a scenario's material preset (a path ending in .toml), the cells are the preset's.
+  TempDir tmp;
+  const fs::path file = tmp / "calibrated_material.toml";
+  write_text(file, text);
+  sc::ScenarioOverrides as_preset;
+  as_preset.material = file.string();
+  const sc::Scenario back =
+      sc::read_scenario_with_overrides(std::string(VGDR_TEST_DATA_DIR) + "/tiny_calibration.toml", as_preset);
+  EXPECT_EQ(back.material.name, "avicel_ph101_calibrated");
+  ASSERT_EQ(back.material.paper_hopper_regimes.size(), base.material.paper_hopper_regimes.size());
+  for (std::size_t i = 0; i < back.material.paper_hopper_regimes.size(); ++i) {
+    EXPECT_EQ(back.material.paper_hopper_regimes[i].wall_angle_deg, base.material.paper_hopper_regimes[i].wall_angle_deg);
+    EXPECT_EQ(back.material.paper_hopper_regimes[i].orifice_in, base.material.paper_hopper_regimes[i].orifice_in);
+    EXPECT_EQ(back.material.paper_hopper_regimes[i].regime, base.material.paper_hopper_regimes[i].regime);
+  }
 }
 
 TEST(HopperMapCli, AMaterialFileRunsWithItsKAndTheKdInchRuleAndComparesOnlyWhenItListsPaperRegimes) {
