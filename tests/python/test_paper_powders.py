@@ -81,8 +81,11 @@ def test_hopper_material_appends_the_paper_cells_as_toml():
     m = tomllib.loads(text)["material"]
     assert m["bond_number"] == 7.5
     assert pp.paper_cells(m) == CELLS
+    # A calibrated file that carries the same cells (vgdr calibrate copies them) passes unchanged;
+    # other cells are refused.
+    assert pp.hopper_material_text(text, CELLS) == text
     with pytest.raises(pp.InputError, match="already"):
-        pp.hopper_material_text(text, CELLS)
+        pp.hopper_material_text(text, CELLS[:-1])
 
 
 def test_paper_cells_refuse_an_unknown_regime():

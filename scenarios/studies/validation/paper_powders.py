@@ -158,9 +158,13 @@ def paper_cells(material):
 
 def hopper_material_text(calibrated_text, cells):
     """The calibrated preset with the paper's regimes appended, so that hopper-matrix compares against
-    them (after the fit, which never saw them). Refused if the preset has a list already."""
-    if "paper_hopper_regimes" in tomllib.loads(calibrated_text).get("material", {}):
-        raise InputError("the calibrated preset has paper_hopper_regimes already")
+    them (after the fit, which never saw them). A preset that carries them already (vgdr calibrate copies
+    the preset's list since 2026-12-24) is returned unchanged when its list is `cells`, refused otherwise."""
+    material = tomllib.loads(calibrated_text).get("material", {})
+    if "paper_hopper_regimes" in material:
+        if paper_cells(material) == list(cells):
+            return calibrated_text
+        raise InputError("the calibrated preset has paper_hopper_regimes already, and they differ from the preset's")
     if not cells:
         raise InputError("no paper regimes to append")
     lines = ["", "# Appended by paper_powders.py hopper-material for the comparison (not seen by the fit):",
