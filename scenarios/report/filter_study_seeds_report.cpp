@@ -143,7 +143,17 @@ std::string rule_section(const SeedStudySummary& m, std::size_t f) {
     o << "| " << r.material << " | " << choice << " | " << spread(r.flow_index_percent) << " | "
       << spread(r.truth_flow_index_percent) << " | " << spread_pct(r.relative_error) << " |\n";
   }
-  o << "\nThe rule fitted without each material "
+  // By how much: the mean |flow-index error| over the materials of each choice.
+  o << "\nMean |flow-index error| over the materials:";
+  for (const char* choice : {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it"}) {
+    std::vector<double> abs_err;
+    for (const dsp::FlowIndexRow& r : m.flow_index)
+      if (r.filter == f && r.choice == choice && std::isfinite(r.relative_error.mean))
+        abs_err.push_back(std::abs(r.relative_error.mean));
+    o << " " << choice << " "
+      << (abs_err.empty() ? std::string("n/a") : format_fixed(100 * dsp::seed_spread(abs_err).mean, 1) + " %") << ";";
+  }
+  o << "\n\nThe rule fitted without each material "
     << (m.rule_beats_paper_on_all[f] ? "**beats** the paper band's flow-index error on every material."
                                      : "does **not** beat the paper band's flow-index error on every material "
                                        "(or could not be fitted out of sample).")
