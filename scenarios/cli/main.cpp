@@ -373,9 +373,10 @@ struct HopperMatrixArgs {
   StudyFarmFlags hm_farm;
   int hm_seeds = 1;
   std::vector<std::string> hm_material_files;  // --material-file: preset files (the K*d inch rule)
+  bool hm_resume = false;
 };
 CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
-  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds, hm_files] = a;
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds, hm_files, hm_resume] = a;
   auto* hmatrix = app.add_subcommand("hopper-matrix", "the paper's Table 4 grid: materials x cone angles x orifices");
   auto* materials_opt =
       hmatrix->add_option("--materials", hm_materials, "material presets")->delimiter(',')->capture_default_str();
@@ -414,10 +415,13 @@ CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
           },
           "INT in [1, " + std::to_string(kMaxHopperMatrixSeeds) + "]"))
       ->capture_default_str();
+  hmatrix->add_flag("--resume", hm_resume,
+                    "continue the interrupted matrix of the same command: finished runs are kept, the others start "
+                    "again");
   return hmatrix;
 }
 int hopper_matrix_command(HopperMatrixArgs& a) {
-  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds, hm_files] = a;
+  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds, hm_files, hm_resume] = a;
   const bool from_files = !hm_files.empty();
   std::vector<std::string> materials = hm_materials;
   if (from_files) {
@@ -426,7 +430,8 @@ int hopper_matrix_command(HopperMatrixArgs& a) {
   }
   return on_run_farm("hopper-matrix", [&](RunFarm& farm) {
     return exit_code_of_hopper_runs([&] {
-      run_hopper_matrix(materials, hm_angles, hm_orifices, hm_base, hm_out, farm, hm_farm, hm_seeds, from_files);
+      run_hopper_matrix(materials, hm_angles, hm_orifices, hm_base, hm_out, farm, hm_farm,
+                        {hm_seeds, from_files, hm_resume});
     });
   });
 }

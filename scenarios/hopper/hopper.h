@@ -83,10 +83,19 @@ void run_hopper(const std::filesystem::path& scenario_file, const std::filesyste
 // name or a preset file (a path ending in .toml, e.g. calibrate's calibrated_material.toml). The
 // orifices map to D/d = orifice_in x the base's hopper.particle_diameters_per_inch, or with
 // `similarity_inch` (`--material-file`) x similarity_diameters_per_inch (the K*d rule).
+// The runs live in the staging folder ".<out name>.partial" (scenarios/studies/staged_study.h), kept
+// when the matrix is interrupted; its request (materials, angles, orifices, seeds, the base scenario's
+// text, threads) is stored there, and `resume` keeps the finished runs, starts the others again and
+// refuses a changed request (a new matrix refuses an existing staging folder).
 inline constexpr int kMaxHopperMatrixSeeds = 100;
+struct HopperMatrixOptions {
+  int seeds = 1;                 // seeds per cell, [1, kMaxHopperMatrixSeeds]
+  bool similarity_inch = false;  // --material-file: D/d by the K*d rule
+  bool resume = false;           // continue the interrupted matrix of the same request
+};
 void run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                        const std::vector<double>& orifices_in, const std::filesystem::path& base_scenario,
                        const std::filesystem::path& out_dir, RunFarm& farm, const StudyFarmFlags& flags = {},
-                       int seeds = 1, bool similarity_inch = false);
+                       const HopperMatrixOptions& options = {});
 
 }  // namespace vgdr::scenarios

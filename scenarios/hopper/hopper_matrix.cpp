@@ -13,6 +13,7 @@
 #include "scenarios/hopper/hopper_output.h"
 #include "scenarios/hopper/regime_map.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/studies/staged_study.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -142,16 +143,27 @@ std::string run_error(const fs::path& log, const FarmRunEnd& end) {
   return end.signal ? "killed by signal " + std::to_string(end.signal) : "exit code " + std::to_string(end.exit_code);
 }
 
-// Runs every job on the farm; a run that failed keeps its message in Job::error.
+int hopper_run_threads(const StudyFarmFlags& flags) { return flags.threads_per_run > 0 ? flags.threads_per_run : 1; }
+
+// Runs the jobs not finished yet on the farm (a finished run, resumed, keeps its folder: `vgdr hopper`
+// writes it atomically); a run that failed keeps its message in Job::error.
 void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scenario, const fs::path& staging,
               RunFarm& farm, const StudyFarmFlags& flags) {
-  const int threads = flags.threads_per_run > 0 ? flags.threads_per_run : 1;  // hopper runs: 1 unless asked
+  const int threads = hopper_run_threads(flags);  // hopper runs: 1 unless asked
   std::vector<FarmRun> runs;
+  std::vector<std::size_t> job_of_run;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     const fs::path dir = staging / ("run_" + std::to_string(j));
+    if (fs::exists(dir / "summary.json")) {
+      jobs[j].r.stats = read_run_stats(dir / "summary.json");
+      if (!flags.quiet) std::cerr << "hopper-matrix: " << dir.filename().string() << " finished already: kept\n";
+      continue;
+    }
     runs.push_back({dir.filename().string(), job_args(x, jobs[j], j, base_scenario, staging, threads),
                     dir.string() + ".log", 1.0});
+    job_of_run.push_back(j);
   }
+  if (runs.empty()) return;
   FarmSettings settings;
   settings.jobs = flags.jobs;
   settings.threads_per_run = threads;
@@ -159,14 +171,26 @@ void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scen
   settings.results_dir = staging;
   settings.scenario_file = fs::absolute(base_scenario);
   const FarmOutcome out = farm.run(runs, settings);
-  for (std::size_t j = 0; j < jobs.size(); ++j) {
-    const fs::path summary = staging / runs[j].name / "summary.json";
-    if (out.ends[j].finished() && fs::exists(summary)) {
-      jobs[j].r.stats = read_run_stats(summary);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const fs::path summary = staging / runs[i].name / "summary.json";
+    if (out.ends[i].finished() && fs::exists(summary)) {
+      jobs[job_of_run[i]].r.stats = read_run_stats(summary);
     } else {
-      jobs[j].error = run_error(runs[j].log, out.ends[j]);
+      jobs[job_of_run[i]].error = run_error(runs[i].log, out.ends[i]);
     }
   }
+}
+
+// What identifies a matrix: the runs it makes and the base scenario text they read.
+nlohmann::json matrix_request_json(const Matrix& x, const fs::path& base_scenario, const StudyFarmFlags& flags) {
+  nlohmann::json request = scenario_request_json(base_scenario);
+  request["materials"] = x.material_args;
+  request["angles_deg"] = x.angles_deg;
+  request["orifices_in"] = x.orifices_in;
+  request["seeds"] = x.seeds;
+  request["similarity_inch"] = x.similarity_inch;
+  request["threads_per_run"] = hopper_run_threads(flags);
+  return request;
 }
 
 void write_regimes_csv(const Matrix& x, const std::vector<Job>& jobs, const fs::path& file) {
@@ -363,16 +387,21 @@ void write_regimes_md(const Matrix& x, const std::vector<HopperCellSummary>& cel
 
 void run_hopper_matrix(const std::vector<std::string>& materials, const std::vector<double>& angles_deg,
                        const std::vector<double>& orifices_in, const fs::path& base_scenario, const fs::path& out_dir,
-                       RunFarm& farm, const StudyFarmFlags& flags, int seeds, bool similarity_inch) {
+                       RunFarm& farm, const StudyFarmFlags& flags, const HopperMatrixOptions& options) {
   check_study_farm_flags(flags);
-  const Matrix x = checked_matrix(materials, angles_deg, orifices_in, base_scenario, seeds, similarity_inch);
+  const int seeds = options.seeds;
+  const Matrix x = checked_matrix(materials, angles_deg, orifices_in, base_scenario, seeds, options.similarity_inch);
   std::vector<Job> jobs;
   for (std::size_t m = 0; m < x.mats.size(); ++m)
     for (std::size_t a = 0; a < angles_deg.size(); ++a)
       for (std::size_t o = 0; o < orifices_in.size(); ++o)
         for (int k = 0; k < seeds; ++k) jobs.push_back({m, a, o, k, {}, {}});
   try {
-    ResultsDir out(out_dir);
+    ResultsDir out(out_dir, ResultsDir::KeepPartial{options.resume});
+    const StudyLock lock(out.staging_dir(), "hopper_matrix.lock", "hopper-matrix");
+    check_or_store_request(out.path("hopper_matrix_request.json"), matrix_request_json(x, base_scenario, flags),
+                           options.resume, "hopper-matrix");
+    if (options.resume) remove_abandoned_temporaries(out.staging_dir());
     run_jobs(x, jobs, base_scenario, out.staging_dir(), farm, flags);
     const std::vector<HopperCellSummary> cells = summarize_cells(x, jobs);
     write_regimes_csv(x, jobs, out.path("regimes.csv"));
@@ -380,6 +409,8 @@ void run_hopper_matrix(const std::vector<std::string>& materials, const std::vec
     write_regimes_md(x, cells, out.path("regimes.md"));
     const std::string w = write_regime_map(out.staging_dir(), "regimes", regime_map_input(x, cells));
     if (!w.empty() && !flags.quiet) std::cerr << "warning: " << w << "\n";
+    std::error_code ec;
+    fs::remove(lock.file(), ec);  // the flock itself ends with the object
     out.commit();
   } catch (const FarmInterrupted&) {
     throw;  // the runs lost are named; the command exits with 1

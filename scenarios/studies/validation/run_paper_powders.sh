@@ -5,8 +5,9 @@
 #
 #   scenarios/studies/validation/run_paper_powders.sh [RESULTS_DIR]     (default /work/val-results/paper-powders)
 #
-# Resumable: every step is one vgdr command with its own --resume (sweep, calibrate) or, for
-# hopper-matrix (no --resume), a step whose finished output folder marks it done; finished steps are
+# Resumable: every step is one vgdr command with its own --resume (sweep, calibrate, and hopper-matrix
+# since 2026-12-24: a binary older than that leaves no staging folder, so its hopper step starts again),
+# and a step whose finished output folder exists is done; finished steps are
 # skipped, so the same command continues an interrupted run. Everything runs under nice -n 19 with the
 # run farm's 2 local jobs. The body is one function, read whole before it starts, so editing this file
 # does not disturb a running driver.

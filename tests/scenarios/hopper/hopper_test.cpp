@@ -170,7 +170,7 @@ TEST(HopperCommand, MatrixFromAPresetFileMapsInchesByTheKdRule) {
   const fs::path preset = dir / "my_beads.toml";
   fs::copy_file(fs::path(VGDR_SOURCE_DIR) / "scenarios" / "materials" / "glass_beads.toml", preset);
   const auto farm = make_local_farm(VGDR_BINARY);
-  ASSERT_NO_THROW(run_hopper_matrix({preset.string()}, {60.0}, {0.5}, f, dir / "m", *farm, quiet(), 1, true));
+  ASSERT_NO_THROW(run_hopper_matrix({preset.string()}, {60.0}, {0.5}, f, dir / "m", *farm, quiet(), {1, true}));
   std::ifstream csv(dir / "m" / "regimes.csv");
   std::string header, r0;
   std::getline(csv, header);
@@ -197,7 +197,7 @@ TEST(HopperCommand, AFailedRunIsAHopperRunFailureAndABadMatrixInputIsInvalid) {
   // The matrix: an angle out of range and a bad seed count are bad input, before any run.
   const auto farm = make_local_farm(VGDR_BINARY);
   EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {95.0}, {0.5}, f, dir / "m", *farm, quiet()), std::invalid_argument);
-  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {60.0}, {0.5}, f, dir / "m", *farm, quiet(), kMaxHopperMatrixSeeds + 1),
+  EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {60.0}, {0.5}, f, dir / "m", *farm, quiet(), {kMaxHopperMatrixSeeds + 1}),
                std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir / "m"));
   // Every cell fails to settle: the folder is written with ERR rows naming the run's error, then

@@ -1,0 +1,69 @@
+// `vgdr hopper-matrix --resume`: a matrix stopped by SIGTERM keeps its finished runs in
+// ".<out>.partial", a changed request is refused, and the resumed matrix writes the tables of an
+// uninterrupted one (tiny glass-bead hoppers, about a second per run).
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "tests/scenarios/cli_test_util.h"
+
+namespace vgdr::testing {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path tiny_hopper(const TempDir& tmp) {
+  const fs::path f = tmp / "tiny_hopper.toml";
+  write_text(f, "[hopper]\nwall_angle_deg = 60.0\nparticle_diameter_m = 3e-3\norifice_over_d = 6.0\n"
+                "top_diameter_over_d = 11.0\nbin_height_over_d = 4.0\ndischarge_time_s = 1.0\nstall_stop_s = 0.2\n"
+                "max_particles = 250\n[material]\npreset = \"glass_beads\"\n[dem]\nthreads = 1\n");
+  return f;
+}
+
+TEST(HopperMatrixResume, AStoppedMatrixKeepsItsFinishedRunsRefusesAChangedRequestAndResumesToTheSameTables) {
+  TempDir tmp;
+  const std::string grid = "hopper-matrix --materials glass_beads --angles 45,60,75 --orifices-in 0.75,1 --jobs 1 "
+                           "--scenario " + tiny_hopper(tmp).string();
+  const auto whole = run_vgdr(grid + " --quiet --out " + (tmp / "whole").string());
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
+
+  const fs::path out = tmp / "m", partial = tmp / ".m.partial", pid_file = tmp / "pid";
+  CommandResult stopped;
+  std::thread job([&] {
+    stopped = run_command("sh -c '" + std::string(VGDR_BINARY) + " " + grid + " --quiet --out " + out.string() +
+                          " & echo $! > " + pid_file.string() + "; wait $!'");
+  });
+  for (int i = 0; i < 6000 && !fs::exists(partial / "run_1" / "summary.json"); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_TRUE(fs::exists(partial / "run_1" / "summary.json")) << "run_1 never finished";
+  ::kill(std::stoi(read_text(pid_file)), SIGTERM);
+  job.join();
+  ASSERT_EQ(stopped.exit_code, 1) << stopped.output;
+  EXPECT_NE(stopped.output.find("--resume"), std::string::npos) << stopped.output;
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_TRUE(fs::exists(partial / "run_0" / "summary.json"));
+
+  // A fresh matrix refuses the staging folder; a changed request is refused naming what changed.
+  const auto fresh = run_vgdr(grid + " --quiet --out " + out.string());
+  EXPECT_NE(fresh.exit_code, 0);
+  EXPECT_NE(fresh.output.find(".m.partial"), std::string::npos) << fresh.output;
+  const auto changed = run_vgdr(grid + " --seeds 2 --resume --quiet --out " + out.string());
+  EXPECT_NE(changed.exit_code, 0);
+  EXPECT_NE(changed.output.find("seeds"), std::string::npos) << changed.output;
+
+  const auto resumed = run_vgdr(grid + " --resume --out " + out.string());
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("run_0 finished already: kept"), std::string::npos) << resumed.output;
+  EXPECT_NE(resumed.output.find("run_1 finished already: kept"), std::string::npos) << resumed.output;
+  for (const char* f : {"regimes.csv", "cells.csv", "regimes.md"}) {
+    EXPECT_FALSE(read_text(out / f).empty()) << f;
+    EXPECT_EQ(read_text(out / f), read_text(tmp / "whole" / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(partial));
+}
+
+}  // namespace
+}  // namespace vgdr::testing
