@@ -86,8 +86,11 @@ std::shared_ptr<Recording> read_recording(const std::string& path, std::optional
 dsp::AnalysisOptions analysis_options(double band_lo_hz, double band_hi_hz, const std::string& filter,
                                       int butterworth_order, const std::string& spectrum,
                                       std::optional<double> density_kg_m3, std::optional<double> bed_mass_kg,
-                                      std::optional<std::string> calibration, std::size_t n_peaks) {
+                                      std::optional<std::string> calibration, std::size_t n_peaks,
+                                      std::optional<std::string> rsd_reference, std::optional<std::string> rig_scenario) {
   scenarios::AnalyzeCliOptions cli;
+  cli.rsd_reference = rsd_reference;
+  cli.rig_scenario = rig_scenario;
   cli.band = format_number(band_lo_hz) + ":" + format_number(band_hi_hz);
   cli.filter = filter;
   cli.butterworth_order = butterworth_order;
@@ -185,7 +188,7 @@ void register_result(py::module_& m) {
       .def_readonly("bed_weight_N", &dsp::AnalysisOptions::bed_weight_N);
   m.def("analysis_options", &analysis_options, py::arg("band_lo_hz"), py::arg("band_hi_hz"), py::arg("filter"),
         py::arg("butterworth_order"), py::arg("spectrum"), py::arg("density_kg_m3"), py::arg("bed_mass_kg"),
-        py::arg("calibration"), py::arg("n_peaks"));
+        py::arg("calibration"), py::arg("n_peaks"), py::arg("rsd_reference"), py::arg("rig_scenario"));
   auto r = [](const Analysis& a) -> const AnalysisResult& { return a.result; };
   py::class_<Analysis, std::shared_ptr<Analysis>>(m, "Analysis", "one analysed record (dsp::AnalysisResult)")
       .def_property_readonly("rsd_percent", [r](const Analysis& a) { return r(a).rsd_percent; })

@@ -54,6 +54,22 @@ def test_read_recording_and_options_equal_the_flags(tmp_path, demo_recordings):
     assert result.rsd_reference == "raw_mean" and result.warnings
 
 
+def test_rsd_reference_equals_the_flag(tmp_path, demo_recordings):
+    rec = demo_recordings[2]
+    t, load = read_columns(rec)
+    for flags, kwargs in [(("--rsd-reference", "sd-grams"), {"rsd_reference": "sd-grams"}),
+                          (("--rsd-reference", "load-cell-full-scale", "--rig-scenario", vgdr._vgdr.default_scenario_file()),
+                           {"rsd_reference": "load-cell-full-scale", "rig_scenario": vgdr._vgdr.default_scenario_file()})]:
+        cli = cli_summary(tmp_path / flags[1], rec, *flags)
+        result = vgdr.analyze(t, load, speed_rpm=15, **kwargs)
+        assert_same_summary(result.summary, cli)
+        assert result.rsd_reference == cli["rsd_reference"]["kind"]
+    with pytest.raises(ValueError, match="rig-scenario"):
+        vgdr.analyze(t, load, rsd_reference="load-cell-full-scale")
+    with pytest.raises(ValueError, match="allowed values"):
+        vgdr.analyze(t, load, rsd_reference="bed")
+
+
 def test_flow_index_equals_vgdr_flow_index(tmp_path, demo_recordings):
     out = tmp_path / "fi"
     run_cli("flow-index", *demo_recordings, "--bed-mass-kg", "0.5", "--out", out)

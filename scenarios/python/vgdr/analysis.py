@@ -81,7 +81,7 @@ def _as_recording(time_s, load, sample_rate_hz, unit, speed_rpm):
 
 def analyze(time_s, load=None, *, band_hz=DEFAULT_BAND_HZ, bed_mass_kg=None, density_kg_m3=None,
             sample_rate_hz=None, unit="N", speed_rpm=None, filter="brick-wall", butterworth_order=4,
-            spectrum="periodogram", calibration=None, n_peaks=10):
+            spectrum="periodogram", calibration=None, n_peaks=10, rsd_reference=None, rig_scenario=None):
     """Analyses a load-cell signal exactly as ``vgdr analyze`` does: FFT, keep the band, inverse FFT, RSD.
 
     ``analyze(time_s, load, ...)`` with numpy arrays: the load sampled at ``time_s`` [s] (uniform; or
@@ -93,13 +93,17 @@ def analyze(time_s, load=None, *, band_hz=DEFAULT_BAND_HZ, bed_mass_kg=None, den
     (--bed-mass-kg: RSD relative to the bed weight; without it relative to the mean raw reading, with a
     warning), ``density_kg_m3`` (--density-kg-m3), ``filter`` ("brick-wall" or "butterworth") and
     ``butterworth_order``, ``spectrum`` ("periodogram" or "welch"), ``calibration`` (N per count, or
-    (N per count, offset counts)), ``n_peaks``; ``speed_rpm`` records the drum speed. Bad options
-    raise ``ValueError`` naming the flag. Returns an :class:`AnalysisResult`.
+    (N per count, offset counts)), ``n_peaks``, ``rsd_reference`` (--rsd-reference: "bed-weight",
+    "load-cell-mean", "load-cell-full-scale" with ``rig_scenario``, "sd-grams", "sd-cm3" with
+    ``density_kg_m3``; docs/filter-study.md, "The paper's R.S.D. normalisation"), ``rig_scenario``
+    (--rig-scenario: the scenario file whose rig made the record); ``speed_rpm`` records the drum speed.
+    Bad options raise ``ValueError`` naming the flag. Returns an :class:`AnalysisResult`.
     """
     rec = _as_recording(time_s, load, sample_rate_hz, unit, speed_rpm)
     lo, hi = band_hz
     options = _vgdr.analysis_options(float(lo), float(hi), filter, int(butterworth_order), spectrum, density_kg_m3,
-                                     bed_mass_kg, _calibration_text(calibration), int(n_peaks))
+                                     bed_mass_kg, _calibration_text(calibration), int(n_peaks),
+                                     rsd_reference, None if rig_scenario is None else str(rig_scenario))
     return AnalysisResult(_vgdr.analyze(rec, options))
 
 
