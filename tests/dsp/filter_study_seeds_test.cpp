@@ -7,7 +7,8 @@
 #include <cmath>
 #include <limits>
 
-#include "synthetic.h"
+#include "tests/dsp/filter_study_seeds_fixture.h"
+#include "tests/dsp/synthetic.h"
 
 namespace vgdr::dsp {
 namespace {
@@ -15,10 +16,10 @@ using test::make_signal;
 using test::Tone;
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kFs = 100.0;  // [Hz]
-constexpr double kT = 60.0;    // [s]: 1/60 Hz bins, so every tone below sits on a bin
-constexpr std::size_t kN = 6000;
-constexpr double kW = 10.0;    // bed weight [N]
+constexpr double kFs = test::kSeedStudyFs_hz;       // [Hz]
+constexpr double kT = test::kSeedStudyDuration_s;     // [s]: 1/60 Hz bins, so every tone below sits on a bin
+constexpr auto kN = static_cast<std::size_t>(kFs * kT);
+constexpr double kW = test::kSeedStudyBedWeight_N;  // bed weight [N]
 
 TEST(SeedSpread, MeanAndSampleSdOfTheFiniteValues) {
   const double v[] = {1.0, 2.0, 3.0, kNaN};
@@ -90,47 +91,11 @@ TEST(SpeedBandRule, FitsTheHighEdgePerRevolutionAndClampsIt) {
   EXPECT_THROW(fit_hi_per_revolution(std::span<const Band>{}, std::span<const double>{}), std::invalid_argument);
 }
 
-// Material "m" at the four flow-index speeds, seeds 1 and 2: bed tone A_seed at bin 3 rpm + 1, the
-// wobble (2 per revolution, bin 2 rpm) of amplitude B in the load only.
-std::vector<StudyRun> seed_runs(double a, double b) {
-  std::vector<StudyRun> runs;
-  for (long long seed : {1LL, 2LL}) {
-    for (double rpm : {5.0, 10.0, 15.0, 20.0}) {
-      const double as = a * (1.0 + 0.1 * static_cast<double>(seed));
-      const Tone bed[] = {{(3 * rpm + 1) / kT, as}};
-      const Tone both[] = {{(3 * rpm + 1) / kT, as}, {2 * rpm / kT, b}};
-      StudyRun r;
-      r.material = "m";
-      r.speed_rpm = rpm;
-      r.seed = seed;
-      r.sample_rate_hz = kFs;
-      r.load_N = make_signal(both, 3.0, 0.0, 1, kN, kFs);
-      r.truth = make_signal(bed, 0.0, 0.0, 1, kN, kFs);
-      r.truth_to_load_factor = 1.0;
-      r.bed_weight_N = kW;
-      r.structure = {20.0, 45.0, 2 * rpm / 60.0};
-      runs.push_back(std::move(r));
-    }
-  }
-  return runs;
-}
-
-FilterStudyOptions small_grid() {
-  FilterStudyOptions o;
-  o.grid.lo_min_hz = 0.05;
-  o.grid.lo_max_hz = 0.5;
-  o.grid.lo_count = 3;
-  o.grid.hi_min_hz = 1.0;
-  o.grid.hi_max_hz = 20.0;
-  o.grid.hi_count = 3;
-  return o;
-}
-
 TEST(SummarizeOverSeeds, GroupsBySpeedGivesTheToneAlgebraWithItsSeedSpreadAndTheFlowIndex) {
   const double a = 0.3, b = 0.15;
-  const std::vector<StudyRun> runs = seed_runs(a, b);
+  const std::vector<StudyRun> runs = test::seed_study_runs(a, b);
   FftPlanCache cache;
-  const StudyResult study = run_filter_study(runs, small_grid(), cache);
+  const StudyResult study = run_filter_study(runs, test::seed_study_grid(), cache);
   SeedSummaryOptions o;
   o.line_half_width_hz = 0.005;  // below the 1/60 Hz bin: the notch takes the line's bin alone
   const SeedStudySummary s = summarize_over_seeds(study, runs, o, cache);
@@ -175,9 +140,9 @@ TEST(SummarizeOverSeeds, GroupsBySpeedGivesTheToneAlgebraWithItsSeedSpreadAndThe
 }
 
 TEST(SummarizeOverSeeds, RefusesRunsThatAreNotTheStudys) {
-  const std::vector<StudyRun> runs = seed_runs(0.3, 0.1);
+  const std::vector<StudyRun> runs = test::seed_study_runs(0.3, 0.1);
   FftPlanCache cache;
-  const StudyResult study = run_filter_study(runs, small_grid(), cache);
+  const StudyResult study = run_filter_study(runs, test::seed_study_grid(), cache);
   EXPECT_THROW(summarize_over_seeds(study, std::span<const StudyRun>(runs).first(3), {}, cache), std::invalid_argument);
   SeedSummaryOptions bad;
   bad.block_s = 0.0;

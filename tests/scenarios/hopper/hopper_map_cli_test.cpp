@@ -20,20 +20,13 @@
 #include "scenarios/schema/scenario_overrides.h"
 #include "scenarios/studies/calibration_output.h"
 #include "tests/scenarios/cli_test_util.h"
+#include "tests/scenarios/hopper/tiny_hopper.h"
 
 namespace vgdr::testing {
 namespace {
 namespace fs = std::filesystem;
 namespace sc = vgdr::scenarios;
 
-// The small test hopper of tests/scenarios/hopper/hopper_test.cpp, at most 250 grains.
-fs::path tiny_hopper(const TempDir& tmp) {
-  const fs::path f = tmp / "tiny_hopper.toml";
-  write_text(f, "[hopper]\nwall_angle_deg = 60.0\nparticle_diameter_m = 3e-3\norifice_over_d = 6.0\n"
-                "top_diameter_over_d = 11.0\nbin_height_over_d = 4.0\ndischarge_time_s = 1.0\nstall_stop_s = 0.2\n"
-                "max_particles = 250\n[material]\npreset = \"glass_beads\"\n[dem]\nthreads = 1\n");
-  return f;
-}
 
 // cells.csv as rows of named fields (no field of these tests holds a comma inside quotes but "label").
 std::vector<std::map<std::string, std::string>> read_cells(const fs::path& file) {

@@ -1,14 +1,14 @@
-// seeds.md and its tables on a constructed study: one material at the four flow-index speeds, two
-// seeds, a bed tone (the truth) plus a wobble tone only the load cell sees.
+// seeds.md and its tables on the constructed study of tests/dsp/filter_study_seeds_fixture.h (one
+// material at the four flow-index speeds, two equal seeds, a wobble tone only the load cell sees).
 #include "scenarios/report/filter_study_seeds_report.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <numbers>
 
 #include "dsp/format.h"
+#include "tests/dsp/filter_study_seeds_fixture.h"
 #include "tests/scenarios/cli_test_util.h"
 
 namespace vgdr::scenarios {
@@ -17,53 +17,11 @@ using ::testing::HasSubstr;
 using vgdr::testing::read_text;
 using vgdr::testing::TempDir;
 
-constexpr double kFs = 100.0, kT = 60.0, kW = 10.0;
-
-std::vector<double> tones(double f1, double a1, double f2, double a2) {
-  std::vector<double> x(static_cast<std::size_t>(kFs * kT));
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double t = static_cast<double>(i) / kFs;
-    x[i] = a1 * std::sin(2 * std::numbers::pi * f1 * t) + a2 * std::sin(2 * std::numbers::pi * f2 * t);
-  }
-  return x;
-}
-
-std::vector<dsp::StudyRun> runs(double a, double b) {
-  std::vector<dsp::StudyRun> out;
-  for (long long seed : {1LL, 2LL}) {
-    for (double rpm : {5.0, 10.0, 15.0, 20.0}) {
-      dsp::StudyRun r;
-      r.material = "m";
-      r.speed_rpm = rpm;
-      r.seed = seed;
-      r.sample_rate_hz = kFs;
-      r.load_N = tones((3 * rpm + 1) / kT, a, 2 * rpm / kT, b);
-      r.truth = tones((3 * rpm + 1) / kT, a, 1.0, 0.0);
-      r.truth_to_load_factor = 1.0;
-      r.bed_weight_N = kW;
-      r.structure = {20.0, 45.0, 2 * rpm / 60.0};
-      out.push_back(std::move(r));
-    }
-  }
-  return out;
-}
-
-dsp::FilterStudyOptions small_grid() {
-  dsp::FilterStudyOptions o;
-  o.grid.lo_min_hz = 0.05;
-  o.grid.lo_max_hz = 0.5;
-  o.grid.lo_count = 3;
-  o.grid.hi_min_hz = 1.0;
-  o.grid.hi_max_hz = 20.0;
-  o.grid.hi_count = 3;
-  return o;
-}
-
 TEST(FilterStudySeedsReport, TablesTheGroupsTheFlowIndexAndTheCostAndWritesAHeatMapPerSpeed) {
   const double a = 0.3, b = 0.15;
-  const std::vector<dsp::StudyRun> rs = runs(a, b);
+  const std::vector<dsp::StudyRun> rs = dsp::test::seed_study_runs(a, b, 0.0);  // equal seeds
   dsp::FftPlanCache cache;
-  const dsp::StudyResult study = dsp::run_filter_study(rs, small_grid(), cache);
+  const dsp::StudyResult study = dsp::run_filter_study(rs, dsp::test::seed_study_grid(), cache);
   const dsp::SeedStudySummary summary = dsp::summarize_over_seeds(study, rs, {}, cache);
   const std::vector<double> cpu(rs.size(), 100.0);
   const std::string md = filter_study_seeds_markdown(study, summary, cpu);
