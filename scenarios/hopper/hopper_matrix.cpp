@@ -320,7 +320,7 @@ void write_md_scale(const Matrix& x, std::ostream& md) {
        << format_number(d) << " m).";
   md << " Bond number K at these grains:";
   for (std::size_t m = 0; m < x.mats.size(); ++m)
-    md << (m ? "," : "") << ' ' << x.mats[m].name << " K = " << format_number(dem_material_for(x.mats[m], d).bond_number);
+    md << (m ? "," : "") << ' ' << x.mats[m].name << " K = " << format_number(dem_material_for(x.mats[m], d).bond_number, 6);
   md << ".\n\n";
 }
 
