@@ -36,7 +36,8 @@ std::vector<double> masked_bandpass(std::span<const double> x, double fs, const 
   fft->inverse();
   std::vector<double> out(n);
   const auto y = fft->real();
-  for (std::size_t i = 0; i < n; ++i) out[i] = y[i] / static_cast<double>(n);
+  const double scale = 1.0 / static_cast<double>(n);  // as brickwall_bandpass: no line, the same bytes
+  for (std::size_t i = 0; i < n; ++i) out[i] = y[i] * scale;
   return out;
 }
 
@@ -437,13 +438,20 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
     for (std::size_t f = 0; f < n_filters; ++f) out.groups.push_back(summarize_group(s, g, f));
   std::vector<std::vector<std::optional<SpeedBandRule>>> rules(s.runs.size());
   std::vector<RunExtras> extras(s.runs.size());
+  // Per material: [filter * 2 + (0: the rule fitted on every material, 1: fitted without this one)].
+  std::map<std::string, std::vector<std::optional<SpeedBandRule>>> material_rules;
   for (std::size_t f = 0; f < n_filters; ++f) out.rules.push_back(fit_rule(s, out.groups, f, "").value_or(SpeedBandRule{}));
+  for (const GroupSummary& g : out.groups) {
+    if (material_rules.count(g.material)) continue;
+    auto& m = material_rules[g.material];
+    for (std::size_t f = 0; f < n_filters; ++f) {
+      m.push_back(fit_rule(s, out.groups, f, ""));
+      m.push_back(o.leave_one_material_out ? fit_rule(s, out.groups, f, g.material) : std::nullopt);
+    }
+  }
   for (std::size_t r = 0; r < s.runs.size(); ++r) {
     if (!is_cohesive(s.runs[r])) continue;
-    for (std::size_t f = 0; f < n_filters; ++f) {
-      rules[r].push_back(fit_rule(s, out.groups, f, ""));
-      rules[r].push_back(o.leave_one_material_out ? fit_rule(s, out.groups, f, s.runs[r].material) : std::nullopt);
-    }
+    rules[r] = material_rules.at(s.runs[r].material);
     extras[r] = run_extras(s, r, runs[r], rules[r], o, cache);
   }
   for (GroupSummary& g : out.groups) {

@@ -48,7 +48,7 @@ struct Case {
   bool control = false;
   fs::path dir;
   ScenarioOverrides overrides;
-  double cost = 1.0;  // run_cost_estimate of the run's scenario
+  Scenario resolved;  // the scenario as the run reads it (checked before any run starts; its cost)
 };
 }  // namespace
 
@@ -139,7 +139,7 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
       }
       for (const auto& [m, control] : list) {
         for (int k = 0; k < o.seeds; ++k) {
-          Case c{vi, m, rpm, base.run.seed + k, control, {}, {}};
+          Case c{vi, m, rpm, base.run.seed + k, control, {}, {}, {}};
           c.overrides.speed_rpm = rpm;
           c.overrides.seed = c.seed;
           if (m == "empty_drum") {
@@ -153,7 +153,7 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
           const Scenario run_scenario = read_scenario_with_overrides(scenario_file, c.overrides);
           for (auto& item : variant_set_items(run_scenario, v)) c.overrides.set.push_back(std::move(item));
           // Rejects a bad variant before any run starts.
-          c.cost = run_cost_estimate(read_scenario_with_overrides(scenario_file, c.overrides));
+          c.resolved = read_scenario_with_overrides(scenario_file, c.overrides);
           c.dir = runs_dir / ((m.empty() ? base.material.name : m) + "_rpm" + format_number(rpm) +
                               (o.seeds > 1 ? "_seed" + std::to_string(c.seed) : ""));
           cases.push_back(std::move(c));
@@ -221,8 +221,7 @@ int run_unfinished_cases(const std::vector<Case>& cases, const fs::path& scenari
                          const FilterStudyCliOptions& o, const ResultsDir& out, RunFarm& farm) {
   std::vector<FarmRun> runs;
   for (const Case& c : cases) {
-    const Scenario resolved = read_scenario_with_overrides(scenario_file, c.overrides);
-    if (auto run = unfinished_run(c.dir, child_run_args(scenario_file, c.dir, c.overrides), resolved, o.farm.quiet,
+    if (auto run = unfinished_run(c.dir, child_run_args(scenario_file, c.dir, c.overrides), c.resolved, o.farm.quiet,
                                   o.stop_at_s)) {
       run->name = fs::relative(c.dir, out.staging_dir()).string();
       runs.push_back(std::move(*run));

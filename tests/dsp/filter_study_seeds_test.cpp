@@ -61,6 +61,13 @@ TEST(DrumLineEffect, TheWobbleShareAndTheNotchAreTheToneAlgebra) {
   EXPECT_NEAR(d.rsd_error_band_notched, 0.0, 1e-9);
   const DrumLineEffect no_truth = drum_line_effect(load, {}, kFs, kW, 10.0 / kT, {0.1, 4.9}, 0.005, cache);
   EXPECT_TRUE(std::isnan(no_truth.rsd_error_band));
+  // Without a line in the band the notch is the paper's filter, to the last bit.
+  EXPECT_EQ(notched_brickwall_bandpass(load, kFs, {0.1, 4.9}, {}, 0.02, cache),
+            brickwall_bandpass(load, kFs, 0.1, 4.9, cache));
+  const DrumLineEffect none = drum_line_effect(load, e, kFs, kW, 7.0, {0.1, 4.9}, 0.005, cache);
+  EXPECT_EQ(none.lines, 0u);
+  EXPECT_EQ(none.share_of_in_band_variance, 0.0);
+  EXPECT_EQ(none.rsd_change, 0.0);
 }
 
 TEST(BlockRsd, IsEachBlocksRsdAndShowsAGrowingSignal) {
