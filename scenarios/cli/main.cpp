@@ -446,8 +446,8 @@ CLI::App* add_filter_study(CLI::App& app, FilterStudyArgs& a) {
   fstudy->add_option("--materials", fs_opts.materials, "cohesive material presets")->delimiter(',');
   fstudy->add_option("--rpm", fs_opts.speeds_rpm, "drum speeds")->delimiter(',');
   fstudy->add_option("--seeds", fs_opts.seeds,
-                     "runs per material and speed (scenario seed, +1, ...; controls too); more than 1 adds the "
-                     "summary over seeds (seeds.md)")
+                     "runs per material and speed (scenario seed, +1, ...; controls too); seeds.md summarises "
+                     "each material and speed over them")
       ->check(positive_number)->capture_default_str();
   fstudy->add_flag("--resume", fs_opts.resume,
                    "continue the interrupted study of the same command: finished runs are kept, runs with a "
