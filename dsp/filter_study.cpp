@@ -197,6 +197,14 @@ void validate(const FilterStudyOptions& o) {
           "adequacy.max_structural_residual", a.max_structural_residual, "finite and >= 0");
 }
 
+std::vector<double> truth_equivalent_load(std::span<const double> truth, double factor) {
+  std::vector<double> e(truth.size());
+  if (truth.empty()) return e;
+  const double m = mean(truth);
+  for (std::size_t i = 0; i < e.size(); ++i) e[i] = factor * (truth[i] - m);
+  return e;
+}
+
 double pearson_correlation(std::span<const double> x, std::span<const double> y) {
   if (x.size() != y.size() || x.empty())
     throw std::invalid_argument("pearson_correlation: need two equally long, non-empty signals");
@@ -409,9 +417,7 @@ RunInfo describe_run(const StudyRun& run, const FilterStudyOptions& options, Fft
   }
   info.truth_to_load_factor = run.truth_to_load_factor ? *run.truth_to_load_factor : info.regression_slope;
   if (!std::isfinite(info.truth_to_load_factor)) info.truth_to_load_factor = 0.0;  // constant truth
-  const double m = mean(run.truth);
-  e.resize(run.truth.size());
-  for (std::size_t i = 0; i < e.size(); ++i) e[i] = info.truth_to_load_factor * (run.truth[i] - m);
+  e = truth_equivalent_load(run.truth, info.truth_to_load_factor);
   WelchOptions w;
   w.segment_samples = std::clamp<std::size_t>(
       static_cast<std::size_t>(std::llround(options.peak_segment_s * run.sample_rate_hz)), 2, e.size());

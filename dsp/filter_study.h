@@ -235,6 +235,10 @@ struct StudyResult {
   std::size_t paper_rank(std::size_t filter) const;  // rank of the paper band (0: not ranked)
 };
 
+// The truth-equivalent load e [N] = factor (truth - mean(truth)) of the notation above; empty for an
+// empty truth. factor: StudyRun::truth_to_load_factor or the regression slope (RunInfo).
+std::vector<double> truth_equivalent_load(std::span<const double> truth, double factor);
+
 // Pearson correlation of two equally long signals; NaN when either has zero variance.
 // Precondition: x.size() == y.size() >= 1.
 double pearson_correlation(std::span<const double> x, std::span<const double> y);

@@ -8,7 +8,6 @@
 #include <stdexcept>
 
 #include "dsp/format.h"
-#include "dsp/normalize.h"
 #include "dsp/statistics.h"
 
 namespace vgdr::dsp {
@@ -52,11 +51,7 @@ SeedSpread seed_spread(std::span<const double> values) {
   std::vector<double> v;
   for (double x : values)
     if (std::isfinite(x)) v.push_back(x);
-  SeedSpread s{kNaN, kNaN, v.size()};
-  if (v.empty()) return s;
-  s.mean = mean(v);
-  if (v.size() >= 2) s.sd = std::sqrt(variance(v) * static_cast<double>(v.size()) / static_cast<double>(v.size() - 1));
-  return s;
+  return mean_and_sample_sd(v);
 }
 
 std::vector<double> drum_locked_lines_hz(double line_hz, const Band& band) {
@@ -304,9 +299,7 @@ RunExtras run_extras(const StudyResult& s, std::size_t r, const StudyRun& run,
                      const std::vector<std::optional<SpeedBandRule>>& rules, const SeedSummaryOptions& o,
                      FftPlanCache& cache) {
   const RunInfo& info = s.runs[r];
-  std::vector<double> e(run.truth.size());
-  const double m = run.truth.empty() ? 0.0 : mean(run.truth);
-  for (std::size_t i = 0; i < e.size(); ++i) e[i] = info.truth_to_load_factor * (run.truth[i] - m);
+  const std::vector<double> e = truth_equivalent_load(run.truth, info.truth_to_load_factor);
   const Band paper = s.grid.bands[s.grid.paper_index];
   RunExtras x;
   if (info.structure.wobble_hz)

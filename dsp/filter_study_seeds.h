@@ -11,15 +11,13 @@
 #include <vector>
 
 #include "dsp/filter_study.h"
+#include "dsp/statistics.h"
 
 namespace vgdr::dsp {
 
-// Mean and sample SD (n - 1) of the finite values; NaN mean without any, NaN SD with fewer than 2.
-struct SeedSpread {
-  double mean = 0.0;
-  double sd = 0.0;
-  std::size_t n = 0;  // finite values used
-};
+// A result's spread over seeds: mean and sample SD (n - 1) of the finite values (mean_and_sample_sd;
+// n = the finite values used); NaN mean without any, NaN SD with fewer than 2.
+using SeedSpread = MeanSampleSd;
 SeedSpread seed_spread(std::span<const double> values);
 
 // The drum-locked lines inside `band`: k * line_hz for k = 1, 2, ... with lo <= k line_hz <= hi.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "dsp/normalize.h"
@@ -41,6 +42,20 @@ double variance(std::span<const double> x) {
 double standard_deviation(std::span<const double> x) {
   const ScaledSum s = scaled_sum_of_squared_deviations(x);
   return s.scale * std::sqrt(s.sum / static_cast<double>(x.size()));
+}
+
+MeanSampleSd mean_and_sample_sd(std::span<const double> x) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  MeanSampleSd m{nan, nan, x.size()};
+  if (x.empty()) return m;
+  double sum = 0.0;
+  for (double v : x) sum += v;
+  m.mean = sum / static_cast<double>(x.size());
+  if (x.size() < 2) return m;
+  double ss = 0.0;
+  for (double v : x) ss += (v - m.mean) * (v - m.mean);
+  m.sd = std::sqrt(ss / static_cast<double>(x.size() - 1));
+  return m;
 }
 
 BatchMeansSd batch_means_sd(std::span<const double> x, std::size_t block_samples) {

@@ -1,5 +1,6 @@
 // Summary statistics of a (filtered) signal, the relative standard deviation and the flow index.
 #pragma once
+#include <cstddef>
 #include <optional>
 #include <span>
 #include <string>
@@ -21,6 +22,16 @@ ScaledSum scaled_sum_of_squared_deviations(std::span<const double> x);
 // variance is inf only when the true variance exceeds the largest double. Precondition: x not empty.
 double variance(std::span<const double> x);
 double standard_deviation(std::span<const double> x);
+
+// Mean and sample standard deviation (n - 1 normalisation) of a few values, e.g. a result over seeds:
+// sum / n, and sqrt(sum (x - mean)^2 / (n - 1)) in the order of the values. Empty: mean NaN; fewer than
+// 2 values: sd NaN (not measured).
+struct MeanSampleSd {
+  double mean = 0.0;
+  double sd = 0.0;
+  std::size_t n = 0;
+};
+MeanSampleSd mean_and_sample_sd(std::span<const double> x);
 
 // Sampling uncertainty of a record's standard deviation by batch means. The record is cut into
 // blocks = floor(N / block_samples) consecutive blocks (a tail shorter than a block is left out);

@@ -5,22 +5,18 @@
 #include <limits>
 #include <sstream>
 
+#include "dsp/statistics.h"
+
 namespace vgdr::scenarios {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Mean and sample SD (n - 1; NaN for n < 2) of xs.
+// Mean and sample SD (n - 1; NaN for n < 2) of xs; mean 0 without any (dsp::mean_and_sample_sd).
 void mean_sd(const std::vector<double>& xs, double& mean, double& sd) {
-  mean = 0.0;
-  sd = kNaN;
-  if (xs.empty()) return;
-  for (double x : xs) mean += x;
-  mean /= static_cast<double>(xs.size());
-  if (xs.size() < 2) return;
-  double ss = 0.0;
-  for (double x : xs) ss += (x - mean) * (x - mean);
-  sd = std::sqrt(ss / static_cast<double>(xs.size() - 1));
+  const dsp::MeanSampleSd m = dsp::mean_and_sample_sd(xs);
+  mean = xs.empty() ? 0.0 : m.mean;
+  sd = m.sd;
 }
 
 constexpr std::array<HopperRegime, 4> kAll{HopperRegime::mass_flow, HopperRegime::funnel_flow,

@@ -31,12 +31,9 @@ struct Job {
 
 // Mean and sample standard deviation of a non-empty list; no SD for a single value (not measured).
 std::pair<double, std::optional<double>> mean_sd(const std::vector<double>& v) {
-  double mu = 0.0, var = 0.0;
-  for (double x : v) mu += x;
-  mu /= static_cast<double>(v.size());
-  if (v.size() < 2) return {mu, std::nullopt};
-  for (double x : v) var += (x - mu) * (x - mu);
-  return {mu, std::sqrt(var / static_cast<double>(v.size() - 1))};
+  const dsp::MeanSampleSd m = dsp::mean_and_sample_sd(v);
+  if (v.size() < 2) return {m.mean, std::nullopt};
+  return {m.mean, m.sd};
 }
 
 // The name of material `m`'s runs and results: the scenario's own material's for "", a preset file's
