@@ -362,7 +362,11 @@ std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vecto
   const std::size_t paper = s.grid.paper_index;
   std::vector<FlowIndexRow> rows;
   for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
-    for (const auto& [material, seeds] : runs_by_seed(s)) {
+    for (const auto& material_seeds : runs_by_seed(s)) {
+      // Named references, not structured bindings: the lambdas below capture them (C++17 forbids
+      // capturing a structured binding; clang rejects it).
+      const std::string& material = material_seeds.first;
+      const auto& seeds = material_seeds.second;
       const std::string choices[] = {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it"};
       std::vector<std::vector<double>> fi(4), truth(4);
       for (const auto& [seed, by_speed] : seeds) {

@@ -96,7 +96,7 @@ VGDR_BATCH_CLONES void evaluate_contact_batch(const ContactLaw& law, double slip
     b.hty[e] = touch ? Ty : 0.0;
     b.htz[e] = touch ? Tz : 0.0;
     b.hmax[e] = touch ? amax : 0.0;
-    b.hsliding[e] = touch & slides ? 1.0 : 0.0;
+    b.hsliding[e] = (touch & slides) ? 1.0 : 0.0;
     b.ai[e] = ai;
     b.aj[e] = aj;
     b.overlap[e] = ov;

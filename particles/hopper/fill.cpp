@@ -82,7 +82,13 @@ ParticleState random_fill(const HopperGeometry& g, double density_kg_m3, double 
   InsertionGrid grid(g);
   const std::size_t max_tries = 200 * std::max<std::size_t>(target, 1);
   for (std::size_t tries = 0; tries < max_tries && grid.size() < target; ++tries) {
-    const Eigen::Vector3d c(rng.uniform(-R_top, R_top), rng.uniform(-R_top, R_top), rng.uniform(0.0, g.vessel_top_m()));
+    // One draw per statement: the order of a call's arguments is unspecified (GCC takes them right to
+    // left, Clang left to right), so three draws inside one constructor call gave each compiler its own
+    // fill. z, y, x is the order of every fill made so far (GCC).
+    const double cz = rng.uniform(0.0, g.vessel_top_m());
+    const double cy = rng.uniform(-R_top, R_top);
+    const double cx = rng.uniform(-R_top, R_top);
+    const Eigen::Vector3d c(cx, cy, cz);
     if (!sphere_inside_vessel(g, c, r, margin)) continue;
     if (grid.overlaps(c, d + margin)) continue;
     grid.add(c);

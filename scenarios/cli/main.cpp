@@ -360,9 +360,8 @@ CLI::App* add_hopper(CLI::App& app, HopperArgs& a) {
   return hopper;
 }
 int hopper_command(HopperArgs& a) {
-  auto& [hop_file, hop_out, hop_quiet, hop_over] = a;
-  if (hop_out.empty()) hop_out = "results/hopper-" + std::filesystem::path(hop_file).stem().string();
-  return exit_code_of_hopper_runs([&] { run_hopper(hop_file, hop_out, hop_quiet, hop_over); });
+  if (a.hop_out.empty()) a.hop_out = "results/hopper-" + std::filesystem::path(a.hop_file).stem().string();
+  return exit_code_of_hopper_runs([&] { run_hopper(a.hop_file, a.hop_out, a.hop_quiet, a.hop_over); });
 }
 
 struct HopperMatrixArgs {
@@ -421,17 +420,16 @@ CLI::App* add_hopper_matrix(CLI::App& app, HopperMatrixArgs& a) {
   return hmatrix;
 }
 int hopper_matrix_command(HopperMatrixArgs& a) {
-  auto& [hm_materials, hm_angles, hm_orifices, hm_base, hm_out, hm_farm, hm_seeds, hm_files, hm_resume] = a;
-  const bool from_files = !hm_files.empty();
-  std::vector<std::string> materials = hm_materials;
+  const bool from_files = !a.hm_material_files.empty();
+  std::vector<std::string> materials = a.hm_materials;
   if (from_files) {
     materials.clear();  // preset files, absolute so every child run finds them
-    for (const std::string& f : hm_files) materials.push_back(std::filesystem::absolute(f).string());
+    for (const std::string& f : a.hm_material_files) materials.push_back(std::filesystem::absolute(f).string());
   }
   return on_run_farm("hopper-matrix", [&](RunFarm& farm) {
     return exit_code_of_hopper_runs([&] {
-      run_hopper_matrix(materials, hm_angles, hm_orifices, hm_base, hm_out, farm, hm_farm,
-                        {hm_seeds, from_files, hm_resume});
+      run_hopper_matrix(materials, a.hm_angles, a.hm_orifices, a.hm_base, a.hm_out, farm, a.hm_farm,
+                        {a.hm_seeds, from_files, a.hm_resume});
     });
   });
 }

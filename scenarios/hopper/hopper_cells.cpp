@@ -10,8 +10,6 @@
 namespace vgdr::scenarios {
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 // Mean and sample SD (n - 1; NaN for n < 2) of xs; mean 0 without any (dsp::mean_and_sample_sd).
 void mean_sd(const std::vector<double>& xs, double& mean, double& sd) {
   const dsp::MeanSampleSd m = dsp::mean_and_sample_sd(xs);

@@ -125,9 +125,12 @@ TEST(MomentumConservation, ObliqueFrictionalCollisions) {
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) {
       const double r = kRadius * rng.uniform(0.8, 1.2);
-      ps.add({i * 2.3e-3 + rng.uniform(-2e-4, 2e-4), j * 2.3e-3, rng.uniform(-3e-4, 3e-4)}, r, kDensity,
-             {rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)},
-             {rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(-50, 50)});
+      // One draw per statement, in the order GCC evaluated the former one-call form (a call's
+      // arguments are unsequenced; Clang took them in the other order).
+      const double wx = rng.uniform(-50, 50), wy = rng.uniform(-50, 50), wz = rng.uniform(-50, 50);
+      const double vx = rng.uniform(-0.3, 0.3), vy = rng.uniform(-0.3, 0.3), vz = rng.uniform(-0.3, 0.3);
+      const double jx = rng.uniform(-2e-4, 2e-4), jz = rng.uniform(-3e-4, 3e-4);
+      ps.add({i * 2.3e-3 + jx, j * 2.3e-3, jz}, r, kDensity, {vx, vy, vz}, {wx, wy, wz});
     }
   DemEngine eng(mat, prm, ps);
   auto momenta = [&](Eigen::Vector3d& P, Eigen::Vector3d& L) {

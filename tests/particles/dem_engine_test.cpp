@@ -45,10 +45,12 @@ ParticleState lattice(int n, double spacing, std::uint64_t seed, double speed = 
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < n; ++k) {
-        const Eigen::Vector3d x(off + i * spacing + rng.uniform(-1e-4, 1e-4), off + j * spacing + rng.uniform(-1e-4, 1e-4),
-                                off + k * spacing + rng.uniform(-1e-4, 1e-4));
-        ps.add(x, kR * rng.uniform(0.9, 1.0), kRho,
-               {rng.uniform(-speed, speed), rng.uniform(-speed, speed), rng.uniform(-speed, speed)});
+        // One draw per statement, in the order GCC evaluated the former one-call form (a call's
+        // arguments are unsequenced; Clang took them in the other order and made another bed).
+        const double jz = rng.uniform(-1e-4, 1e-4), jy = rng.uniform(-1e-4, 1e-4), jx = rng.uniform(-1e-4, 1e-4);
+        const double vx = rng.uniform(-speed, speed), vy = rng.uniform(-speed, speed), vz = rng.uniform(-speed, speed);
+        const double r = kR * rng.uniform(0.9, 1.0);
+        ps.add({off + i * spacing + jx, off + j * spacing + jy, off + k * spacing + jz}, r, kRho, {vx, vy, vz});
       }
   return ps;
 }
