@@ -1,5 +1,6 @@
 """scenarios/studies/validation/paper_powders.py: the validation run's targets, hopper material and
-collected table (issue 28), on constructed inputs and on the repository's presets and docs/hopper.md."""
+collected table (issue 28), on constructed inputs and on the repository's presets and the Table-4
+matrix of today's presets (docs/figures/hopper-matrix/cells.csv)."""
 
 import importlib.util
 import json
@@ -98,27 +99,31 @@ def test_agreement_counts_regime_and_flow_and_skips_missing_predictions():
     assert pp.agreement(["IF", "NF"], ["MF", "NF"]) == (1, 2, 2)
 
 
-def test_cell_tokens_keep_the_seed_counts():
-    assert pp.parse_cell_tokens("NF (1/3) NF FF (3/3)") == [("NF", 1, 3), ("NF", None, None), ("FF", 3, 3)]
+PRESET_CELLS = ROOT / "docs/figures/hopper-matrix/cells.csv"
 
 
-def test_the_presets_table_of_docs_hopper_gives_its_16_and_19_of_28():
-    rows = pp.presets_table((ROOT / "docs/hopper.md").read_text())
+def test_the_presets_cells_of_the_2026_12_24_matrix_give_its_14_and_17_of_28():
     presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
+    cells = pp.preset_predictions(pp.read_cells_csv(PRESET_CELLS.read_text()), presets, PRESET_CELLS)
     same = flow = n = 0
     for p in POWDERS:
-        paper_doc, dem = rows[presets[p]["paper_flow_index"]]
         paper = [c[2] for c in pp.paper_cells(presets[p])]
-        assert paper_doc == paper  # the doc's paper column is the presets' Table 4
-        s, f, c = pp.agreement(dem, paper)
+        s, f, c = pp.agreement([r for r, _ in cells[p]], paper)
         same, flow, n = same + s, flow + f, n + c
-    assert (same, flow, n) == (16, 19, 28)
+    assert (same, flow, n) == (14, 17, 28)  # docs/hopper.md, "The same matrix on the engine of 2026-12-24"
 
 
-def test_presets_table_refuses_a_row_without_seven_cells():
-    doc = pp.PRESETS_TABLE_HEADER + "\n|---|---|---|\n| A (27.8) | FF FF | NF NF |\n"
-    with pytest.raises(pp.InputError, match="expected 7"):
-        pp.presets_table(doc)
+def test_preset_predictions_refuse_a_missing_powder_and_a_paper_regime_other_than_the_presets():
+    presets = pp.load_presets(ROOT / "scenarios/materials", ["regular_lactose"])
+    header = "material,wall_angle_deg,orifice_in,seeds,majority_regime,label,paper_regime\n"
+    with pytest.raises(pp.InputError, match="no rows of regular_lactose"):
+        pp.preset_predictions(pp.read_cells_csv(header + "x,35,0.5,3,NF,NF,NF\n"), presets, "c.csv")
+    wrong = pp.read_cells_csv(header + "regular_lactose,35,0.5,3,NF,NF 3/3,FF\n")
+    with pytest.raises(pp.InputError, match="c.csv: regular_lactose at 35 deg / 0.5 in. has the paper regime FF"):
+        pp.preset_predictions(wrong, presets, "c.csv")
+    one = pp.preset_predictions(pp.read_cells_csv(header + "regular_lactose,35,0.5,3,NF,NF 3/3,NF\n"), presets, "c.csv")
+    assert one["regular_lactose"][0] == ("NF", "NF 3/3")
+    assert one["regular_lactose"][1:] == [(None, "not run")] * 6
 
 
 CSV_HEADER = "material,wall_angle_deg,orifice_in,seeds,majority_regime,label\n"
@@ -162,7 +167,7 @@ def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_
     partial = tmp_path / "calibrate-K/.fast_flo_lactose.partial/K4_rpm05.0_seed1"
     partial.mkdir(parents=True)
     (partial / "summary.json").write_text(json.dumps({"rsd_percent": 2.0, "bed": {"dilation_percent": 5.0}}))
-    text = pp.collect(tmp_path, ROOT / "scenarios/materials", ROOT / "docs/hopper.md")
+    text = pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS)
     assert "**12** (10 – >= 14)" in text
     assert "9.0 (K 12, 1 runs)" in text
     assert "calibrated 6/7 cells with the paper's regime, 6/7 right on flow vs no flow" in text
@@ -175,13 +180,14 @@ def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_
 
 def test_cells_section_counts_the_presets_on_the_cells_the_calibration_predicted():
     presets = pp.load_presets(ROOT / "scenarios/materials", ["fast_flo_lactose"])
-    docs_rows = pp.presets_table((ROOT / "docs/hopper.md").read_text())
-    # docs/hopper.md: Fast-Flo's preset has FF at 55 deg / 0.5 in. (the paper's FF) and FF at 75 deg / 1.0 in. (paper MF)
+    cells = pp.preset_predictions(pp.read_cells_csv(PRESET_CELLS.read_text()), presets, PRESET_CELLS)
+    # The 2026-12-24 matrix: Fast-Flo's preset has NF in every cell but 75 deg / 1.0 in. (FF; paper MF).
     prediction = [(None, "not run")] * 2 + [("FF", "FF 3/3")] + [(None, "not run")] * 3 + [("NF", "NF 2/3 (FF 1/3)")]
-    text = pp.cells_section("t", ["fast_flo_lactose"], presets, docs_rows, {"fast_flo_lactose": prediction})
+    text = pp.cells_section("t", ["fast_flo_lactose"], presets, cells, {"fast_flo_lactose": prediction})
     assert "calibrated 1/2 cells with the paper's regime, 1/2 right on flow vs no flow" in text
-    assert "today's presets on the same cells 1/2 and 2/2" in text
-    assert "| fast_flo_lactose | today's preset | NF | NF | FF | NF | NF | MF | FF | 2/7 | 3/7 |" in text
+    assert "today's presets on the same cells 0/2 and 1/2" in text
+    row = "| fast_flo_lactose | today's preset | " + " | ".join(label for _, label in cells["fast_flo_lactose"])
+    assert row + " | 0/7 | 1/7 |" in text
 
 
 def test_main_writes_the_targets_file_atomically_and_fails_clearly(tmp_path, capsys):
@@ -225,10 +231,10 @@ def test_collect_lists_the_finished_runs_of_a_running_calibration(tmp_path):
         write(tmp_path / f"calibrate-K/.regular_lactose.partial/{name}/summary.json",
               json.dumps({"rsd_percent": rsd, "bed": {"dilation_percent": 8.0}}))
     (tmp_path / "calibrate-K/.regular_lactose.partial/K4_rpm10.0_seed1.checkpoint").mkdir()
-    text = pp.collect(tmp_path, ROOT / "scenarios/materials", ROOT / "docs/hopper.md")
+    text = pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS)
     assert "### calibrate-K/regular_lactose: PARTIAL" in text
     assert "| 4 |  | 2 | 1.500 |  | 8.0 |" in text  # one speed of four: no flow index yet
     assert "| calibrate-K/regular_lactose | partial: 2 runs finished |" in text
     (tmp_path / "calibrate-K/.regular_lactose.partial/K4_rpm05.0_seed1/summary.json").write_text("{}")
     with pytest.raises(pp.InputError, match="K4_rpm05.0_seed1/summary.json: no rsd_percent"):
-        pp.collect(tmp_path, ROOT / "scenarios/materials", ROOT / "docs/hopper.md")
+        pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS)

@@ -6,7 +6,7 @@ for the comparison, and the collected table (paper / today's presets / calibrate
     paper_powders.py targets --anchor-sweep SWEEP.json --anchor NAME --materials-dir DIR --dilation CSV --out FILE
     paper_powders.py target-arg --targets FILE --powder NAME --quantity flow_index|dilation_percent
     paper_powders.py hopper-material --calibrated TOML --preset TOML --out FILE
-    paper_powders.py table --results DIR --materials-dir DIR --hopper-doc docs/hopper.md --out FILE
+    paper_powders.py table --results DIR --materials-dir DIR --preset-cells docs/figures/hopper-matrix/cells.csv --out FILE
 
 Units: flow index and RSD in % of the bed weight, dilation in % of the settled bed's volume, wall
 angles in degrees from the horizontal, orifices in inches (the paper's). Every file is written
@@ -28,7 +28,6 @@ REGIMES = ("MF", "FF", "IF", "NF")  # mass, funnel, intermittent, no flow (the p
 NO_FLOW = "NF"
 CELL_MATCH_TOLERANCE = 1e-9  # angle [deg] and orifice [in.] equality, as hopper-matrix matches cells
 TARGET_DIGITS = 6  # significant digits of a target handed to vgdr calibrate
-PRESETS_TABLE_HEADER = "| material | paper, 7 cells | DEM majority, same 7 cells |"
 FLOW_INDEX_SPEEDS_RPM = (5.0, 10.0, 15.0, 20.0)  # the paper's flow index: mean RSD over these speeds
 STAGES = (("K", "stage 1: K alone, the preset's friction"),
           ("K-mu", "stage 2: K and mu_s_pp, flow index and Table 3 dilation"))
@@ -175,44 +174,6 @@ def hopper_material_text(calibrated_text, cells):
     return calibrated_text.rstrip("\n") + "\n" + "\n".join(lines) + "\n"
 
 
-# ---------------------------------------------------------------- today's presets (docs/hopper.md)
-
-CELL_TOKEN = re.compile(r"\b(MF|FF|IF|NF)\b(?:\s*\((\d+)/(\d+)\))?")
-
-
-def parse_cell_tokens(text):
-    """[(regime, seeds that flowed or None, seeds or None)] of a cell list such as 'NF NF FF (2/3)'."""
-    return [(m.group(1), int(m.group(2)) if m.group(2) else None, int(m.group(3)) if m.group(3) else None)
-            for m in CELL_TOKEN.finditer(text)]
-
-
-def presets_table(doc_text):
-    """{paper flow index: (paper regimes, presets' majority regimes)} from docs/hopper.md's 7-cell table
-    (rows 'Name (flow index) | paper | DEM majority'); refused if the table is missing or a row has not
-    7 cells in each column."""
-    lines = doc_text.splitlines()
-    try:
-        start = next(i for i, line in enumerate(lines) if line.strip() == PRESETS_TABLE_HEADER)
-    except StopIteration:
-        raise InputError(f"hopper doc: no table with the header {PRESETS_TABLE_HEADER!r}") from None
-    out = {}
-    for line in lines[start + 2:]:
-        if not line.startswith("|"):
-            break
-        cols = [c.strip() for c in line.strip().strip("|").split("|")]
-        m = re.search(r"\(([0-9.]+)\)\s*$", cols[0]) if len(cols) == 3 else None
-        if not m:
-            raise InputError(f"hopper doc: row {line!r}: expected 'name (flow index) | paper | DEM'")
-        paper = [t[0] for t in parse_cell_tokens(cols[1])]
-        dem = [t[0] for t in parse_cell_tokens(cols[2])]
-        if len(paper) != 7 or len(dem) != 7:
-            raise InputError(f"hopper doc: row {cols[0]!r} has {len(paper)} paper and {len(dem)} DEM cells, expected 7")
-        out[float(m.group(1))] = (paper, dem)
-    if not out:
-        raise InputError("hopper doc: the presets' table has no rows")
-    return out
-
-
 # ---------------------------------------------------------------- comparison
 
 def agreement(predicted, paper):
@@ -251,6 +212,27 @@ def predicted_cells(rows, cells):
             raise InputError(f"cells.csv: the cell {angle:g} deg / {orifice:g} in. appears {len(hit)} times")
         regime = hit[0]["majority_regime"] if hit else None
         out.append((regime if regime in REGIMES else None, hit[0]["label"] if hit else "not run"))
+    return out
+
+
+def preset_predictions(rows, presets, source):
+    """{powder: predicted_cells} of today's presets from a hopper-matrix cells.csv of the presets
+    (docs/figures/hopper-matrix/cells.csv: every material of one grid, rows named by preset); refused
+    where the file lacks a powder or names, for one of its cells, a paper regime other than the preset's."""
+    out = {}
+    for p, preset in presets.items():
+        mine = [r for r in rows if r["material"] == p]
+        if not mine:
+            raise InputError(f"{source}: no rows of {p}")
+        cells = paper_cells(preset)
+        for angle, orifice, regime in cells:
+            for r in mine:
+                same_cell = (abs(float(r["wall_angle_deg"]) - angle) <= CELL_MATCH_TOLERANCE
+                             and abs(float(r["orifice_in"]) - orifice) <= CELL_MATCH_TOLERANCE)
+                if same_cell and r.get("paper_regime") not in (None, "", regime):
+                    raise InputError(f"{source}: {p} at {angle:g} deg / {orifice:g} in. has the paper regime "
+                                     f"{r['paper_regime']}, the preset {regime}")
+        out[p] = predicted_cells(mine, cells)
     return out
 
 
@@ -358,7 +340,7 @@ def partial_section(step, points):
             + markdown_table(header, rows) + "\n")
 
 
-def cells_section(title, powders, presets, docs_rows, predictions):
+def cells_section(title, powders, presets, preset_cells, predictions):
     """The cell-by-cell table of one stage (per powder: the paper's row, today's preset's, the
     calibrated one's) and the agreement counts of the calibrated prediction and of today's presets
     over the same cells (those with a calibrated prediction)."""
@@ -367,19 +349,18 @@ def cells_section(title, powders, presets, docs_rows, predictions):
     rows, cal_total, pre_total = [], [0, 0, 0], [0, 0, 0]
     for p in powders:
         paper = [c[2] for c in paper_cells(presets[p])]
-        doc_paper, doc_dem = docs_rows[presets[p]["paper_flow_index"]]
-        if doc_paper != paper:
-            raise InputError(f"docs/hopper.md's paper regimes of {p} {doc_paper} differ from its preset's {paper}")
-        pre = agreement(doc_dem, paper)
+        pre_regimes = [r for r, _ in preset_cells[p]]
+        pre = agreement(pre_regimes, paper)
         rows.append([p, "paper (Table 4)"] + paper + ["", ""])
-        rows.append([p, "today's preset"] + doc_dem + [f"{pre[0]}/{pre[2]}", f"{pre[1]}/{pre[2]}"])
+        rows.append([p, "today's preset"] + [label for _, label in preset_cells[p]]
+                    + [f"{pre[0]}/{pre[2]}", f"{pre[1]}/{pre[2]}"])
         if p not in predictions:
             rows.append([p, "calibrated"] + ["not run"] * len(paper) + ["", ""])
             continue
         regimes = [r for r, _ in predictions[p]]
         cal = agreement(regimes, paper)
         rows.append([p, "calibrated"] + [label for _, label in predictions[p]] + [f"{cal[0]}/{cal[2]}", f"{cal[1]}/{cal[2]}"])
-        pre_same_cells = agreement([d if r is not None else None for d, r in zip(doc_dem, regimes)], paper)
+        pre_same_cells = agreement([d if r is not None else None for d, r in zip(pre_regimes, regimes)], paper)
         for i in range(3):
             cal_total[i] += cal[i]
             pre_total[i] += pre_same_cells[i]
@@ -391,12 +372,13 @@ def cells_section(title, powders, presets, docs_rows, predictions):
     return f"### {title}\n\n" + markdown_table(header, rows) + "\n\n" + summary + "\n"
 
 
-def table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses, partials=()):
+def table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses, partials=(),
+                   preset_source="docs/figures/hopper-matrix/cells.csv"):
     """The whole table.md: targets, per stage the calibrations and the cells, the steps' status and the
     finished runs of unfinished calibrations."""
     out = ["# Calibrated paper powders: Table 3 targets, Table 4 cells (collected by paper_powders.py table)", "",
-           f"Results folder: `{results}`. Cells: the paper's regime, today's presets' majority over 3 seeds "
-           "(docs/hopper.md; D/d = 8 per inch), the calibrated prediction (hopper-matrix --material-file, "
+           f"Results folder: `{results}`. Cells: the paper's regime, today's presets' majority and its seed count "
+           f"(`{preset_source}`; D/d = 8 per inch), the calibrated prediction (hopper-matrix --material-file, "
            "D/d = 0.0254 m / d per inch; majority and its seed count, other regimes in brackets).", ""]
     if targets:
         a = targets["anchor"]
@@ -413,7 +395,7 @@ def table_document(results, powders, presets, docs_rows, targets, calibrations, 
         else:
             out += ["No calibration of this stage has finished.", ""]
         if predictions.get(stage):
-            out += [cells_section(f"Table 4 cells, {title}", powders, presets, docs_rows, predictions[stage]), ""]
+            out += [cells_section(f"Table 4 cells, {title}", powders, presets, preset_cells, predictions[stage]), ""]
     out += ["## Steps", "", markdown_table(["step", "status"], [[k, v] for k, v in statuses]), ""]
     for block in partials:
         out += [block]
@@ -440,7 +422,7 @@ def load_presets(materials_dir, names):
     return presets
 
 
-def collect(results, materials_dir, hopper_doc):
+def collect(results, materials_dir, preset_cells_csv):
     results = Path(results)
     targets_file = results / "targets.json"
     targets = json.loads(targets_file.read_text()) if targets_file.exists() else None
@@ -448,7 +430,7 @@ def collect(results, materials_dir, hopper_doc):
     order = ["regular_lactose", "fast_flo_lactose", "avicel_ph101", "avicel_ph102"]
     powders = [p for p in order if p in powders] + [p for p in powders if p not in order]
     presets = load_presets(materials_dir, powders)
-    docs_rows = presets_table(Path(hopper_doc).read_text())
+    preset_cells = preset_predictions(read_cells_csv(Path(preset_cells_csv).read_text()), presets, preset_cells_csv)
     calibrations, predictions, statuses = {}, {}, [("anchor", step_status(results / "anchor"))]
     partials = []
     for stage, _ in STAGES:
@@ -468,8 +450,8 @@ def collect(results, materials_dir, hopper_doc):
                 predictions[stage][p] = predicted_cells(rows, paper_cells(presets[p]))
         if stage == "K":
             statuses.append(("hoppers-K/all (the map of the four)", step_status(results / "hoppers-K" / "all" / "matrix")))
-    return table_document(results, powders, presets, docs_rows, targets, calibrations, predictions, statuses,
-                          partials)
+    return table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses,
+                          partials, preset_source=str(preset_cells_csv))
 
 
 def main(argv=None):
@@ -480,7 +462,7 @@ def main(argv=None):
         "targets": ("anchor-sweep", "anchor", "materials-dir", "dilation", "out"),
         "target-arg": ("targets", "powder", "quantity"),
         "hopper-material": ("calibrated", "preset", "out"),
-        "table": ("results", "materials-dir", "hopper-doc", "out"),
+        "table": ("results", "materials-dir", "preset-cells", "out"),
     }
     for name, names in flags.items():
         parser = sub.add_parser(name)
@@ -501,7 +483,7 @@ def main(argv=None):
             preset = tomllib.loads(Path(args.preset).read_text())["material"]
             write_atomically(args.out, hopper_material_text(Path(args.calibrated).read_text(), paper_cells(preset)))
         else:
-            write_atomically(args.out, collect(args.results, args.materials_dir, args.hopper_doc))
+            write_atomically(args.out, collect(args.results, args.materials_dir, args.preset_cells))
     except (InputError, OSError, KeyError, json.JSONDecodeError, tomllib.TOMLDecodeError) as e:
         print(f"paper_powders.py {args.command}: {e}", file=sys.stderr)
         return 2

@@ -97,7 +97,7 @@ main() {
   fi
 
   table() {
-    "$py" "$tool" table --results "$res" --materials-dir "$materials" --hopper-doc "$repo/docs/hopper.md" \
+    "$py" "$tool" table --results "$res" --materials-dir "$materials" --preset-cells "$repo/docs/figures/hopper-matrix/cells.csv" \
       --out "$res/table.md" && log "table updated: $res/table.md"
   }
 
