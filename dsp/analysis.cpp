@@ -122,22 +122,13 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o) {
   return analyze(rec, o, cache);
 }
 
-AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCache& cache) {
-  validate(o);
-  validate(rec);
-  const std::size_t n = rec.load.size();
-  if (n < 2) throw std::invalid_argument("recording.load has " + std::to_string(n) + " samples; need >= 2");
-  AnalysisResult r;
-  r.source = rec.source;
-  r.speed_rpm = rec.speed_rpm;
-  r.sample_rate_hz = rec.sample_rate_hz;
-  r.n_samples = n;
-  r.duration_s = static_cast<double>(n) / rec.sample_rate_hz;
-  r.start_time_s = rec.start_time_s;
-  r.filter = o.filter;
-  const double fs = rec.sample_rate_hz;
-  const double nyquist = fs / 2;
+namespace {
 
+// The band against the recording: band_lo below Nyquist, band_hi below it for the Butterworth filter
+// (clipped to it, with a warning, for the brick wall), the record at least one period of band_lo long
+// (a warning under ten). Sets r.band_lo_hz, r.band_hi_hz; r.duration_s must be set.
+void check_band_against_record(const AnalysisOptions& o, double fs, AnalysisResult& r) {
+  const double nyquist = fs / 2;
   if (o.band_lo_hz >= nyquist)
     throw std::invalid_argument("band_lo_hz = " + format_number(o.band_lo_hz, 6) + " Hz is not below the Nyquist frequency " +
                                 format_number(nyquist, 6) + " Hz of the recording");
@@ -162,25 +153,12 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   if (duration_s < 10 * period)
     r.warnings.push_back("record of " + format_number(r.duration_s, 6) + " s is shorter than 10 periods (" + format_number(10 * period, 6) +
                          " s) of band_lo_hz = " + format_number(o.band_lo_hz, 6) + " Hz: the low band edge is poorly resolved");
+}
 
-  clipping_warnings(rec.load, fs, rec.start_time_s, o.clip_run_min_samples, r.warnings);
-
-  std::vector<double> signal = to_newtons(rec, o.counts_calibration);
-  if (o.density_kg_m3) signal = weight_to_volume_m3(signal, *o.density_kg_m3, kStandardGravity_m_s2);
-  r.signal_unit = std::string(o.density_kg_m3 ? "m3" : "N");
-  for (double v : signal) require_finite_value(r.source, "load in N (after the unit conversion)", v);
-  r.raw_mean = mean(signal);
-  r.raw_sd = standard_deviation(signal);
-
-  r.filtered = o.filter == FilterKind::brickwall
-                   ? brickwall_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, cache)
-                   : butterworth_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, o.butterworth);
-  // What follows (statistics, peaks, the avalanche detector) needs a finite signal: stop here if not.
-  for (double v : r.filtered) require_finite_value(r.source, "filtered signal", v);
-  r.mean = mean(r.filtered);
-  r.variance = variance(r.filtered);
-  r.sd = standard_deviation(r.filtered);
-
+// The RSD of r.filtered against its reference, and its standard error from batch means over blocks of
+// one period of band_lo (with each block's RSD). r.filtered, r.sd, r.raw_mean, r.n_samples and the band
+// must be set.
+void rsd_and_its_error(const AnalysisOptions& o, double fs, AnalysisResult& r) {
   if (!o.rsd_reference && !o.bed_weight_N) {
     r.warnings.push_back(
         "no bed weight given (bed_weight_N / --bed-mass-kg): RSD is relative to the mean of the raw signal (" +
@@ -199,13 +177,17 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   const double period_samples = fs / r.band_lo_hz;
   const auto block_samples = static_cast<std::size_t>(std::floor(period_samples * (1.0 + 1e-9)));
   r.rsd_se_block_s = static_cast<double>(block_samples) / fs;
-  if (std::isfinite(r.rsd_percent) && block_samples >= 1 && n / block_samples >= 2) {
+  if (std::isfinite(r.rsd_percent) && block_samples >= 1 && r.n_samples / block_samples >= 2) {
     const BatchMeansSd b = batch_means_sd(r.filtered, block_samples);
     r.rsd_se_percent = r.rsd_percent * b.relative_se;
     r.rsd_se_blocks = b.blocks;
     for (const double sd_k : b.block_sd) r.rsd_block_percent.push_back(rsd_percent(sd_k, r.rsd_reference_value));
   }
+}
 
+// The spectrum of the unfiltered signal and its peaks, over all frequencies and inside the band.
+void spectrum_and_peaks(const std::vector<double>& signal, double fs, const AnalysisOptions& o, FftPlanCache& cache,
+                        AnalysisResult& r) {
   r.spectrum_method = o.spectrum_method;
   r.spectrum = o.spectrum_method == SpectrumMethod::periodogram ? periodogram(signal, fs, cache)
                                                                 : welch(signal, fs, o.welch, cache);
@@ -214,13 +196,50 @@ AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCa
   all.max_peaks = o.n_peaks;
   all.min_separation_bins = o.peak_min_separation_bins;
   all.f_min_hz = 0.0;
-  all.f_max_hz = nyquist;
+  all.f_max_hz = fs / 2;
   r.peaks = find_peaks(r.spectrum, all);
   PeakOptions band = all;
   band.f_min_hz = r.band_lo_hz;
   band.f_max_hz = r.band_hi_hz;
   r.peaks_in_band = find_peaks(r.spectrum, band);
+}
 
+}  // namespace
+
+AnalysisResult analyze(const Recording& rec, const AnalysisOptions& o, FftPlanCache& cache) {
+  validate(o);
+  validate(rec);
+  const std::size_t n = rec.load.size();
+  if (n < 2) throw std::invalid_argument("recording.load has " + std::to_string(n) + " samples; need >= 2");
+  AnalysisResult r;
+  r.source = rec.source;
+  r.speed_rpm = rec.speed_rpm;
+  r.sample_rate_hz = rec.sample_rate_hz;
+  r.n_samples = n;
+  r.duration_s = static_cast<double>(n) / rec.sample_rate_hz;
+  r.start_time_s = rec.start_time_s;
+  r.filter = o.filter;
+  const double fs = rec.sample_rate_hz;
+  check_band_against_record(o, fs, r);
+  clipping_warnings(rec.load, fs, rec.start_time_s, o.clip_run_min_samples, r.warnings);
+
+  std::vector<double> signal = to_newtons(rec, o.counts_calibration);
+  if (o.density_kg_m3) signal = weight_to_volume_m3(signal, *o.density_kg_m3, kStandardGravity_m_s2);
+  r.signal_unit = std::string(o.density_kg_m3 ? "m3" : "N");
+  for (double v : signal) require_finite_value(r.source, "load in N (after the unit conversion)", v);
+  r.raw_mean = mean(signal);
+  r.raw_sd = standard_deviation(signal);
+
+  r.filtered = o.filter == FilterKind::brickwall
+                   ? brickwall_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, cache)
+                   : butterworth_bandpass(signal, fs, r.band_lo_hz, r.band_hi_hz, o.butterworth);
+  // What follows (statistics, peaks, the avalanche detector) needs a finite signal: stop here if not.
+  for (double v : r.filtered) require_finite_value(r.source, "filtered signal", v);
+  r.mean = mean(r.filtered);
+  r.variance = variance(r.filtered);
+  r.sd = standard_deviation(r.filtered);
+  rsd_and_its_error(o, fs, r);
+  spectrum_and_peaks(signal, fs, o, cache, r);
   r.avalanches = detect_avalanches(r.filtered, fs, rec.start_time_s, o.avalanche);
   require_finite(r);
   return r;
