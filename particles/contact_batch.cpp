@@ -22,6 +22,45 @@ inline double dot3(double ax, double ay, double az, double bx, double by, double
 
 }  // namespace
 
+VGDR_BATCH_CLONES void gather_contact_batch(const PairGatherSource& src, const std::uint32_t* __restrict i,
+                                            const std::uint32_t* __restrict j, const std::uint32_t* __restrict k,
+                                            ContactBatch& b) {
+  const std::size_t n = b.count;
+  const double* __restrict vx = src.vx;
+  const double* __restrict vy = src.vy;
+  const double* __restrict vz = src.vz;
+  const double* __restrict wx = src.wx;
+  const double* __restrict wy = src.wy;
+  const double* __restrict wz = src.wz;
+  const double* __restrict mass = src.mass;
+  const PairListHistory* __restrict hist = src.history;
+#pragma omp simd
+  for (std::size_t e = 0; e < n; ++e) {
+    const std::uint32_t a = i[e], c = j[e], q = k[e];
+    b.vx[e] = vx[a] - vx[c];
+    b.vy[e] = vy[a] - vy[c];
+    b.vz[e] = vz[a] - vz[c];
+    b.wix[e] = wx[a];
+    b.wiy[e] = wy[a];
+    b.wiz[e] = wz[a];
+    b.wjx[e] = wx[c];
+    b.wjy[e] = wy[c];
+    b.wjz[e] = wz[c];
+    b.htx[e] = hist[q].tx;
+    b.hty[e] = hist[q].ty;
+    b.htz[e] = hist[q].tz;
+    b.hmax[e] = hist[q].max_overlap_m;
+  }
+  if (src.cohesive) {
+#pragma omp simd
+    for (std::size_t e = 0; e < n; ++e) b.cohesion_mass[e] = pair_cohesion_mass(mass[i[e]], mass[j[e]]);
+  } else {
+    for (std::size_t e = 0; e < n; ++e) b.cohesion_mass[e] = 0.0;
+  }
+  const std::uint8_t* __restrict sliding = src.sliding;
+  for (std::size_t e = 0; e < n; ++e) b.hsliding[e] = sliding[k[e]] != 0 ? 1.0 : 0.0;
+}
+
 VGDR_BATCH_CLONES void evaluate_contact_batch(const ContactLaw& law, double slip_dt_s, ContactBatch& b) {
   const std::size_t n = b.count;
   const double K1 = law.K1_N_m, K2 = law.K2_N_m, set = law.set_factor;

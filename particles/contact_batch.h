@@ -7,6 +7,7 @@
 // contacts. SI units; world frame.
 #pragma once
 #include <cstddef>
+#include <cstdint>
 
 #include "particles/contact_laws.h"
 
@@ -37,6 +38,35 @@ struct ContactBatch {
   double overlap[kCapacity];                              // r_i + r_j - |d|, m
   double acts[kCapacity], touching[kCapacity], cohesive[kCapacity];  // ContactForce's flags, 0 / 1
 };
+
+// The history of one neighbour-list entry (a pair in range or not): tangential force on the list's i
+// particle [N] and the largest overlap of the current contact [m] (0: none).
+struct PairListHistory {
+  double tx, ty, tz;
+  double max_overlap_m;
+};
+
+// Where gather_contact_batch reads the per-particle (SoA, indexed by particle) and per-list-entry
+// (indexed by entry) inputs of a batch. SI units, world frame.
+struct PairGatherSource {
+  const double* vx;  // velocity, m/s
+  const double* vy;
+  const double* vz;
+  const double* wx;  // angular velocity, rad/s
+  const double* wy;
+  const double* wz;
+  const double* mass;                // kg
+  const PairListHistory* history;    // per list entry
+  const std::uint8_t* sliding;       // per list entry: 1 while the contact slides
+  bool cohesive = false;             // cohesion_mass = pair_cohesion_mass (else 0)
+};
+
+// Fills, for e < b.count, the inputs of contact e that follow from its particles i[e], j[e] and its
+// list entry k[e]: v_i - v_j, w_i, w_j, the cohesion mass and the history in. The geometry inputs (dx,
+// dy, dz, r2, ri, rj) are the caller's. One loop of indexed loads (gathers where the CPU has them);
+// the same values the pair loop would copy one by one.
+void gather_contact_batch(const PairGatherSource& src, const std::uint32_t* i, const std::uint32_t* j,
+                          const std::uint32_t* k, ContactBatch& b);
 
 // Evaluates contacts [0, b.count) of `b` with `law` (the particle–particle law, law.friction.mu_* of the
 // pair) over the slip time `slip_dt_s`: for each, what the pair loop computes with contact_force.

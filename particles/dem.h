@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "dsp/units.h"
+#include "particles/contact_batch.h"
 #include "particles/contact_laws.h"
 #include "particles/neighbor_list.h"
 #include "particles/particle_state.h"
@@ -186,10 +187,7 @@ class DemEngine {
   static DemEngine load(std::istream& in);
 
  private:
-  struct PairHistory {
-    double tx, ty, tz;  // tangential force on the list's i particle [N]
-    double max_overlap_m;
-  };
+  using PairHistory = PairListHistory;  // tangential force on the list's i particle [N], max overlap [m]
   struct WallHistory {
     std::uint32_t particle, wall;
     double tx, ty, tz, max_overlap_m;

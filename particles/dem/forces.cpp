@@ -39,6 +39,7 @@ constexpr std::size_t kRowReserve = 16;
 // that is still open when a batch is evaluated in the middle of it.
 struct PairBatchRows {
   std::uint32_t k[ContactBatch::kCapacity];  // list entry of each batch contact
+  std::uint32_t i[ContactBatch::kCapacity];  // its row particle
   std::uint32_t j[ContactBatch::kCapacity];  // its partner particle
   std::uint32_t row[ContactBatch::kCapacity];     // rows (or row parts) in the batch, in order
   std::uint32_t row_end[ContactBatch::kCapacity];  // one past each row part's last batch contact
@@ -90,27 +91,43 @@ void scatter_pair_batch(ContactBatch& b, PairBatchRows& r, double* f[6], History
   r.rows = 0;
 }
 
+// List entries out of range collected for the history reset (their contact, if any, has ended).
+struct ResetEntries {
+  static constexpr std::size_t kCapacity = 256;
+  std::uint32_t k[kCapacity];
+  std::size_t n = 0;
+};
+
+// Clears the history of every collected entry that has one, and empties the collection.
+template <class History>
+void reset_ended_histories(ResetEntries& r, History* __restrict hist, std::uint8_t* __restrict sliding) {
+  for (std::size_t e = 0; e < r.n; ++e) {
+    const std::uint32_t k = r.k[e];
+    if (hist[k].max_overlap_m != 0.0) { hist[k] = History{0.0, 0.0, 0.0, 0.0}; sliding[k] = 0; }
+  }
+  r.n = 0;
+}
+
 // The pair loop in batches: the list rows are walked in order and every entry in range goes into a
 // ContactBatch (entries out of range get their history reset); a full batch is evaluated at once
 // (evaluate_contact_batch, bit-identical to contact_force per contact) and its forces are then added in
 // the order of one pass over the rows, so the sums are the same bytes as a contact-by-contact loop.
+// The walk itself has no branch on the range test: each entry's geometry is written to the next free
+// slot, which advances only for an entry in range (the test is a coin toss, so a branch on it would
+// mispredict every other entry); the rest of a contact's inputs is gathered for the whole batch at once
+// (gather_contact_batch).
 template <bool Cohesive, bool PeriodicY>
 void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const double* __restrict x = p_.x.data();
   const double* __restrict y = p_.y.data();
   const double* __restrict z = p_.z.data();
-  const double* __restrict vx = p_.vx.data();
-  const double* __restrict vy = p_.vy.data();
-  const double* __restrict vz = p_.vz.data();
-  const double* __restrict wx = p_.wx.data();
-  const double* __restrict wy = p_.wy.data();
-  const double* __restrict wz = p_.wz.data();
   const double* __restrict rad = p_.radius.data();
-  const double* __restrict mass = p_.mass.data();
   const std::uint32_t* __restrict off = list_.offsets.data();
   const std::uint32_t* __restrict nbr = list_.neighbors.data();
   PairHistory* __restrict hist = pair_hist_.data();
   std::uint8_t* __restrict sliding = pair_sliding_.data();
+  const PairGatherSource src{p_.vx.data(), p_.vy.data(), p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data(),
+                             p_.mass.data(), hist, sliding, Cohesive};
 
   const double range = Cohesive ? material_.cohesion_range_m : 0.0;
   const ContactLaw law = material_contact_law(material_, K2_N_m_, set_factor_,
@@ -123,9 +140,11 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   double max_ov = 0.0;
   ContactBatch b;  // on the stack: about 38 kB
   PairBatchRows rows;
+  ResetEntries ended;
   std::size_t n = 0;  // contacts in the batch (b.count while the batch fills: kept in a register)
   const auto flush = [&] {
     b.count = n;
+    gather_contact_batch(src, rows.i, rows.j, rows.k, b);
     evaluate_contact_batch(law, dt, b);
     scatter_pair_batch(b, rows, f, hist, sliding, contacts, cohesive, slide, max_ov);
     n = 0;
@@ -134,8 +153,15 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const std::uint32_t re = chunk_row_begin_[static_cast<std::size_t>(chunk) + 1];
   for (std::uint32_t i = rb; i < re; ++i) {
     const double xi = x[i], yi = y[i], zi = z[i], ri = rad[i];
-    const double vxi = vx[i], vyi = vy[i], vzi = vz[i], wxi = wx[i], wyi = wy[i], wzi = wz[i];
-    for (std::uint32_t k = off[i]; k < off[i + 1]; ++k) {
+    const std::uint32_t k_end = off[i + 1];
+    for (std::uint32_t k = off[i]; k < k_end; ++k) {
+      if (n == ContactBatch::kCapacity) {  // the row continues in the next batch
+        rows.row[rows.rows] = i;
+        rows.row_end[rows.rows] = static_cast<std::uint32_t>(n);
+        rows.row_last[rows.rows++] = false;
+        flush();
+      }
+      if (ended.n == ResetEntries::kCapacity) reset_ended_histories(ended, hist, sliding);
       const std::uint32_t j = nbr[k];
       double dy = yi - y[j];
       if constexpr (PeriodicY) {
@@ -146,28 +172,16 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
       const double r2 = d.squaredNorm();
       const double rj = rad[j];
       const double cut = ri + rj + range;
-      if (r2 >= cut * cut) {
-        if (hist[k].max_overlap_m != 0.0) { hist[k] = PairHistory{0.0, 0.0, 0.0, 0.0}; sliding[k] = 0; }
-        continue;
-      }
-      if (n == ContactBatch::kCapacity) {  // the row continues in the next batch
-        rows.row[rows.rows] = i;
-        rows.row_end[rows.rows] = static_cast<std::uint32_t>(n);
-        rows.row_last[rows.rows++] = false;
-        flush();
-      }
-      const std::size_t e = n++;
-      rows.k[e] = k;
-      rows.j[e] = j;
-      b.dx[e] = d.x(); b.dy[e] = d.y(); b.dz[e] = d.z(); b.r2[e] = r2;
-      b.ri[e] = ri; b.rj[e] = rj;
-      b.vx[e] = vxi - vx[j]; b.vy[e] = vyi - vy[j]; b.vz[e] = vzi - vz[j];
-      b.wix[e] = wxi; b.wiy[e] = wyi; b.wiz[e] = wzi;
-      b.wjx[e] = wx[j]; b.wjy[e] = wy[j]; b.wjz[e] = wz[j];
-      b.cohesion_mass[e] = Cohesive ? pair_cohesion_mass(mass[i], mass[j]) : 0.0;
-      const PairHistory& h = hist[k];
-      b.htx[e] = h.tx; b.hty[e] = h.ty; b.htz[e] = h.tz; b.hmax[e] = h.max_overlap_m;
-      b.hsliding[e] = sliding[k] != 0 ? 1.0 : 0.0;
+      const bool in_range = r2 < cut * cut;
+      // Written to the next free slot whether in range or not; only an entry in range keeps it.
+      rows.k[n] = k;
+      rows.i[n] = i;
+      rows.j[n] = j;
+      b.dx[n] = d.x(); b.dy[n] = d.y(); b.dz[n] = d.z(); b.r2[n] = r2;
+      b.ri[n] = ri; b.rj[n] = rj;
+      n += in_range ? 1u : 0u;
+      ended.k[ended.n] = k;
+      ended.n += in_range ? 0u : 1u;
     }
     rows.row[rows.rows] = i;
     rows.row_end[rows.rows] = static_cast<std::uint32_t>(n);
@@ -175,6 +189,7 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
     if (rows.rows == ContactBatch::kCapacity || n + kRowReserve > ContactBatch::kCapacity) flush();
   }
   flush();
+  reset_ended_histories(ended, hist, sliding);
   s.pair_contacts += contacts;
   s.cohesive_pairs += cohesive;
   s.sliding += slide;

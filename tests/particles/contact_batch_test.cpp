@@ -2,12 +2,14 @@
 // covering every branch of the law (apart / in the cohesion well / touching, loading and unloading,
 // sticking and sliding, a stored force that is zero, nearly in the plane, tilted or normal to the new
 // plane), each batch contact's force, torque lever, history and flags equal, bit for bit, what the
-// pair loop computes for that contact with contact_force.
+// pair loop computes for that contact with contact_force. And the gather that fills a batch from the
+// particle arrays and the list's histories.
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cstdint>
 #include <random>
+#include <vector>
 
 #include "particles/contact_batch.h"
 #include "particles/contact_laws.h"
@@ -148,6 +150,52 @@ TEST(ContactBatch, EqualsContactForceBitForBitWithCohesionInContact) {
 
 TEST(ContactBatch, EqualsContactForceBitForBitWithACohesionRange) {
   expect_batch_equals_reference(test_law(true, 0.1e-3), 0.1e-3, 3);
+}
+
+// gather_contact_batch copies, for each contact e, the values of its particles i[e], j[e] and list
+// entry k[e]: v_i - v_j, w_i, w_j, the smaller mass (cohesive) or 0, the history and the sliding flag;
+// it leaves the geometry and every other contact alone.
+TEST(ContactBatch, GatherCopiesEachContactsParticleAndListEntryValues) {
+  const std::size_t particles = 7, entries = 9;
+  std::vector<double> v[7];  // vx vy vz wx wy wz mass
+  for (int a = 0; a < 7; ++a)
+    for (std::size_t p = 0; p < particles; ++p) v[a].push_back(100.0 * a + static_cast<double>(p) + 0.25);
+  std::vector<PairListHistory> hist;
+  std::vector<std::uint8_t> sliding;
+  for (std::size_t k = 0; k < entries; ++k) {
+    const double q = static_cast<double>(k);
+    hist.push_back(PairListHistory{-q, 10.0 + q, 20.0 + q, 1e-6 * q});
+    sliding.push_back(static_cast<std::uint8_t>(k % 3 == 0 ? 1 : 0));
+  }
+  const std::uint32_t i[] = {0, 0, 3, 6, 2}, j[] = {1, 5, 4, 2, 6}, k[] = {8, 0, 3, 5, 1};
+  for (const bool cohesive : {false, true}) {
+    ContactBatch b;
+    b.count = 5;
+    b.dx[0] = 1.5;  // the caller's geometry stays
+    b.vx[5] = 42.0;  // so does everything beyond count
+    const PairGatherSource src{v[0].data(), v[1].data(), v[2].data(), v[3].data(), v[4].data(), v[5].data(),
+                               v[6].data(), hist.data(), sliding.data(), cohesive};
+    gather_contact_batch(src, i, j, k, b);
+    for (std::size_t e = 0; e < 5; ++e) {
+      EXPECT_EQ(b.vx[e], v[0][i[e]] - v[0][j[e]]);
+      EXPECT_EQ(b.vy[e], v[1][i[e]] - v[1][j[e]]);
+      EXPECT_EQ(b.vz[e], v[2][i[e]] - v[2][j[e]]);
+      EXPECT_EQ(b.wix[e], v[3][i[e]]);
+      EXPECT_EQ(b.wiy[e], v[4][i[e]]);
+      EXPECT_EQ(b.wiz[e], v[5][i[e]]);
+      EXPECT_EQ(b.wjx[e], v[3][j[e]]);
+      EXPECT_EQ(b.wjy[e], v[4][j[e]]);
+      EXPECT_EQ(b.wjz[e], v[5][j[e]]);
+      EXPECT_EQ(b.cohesion_mass[e], cohesive ? std::min(v[6][i[e]], v[6][j[e]]) : 0.0);
+      EXPECT_EQ(b.htx[e], hist[k[e]].tx);
+      EXPECT_EQ(b.hty[e], hist[k[e]].ty);
+      EXPECT_EQ(b.htz[e], hist[k[e]].tz);
+      EXPECT_EQ(b.hmax[e], hist[k[e]].max_overlap_m);
+      EXPECT_EQ(b.hsliding[e], sliding[k[e]] != 0 ? 1.0 : 0.0);
+    }
+    EXPECT_EQ(b.dx[0], 1.5);
+    EXPECT_EQ(b.vx[5], 42.0);
+  }
 }
 
 }  // namespace
