@@ -113,9 +113,9 @@ void reset_ended_histories(ResetEntries& r, History* __restrict hist, std::uint8
 // (evaluate_contact_batch, bit-identical to contact_force per contact) and its forces are then added in
 // the order of one pass over the rows, so the sums are the same bytes as a contact-by-contact loop.
 // The walk itself has no branch on the range test: each entry's geometry is written to the next free
-// slot, which advances only for an entry in range (the test is a coin toss, so a branch on it would
-// mispredict every other entry); the rest of a contact's inputs is gathered for the whole batch at once
-// (gather_contact_batch).
+// slot, which advances only for an entry in range (a branch there mispredicts at least once per row,
+// where its entries in range end); the rest of a contact's inputs is gathered for the whole batch at
+// once (gather_contact_batch).
 template <bool Cohesive, bool PeriodicY>
 void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
   const double* __restrict x = p_.x.data();
@@ -172,7 +172,7 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
       const double r2 = d.squaredNorm();
       const double rj = rad[j];
       const double cut = ri + rj + range;
-      const bool in_range = r2 < cut * cut;
+      const bool in_range = !(r2 >= cut * cut);  // the former branch's test, NaN included
       // Written to the next free slot whether in range or not; only an entry in range keeps it.
       rows.k[n] = k;
       rows.i[n] = i;
