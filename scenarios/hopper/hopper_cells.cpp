@@ -1,8 +1,6 @@
 #include "scenarios/hopper/hopper_cells.h"
 
 #include <algorithm>
-#include <cmath>
-#include <limits>
 #include <sstream>
 
 #include "dsp/statistics.h"

@@ -198,6 +198,12 @@ def read_cells_csv(text):
     return rows
 
 
+def rows_at_cell(rows, angle, orifice):
+    """The cells.csv rows of one cell (wall angle [deg], orifice [in.]), matched as hopper-matrix matches cells."""
+    return [r for r in rows if abs(float(r["wall_angle_deg"]) - angle) <= CELL_MATCH_TOLERANCE
+            and abs(float(r["orifice_in"]) - orifice) <= CELL_MATCH_TOLERANCE]
+
+
 def predicted_cells(rows, cells):
     """[(majority regime or None, label)] of the cells.csv rows at each paper cell (angle, orifice);
     None where the grid lacks the cell or every run failed (ERR). The rows must be of one material."""
@@ -206,8 +212,7 @@ def predicted_cells(rows, cells):
         raise InputError(f"cells.csv: {len(materials)} materials ({', '.join(sorted(materials))}); expected one")
     out = []
     for angle, orifice, _ in cells:
-        hit = [r for r in rows if abs(float(r["wall_angle_deg"]) - angle) <= CELL_MATCH_TOLERANCE
-               and abs(float(r["orifice_in"]) - orifice) <= CELL_MATCH_TOLERANCE]
+        hit = rows_at_cell(rows, angle, orifice)
         if len(hit) > 1:
             raise InputError(f"cells.csv: the cell {angle:g} deg / {orifice:g} in. appears {len(hit)} times")
         regime = hit[0]["majority_regime"] if hit else None
@@ -226,10 +231,8 @@ def preset_predictions(rows, presets, source):
             raise InputError(f"{source}: no rows of {p}")
         cells = paper_cells(preset)
         for angle, orifice, regime in cells:
-            for r in mine:
-                same_cell = (abs(float(r["wall_angle_deg"]) - angle) <= CELL_MATCH_TOLERANCE
-                             and abs(float(r["orifice_in"]) - orifice) <= CELL_MATCH_TOLERANCE)
-                if same_cell and r.get("paper_regime") not in (None, "", regime):
+            for r in rows_at_cell(mine, angle, orifice):
+                if r.get("paper_regime") not in (None, "", regime):
                     raise InputError(f"{source}: {p} at {angle:g} deg / {orifice:g} in. has the paper regime "
                                      f"{r['paper_regime']}, the preset {regime}")
         out[p] = predicted_cells(mine, cells)
