@@ -13,6 +13,7 @@
 #include "dsp/format.h"
 #include "scenarios/report/results_dir.h"
 #include "scenarios/studies/calibration_output.h"
+#include "scenarios/studies/calibration_reuse.h"
 #include "scenarios/studies/calibration_model.h"
 #include "scenarios/studies/staged_study.h"
 #include "scenarios/studies/sweep.h"
@@ -105,6 +106,11 @@ std::string point_tag(const Point& p) {
   return tag;
 }
 
+// A run's folder name: "<point tag>_<rpm tag>_seed<seed>".
+std::string run_name(const Point& p, double rpm, std::int64_t seed) {
+  return point_tag(p) + "_" + sweep_rpm_tag(rpm) + "_seed" + std::to_string(seed);
+}
+
 // One run: a point at a speed with a seed, in its folder.
 struct Job {
   Point point;
@@ -114,6 +120,14 @@ struct Job {
   fs::path dir;
 };
 
+// A design point's mu_d_pp: mu_s_pp - gap rounded to the digits of the design's values (k_digits), so
+// that it is the decimal the presets would write (0.3 - 0.1 gives 0.2, not 0.19999999999999998) and a
+// point at the scenario's own friction is the scenario's friction to the last bit (--reuse-runs).
+double design_dynamic_friction(double mu_s_pp, const CalibrationOptions& o) {
+  const double mu_d = dynamic_friction(mu_s_pp, o.mu_dynamic_gap);
+  return mu_d > 0.0 ? round_significant(mu_d, o.k_digits) : 0.0;
+}
+
 ScenarioOverrides job_overrides(const Job& j, const Plan& p, const CalibrationOptions& o) {
   ScenarioOverrides ov;
   ov.speed_rpm = j.rpm;
@@ -122,7 +136,7 @@ ScenarioOverrides job_overrides(const Job& j, const Plan& p, const CalibrationOp
   ov.set.push_back("material.bond_number=" + format_number(j.point.K));
   if (j.point.mu) {
     ov.set.push_back("material.mu_s_pp=" + format_number(*j.point.mu));
-    ov.set.push_back("material.mu_d_pp=" + format_number(dynamic_friction(*j.point.mu, o.mu_dynamic_gap)));
+    ov.set.push_back("material.mu_d_pp=" + format_number(design_dynamic_friction(*j.point.mu, o)));
   }
   return ov;
 }
@@ -134,7 +148,7 @@ std::vector<Job> jobs_for(const std::vector<Point>& points, const Plan& p, const
     for (double rpm : p.targets.speeds_rpm) {
       for (int s = 0; s < o.seeds; ++s) {
         Job j{pt, rpm, p.base.run.seed + s, batch, {}};
-        j.dir = out.path(point_tag(pt) + "_" + sweep_rpm_tag(rpm) + "_seed" + std::to_string(j.seed));
+        j.dir = out.path(run_name(pt, rpm, j.seed));
         jobs.push_back(j);
       }
     }
@@ -142,13 +156,37 @@ std::vector<Job> jobs_for(const std::vector<Point>& points, const Plan& p, const
   return jobs;
 }
 
-// Runs the jobs not finished yet on the farm (finished ones are kept, checkpointed ones continue).
+// The runs taken from earlier calibrations (--reuse-runs): this calibration's run name and the folder
+// it was copied from.
+using ReusedRuns = std::vector<std::pair<std::string, std::string>>;
+
+// Copies into j.dir the first source's run that is the same run as job `j` (reusable_run), when j.dir
+// does not exist yet; records it in `reused`.
+void reuse_run(const Job& j, const Scenario& resolved, const Plan& p, const std::vector<ReuseSource>& sources,
+               ReusedRuns& reused) {
+  if (sources.empty() || fs::exists(j.dir)) return;
+  const particles::Material& m = resolved.material.dem;
+  const particles::Material& base = p.base.material.dem;
+  const ReuseQuery q{j.dir.filename().string(), run_name(Point{j.point.K, std::nullopt}, j.rpm, j.seed),
+                     j.point.mu.has_value(), m.mu_s_pp == base.mu_s_pp && m.mu_d_pp == base.mu_d_pp};
+  for (const ReuseSource& s : sources) {
+    if (const auto from = reusable_run(s, q)) {
+      copy_run_folder(*from, j.dir);
+      reused.emplace_back(q.name, from->string());
+      return;
+    }
+  }
+}
+
+// Runs the jobs not finished yet on the farm (finished ones are kept, checkpointed ones continue, the
+// same runs of earlier calibrations are copied).
 void run_jobs(const std::vector<Job>& jobs, const fs::path& scenario_file, const Plan& p, const CalibrationOptions& o,
-              const ResultsDir& out, RunFarm& farm) {
+              const ResultsDir& out, RunFarm& farm, const std::vector<ReuseSource>& sources, ReusedRuns& reused) {
   std::vector<FarmRun> runs;
   for (const Job& j : jobs) {
     const ScenarioOverrides ov = job_overrides(j, p, o);
     const Scenario resolved = read_scenario_with_overrides(scenario_file, ov);
+    reuse_run(j, resolved, p, sources, reused);
     if (auto r = unfinished_run(j.dir, child_run_args(scenario_file, j.dir, ov), resolved, o.farm.quiet))
       runs.push_back(std::move(*r));
   }
@@ -237,14 +275,17 @@ int run_calibration(const fs::path& scenario_file, const CalibrationOptions& o, 
       (void)read_scenario_with_overrides(scenario_file, job_overrides(probe, p, o));
     }
   }
+  const json request = request_json(scenario_file, p, o);
+  std::vector<ReuseSource> sources;
+  for (const std::string& dir : o.reuse_runs) sources.push_back(reuse_source(dir, request));
   ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
   const StudyLock lock(out.staging_dir(), "calibration.lock", "calibration");
-  check_or_store_request(out.path("calibration_request.json"), request_json(scenario_file, p, o), o.resume,
-                         "calibration");
+  check_or_store_request(out.path("calibration_request.json"), request, o.resume, "calibration");
   if (o.resume) remove_abandoned_temporaries(out.staging_dir());
 
+  ReusedRuns reused;
   const std::vector<Job> first = jobs_for(design, p, o, out, 1);
-  run_jobs(first, scenario_file, p, o, out, farm);
+  run_jobs(first, scenario_file, p, o, out, farm, sources, reused);
   const CalibrationModelInput in{p.base, p.targets, p.k_range, p.mu_range, o};
   std::vector<CalibrationRunResult> results = read_run_results(first);
   std::vector<std::string> warnings = design_warnings(in, results);
@@ -253,13 +294,19 @@ int run_calibration(const fs::path& scenario_file, const CalibrationOptions& o, 
   std::vector<Point> refined;
   for (const auto& [K, mu] : refined_points(in, results)) refined.push_back({K, mu});
   const std::vector<Job> second = jobs_for(refined, p, o, out, 2);
-  run_jobs(second, scenario_file, p, o, out, farm);
+  run_jobs(second, scenario_file, p, o, out, farm, sources, reused);
   for (const CalibrationRunResult& r : read_run_results(second)) results.push_back(r);
 
   CalibrationReport report = calibration_report(in, results);
   report.warnings.insert(report.warnings.begin(), warnings.begin(), warnings.end());
   write_file_atomically(out.path("calibrated_material.toml"), calibrated_material_toml(p.base, report, o.command_line));
-  write_file_atomically(out.path("calibration.json"), calibration_json(scenario_file, report, o.command_line).dump(2) + "\n");
+  json result = calibration_json(scenario_file, report, o.command_line);
+  if (!reused.empty()) {
+    json list = json::array();
+    for (const auto& [name, from] : reused) list.push_back({{"run", name}, {"copied_from", from}});
+    result["reused_runs"] = list;
+  }
+  write_file_atomically(out.path("calibration.json"), result.dump(2) + "\n");
   const std::string plot_warning = write_calibration_plot(out.staging_dir(), report);
   std::error_code ec;
   fs::remove(lock.file(), ec);  // the flock itself ends with the object
@@ -272,6 +319,9 @@ int run_calibration(const fs::path& scenario_file, const CalibrationOptions& o, 
   if (report.mu_s_pp)
     std::printf("            mu_s_pp = %s (68 %% interval %s .. %s)\n", format_number(report.mu_s_pp->best, 3).c_str(),
                 format_number(report.mu_s_pp->lo, 3).c_str(), format_number(report.mu_s_pp->hi, 3).c_str());
+  if (!reused.empty())
+    std::printf("reused %zu finished runs of earlier calibrations (--reuse-runs; listed in calibration.json)\n",
+                reused.size());
   std::printf("results in %s\n", out.final_dir().string().c_str());
   return 0;
 }

@@ -46,6 +46,9 @@ struct CalibrationOptions {
   int k_digits = 3;                // significant digits of a run's K (and mu): its folder name holds it
   bool resume = false;             // --resume: continue the interrupted calibration of the same request
   std::vector<std::string> set;    // --set items for every run
+  // --reuse-runs: folders of earlier calibrations (output or staging) whose finished runs that are the
+  // same run as one of this calibration are copied instead of run (scenarios/studies/calibration_reuse.h)
+  std::vector<std::string> reuse_runs;
   StudyFarmFlags farm;             // --jobs, --threads-per-run, --quiet
   std::string command_line;        // the command as typed, for the preset's comments
 };

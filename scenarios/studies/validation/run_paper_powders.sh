@@ -19,7 +19,8 @@
 #   (c) stage 1, per powder: calibrate K alone (the preset's friction) to the flow-index target
 #   (d) hopper-matrix --material-file on the calibrated preset (15 cells incl. Table 4's 7, 3 seeds)
 #   (e) the collected table (paper / presets / calibrated), after every hopper step
-#   then the four calibrated powders in one map, and stage 2: K and mu_pp with the dilation target.
+#   then the four calibrated powders in one map, and stage 2: K and mu_pp with the dilation target
+#   (its design's mu_s_pp = 0.3 column is stage 1's runs, copied by --reuse-runs instead of run again).
 set -euo pipefail
 
 main() {
@@ -139,7 +140,7 @@ main() {
     dil_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity dilation_percent)
     study "$res/calibrate-K-mu/$p" "$vgdr" calibrate "$res/scenarios/$p.toml" --target-flow-index "$fi_arg" \
       --target-dilation-percent "$dil_arg" --fit mu_pp --k-range "$k_range" --seeds "$seeds" "${run_set[@]}" \
-      --jobs "$jobs" --quiet
+      --reuse-runs "$res/calibrate-K/$p" --jobs "$jobs" --quiet
     hoppers K-mu "$p"
     table
   done

@@ -103,6 +103,16 @@ TEST(CalibrateCli, RecordingsWithoutSpeedMassOrLengthAreRefused) {
   expect_refused("--recordings " + ok.string() + "," + ok.string(), "are both at 10 rpm", tmp, 4);
 }
 
+TEST(CalibrateCli, ReusingTheRunsOfAnotherScenarioIsRefusedBeforeAnythingIsWritten) {
+  TempDir tmp;
+  fs::create_directories(tmp / "old");
+  write_text(tmp / "old" / "calibration_request.json", R"({"scenario_text": "[run]\nseed = 3\n", "set": []})");
+  expect_refused("--target-rsd 10:2,20:3 --reuse-runs " + (tmp / "old").string(),
+                 "--reuse-runs " + (tmp / "old").string() + ": that calibration ran another scenario text", tmp, 1);
+  expect_refused("--target-rsd 10:2,20:3 --reuse-runs " + (tmp / "none").string(), "no calibration_request.json there",
+                 tmp, 1);
+}
+
 TEST(CalibrateCli, ATargetNoKReachesIsAWarningWithTheNearestAchievable) {
   TempDir tmp;
   // 2 K values x 2 speeds, one seed, no second batch: 4 tiny runs. RSD 50 / 60 % is far above any bed's.

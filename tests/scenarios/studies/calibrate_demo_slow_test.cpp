@@ -80,15 +80,40 @@ TEST(CalibrateDemo, RecoversTheKOfItsRecordingsWithinTheIntervalAfterAKillAndRes
   EXPECT_NE(preset.find("bond_number = " + vgdr::format_number(best)), std::string::npos) << preset;
 }
 
-TEST(CalibrateDemo, KAndFrictionFromTheSurrogateStayInTheDesignBoxWithTheirIntervals) {
+TEST(CalibrateDemo, KAndFrictionReusingTheKOnlyRunsStayInTheDesignBoxWithTheirIntervals) {
   TempDir tmp;
   const std::string scenario = std::string(VGDR_TEST_DATA_DIR) + "/tiny_calibration.toml";
+  // First K alone at the scenario's friction (mu_s_pp 0.3, mu_d_pp 0.2): 3 K x 2 speeds, 6 runs.
+  const fs::path k_only = tmp / "k";
+  const auto k = run_vgdr("calibrate " + scenario + " --target-rsd 10:2,20:3.5 --k-range 1:12 --design-points 3 "
+                          "--refine-points 0 --seeds 1 --jobs 2 --quiet --out " + k_only.string());
+  ASSERT_EQ(k.exit_code, 0) << k.output;
   const fs::path out = tmp / "cal";
-  // 3 K x 3 mu_s_pp x 2 speeds, one seed, no second batch: 18 runs.
+  // Then 3 K x 3 mu_s_pp x 2 speeds, one seed, no second batch: 18 runs, of which the 6 at mu_s_pp 0.3
+  // (mu_d_pp 0.3 - 0.1 = 0.2, the scenario's) are the K-only calibration's and are copied, not run.
   const auto r = run_vgdr("calibrate " + scenario + " --fit mu_pp --target-rsd 10:2,20:3.5 --target-dilation-percent 1.5 "
                           "--k-range 1:12 --design-points 3 --mu-points 3 --seeds 1 --refine-points 0 --jobs 2 --quiet "
-                          "--out " + out.string());
+                          "--reuse-runs " + k_only.string() + " --out " + out.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("reused 6 finished runs of earlier calibrations"), std::string::npos) << r.output;
+  const auto reused = read_json(out / "calibration.json")["reused_runs"];
+  ASSERT_EQ(reused.size(), 6u) << reused.dump();
+  for (const auto& e : reused) {
+    EXPECT_NE(e["run"].get<std::string>().find("_mu0.3_"), std::string::npos) << e.dump();
+    EXPECT_EQ(e["copied_from"].get<std::string>().find("_mu"), std::string::npos) << e.dump();
+  }
+  // A reused run is the same run: the design point run afresh with its overrides spelled out gives the
+  // same record, byte for byte.
+  const std::string name = reused[0]["run"].get<std::string>();  // "K<k>_mu0.3_rpm<r>_seed<s>"
+  const std::string K = name.substr(1, name.find("_mu") - 1);
+  const std::string rpm = name.substr(name.find("_rpm") + 4, name.find("_seed") - name.find("_rpm") - 4);
+  const std::string seed = name.substr(name.find("_seed") + 5);
+  const auto fresh = run_vgdr("run " + scenario + " --rpm " + rpm + " --seed " + seed + " --set material.bond_number=" +
+                              K + " --set material.mu_s_pp=0.3 --set material.mu_d_pp=0.2 --quiet --out " +
+                              (tmp / "fresh").string());
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.output;
+  EXPECT_EQ(read_text(tmp / "fresh" / "record.csv"), read_text(out / name / "record.csv")) << name;
+
   const auto j = read_json(out / "calibration.json");
   EXPECT_EQ(j["runs"].size(), 18u);
   const auto& mu = j["fitted"]["mu_s_pp"];
