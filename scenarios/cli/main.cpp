@@ -455,6 +455,9 @@ CLI::App* add_filter_study(CLI::App& app, FilterStudyArgs& a) {
                      "--resume)")
       ->check(positive_number);
   fstudy->add_flag("!--no-controls", fs_opts.controls, "skip the empty-drum and glass-bead control runs");
+  fstudy->add_option("--report-finished", fs_opts.report_finished,
+                     "write the report (seeds.md, heat maps, ...) of the runs the study of this same command has "
+                     "finished so far to this folder, and run nothing (the study may be running)");
   add_farm_flags(*fstudy, fs_opts.farm);
   fstudy->add_option("--out", a.out, "results folder (default: results/filter-study-<scenario name>)");
   fstudy->add_option("--set", fs_opts.set, "override a scenario key in every run: --set section.key=value (repeatable)")

@@ -118,16 +118,16 @@ std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant
 namespace {
 
 // The runs of every variant: materials x speeds + controls, each a child `vgdr run` with overrides,
-// each read once here so that a bad variant is refused before any run starts.
+// each read once here so that a bad variant is refused before any run starts; their folders under the
+// study's staging folder `staging` (not created here).
 std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCliOptions& o, const Scenario& base,
-                              const std::vector<StudyVariant>& variants, const ResultsDir& out) {
+                              const std::vector<StudyVariant>& variants, const fs::path& staging) {
   std::vector<std::string> materials = o.materials;
   if (materials.empty()) materials.push_back("");
   std::vector<Case> cases;
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
     const StudyVariant& v = variants[vi];
-    const fs::path runs_dir = vi == 0 ? out.path("runs") : out.path("variants") / v.name / "runs";
-    fs::create_directories(runs_dir);
+    const fs::path runs_dir = vi == 0 ? staging / "runs" : staging / "variants" / v.name / "runs";
     for (double rpm : v.speeds_rpm) {
       std::vector<std::pair<std::string, bool>> list;  // material, control
       for (const auto& m : materials) list.push_back({m, m == "glass_beads"});
@@ -221,6 +221,7 @@ int run_unfinished_cases(const std::vector<Case>& cases, const fs::path& scenari
                          const FilterStudyCliOptions& o, const ResultsDir& out, RunFarm& farm) {
   std::vector<FarmRun> runs;
   for (const Case& c : cases) {
+    fs::create_directories(c.dir.parent_path());
     if (auto run = unfinished_run(c.dir, child_run_args(scenario_file, c.dir, c.overrides), c.resolved, o.farm.quiet,
                                   o.stop_at_s)) {
       run->name = fs::relative(c.dir, out.staging_dir()).string();
@@ -244,25 +245,13 @@ std::vector<double> case_cpu_s(const std::vector<Case>& cases) {
   return cpu;
 }
 
-}  // namespace
-
-int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
-                             RunFarm& farm) {
-  if (o.seeds < 1) throw std::invalid_argument("--seeds " + std::to_string(o.seeds) + " must be >= 1");
-  const Scenario base = read_scenario(scenario_file, o.set);
-  const std::vector<StudyVariant> variants = study_variants(o, base);
-  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
-  const StudyLock lock(out.staging_dir(), "filter_study.lock", "filter study");
-  check_or_store_request(out.path("filter_study_request.json"), filter_study_request_json(scenario_file, o), o.resume,
-                         "filter study");
-  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
-  const std::vector<Case> cases = study_cases(scenario_file, o, base, variants, out);
-  if (const int stopped = run_unfinished_cases(cases, scenario_file, base, o, out, farm); stopped > 0) {
-    std::printf("%d of %zu runs stopped at t = %s s with a checkpoint; the runs are in %s; continue with the same "
-                "command and --resume\n",
-                stopped, cases.size(), format_number(*o.stop_at_s).c_str(), out.staging_dir().string().c_str());
-    return 3;
-  }
+// Scores the (finished) runs of `cases` per variant and writes each variant's report, its summary over
+// seeds and, with several variants, the summary table into `root` (each variant but the baseline in
+// root/variants/<name>); a variant without a run in `cases` is left out.
+std::vector<FilterStudyVariantResult> write_study_results(const std::vector<Case>& cases,
+                                                          const std::vector<StudyVariant>& variants,
+                                                          const Scenario& base, const FilterStudyCliOptions& o,
+                                                          const fs::path& root) {
   dsp::FilterStudyOptions fo;
   fo.threads = 0;
   dsp::FftPlanCache cache;
@@ -270,19 +259,91 @@ int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCli
   const std::vector<double> cpu_s = case_cpu_s(cases);
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
     const std::vector<dsp::StudyRun> runs = variant_study_runs(cases, vi, base, o.seeds);
+    if (runs.empty()) continue;
     results.push_back({variants[vi].name, variants[vi].description, dsp::run_filter_study(runs, fo, cache)});
-    const fs::path folder = vi == 0 ? out.staging_dir() : out.path("variants") / variants[vi].name;
+    const fs::path folder = vi == 0 ? root : root / "variants" / variants[vi].name;
+    fs::create_directories(folder);
     for (const auto& w : write_filter_study(folder, results.back().study)) std::cerr << "vgdr: warning: " << w << '\n';
-    {
-      std::vector<double> variant_cpu;
-      for (std::size_t i = 0; i < cases.size(); ++i)
-        if (cases[i].variant == vi) variant_cpu.push_back(cpu_s[i]);
-      const dsp::SeedStudySummary summary = dsp::summarize_over_seeds(results.back().study, runs, {}, cache);
-      for (const auto& w : write_filter_study_seeds(folder, results.back().study, summary, variant_cpu))
-        std::cerr << "vgdr: warning: " << w << '\n';
-    }
+    std::vector<double> variant_cpu;
+    for (std::size_t i = 0; i < cases.size(); ++i)
+      if (cases[i].variant == vi) variant_cpu.push_back(cpu_s[i]);
+    const dsp::SeedStudySummary summary = dsp::summarize_over_seeds(results.back().study, runs, {}, cache);
+    for (const auto& w : write_filter_study_seeds(folder, results.back().study, summary, variant_cpu))
+      std::cerr << "vgdr: warning: " << w << '\n';
   }
-  if (variants.size() > 1) write_filter_study_variants(out.staging_dir(), results);
+  if (results.size() > 1) write_filter_study_variants(root, results);
+  return results;
+}
+
+// The cases whose run has finished (summary.json), without the empty-drum runs of a variant that has no
+// finished bed run (their RSD reference is the bed runs' weight).
+std::vector<Case> finished_cases(const std::vector<Case>& cases) {
+  std::vector<Case> done;
+  for (const Case& c : cases)
+    if (fs::exists(c.dir / "summary.json")) done.push_back(c);
+  std::vector<Case> kept;
+  for (const Case& c : done) {
+    const bool has_bed = std::any_of(done.begin(), done.end(), [&](const Case& d) {
+      return d.variant == c.variant && d.material != "empty_drum";
+    });
+    if (c.material != "empty_drum" || has_bed) kept.push_back(c);
+  }
+  return kept;
+}
+
+// --report-finished: the report of the runs the study in `out_dir`'s staging folder has finished so
+// far, written to `report_dir`; runs nothing and writes nothing in the staging folder (the study may be
+// running).
+int report_finished_runs(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
+                         const Scenario& base, const std::vector<StudyVariant>& variants) {
+  const fs::path staging = partial_dir_for(out_dir);
+  const std::string flag = "--report-finished " + o.report_finished->string();
+  if (!fs::is_directory(staging)) {
+    throw std::invalid_argument(flag + ": no study to report on in " + staging.string() +
+                                (fs::exists(out_dir) ? " (the study has finished: its report is in " + out_dir.string() + ")"
+                                                     : " (start it first, with the same command without this flag)"));
+  }
+  try {
+    check_or_store_request(staging / "filter_study_request.json", filter_study_request_json(scenario_file, o), true,
+                           "filter study");
+  } catch (const std::exception& e) {
+    const std::string what = e.what();
+    const std::string prefix = "--resume: ";
+    throw std::invalid_argument(flag + ": " + (what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what));
+  }
+  const std::vector<Case> all = study_cases(scenario_file, o, base, variants, staging);
+  const std::vector<Case> done = finished_cases(all);
+  if (done.empty()) throw std::invalid_argument(flag + ": none of the " + std::to_string(all.size()) +
+                                                " runs in " + staging.string() + " has finished yet");
+  ResultsDir report(*o.report_finished);
+  write_study_results(done, variants, base, o, report.staging_dir());
+  report.commit();
+  std::printf("report of the %zu finished runs of %zu (the study in %s) written to %s (see seeds.md)\n", done.size(),
+              all.size(), staging.string().c_str(), report.final_dir().string().c_str());
+  return 0;
+}
+
+}  // namespace
+
+int run_filter_study_command(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
+                             RunFarm& farm) {
+  if (o.seeds < 1) throw std::invalid_argument("--seeds " + std::to_string(o.seeds) + " must be >= 1");
+  const Scenario base = read_scenario(scenario_file, o.set);
+  const std::vector<StudyVariant> variants = study_variants(o, base);
+  if (o.report_finished) return report_finished_runs(scenario_file, o, out_dir, base, variants);
+  ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
+  const StudyLock lock(out.staging_dir(), "filter_study.lock", "filter study");
+  check_or_store_request(out.path("filter_study_request.json"), filter_study_request_json(scenario_file, o), o.resume,
+                         "filter study");
+  if (o.resume) remove_abandoned_temporaries(out.staging_dir());
+  const std::vector<Case> cases = study_cases(scenario_file, o, base, variants, out.staging_dir());
+  if (const int stopped = run_unfinished_cases(cases, scenario_file, base, o, out, farm); stopped > 0) {
+    std::printf("%d of %zu runs stopped at t = %s s with a checkpoint; the runs are in %s; continue with the same "
+                "command and --resume\n",
+                stopped, cases.size(), format_number(*o.stop_at_s).c_str(), out.staging_dir().string().c_str());
+    return 3;
+  }
+  const std::vector<FilterStudyVariantResult> results = write_study_results(cases, variants, base, o, out.staging_dir());
   std::error_code ec;
   fs::remove(lock.file(), ec);  // the flock itself ends with the object
   out.commit();

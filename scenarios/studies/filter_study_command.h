@@ -29,6 +29,9 @@ struct FilterStudyCliOptions {
   bool resume = false;
   // Stop every unfinished run at this simulated time [s] with a checkpoint; the study exits with 3.
   std::optional<double> stop_at_s;
+  // --report-finished DIR: write the report of the runs the study (the same request, its staging
+  // folder ".<out name>.partial") has finished so far to DIR, and run nothing.
+  std::optional<std::filesystem::path> report_finished;
 };
 
 // One robustness variant: what changes against the baseline (the scenario as given).
@@ -62,7 +65,8 @@ std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant
 // interrupted or a run fails); its request (scenario text, materials, speeds, seeds, controls, --set,
 // variants) is stored there as filter_study_request.json, and `resume` keeps finished runs, continues
 // checkpointed ones and refuses a changed request. Returns 0 when the results were committed, 3 when
-// runs stopped at stop_at_s. With seeds > 1 the runs are named <material>_rpm<rpm>_seed<seed>. Every
+// runs stopped at stop_at_s. With options.report_finished it runs nothing: the finished runs of the
+// study's staging folder are reported into that folder (atomically), the staging folder only read. With seeds > 1 the runs are named <material>_rpm<rpm>_seed<seed>. Every
 // study's folder (and each variant's) also gets the summary per material and speed over its seeds
 // (seeds.md and its tables: scenarios/report/filter_study_seeds_report.h).
 int run_filter_study_command(const std::filesystem::path& scenario_file, const FilterStudyCliOptions& options,

@@ -1,6 +1,6 @@
 // `vgdr filter-study --seeds`: the runs per seed, the summary over seeds in the results folder, and
-// the staged protocol (stopped with checkpoints, a changed request refused, resumed to the end), on
-// tests/data/tiny_gdr.toml (four tiny runs).
+// the staged protocol (stopped with checkpoints, the report of the runs finished so far, a changed
+// request refused, resumed to the end), on tests/data/tiny_gdr.toml (four tiny runs).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -24,7 +24,7 @@ std::vector<std::string> lines_of(const fs::path& file) {
   return lines;
 }
 
-TEST(FilterStudySeeds, TwoSeedsStoppedRefusedWhenChangedResumedAndSummarised) {
+TEST(FilterStudySeeds, TwoSeedsStoppedReportedSoFarRefusedWhenChangedResumedAndSummarised) {
   TempDir tmp;
   const fs::path out = tmp / "fs";
   // 2.5 s records: every band of the default grid holds an FFT bin (0.4 Hz apart).
@@ -37,6 +37,24 @@ TEST(FilterStudySeeds, TwoSeedsStoppedRefusedWhenChangedResumedAndSummarised) {
   const fs::path partial = tmp / ".fs.partial";
   EXPECT_TRUE(fs::exists(partial / "filter_study_request.json")) << stopped.output;
   EXPECT_FALSE(fs::is_empty(partial / "runs")) << "the stopped runs keep their checkpoints";
+  // The report of the runs finished so far: none yet, then one (finished by hand, as the farm would).
+  const std::string report = " --seeds 2 --report-finished " + (tmp / "so_far").string();
+  const auto none_yet = run_vgdr(args + report);
+  EXPECT_NE(none_yet.exit_code, 0);
+  EXPECT_THAT(none_yet.output, HasSubstr("none of the 4 runs in " + partial.string() + " has finished yet"));
+  const auto one = run_vgdr("run --resume " + (partial / "runs" / "avicel_ph101_rpm10_seed5").string() + " --quiet");
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  const auto so_far = run_vgdr(args + report);
+  ASSERT_EQ(so_far.exit_code, 0) << so_far.output;
+  EXPECT_THAT(so_far.output, HasSubstr("report of the 1 finished runs of 4"));
+  EXPECT_THAT(read_text(tmp / "so_far" / "seeds.md"), HasSubstr("| avicel_ph101 | 10 | 1 |"));
+  EXPECT_FALSE(fs::exists(partial / "seeds.md")) << "the study's staging folder is only read";
+  EXPECT_FALSE(fs::exists(out));
+  const auto other = run_vgdr(args + " --seeds 3 --report-finished " + (tmp / "other").string());
+  EXPECT_NE(other.exit_code, 0);
+  EXPECT_THAT(other.output, HasSubstr("--report-finished " + (tmp / "other").string() + ": the filter study in"));
+  EXPECT_FALSE(fs::exists(tmp / "other"));
+
   const auto changed = run_vgdr(args + " --seeds 3 --resume");
   EXPECT_NE(changed.exit_code, 0);
   EXPECT_THAT(changed.output, HasSubstr("seeds")) << changed.output;
@@ -45,6 +63,9 @@ TEST(FilterStudySeeds, TwoSeedsStoppedRefusedWhenChangedResumedAndSummarised) {
   for (const char* run : {"avicel_ph101_rpm10_seed5", "avicel_ph101_rpm10_seed6", "avicel_ph101_rpm15_seed5",
                           "avicel_ph101_rpm15_seed6"})
     EXPECT_TRUE(fs::exists(out / "runs" / run / "record.csv")) << run;
+  const auto after = run_vgdr(args + " --seeds 2 --report-finished " + (tmp / "late").string());
+  EXPECT_NE(after.exit_code, 0);
+  EXPECT_THAT(after.output, HasSubstr("(the study has finished: its report is in " + out.string() + ")"));
   // Two speeds x two filters, each over both seeds.
   const std::vector<std::string> groups = lines_of(out / "seed_groups.csv");
   ASSERT_EQ(groups.size(), 5u);
