@@ -47,6 +47,11 @@ main() {
   local seeds=3                      # per design point and speed, and per hopper cell
   local anchor_seed=101              # anchor seeds 101, 102, 103
   local k_range=4:24                 # vgdr K at 3 mm: the presets' 6-10.67 and the targets' 2x above them
+  # Stage 2's mu_s_pp design (0.3, 0.45, 0.6): from the glass-bead value 0.3, the least friction accepted
+  # for a powder and the presets' value, up; the dilation falls as mu_s_pp rises (docs/validation.md,
+  # "Friction calibration against the paper's dilation") and every preset is below Table 3 at 0.3, so
+  # the fit is expected at the low end and the design's resolution is spent there, not up to 0.9.
+  local mu_range=0.3:0.6
   local jobs=2                       # the run farm's local jobs (2 cores)
   local angles_deg=35,45,55,65,75
   local orifices_in=0.5,0.75,1.0
@@ -139,7 +144,8 @@ main() {
     fi_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity flow_index)
     dil_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity dilation_percent)
     study "$res/calibrate-K-mu/$p" "$vgdr" calibrate "$res/scenarios/$p.toml" --target-flow-index "$fi_arg" \
-      --target-dilation-percent "$dil_arg" --fit mu_pp --k-range "$k_range" --seeds "$seeds" "${run_set[@]}" \
+      --target-dilation-percent "$dil_arg" --fit mu_pp --k-range "$k_range" --mu-range "$mu_range" --seeds "$seeds" \
+      "${run_set[@]}" \
       --reuse-runs "$res/calibrate-K/$p" --jobs "$jobs" --quiet
     hoppers K-mu "$p"
     table
