@@ -34,7 +34,7 @@ FlowSample measure_flow_sample(const HopperGeometry& g, const ParticleState& p, 
       ++sec_in;
       if (speed < stagnant_speed_m_s) ++sec_stag;
       if (wall_distance_m(g, rho, p.z[i]) < d) { ws += speed; ++wn; }
-      if (rho < 0.3 * radius_at_m(g, p.z[i])) { cs += speed; ++cn; }
+      if (rho < kCoreRadiusFraction * radius_at_m(g, p.z[i])) { cs += speed; ++cn; }
     }
   }
   s.wall_mean_speed_m_s = wn ? ws / wn : kNaN;
@@ -147,14 +147,15 @@ FlowStatistics classify_hopper_flow(const std::vector<FlowSample>& samples, cons
   }
   st.arched_at_end = in_gap_counted && !empty_at_end;
 
-  // Steady window: samples with the discharged mass between 20 % and 80 % of the final mass.
+  // Steady window: samples with the discharged mass between kSteadyWindowLoFraction and
+  // kSteadyWindowHiFraction of the final mass.
   double sw = 0, st_ = 0, sm = 0, stt = 0, stm = 0;
   double ratio_sum = 0.0, stag_sum = 0.0, sec_sum = 0.0;
   int ratio_n = 0, stag_n = 0, sec_n = 0;
   for (const FlowSample& s : samples) {
     if (m_final <= 0.0) break;
     const double f = s.discharged_mass_kg / m_final;
-    if (f < 0.2 || f > 0.8) continue;
+    if (f < kSteadyWindowLoFraction || f > kSteadyWindowHiFraction) continue;
     sw += 1; st_ += s.time_s; sm += s.discharged_mass_kg;
     stt += s.time_s * s.time_s; stm += s.time_s * s.discharged_mass_kg;
     if (std::isfinite(s.wall_mean_speed_m_s) && std::isfinite(s.core_mean_speed_m_s) && s.core_mean_speed_m_s > 0.0) {

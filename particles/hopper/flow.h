@@ -14,13 +14,20 @@ enum class HopperRegime { mass_flow, funnel_flow, intermittent, no_flow };
 const char* regime_code(HopperRegime r);  // "MF", "FF", "IF", "NF"
 const char* regime_name(HopperRegime r);  // "mass flow", ...
 
+// The core of a sample: particles closer to the axis than this fraction of the vessel's radius R(z).
+inline constexpr double kCoreRadiusFraction = 0.3;
+// The steady window of a discharge: the samples whose discharged mass lies between these fractions of
+// the final discharged mass (drops the start-up and the emptying tail).
+inline constexpr double kSteadyWindowLoFraction = 0.2;
+inline constexpr double kSteadyWindowHiFraction = 0.8;
+
 // Velocity statistics of one sample of the particles still in the vessel (z > 0).
 struct FlowSample {
   double time_s = 0.0;                 // since the gate opened
   double discharged_mass_kg = 0.0;     // cumulative
   // Both in the measurement section (0 < z < measurement_section_top_m) only:
   double wall_mean_speed_m_s = 0.0;    // mean |v| of particles within one d of the wall (NaN: none)
-  double core_mean_speed_m_s = 0.0;    // mean |v| of particles with rho < 0.3 R(z) (NaN: none)
+  double core_mean_speed_m_s = 0.0;    // mean |v| of particles with rho < kCoreRadiusFraction R(z) (NaN: none)
   double stagnant_fraction = 0.0;      // particles in the vessel slower than the stagnant speed
   double section_stagnant_fraction = 0.0;  // the same within the measurement section only (NaN: none there)
 };
@@ -66,7 +73,7 @@ struct ClassificationRule {
 struct FlowStatistics {
   HopperRegime regime = HopperRegime::no_flow;
   double discharged_fraction = 0.0;    // final discharged / initial mass
-  double steady_rate_kg_s = 0.0;       // least-squares slope of m(t) between 20 % and 80 % of the final mass
+  double steady_rate_kg_s = 0.0;       // least-squares slope of m(t) over the steady window (kSteadyWindow*)
   int stoppages = 0;                   // gaps >= arch_window while not empty (including a final one)
   int restarts = 0;                    // stoppages followed by further discharge
   bool arched_at_end = false;          // last gap >= arch_window and not empty

@@ -130,6 +130,11 @@ constexpr double kWallLayerSlipRatio = 0.5;
 // at 0.59 and, before its insertion left axial planes, 0.44; docs/dem-model.md, "Bed preparation").
 constexpr double kLooseSettledBedShare = 0.8;
 
+// Above this largest contact overlap over the run, as a fraction of the grain diameter, a run warns that
+// its contacts are too soft (1 %: the usual limit of a soft-sphere DEM; a contact's overlap is its
+// load / K1, so a stiffer K1 is the remedy).
+constexpr double kSoftContactOverlapFraction = 0.01;
+
 // The dilation is the mean over snapshots of the bed this far apart in the record, s (the paper's
 // image analysis, Faqih et al.; docs/coupling.md).
 constexpr double kDilationSnapshotInterval_s = 0.3;
@@ -817,7 +822,7 @@ void GdrRun::write_results() {
                        {"segments", state_.segments},
                        {"dem_steps", static_cast<double>(bed_->engine().step_count())},
                        {"particle_steps_per_s", total_s_ / sc_.dem.timestep_s * particle_count_ / sim_wall_s_}};
-  if (peak_overlap_ > 0.01) {
+  if (peak_overlap_ > kSoftContactOverlapFraction) {
     summary["warnings"].push_back("maximum overlap reached " + std::to_string(100 * peak_overlap_) +
                                   " % of the diameter: consider a stiffer K1");
   }
