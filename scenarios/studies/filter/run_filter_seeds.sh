@@ -8,7 +8,8 @@
 #
 # Resumable: each step is one `vgdr filter-study` whose staging folder ".<name>.partial" keeps its
 # finished runs and the checkpoints of the others; a step whose results folder exists is done. Run the
-# same command again to continue. Environment: VGDR (the binary; default build/vgdr), JOBS (runs at
+# same command again to continue. The report of the runs finished so far, while it runs: the step's
+# `vgdr filter-study` command line (driver.log) plus --report-finished DIR (docs/filter-study.md). Environment: VGDR (the binary; default build/vgdr), JOBS (runs at
 # once, default 2), SEEDS (default 3), SLICE=0 to skip the paper-scale step. The body is one function,
 # read whole before it starts, so editing this file does not disturb a running driver.
 set -euo pipefail
