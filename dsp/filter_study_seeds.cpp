@@ -16,6 +16,13 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool same_speed(double a, double b) { return std::abs(a - b) <= kFlowIndexSpeedTolerance_rpm; }
 
+// Whether a bin at f_hz lies within +-half_width_hz of one of the lines (the notch's rule).
+bool in_line_window(double f_hz, std::span<const double> lines_hz, double half_width_hz) {
+  for (double line : lines_hz)
+    if (!(std::abs(f_hz - line) > half_width_hz)) return true;
+  return false;
+}
+
 // The brick-wall spectrum of x in `band` with the line windows removed (when `notch`), inverse
 // transformed: the filtered signal.
 std::vector<double> masked_bandpass(std::span<const double> x, double fs, const Band& band,
@@ -28,8 +35,7 @@ std::vector<double> masked_bandpass(std::span<const double> x, double fs, const 
   auto X = fft->spectrum();
   const double df = fs / static_cast<double>(n);
   for (std::size_t k = 0; k < X.size(); ++k) {
-    bool kept = k >= keep.first && k <= keep.last;
-    for (double line : lines_hz) kept = kept && std::abs(static_cast<double>(k) * df - line) > half_width_hz;
+    const bool kept = k >= keep.first && k <= keep.last && !in_line_window(static_cast<double>(k) * df, lines_hz, half_width_hz);
     if (!kept) X[k] = {0.0, 0.0};
   }
   fft->inverse();
@@ -62,6 +68,18 @@ std::vector<double> drum_locked_lines_hz(double line_hz, const Band& band) {
   return lines;
 }
 
+double notched_bin_fraction(std::size_t n, double fs, const Band& band, std::span<const double> lines_hz,
+                            double half_width_hz) {
+  if (!(half_width_hz >= 0))
+    throw std::invalid_argument("notch half width " + format_number(half_width_hz, 6) + " Hz must be >= 0");
+  const BinRange keep = brickwall_bins(n, fs, band.lo_hz, band.hi_hz);
+  const double df = fs / static_cast<double>(n);
+  std::size_t notched = 0;
+  for (std::size_t k = keep.first; k <= keep.last; ++k)
+    notched += in_line_window(static_cast<double>(k) * df, lines_hz, half_width_hz) ? 1 : 0;
+  return static_cast<double>(notched) / static_cast<double>(keep.count());
+}
+
 std::vector<double> notched_brickwall_bandpass(std::span<const double> x, double fs, const Band& band,
                                                std::span<const double> lines_hz, double half_width_hz,
                                                FftPlanCache& cache) {
@@ -80,6 +98,8 @@ DrumLineEffect drum_line_effect(std::span<const double> load, std::span<const do
   const double var_f = variance(f);
   // Parseval: the band's variance splits into the notched part and the lines' windows (F - F_n).
   d.share_of_in_band_variance = var_f > 0 ? std::clamp(1.0 - variance(fn) / var_f, 0.0, 1.0) : 0.0;
+  d.window_fraction = notched_bin_fraction(load.size(), fs, band, lines, half_width_hz);
+  d.prominence = d.window_fraction > 0 ? d.share_of_in_band_variance / d.window_fraction : kNaN;
   d.rsd_percent = rsd_percent(f, w);
   d.rsd_notched_percent = rsd_percent(fn, w);
   d.rsd_change = ratio_minus_one(standard_deviation(fn), standard_deviation(f));
@@ -452,13 +472,15 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
     extras[r] = run_extras(s, r, runs[r], rules[r], o, cache);
   }
   for (GroupSummary& g : out.groups) {
-    std::vector<double> share, change, err, err_n, cv;
+    std::vector<double> share, change, err, err_n, cv, window, prominence;
     for (std::size_t r : g.runs) {
       if (extras[r].lines) {
         share.push_back(extras[r].lines->share_of_in_band_variance);
         change.push_back(extras[r].lines->rsd_change);
         err.push_back(extras[r].lines->rsd_error_notched);
         err_n.push_back(extras[r].lines->rsd_error_band_notched);
+        window.push_back(extras[r].lines->window_fraction);
+        prominence.push_back(extras[r].lines->prominence);
       }
       cv.push_back(extras[r].block_cv);
     }
@@ -466,6 +488,8 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
     g.notch_rsd_change = seed_spread(change);
     g.notch_rsd_error = seed_spread(err);
     g.notch_rsd_error_band = seed_spread(err_n);
+    g.line_window_fraction = seed_spread(window);
+    g.line_prominence = seed_spread(prominence);
     g.block_rsd_cv = seed_spread(cv);
   }
   out.low_edges = low_edge_rows(s);

@@ -24,6 +24,12 @@ SeedSpread seed_spread(std::span<const double> values);
 // Precondition: line_hz > 0.
 std::vector<double> drum_locked_lines_hz(double line_hz, const Band& band);
 
+// The fraction of the brick-wall bins of `band` (n samples at sample_rate_hz) that lie within
+// +-half_width_hz of a line in `lines_hz`: the bins notched_brickwall_bandpass removes. Preconditions
+// as brickwall_bins; half_width_hz >= 0.
+double notched_bin_fraction(std::size_t n, double sample_rate_hz, const Band& band, std::span<const double> lines_hz,
+                            double half_width_hz);
+
 // The paper's brick-wall band-pass (brickwall_bandpass) that also removes the bins within
 // +-half_width_hz of each line in `lines_hz` (a notch at the drum-locked lines). Preconditions as
 // brickwall_bandpass; half_width_hz >= 0.
@@ -36,6 +42,12 @@ std::vector<double> notched_brickwall_bandpass(std::span<const double> x, double
 struct DrumLineEffect {
   std::size_t lines = 0;                 // lines inside the band
   double share_of_in_band_variance = 0;  // power of F in the lines' windows / var F, [0, 1]
+  // The band's bins inside the lines' windows / the band's bins: the share a spectrum without lines
+  // (flat across the band) would give; at 5 rpm with 100 s records the windows of the 30 multiples of
+  // 1/6 Hz hold about 30 % of the 0.1-5 Hz bins.
+  double window_fraction = 0;
+  double prominence = 0;                 // share_of_in_band_variance / window_fraction: ~1 without a line
+                                         // above the continuum (NaN without a line in the band)
   double rsd_percent = 0;                // 100 SD(F) / bed weight
   double rsd_notched_percent = 0;        // 100 SD(F_n) / bed weight
   double rsd_change = 0;                 // SD(F_n) / SD(F) - 1
@@ -44,7 +56,7 @@ struct DrumLineEffect {
   double rsd_error_band_notched = 0;     // SD(F_n) / SD(T_n) - 1: both notched (NaN without truth)
 };
 // `e` empty: no truth (the error fields are NaN). Without a line in the band the notched values equal
-// the plain ones and the share is 0. Preconditions: load_N.size() >= 2, e empty or of the same size,
+// the plain ones, the share and the window fraction are 0. Preconditions: load_N.size() >= 2, e empty or of the same size,
 // line_hz > 0, half_width_hz >= 0; bed_weight_N > 0 (else the RSDs are NaN).
 DrumLineEffect drum_line_effect(std::span<const double> load_N, std::span<const double> e, double sample_rate_hz,
                                 double bed_weight_N, double line_hz, const Band& band, double half_width_hz,
@@ -102,8 +114,10 @@ struct GroupSummary {
   SeedSpread truth_peak_hz;
   // The drum-locked lines in the paper band (brick-wall; for the Butterworth the same numbers, as the
   // notch is the brick-wall's): share of the in-band variance, the RSD change a notch makes, and the
-  // RSD error of the notched load against the band-limited truth, plain and notched alike.
+  // RSD error of the notched load against the band-limited truth, plain and notched alike; the share
+  // a spectrum without lines would give (the windows' share of the bins) and the lines' prominence.
   SeedSpread line_share, notch_rsd_change, notch_rsd_error, notch_rsd_error_band;
+  SeedSpread line_window_fraction, line_prominence;
   SeedSpread block_rsd_cv;            // SD / mean of each seed's block RSDs (paper band), stationarity
 };
 

@@ -80,14 +80,16 @@ std::string reasons_list(const SeedStudySummary& m, std::size_t f) {
 
 std::string lines_table(const StudyResult& s, const SeedStudySummary& m) {
   std::ostringstream o;
-  o << "| material | rpm | wobble line [Hz] | share of the in-band variance | RSD change with a notch | RSD error "
-       "against the band truth: plain / notched / notched against the notched truth | block RSD CV |\n"
-       "|---|---|---|---|---|---|---|\n";
+  o << "| material | rpm | wobble line [Hz] | share of the in-band variance | the windows' share of the band's "
+       "bins | prominence (share / bins' share) | RSD change with a notch | RSD error against the band truth: "
+       "plain / notched / notched against the notched truth | block RSD CV |\n"
+       "|---|---|---|---|---|---|---|---|---|\n";
   for (const GroupSummary& g : m.groups) {
     if (g.filter != 0) continue;
     const auto& wobble = s.runs[g.runs.front()].structure.wobble_hz;
     o << "| " << g.material << " | " << num(g.speed_rpm) << " | " << (wobble ? num(*wobble) : "none") << " | "
-      << spread_pct(g.line_share, false) << " | " << spread_pct(g.notch_rsd_change) << " | "
+      << spread_pct(g.line_share, false) << " | " << spread_pct(g.line_window_fraction, false) << " | "
+      << spread(g.line_prominence, 2) << " | " << spread_pct(g.notch_rsd_change) << " | "
       << (s.options.filters[0] == dsp::FilterKind::brickwall ? spread_pct(g.paper.rsd_error_band) : "n/a") << " / "
       << spread_pct(g.notch_rsd_error) << " / " << spread_pct(g.notch_rsd_error_band) << " | "
       << spread_pct(g.block_rsd_cv, false) << " |\n";
@@ -216,7 +218,8 @@ std::string groups_csv(const StudyResult& s, const SeedStudySummary& m) {
        "paper_rsd_error_band_sd,paper_score_mean,paper_score_sd,paper_adequate_seeds,best_lo_hz,best_hi_hz,"
        "best_eligible,best_score_mean,best_score_sd,best_rsd_error_band_mean,best_rsd_error_band_sd,"
        "seed_best_hi_hz_mean,seed_best_hi_hz_sd,truth_peak_hz_mean,line_share_mean,line_share_sd,"
-       "notch_rsd_change_mean,notch_rsd_error_mean,notch_rsd_error_band_mean,block_rsd_cv_mean\n";
+       "notch_rsd_change_mean,notch_rsd_error_mean,notch_rsd_error_band_mean,block_rsd_cv_mean,"
+       "line_window_fraction_mean,line_prominence_mean\n";
   for (const GroupSummary& g : m.groups) {
     const double v[] = {g.paper.corr_filtered.mean, g.paper.corr_filtered.sd, g.paper.rsd_error_band.mean,
                         g.paper.rsd_error_band.sd, g.paper.score.mean, g.paper.score.sd,
@@ -225,7 +228,7 @@ std::string groups_csv(const StudyResult& s, const SeedStudySummary& m) {
                         g.best.rsd_error_band.sd, g.best_hi_hz.mean, g.best_hi_hz.sd, g.truth_peak_hz.mean,
                         g.line_share.mean, g.line_share.sd, g.notch_rsd_change.mean, g.notch_rsd_error.mean,
                         g.notch_rsd_error_band.mean,
-                        g.block_rsd_cv.mean};
+                        g.block_rsd_cv.mean, g.line_window_fraction.mean, g.line_prominence.mean};
     o << g.material << "," << csv_number(g.speed_rpm) << "," << filter_name(s, g.filter) << "," << g.runs.size();
     for (double x : v) o << "," << csv_number(x);
     o << "\n";

@@ -53,6 +53,9 @@ TEST(DrumLineEffect, TheWobbleShareAndTheNotchAreTheToneAlgebra) {
   const DrumLineEffect d = drum_line_effect(load, e, kFs, kW, 10.0 / kT, {0.1, 4.9}, 0.005, cache);
   EXPECT_EQ(d.lines, 29u);  // k / 6 Hz for k = 1..29
   EXPECT_NEAR(d.share_of_in_band_variance, b * b / (a * a + b * b), 1e-9);
+  // 1/60 Hz bins: the band holds bins 6..294 (289), each 0.005 Hz window exactly its line's bin (29).
+  EXPECT_DOUBLE_EQ(d.window_fraction, 29.0 / 289.0);
+  EXPECT_NEAR(d.prominence, (b * b / (a * a + b * b)) / (29.0 / 289.0), 1e-8);
   EXPECT_NEAR(d.rsd_percent, 100 * std::sqrt((a * a + b * b) / 2) / kW, 1e-9);
   EXPECT_NEAR(d.rsd_notched_percent, 100 * (a / std::sqrt(2.0)) / kW, 1e-9);
   EXPECT_NEAR(d.rsd_change, a / std::sqrt(a * a + b * b) - 1, 1e-9);
@@ -67,7 +70,19 @@ TEST(DrumLineEffect, TheWobbleShareAndTheNotchAreTheToneAlgebra) {
   const DrumLineEffect none = drum_line_effect(load, e, kFs, kW, 7.0, {0.1, 4.9}, 0.005, cache);
   EXPECT_EQ(none.lines, 0u);
   EXPECT_EQ(none.share_of_in_band_variance, 0.0);
+  EXPECT_EQ(none.window_fraction, 0.0);
+  EXPECT_TRUE(std::isnan(none.prominence));
   EXPECT_EQ(none.rsd_change, 0.0);
+}
+
+TEST(NotchedBinFraction, CountsTheBandsBinsInsideTheLineWindows) {
+  // 1/60 Hz bins, band 0.1-4.9 Hz: bins 6..294. Lines at 1 and 2 Hz (bins 60, 120).
+  const double lines[] = {1.0, 2.0};
+  EXPECT_DOUBLE_EQ(notched_bin_fraction(kN, kFs, {0.1, 4.9}, lines, 0.0), 2.0 / 289.0);
+  // +-0.02 Hz holds the line's bin and one on each side (1/60 = 0.0167 Hz apart).
+  EXPECT_DOUBLE_EQ(notched_bin_fraction(kN, kFs, {0.1, 4.9}, lines, 0.02), 6.0 / 289.0);
+  EXPECT_DOUBLE_EQ(notched_bin_fraction(kN, kFs, {0.1, 4.9}, {}, 0.02), 0.0);
+  EXPECT_THROW(notched_bin_fraction(kN, kFs, {0.1, 4.9}, lines, -1.0), std::invalid_argument);
 }
 
 TEST(BlockRsd, IsEachBlocksRsdAndShowsAGrowingSignal) {
