@@ -291,17 +291,19 @@ std::vector<Case> finished_cases(const std::vector<Case>& cases) {
   return kept;
 }
 
-// --report-finished: the report of the runs the study in `out_dir`'s staging folder has finished so
-// far, written to `report_dir`; runs nothing and writes nothing in the staging folder (the study may be
-// running).
+// --report-finished: the report of the runs the study of `out_dir` has finished so far (its staging
+// folder, while it runs or was interrupted) or of all its runs (its results folder, once it finished:
+// the report again with this binary's analysis), written to `report_dir`; runs nothing and writes
+// nothing in the study's folders (the study may be running).
 int report_finished_runs(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
                          const Scenario& base, const std::vector<StudyVariant>& variants) {
-  const fs::path staging = partial_dir_for(out_dir);
   const std::string flag = "--report-finished " + o.report_finished->string();
-  if (!fs::is_directory(staging)) {
-    throw std::invalid_argument(flag + ": no study to report on in " + staging.string() +
-                                (fs::exists(out_dir) ? " (the study has finished: its report is in " + out_dir.string() + ")"
-                                                     : " (start it first, with the same command without this flag)"));
+  fs::path staging = partial_dir_for(out_dir);
+  if (!fs::is_directory(staging)) staging = out_dir;  // a finished study: its results folder holds the runs
+  if (!fs::exists(staging / "filter_study_request.json")) {
+    throw std::invalid_argument(flag + ": no study to report on: neither " + partial_dir_for(out_dir).string() +
+                                " nor " + out_dir.string() + " holds a filter study (start it first, with the "
+                                "same command without this flag)");
   }
   try {
     check_or_store_request(staging / "filter_study_request.json", filter_study_request_json(scenario_file, o), true,

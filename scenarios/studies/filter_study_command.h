@@ -30,7 +30,8 @@ struct FilterStudyCliOptions {
   // Stop every unfinished run at this simulated time [s] with a checkpoint; the study exits with 3.
   std::optional<double> stop_at_s;
   // --report-finished DIR: write the report of the runs the study (the same request, its staging
-  // folder ".<out name>.partial") has finished so far to DIR, and run nothing.
+  // folder ".<out name>.partial", or its results folder once finished) has finished so far to DIR, and
+  // run nothing.
   std::optional<std::filesystem::path> report_finished;
 };
 

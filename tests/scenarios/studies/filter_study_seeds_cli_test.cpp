@@ -39,6 +39,10 @@ TEST(FilterStudySeeds, TwoSeedsStoppedReportedSoFarRefusedWhenChangedResumedAndS
   EXPECT_FALSE(fs::is_empty(partial / "runs")) << "the stopped runs keep their checkpoints";
   // The report of the runs finished so far: none yet, then one (finished by hand, as the farm would).
   const std::string report = " --seeds 2 --report-finished " + (tmp / "so_far").string();
+  const auto nothing = run_vgdr("filter-study " + kTiny.string() + " --no-controls --rpm 10,15 --quiet --seeds 2 "
+                                "--report-finished " + (tmp / "x").string() + " --out " + (tmp / "elsewhere").string());
+  EXPECT_NE(nothing.exit_code, 0);
+  EXPECT_THAT(nothing.output, HasSubstr("no study to report on"));
   const auto none_yet = run_vgdr(args + report);
   EXPECT_NE(none_yet.exit_code, 0);
   EXPECT_THAT(none_yet.output, HasSubstr("none of the 4 runs in " + partial.string() + " has finished yet"));
@@ -63,9 +67,11 @@ TEST(FilterStudySeeds, TwoSeedsStoppedReportedSoFarRefusedWhenChangedResumedAndS
   for (const char* run : {"avicel_ph101_rpm10_seed5", "avicel_ph101_rpm10_seed6", "avicel_ph101_rpm15_seed5",
                           "avicel_ph101_rpm15_seed6"})
     EXPECT_TRUE(fs::exists(out / "runs" / run / "record.csv")) << run;
-  const auto after = run_vgdr(args + " --seeds 2 --report-finished " + (tmp / "late").string());
-  EXPECT_NE(after.exit_code, 0);
-  EXPECT_THAT(after.output, HasSubstr("(the study has finished: its report is in " + out.string() + ")"));
+  // Once finished, the report again from its results folder (with this binary's analysis).
+  const auto after = run_vgdr(args + " --seeds 2 --report-finished " + (tmp / "again").string());
+  ASSERT_EQ(after.exit_code, 0) << after.output;
+  EXPECT_THAT(after.output, HasSubstr("report of the 4 finished runs of 4"));
+  EXPECT_EQ(read_text(tmp / "again" / "seed_groups.csv"), read_text(out / "seed_groups.csv"));
   // Two speeds x two filters, each over both seeds.
   const std::vector<std::string> groups = lines_of(out / "seed_groups.csv");
   ASSERT_EQ(groups.size(), 5u);
