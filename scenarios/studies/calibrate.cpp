@@ -161,10 +161,14 @@ std::vector<Job> jobs_for(const std::vector<Point>& points, const Plan& p, const
 using ReusedRuns = std::vector<std::pair<std::string, std::string>>;
 
 // Copies into j.dir the first source's run that is the same run as job `j` (reusable_run), when j.dir
-// does not exist yet; records it in `reused`.
+// does not exist yet; records it in `reused`, as it does a run copied before an interruption.
 void reuse_run(const Job& j, const Scenario& resolved, const Plan& p, const std::vector<ReuseSource>& sources,
                ReusedRuns& reused) {
-  if (sources.empty() || fs::exists(j.dir)) return;
+  if (fs::exists(j.dir)) {
+    if (const auto from = reused_from(j.dir)) reused.emplace_back(j.dir.filename().string(), *from);
+    return;
+  }
+  if (sources.empty()) return;
   const particles::Material& m = resolved.material.dem;
   const particles::Material& base = p.base.material.dem;
   const ReuseQuery q{j.dir.filename().string(), run_name(Point{j.point.K, std::nullopt}, j.rpm, j.seed),

@@ -64,6 +64,11 @@ void copy_run_folder(const fs::path& from, const fs::path& to) {
   std::error_code ec;
   fs::remove_all(tmp, ec);
   fs::copy(from, tmp, fs::copy_options::recursive, ec);
+  if (!ec) {
+    std::ofstream marker(tmp / kReusedFromFile);
+    marker << fs::absolute(from).lexically_normal().string() << '\n';
+    if (!marker.flush()) ec = std::make_error_code(std::errc::io_error);
+  }
   if (!ec && fs::exists(log_of(from))) {
     fs::path tmp_log = tmp;
     tmp_log += ".log";
@@ -77,6 +82,13 @@ void copy_run_folder(const fs::path& from, const fs::path& to) {
     throw std::runtime_error("--reuse-runs: cannot copy the run " + from.string() + " to " + to.string() + ": " +
                              ec.message());
   }
+}
+
+std::optional<std::string> reused_from(const fs::path& run_dir) {
+  std::ifstream in(run_dir / kReusedFromFile);
+  std::string line;
+  if (!in || !std::getline(in, line)) return std::nullopt;
+  return line;
 }
 
 }  // namespace vgdr::scenarios

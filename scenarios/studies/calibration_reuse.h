@@ -39,9 +39,16 @@ struct ReuseQuery {
 // friction is the scenario's; finished means its summary.json exists.
 std::optional<std::filesystem::path> reusable_run(const ReuseSource& source, const ReuseQuery& q);
 
-// Copies the run folder `from` (and its log "<from>.log", when there is one) to `to` (and "<to>.log"):
-// into a hidden temporary sibling, then renamed into place, so `to` is never half-copied. Throws
-// std::runtime_error naming both folders when the copy fails; `to` must not exist.
+// The file a copied run folder holds: the absolute path of the folder it was copied from.
+inline constexpr const char* kReusedFromFile = "reused_from.txt";
+
+// Copies the run folder `from` (and its log "<from>.log", when there is one) to `to` (and "<to>.log"),
+// with kReusedFromFile naming `from`: into a hidden temporary sibling, then renamed into place, so `to`
+// is never half-copied. Throws std::runtime_error naming both folders when the copy fails; `to` must
+// not exist.
 void copy_run_folder(const std::filesystem::path& from, const std::filesystem::path& to);
+
+// The folder a run folder was copied from (its kReusedFromFile), or nothing for a run made here.
+std::optional<std::string> reused_from(const std::filesystem::path& run_dir);
 
 }  // namespace vgdr::scenarios

@@ -101,6 +101,7 @@ TEST(CalibrateDemo, KAndFrictionReusingTheKOnlyRunsStayInTheDesignBoxWithTheirIn
   for (const auto& e : reused) {
     EXPECT_NE(e["run"].get<std::string>().find("_mu0.3_"), std::string::npos) << e.dump();
     EXPECT_EQ(e["copied_from"].get<std::string>().find("_mu"), std::string::npos) << e.dump();
+    EXPECT_TRUE(fs::exists(out / e["run"].get<std::string>() / "reused_from.txt")) << e.dump();
   }
   // A reused run is the same run: the design point run afresh with its overrides spelled out gives the
   // same record, byte for byte.

@@ -122,6 +122,8 @@ TEST(CalibrationReuse, TheCopyHoldsEveryFileAndTheLogAndLeavesNoTemporary) {
   EXPECT_EQ(read_text(to / "summary.json"), "{\"rsd_percent\": 1.5}\n");
   EXPECT_EQ(read_text(to / "record.csv"), "time_s,load_N\n0,1\n");
   EXPECT_EQ(read_text(fs::path(to.string() + ".log")), "run log\n");
+  EXPECT_EQ(vgdr::scenarios::reused_from(to), fs::absolute(tmp / "from" / "K6_rpm10.0_seed1").lexically_normal().string());
+  EXPECT_FALSE(vgdr::scenarios::reused_from(tmp / "from" / "K6_rpm10.0_seed1").has_value()) << "made there, not copied";
   std::size_t entries = 0;
   for (const auto& e : fs::directory_iterator(tmp / "to")) {
     ++entries;
