@@ -187,6 +187,7 @@ void reuse_run(const Job& j, const Scenario& resolved, const Plan& p, const std:
 void run_jobs(const std::vector<Job>& jobs, const fs::path& scenario_file, const Plan& p, const CalibrationOptions& o,
               const ResultsDir& out, RunFarm& farm, const std::vector<ReuseSource>& sources, ReusedRuns& reused) {
   std::vector<FarmRun> runs;
+  const std::size_t reused_before = reused.size();
   for (const Job& j : jobs) {
     const ScenarioOverrides ov = job_overrides(j, p, o);
     const Scenario resolved = read_scenario_with_overrides(scenario_file, ov);
@@ -194,6 +195,9 @@ void run_jobs(const std::vector<Job>& jobs, const fs::path& scenario_file, const
     if (auto r = unfinished_run(j.dir, child_run_args(scenario_file, j.dir, ov), resolved, o.farm.quiet))
       runs.push_back(std::move(*r));
   }
+  if (reused.size() > reused_before)
+    std::cerr << "vgdr: calibrate: " << reused.size() - reused_before << " of the batch's " << jobs.size()
+              << " runs are earlier calibrations' (--reuse-runs), " << runs.size() << " to run\n";
   if (runs.empty()) return;
   run_study_runs(farm, runs, study_farm_settings(o.farm, p.base, scenario_file, out.staging_dir()), "calibrate",
                  "; after fixing the cause, continue with the same command and --resume (finished runs are kept)");
