@@ -298,6 +298,8 @@ std::vector<Case> finished_cases(const std::vector<Case>& cases) {
 int report_finished_runs(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
                          const Scenario& base, const std::vector<StudyVariant>& variants) {
   const std::string flag = "--report-finished " + o.report_finished->string();
+  if (fs::weakly_canonical(fs::absolute(*o.report_finished)) == fs::weakly_canonical(fs::absolute(out_dir)))
+    throw std::invalid_argument(flag + ": that is the study's own results folder (--out); give another folder");
   fs::path staging = partial_dir_for(out_dir);
   if (!fs::is_directory(staging)) staging = out_dir;  // a finished study: its results folder holds the runs
   if (!fs::exists(staging / "filter_study_request.json")) {

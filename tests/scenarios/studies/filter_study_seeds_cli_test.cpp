@@ -72,6 +72,10 @@ TEST(FilterStudySeeds, TwoSeedsStoppedReportedSoFarRefusedWhenChangedResumedAndS
   ASSERT_EQ(after.exit_code, 0) << after.output;
   EXPECT_THAT(after.output, HasSubstr("report of the 4 finished runs of 4"));
   EXPECT_EQ(read_text(tmp / "again" / "seed_groups.csv"), read_text(out / "seed_groups.csv"));
+  const auto onto_itself = run_vgdr(args + " --seeds 2 --report-finished " + out.string());
+  EXPECT_NE(onto_itself.exit_code, 0);
+  EXPECT_THAT(onto_itself.output, HasSubstr("that is the study's own results folder"));
+  EXPECT_TRUE(fs::exists(out / "runs" / "avicel_ph101_rpm10_seed5" / "record.csv")) << "the study is kept";
   // Two speeds x two filters, each over both seeds.
   const std::vector<std::string> groups = lines_of(out / "seed_groups.csv");
   ASSERT_EQ(groups.size(), 5u);
