@@ -162,21 +162,20 @@ using ReusedRuns = std::vector<std::pair<std::string, std::string>>;
 
 // Copies into j.dir the first source's run that is the same run as job `j` (reusable_run), when j.dir
 // does not exist yet; records it in `reused`, as it does a run copied before an interruption.
-void reuse_run(const Job& j, const Scenario& resolved, const Plan& p, const std::vector<ReuseSource>& sources,
-               ReusedRuns& reused) {
+void reuse_run(const Job& j, const Scenario& resolved, const std::vector<ReuseSource>& sources, ReusedRuns& reused) {
   if (fs::exists(j.dir)) {
     if (const auto from = reused_from(j.dir)) reused.emplace_back(j.dir.filename().string(), *from);
     return;
   }
   if (sources.empty()) return;
   const particles::Material& m = resolved.material.dem;
-  const particles::Material& base = p.base.material.dem;
-  const ReuseQuery q{j.dir.filename().string(), run_name(Point{j.point.K, std::nullopt}, j.rpm, j.seed),
-                     j.point.mu.has_value(), m.mu_s_pp == base.mu_s_pp && m.mu_d_pp == base.mu_d_pp};
+  const CalibrationRunIdentity identity{j.rpm, j.seed, m.bond_number, m.mu_s_pp, m.mu_d_pp};
+  const std::string name = j.dir.filename().string();
+  const std::string twin = run_name(Point{j.point.K, std::nullopt}, j.rpm, j.seed);
   for (const ReuseSource& s : sources) {
-    if (const auto from = reusable_run(s, q)) {
+    if (const auto from = reusable_run(s, name, twin, identity)) {
       copy_run_folder(*from, j.dir);
-      reused.emplace_back(q.name, from->string());
+      reused.emplace_back(name, from->string());
       return;
     }
   }
@@ -191,7 +190,7 @@ void run_jobs(const std::vector<Job>& jobs, const fs::path& scenario_file, const
   for (const Job& j : jobs) {
     const ScenarioOverrides ov = job_overrides(j, p, o);
     const Scenario resolved = read_scenario_with_overrides(scenario_file, ov);
-    reuse_run(j, resolved, p, sources, reused);
+    reuse_run(j, resolved, sources, reused);
     if (auto r = unfinished_run(j.dir, child_run_args(scenario_file, j.dir, ov), resolved, o.farm.quiet))
       runs.push_back(std::move(*r));
   }

@@ -43,17 +43,38 @@ ReuseSource reuse_source(const fs::path& dir, const json& request) {
   }
   require_same(theirs, request, "scenario_text", dir, "another scenario text");
   require_same(theirs, request, "set", dir, "other --set items (or another --threads-per-run)");
-  ReuseSource s;
-  s.dir = fs::absolute(dir).lexically_normal();
-  s.fit_mu_pp = theirs.value("fit_mu_pp", false);
-  return s;
+  return ReuseSource{fs::absolute(dir).lexically_normal()};
 }
 
-std::optional<fs::path> reusable_run(const ReuseSource& source, const ReuseQuery& q) {
-  std::optional<fs::path> run;
-  if (source.fit_mu_pp == q.sets_mu) run = source.dir / q.name;
-  else if (!source.fit_mu_pp && q.sets_mu && q.friction_is_scenarios) run = source.dir / q.name_without_mu;
-  if (run && fs::is_regular_file(*run / "summary.json")) return run;
+std::optional<CalibrationRunIdentity> run_identity(const json& summary) {
+  try {
+    const json& m = summary.at("material");
+    CalibrationRunIdentity id;
+    id.speed_rpm = summary.at("speed_rpm").get<double>();
+    id.seed = summary.at("scenario").at("seed").get<std::int64_t>();
+    id.bond_number = m.at("bond_number").get<double>();
+    id.mu_s_pp = m.at("mu_s_pp").get<double>();
+    id.mu_d_pp = m.at("mu_d_pp").get<double>();
+    return id;
+  } catch (const json::exception&) {
+    return std::nullopt;
+  }
+}
+
+std::optional<fs::path> reusable_run(const ReuseSource& source, const std::string& name,
+                                     const std::string& name_without_mu, const CalibrationRunIdentity& identity) {
+  for (const std::string& candidate : {name, name_without_mu}) {
+    const fs::path run = source.dir / candidate;
+    std::ifstream in(run / "summary.json");
+    if (!in) continue;
+    json summary;
+    try {
+      summary = json::parse(in);
+    } catch (const json::exception&) {
+      continue;  // not a finished run's summary
+    }
+    if (run_identity(summary) == identity) return run;
+  }
   return std::nullopt;
 }
 

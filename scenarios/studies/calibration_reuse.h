@@ -2,10 +2,12 @@
 // (`vgdr calibrate --reuse-runs DIR`, docs/calibration.md). The case it is for: a powder calibrated
 // for K alone at the scenario's friction, then for K and mu_s_pp (--fit mu_pp) over a design whose
 // friction values include the scenario's own; the runs of that column are the K-only calibration's runs.
-// Two runs are the same run when everything that fixes a run is the same: the scenario text, the --set
-// items (the thread count included), the speed, the seed, K, and the friction the run reads (compared
-// as the parsed numbers). A reused run folder is copied, so neither study depends on the other's files.
+// Two runs are the same run when everything that fixes a run is the same: the scenario text and the
+// --set items (the thread count included), checked once per earlier calibration from its request, and
+// per run the speed, the seed, K and the friction, checked against what the earlier run's summary.json
+// says it read. A reused run folder is copied, so neither study depends on the other's files.
 #pragma once
+#include <cstdint>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -13,10 +15,10 @@
 
 namespace vgdr::scenarios {
 
-// An earlier calibration whose runs may be reused.
+// An earlier calibration whose runs may be reused: its output folder or its staging folder
+// ".<name>.partial" (absolute).
 struct ReuseSource {
-  std::filesystem::path dir;  // its output folder or its staging folder ".<name>.partial"
-  bool fit_mu_pp = false;     // its runs carry their own mu_s_pp (folders "K<k>_mu<mu>_<rpm>_seed<s>")
+  std::filesystem::path dir;
 };
 
 // Reads `dir`/calibration_request.json and checks it against `request` (this calibration's request,
@@ -24,20 +26,27 @@ struct ReuseSource {
 // naming --reuse-runs, the folder and what differs (or that no calibration request is there).
 ReuseSource reuse_source(const std::filesystem::path& dir, const nlohmann::json& request);
 
-// What identifies one run of this calibration for the reuse: its folder name, the same name without
-// the "_mu<mu>" part (its K-only twin), whether it sets a friction of its own, and whether the friction
-// it reads equals the scenario's (mu_s_pp and mu_d_pp, as parsed).
-struct ReuseQuery {
-  std::string name;             // "K<k>[_mu<mu>]_<rpm tag>_seed<s>"
-  std::string name_without_mu;  // "K<k>_<rpm tag>_seed<s>"
-  bool sets_mu = false;
-  bool friction_is_scenarios = false;
+// What a calibration run reads besides the scenario and the --set items: its speed, seed, K and friction
+// (SI; the numbers as the run parsed them).
+struct CalibrationRunIdentity {
+  double speed_rpm = 0.0;
+  std::int64_t seed = 0;
+  double bond_number = 0.0;
+  double mu_s_pp = 0.0;
+  double mu_d_pp = 0.0;
+  bool operator==(const CalibrationRunIdentity&) const = default;
 };
 
-// The finished run of `source` that is the same run as `q`, or nothing: the folder of the same name
-// when both studies agree on setting a friction, the K-only twin when only this one does and its
-// friction is the scenario's; finished means its summary.json exists.
-std::optional<std::filesystem::path> reusable_run(const ReuseSource& source, const ReuseQuery& q);
+// The identity a finished run's summary.json records (speed_rpm, scenario.seed, material.bond_number,
+// material.mu_s_pp, material.mu_d_pp), or nothing when a field is missing.
+std::optional<CalibrationRunIdentity> run_identity(const nlohmann::json& summary);
+
+// The folder of `source`'s finished run that is the same run as the one this calibration names
+// `name` (its K-only twin `name_without_mu` is looked up too: a K-only calibration's run at the same
+// K, speed and seed): the first of the two whose summary.json records `identity`.
+std::optional<std::filesystem::path> reusable_run(const ReuseSource& source, const std::string& name,
+                                                  const std::string& name_without_mu,
+                                                  const CalibrationRunIdentity& identity);
 
 // The file a copied run folder holds: the absolute path of the folder it was copied from.
 inline constexpr const char* kReusedFromFile = "reused_from.txt";

@@ -11,11 +11,12 @@
 #include "tests/scenarios/cli_test_util.h"
 
 namespace {
+using vgdr::scenarios::CalibrationRunIdentity;
 using vgdr::scenarios::copy_run_folder;
 using vgdr::scenarios::reusable_run;
 using vgdr::scenarios::reuse_source;
-using vgdr::scenarios::ReuseQuery;
 using vgdr::scenarios::ReuseSource;
+using vgdr::scenarios::run_identity;
 using vgdr::testing::read_text;
 using vgdr::testing::TempDir;
 namespace fs = std::filesystem;
@@ -34,13 +35,22 @@ json request(const std::string& scenario_text, bool fit_mu_pp) {
           {"k_range", "1:12"}};
 }
 
-// A finished run folder: its summary and its log beside it.
-void finished_run(const fs::path& dir) {
-  fs::create_directories(dir);
-  write_text(dir / "summary.json", "{\"rsd_percent\": 1.5}\n");
+// The summary.json fields a run's identity is read from.
+json summary_of(const CalibrationRunIdentity& id) {
+  return {{"speed_rpm", id.speed_rpm},
+          {"scenario", {{"seed", id.seed}, {"speed_rpm", id.speed_rpm}}},
+          {"material", {{"bond_number", id.bond_number}, {"mu_s_pp", id.mu_s_pp}, {"mu_d_pp", id.mu_d_pp}}},
+          {"rsd_percent", 1.5}};
+}
+
+// A finished run folder that read `id`: its summary, a record, and its log beside it.
+void finished_run(const fs::path& dir, const CalibrationRunIdentity& id) {
+  write_text(dir / "summary.json", summary_of(id).dump() + "\n");
   write_text(dir / "record.csv", "time_s,load_N\n0,1\n");
   write_text(fs::path(dir.string() + ".log"), "run log\n");
 }
+
+const CalibrationRunIdentity kAtScenario{10.0, 1, 6.0, 0.3, 0.2};
 
 std::string message_of(const fs::path& dir, const json& ours) {
   try {
@@ -77,49 +87,55 @@ TEST(CalibrationReuse, TheSameScenarioAndSetItemsQualifyWhateverTheOtherDesignFl
   write_text(tmp / "k" / "calibration_request.json", theirs.dump());
   const ReuseSource s = reuse_source(tmp / "k", request("[run]\nseed = 1\n", true));
   EXPECT_EQ(s.dir, fs::absolute(tmp / "k").lexically_normal());
-  EXPECT_FALSE(s.fit_mu_pp);
 }
 
-TEST(CalibrationReuse, AKOnlyRunIsTheSameRunOnlyAtTheScenariosOwnFriction) {
+TEST(CalibrationReuse, ARunsIdentityIsWhatItsSummarySaysItRead) {
+  EXPECT_EQ(run_identity(summary_of(kAtScenario)), kAtScenario);
+  json no_friction = summary_of(kAtScenario);
+  no_friction["material"].erase("mu_d_pp");
+  EXPECT_FALSE(run_identity(no_friction).has_value());
+  EXPECT_FALSE(run_identity(json::object()).has_value());
+}
+
+TEST(CalibrationReuse, AKOnlyRunIsTheSameRunOnlyWhereItReadTheSameSpeedSeedKAndFriction) {
   TempDir tmp;
-  finished_run(tmp / "K6_rpm10.0_seed1");
-  const ReuseSource k_only{tmp.path(), false};
-  const ReuseQuery at_scenario{"K6_mu0.3_rpm10.0_seed1", "K6_rpm10.0_seed1", true, true};
-  EXPECT_EQ(reusable_run(k_only, at_scenario), tmp / "K6_rpm10.0_seed1");
+  const ReuseSource k_only{tmp.path()};
+  finished_run(tmp / "K6_rpm10.0_seed1", kAtScenario);
+  EXPECT_EQ(reusable_run(k_only, "K6_mu0.3_rpm10.0_seed1", "K6_rpm10.0_seed1", kAtScenario), tmp / "K6_rpm10.0_seed1");
+  EXPECT_EQ(reusable_run(k_only, "K6_rpm10.0_seed1", "K6_rpm10.0_seed1", kAtScenario), tmp / "K6_rpm10.0_seed1")
+      << "K-only reusing K-only: the same name";
 
-  ReuseQuery other_friction = at_scenario;
-  other_friction.name = "K6_mu0.6_rpm10.0_seed1";
-  other_friction.friction_is_scenarios = false;
-  EXPECT_FALSE(reusable_run(k_only, other_friction).has_value());
-
-  const ReuseQuery other_seed{"K6_mu0.3_rpm10.0_seed2", "K6_rpm10.0_seed2", true, true};
-  EXPECT_FALSE(reusable_run(k_only, other_seed).has_value()) << "no such run there";
-
-  const ReuseQuery k_query{"K6_rpm10.0_seed1", "K6_rpm10.0_seed1", false, true};
-  EXPECT_EQ(reusable_run(k_only, k_query), tmp / "K6_rpm10.0_seed1") << "K-only reusing K-only: the same name";
+  CalibrationRunIdentity other = kAtScenario;
+  other.mu_s_pp = 0.6;
+  other.mu_d_pp = 0.5;
+  EXPECT_FALSE(reusable_run(k_only, "K6_mu0.6_rpm10.0_seed1", "K6_rpm10.0_seed1", other).has_value());
+  // One ulp of friction is another material (0.3 - 0.1 in floating point is not 0.2).
+  other = kAtScenario;
+  other.mu_d_pp = 0.3 - 0.1;
+  EXPECT_FALSE(reusable_run(k_only, "K6_mu0.3_rpm10.0_seed1", "K6_rpm10.0_seed1", other).has_value());
+  other = kAtScenario;
+  other.seed = 2;
+  EXPECT_FALSE(reusable_run(k_only, "K6_mu0.3_rpm10.0_seed1", "K6_rpm10.0_seed1", other).has_value());
 
   fs::create_directories(tmp / "K9_rpm10.0_seed1");  // started, not finished: no summary.json
-  const ReuseQuery unfinished{"K9_mu0.3_rpm10.0_seed1", "K9_rpm10.0_seed1", true, true};
-  EXPECT_FALSE(reusable_run(k_only, unfinished).has_value());
+  EXPECT_FALSE(reusable_run(k_only, "K9_mu0.3_rpm10.0_seed1", "K9_rpm10.0_seed1", kAtScenario).has_value());
 }
 
-TEST(CalibrationReuse, AFrictionFitReusesItsOwnKindByName) {
+TEST(CalibrationReuse, AFrictionFitsRunIsFoundByItsOwnName) {
   TempDir tmp;
-  finished_run(tmp / "K6_mu0.6_rpm10.0_seed1");
-  const ReuseSource mu_fit{tmp.path(), true};
-  const ReuseQuery same{"K6_mu0.6_rpm10.0_seed1", "K6_rpm10.0_seed1", true, false};
-  EXPECT_EQ(reusable_run(mu_fit, same), tmp / "K6_mu0.6_rpm10.0_seed1");
-  const ReuseQuery k_only{"K6_rpm10.0_seed1", "K6_rpm10.0_seed1", false, true};
-  EXPECT_FALSE(reusable_run(mu_fit, k_only).has_value()) << "a K-only calibration does not read mu-fit runs";
+  const CalibrationRunIdentity at_06{10.0, 1, 6.0, 0.6, 0.5};
+  finished_run(tmp / "K6_mu0.6_rpm10.0_seed1", at_06);
+  EXPECT_EQ(reusable_run(ReuseSource{tmp.path()}, "K6_mu0.6_rpm10.0_seed1", "K6_rpm10.0_seed1", at_06),
+            tmp / "K6_mu0.6_rpm10.0_seed1");
 }
 
 TEST(CalibrationReuse, TheCopyHoldsEveryFileAndTheLogAndLeavesNoTemporary) {
   TempDir tmp;
-  finished_run(tmp / "from" / "K6_rpm10.0_seed1");
+  finished_run(tmp / "from" / "K6_rpm10.0_seed1", kAtScenario);
   fs::create_directories(tmp / "to");
   const fs::path to = tmp / "to" / "K6_mu0.3_rpm10.0_seed1";
   copy_run_folder(tmp / "from" / "K6_rpm10.0_seed1", to);
-  EXPECT_EQ(read_text(to / "summary.json"), "{\"rsd_percent\": 1.5}\n");
+  EXPECT_EQ(read_text(to / "summary.json"), read_text(tmp / "from" / "K6_rpm10.0_seed1" / "summary.json"));
   EXPECT_EQ(read_text(to / "record.csv"), "time_s,load_N\n0,1\n");
   EXPECT_EQ(read_text(fs::path(to.string() + ".log")), "run log\n");
   EXPECT_EQ(vgdr::scenarios::reused_from(to), fs::absolute(tmp / "from" / "K6_rpm10.0_seed1").lexically_normal().string());
