@@ -36,6 +36,14 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
   return()
 endif()
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# The libraries are position-independent for the module, and so for the vgdr executable too. -fPIC alone
+# lets the compiler assume that any exported function may be interposed at load time, so it does not
+# inline or specialise calls between them; nothing interposes vgdr's functions, and without that
+# assumption the DEM step costs what it does without -fPIC (BM_Drum/3600/1/3: 71-72 ms per 200 steps
+# without -fPIC, 74.5-75 with it, 71.3-73 with this flag; docs/performance.md).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-fno-semantic-interposition)
+endif()
 # pytest for the Python tests (tests/python/), with the module's interpreter.
 execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest" RESULT_VARIABLE vgdr_pytest_rc OUTPUT_QUIET ERROR_QUIET)
 if(vgdr_pytest_rc EQUAL 0)

@@ -172,7 +172,10 @@ void DemEngine::pair_forces(int chunk, double* f[6], ChunkStats& s) {
       const double r2 = d.squaredNorm();
       const double rj = rad[j];
       const double cut = ri + rj + range;
-      const bool in_range = !(r2 >= cut * cut);  // the former branch's test, NaN included
+      // A NaN distance cannot reach here: the drift's check stops the run before a non-finite position
+      // gets to the forces. (`!(r2 >= cut * cut)`, the form that keeps a NaN in range, made the whole
+      // one-thread step 10 % slower at 20,000 particles: docs/performance.md.)
+      const bool in_range = r2 < cut * cut;
       // Written to the next free slot whether in range or not; only an entry in range keeps it.
       rows.k[n] = k;
       rows.i[n] = i;
