@@ -12,6 +12,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -90,11 +91,22 @@ void validate(const WallSetParams& p) {
 
 namespace {
 
+// A disc of the plane that a planar wall's mesh covers (body frame). For a sphere centre whose projection
+// onto the plane lies within the disc, that projection is the closest point of the whole mesh, so its
+// contact is the plane's (find_planar_disc says when a mesh has one).
+struct PlanarDisc {
+  bool valid = false;
+  Eigen::Vector3d normal_b = Eigen::Vector3d::UnitZ();  // unit normal of every triangle (the solid-free side)
+  Eigen::Vector3d centre_b = Eigen::Vector3d::Zero();   // a point of the plane: the disc's centre, m
+  double radius_m = 0.0;                                // every point of the plane this close to centre_b is on the mesh, m
+};
+
 struct Wall {
   std::string name;
   TriangleMesh mesh;
   WallOptions options;
   double cos_merge = 0.0;
+  PlanarDisc disc;
   RigidMotion motion;
   std::vector<Tri> tris;
   // Per triangle: vertex ids after merging bit-identical positions (defines shared edges/vertices
@@ -248,45 +260,80 @@ void ChunkScratch::resize(std::size_t walls, std::size_t chunk) {
   rows.resize(chunk);
 }
 
+// The contact candidate of a sphere (centre p_b, radius, cohesion range; body frame) at the closest point
+// `cp` of one triangle with unit normal `face_normal` (the solid-free side), or nothing when that point
+// is beyond reach (radius + range) or, on a one-sided wall, reached from behind outside the face's prism.
+// From behind inside the prism it is a deep contact pushing back along the face normal.
+std::optional<Candidate> candidate_at(const Eigen::Vector3d& p_b, const ClosestPointOnTriangle& cp,
+                                      const Eigen::Vector3d& face_normal, std::uint32_t triangle, double radius,
+                                      double range, bool two_sided) {
+  const double reach = radius + range;
+  const Eigen::Vector3d d = p_b - cp.point_m;
+  const double dist2 = d.squaredNorm();
+  if (dist2 > reach * reach) return std::nullopt;
+  const double dist = std::sqrt(dist2);
+  const double side = d.dot(face_normal);
+  Candidate c{0.0, triangle, cp.region, cp.point_m, face_normal};
+  if (side >= 0.0 || two_sided) {
+    c.overlap_m = radius - dist;
+    if (dist > 0.0) c.normal_b = d / dist;
+  } else {
+    // One-sided wall, centre behind the face plane: only the closed face prism counts (closest
+    // point = plane projection), reported as a deep contact pushing back along the face normal.
+    if (-side < dist * (1.0 - 1e-12)) return std::nullopt;
+    c.overlap_m = radius + dist;
+  }
+  if (!(c.overlap_m >= -range)) return std::nullopt;
+  return c;
+}
+
+// Appends the world-frame contact of `a` (particle `particle` with wall `w`, id `wall_id`) to `out`.
+void emit_contact(const Wall& w, std::uint32_t wall_id, std::uint32_t particle, const Candidate& a,
+                  std::vector<WallContact>& out) {
+  WallContact wc;
+  wc.particle = particle;
+  wc.wall = wall_id;
+  wc.overlap_m = a.overlap_m;
+  wc.normal = w.motion.rotation * a.normal_b;
+  wc.point_m = w.motion.rotation * a.point_b + w.motion.translation_m;
+  wc.wall_velocity_m_s = w.motion.velocity_at(wc.point_m);
+  out.push_back(wc);
+}
+
+// Whether p_b (body frame) projects onto the plane within the wall's planar disc (then the plane's
+// contact is the mesh's: evaluate_on_disc). A margin of 1e-9 of the radius keeps the projection off the
+// disc's edge under rounding.
+bool over_disc(const Wall& w, const Eigen::Vector3d& p_b) {
+  if (!w.disc.valid) return false;
+  const Eigen::Vector3d r = p_b - w.disc.centre_b;
+  const Eigen::Vector3d in_plane = r - w.disc.normal_b * r.dot(w.disc.normal_b);
+  const double lim = w.disc.radius_m * (1.0 - 1e-9);
+  return in_plane.squaredNorm() <= lim * lim;
+}
+
+// The contact of a sphere over the wall's planar disc (over_disc(w, p_b)): the face contact at the plane
+// projection, the one contact the exact triangle tests and their reduction give there (to rounding).
+void evaluate_on_disc(const Wall& w, std::uint32_t wall_id, std::uint32_t particle, const Eigen::Vector3d& p_b,
+                      double radius, double range, std::vector<WallContact>& out) {
+  const Eigen::Vector3d& n = w.disc.normal_b;
+  const ClosestPointOnTriangle cp{p_b - n * (p_b - w.disc.centre_b).dot(n), TriangleRegion::kFace};
+  const std::optional<Candidate> c = candidate_at(p_b, cp, n, 0, radius, range, w.options.two_sided);
+  if (c) emit_contact(w, wall_id, particle, *c, out);
+}
+
 // Exact tests over `tris`, then the contact-set reduction; appends reduced contacts to `out`.
 void evaluate(const Wall& w, std::uint32_t wall_id, std::uint32_t particle, const Eigen::Vector3d& p_b,
               double radius, double range, const std::uint32_t* tri_ids, std::size_t n_tris, ChunkScratch& s,
               std::vector<WallContact>& out, std::uint64_t& tests) {
-  const double reach = radius + range;
-  const double reach2 = reach * reach;
   s.candidates.clear();
   tests += n_tris;
   for (std::size_t k = 0; k < n_tris; ++k) {
     const Tri& t = w.tris[tri_ids[k]];
-    const ClosestPointOnTriangle cp = closest_point(p_b, t);
-    const Eigen::Vector3d d = p_b - cp.point_m;
-    const double dist2 = d.squaredNorm();
-    if (dist2 > reach2) continue;
-    const double dist = std::sqrt(dist2);
-    const double side = d.dot(t.n);
-    Candidate c{0.0, tri_ids[k], cp.region, cp.point_m, t.n};
-    if (side >= 0.0 || w.options.two_sided) {
-      c.overlap_m = radius - dist;
-      if (dist > 0.0) c.normal_b = d / dist;
-    } else {
-      // One-sided wall, centre behind the face plane: only the closed face prism counts (closest
-      // point = plane projection), reported as a deep contact pushing back along the face normal.
-      if (-side < dist * (1.0 - 1e-12)) continue;
-      c.overlap_m = radius + dist;
-    }
-    if (c.overlap_m >= -range) s.candidates.push_back(c);
+    const std::optional<Candidate> c =
+        candidate_at(p_b, closest_point(p_b, t), t.n, tri_ids[k], radius, range, w.options.two_sided);
+    if (c) s.candidates.push_back(*c);
   }
-  const Eigen::Matrix3d& rot = w.motion.rotation;
-  const auto emit = [&](const Candidate& a) {
-    WallContact wc;
-    wc.particle = particle;
-    wc.wall = wall_id;
-    wc.overlap_m = a.overlap_m;
-    wc.normal = rot * a.normal_b;
-    wc.point_m = rot * a.point_b + w.motion.translation_m;
-    wc.wall_velocity_m_s = w.motion.velocity_at(wc.point_m);
-    out.push_back(wc);
-  };
+  const auto emit = [&](const Candidate& a) { emit_contact(w, wall_id, particle, a, out); };
   if (s.candidates.empty()) return;
   if (s.candidates.size() == 1) {  // nothing to sort or reduce (most contacts)
     emit(s.candidates.front());
@@ -335,6 +382,64 @@ void evaluate(const Wall& w, std::uint32_t wall_id, std::uint32_t particle, cons
     if (!merged) s.accepted.push_back(c);
   }
   for (const Candidate& a : s.accepted) emit(a);
+}
+
+// The planar disc of a mesh (PlanarDisc), or an invalid one. The mesh qualifies when every triangle has
+// the first triangle's normal (to 1e-12) and every vertex lies in its plane (to 1e-12 of the mesh's
+// extent). The disc is centred on the triangles' area-weighted centroid, which must lie on a triangle;
+// its radius is the distance from there to the nearest boundary edge: an edge (of the merged vertex ids)
+// not shared by exactly two triangles lying on opposite sides of it. The union of the triangles has its
+// boundary on such edges, so the open disc is covered (a mesh with T-junctions or overlaps only gets a
+// smaller disc). Annuli (centroid in the hole) and curved meshes get none.
+PlanarDisc find_planar_disc(const std::vector<Tri>& tris, const std::vector<std::array<std::uint32_t, 3>>& canon,
+                            const std::vector<Eigen::Vector3d>& vertices_m) {
+  PlanarDisc disc;
+  if (tris.empty()) return disc;
+  const Eigen::Vector3d n = tris.front().n, o = tris.front().a;
+  double extent = 0.0;
+  for (const auto& v : vertices_m) extent = std::max(extent, (v - o).norm());
+  for (const Tri& t : tris)
+    if ((t.n - n).norm() > 1e-12) return disc;
+  for (const auto& v : vertices_m)
+    if (std::abs((v - o).dot(n)) > 1e-12 * extent) return disc;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double area = 0.0;
+  for (const Tri& t : tris) {
+    const double a = 0.5 * (t.b - t.a).cross(t.c - t.a).norm();
+    centroid += a * (t.a + t.b + t.c) / 3.0;
+    area += a;
+  }
+  centroid /= area;
+  const bool on_mesh = std::any_of(tris.begin(), tris.end(), [&](const Tri& t) {
+    return (closest_point_on_triangle(centroid, t.a, t.b, t.c).point_m - centroid).norm() <= 1e-12 * extent;
+  });
+  if (!on_mesh) return disc;
+  // Per undirected edge (merged vertex ids): the triangles' third vertices, to tell shared from boundary.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, std::vector<Eigen::Vector3d>> opposite;
+  std::map<std::uint32_t, Eigen::Vector3d> position;
+  for (std::size_t t = 0; t < tris.size(); ++t) {
+    const Eigen::Vector3d p[3] = {tris[t].a, tris[t].b, tris[t].c};
+    for (int e = 0; e < 3; ++e) {
+      const std::uint32_t u = canon[t][e], v = canon[t][(e + 1) % 3];
+      position[u] = p[e];
+      opposite[{std::min(u, v), std::max(u, v)}].push_back(p[(e + 2) % 3]);
+    }
+  }
+  double radius = std::numeric_limits<double>::infinity();
+  for (const auto& [edge, thirds] : opposite) {
+    const Eigen::Vector3d a = position[edge.first], b = position[edge.second];
+    const Eigen::Vector3d across = n.cross(b - a);  // in the plane, normal to the edge
+    const bool shared = thirds.size() == 2 && across.dot(thirds[0] - a) * across.dot(thirds[1] - a) < 0.0;
+    if (shared) continue;
+    const double t = std::clamp((centroid - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    radius = std::min(radius, (centroid - (a + t * (b - a))).norm());
+  }
+  if (!(radius > 0.0 && std::isfinite(radius))) return disc;
+  disc.valid = true;
+  disc.normal_b = n;
+  disc.centre_b = centroid - n * (centroid - o).dot(n);
+  disc.radius_m = radius;
+  return disc;
 }
 
 Eigen::Vector3d to_body(const Wall& w, const Eigen::Vector3d& p) {
@@ -429,6 +534,7 @@ std::uint32_t WallSet::add_wall(std::string name, TriangleMesh body_mesh, const 
     w->canon.reserve(m.triangles.size());
     for (const auto& tri : m.triangles) w->canon.push_back({canon_of[tri[0]], canon_of[tri[1]], canon_of[tri[2]]});
   }
+  w->disc = find_planar_disc(w->tris, w->canon, m.vertices_m);
   w->bt_vertices.reserve(3 * m.vertices_m.size());
   for (const auto& v : m.vertices_m) w->bt_vertices.insert(w->bt_vertices.end(), {v.x(), v.y(), v.z()});
   w->bt_indices.reserve(3 * m.triangles.size());
@@ -764,6 +870,13 @@ void WallSet::Impl::query_and_test(const Search& q, std::size_t b, std::size_t n
         displacement = std::sqrt(s.displacement2_m2[f]);
       }
       if (head.size == 0) continue;
+      if (over_disc(w, p_b)) {  // the plane's contact: no triangle test (same decision in find_contacts_uncached)
+        ++st.disc_evaluations;
+        const std::size_t before = co.size();
+        evaluate_on_disc(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, q.radius[i], q.range_m, co);
+        st.contacts += co.size() - before;
+        continue;
+      }
       const std::size_t in_reach = candidates_in_reach(head, c.lists[i], displacement, reach);
       if (in_reach == 0) continue;
       const std::uint32_t* ids = in_reach <= CacheHead::kHead ? head.candidates : c.lists[i].candidates.data();
@@ -786,6 +899,7 @@ void WallSet::Impl::gather_chunks(std::size_t n_chunks, std::vector<WallContact>
     stats.triangle_tests += chunk_stats[ch].triangle_tests;
     stats.contacts += chunk_stats[ch].contacts;
     stats.skipped += chunk_stats[ch].skipped;
+    stats.disc_evaluations += chunk_stats[ch].disc_evaluations;
   }
 }
 
@@ -803,6 +917,11 @@ void WallSet::find_contacts_uncached(const double* x, const double* y, const dou
     for (std::size_t wi = 0; wi < im.walls.size(); ++wi) {
       const Wall& w = *im.walls[wi];
       const Eigen::Vector3d p_b = to_body(w, p);
+      if (over_disc(w, p_b)) {
+        evaluate_on_disc(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, radius[i],
+                         cohesion_range_m, out);
+        continue;
+      }
       w.query(p_b, radius[i] + cohesion_range_m, s.query);
       evaluate(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, radius[i], cohesion_range_m,
                s.query.data(), s.query.size(), s, out, tests);

@@ -2,7 +2,9 @@
 // (btBvhTriangleMeshShape, quantized, zero margin) queried in each wall's body frame; the contact
 // itself is an exact sphere-triangle closest-point test (Ericson, Real-Time Collision Detection
 // 5.1.5) followed by a reduction to the true contact set. Candidate lists are cached per particle and
-// wall with a skin (like a Verlet list), tracked in the wall body frame, so rotating walls work.
+// wall with a skin (like a Verlet list), tracked in the wall body frame, so rotating walls work. A planar
+// mesh (e.g. a drum's end cap) also gets the disc of its plane that it covers: a sphere over that disc
+// has the plane's contact, found without triangle tests.
 // See docs/walls.md. SI units; world frame as in wall_contact.h.
 #pragma once
 #include <Eigen/Core>
@@ -58,6 +60,7 @@ struct WallStats {
   std::uint64_t triangle_tests = 0;   // exact closest-point tests
   std::uint64_t contacts = 0;         // contacts reported after reduction
   std::uint64_t skipped = 0;          // (particle, pose group) screenings skipped by the motion hint
+  std::uint64_t disc_evaluations = 0;  // (particle, wall) evaluations answered by the wall's planar disc
 };
 
 // Upper bound, m, on how far a point moves in a wall's body frame (p_b = R^T (p - t)) between two

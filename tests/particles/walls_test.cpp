@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -201,6 +202,138 @@ TEST(DiscContact, SpheresOverSharedVerticesAndEdgesCountOnce) {
     EXPECT_NEAR(out[i].overlap_m, delta, 1e-15);
     EXPECT_NEAR((out[i].normal - Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12);
   }
+}
+
+// Distance from a disc's centre to its rim's edges (the rim: the drum shell's polygon of that radius).
+double disc_inradius(const DiscSpec& cap) {
+  DrumShellSpec rim;
+  rim.radius_m = cap.radius_m;
+  rim.max_chord_error_m = cap.max_chord_error_m;
+  rim.segments = cap.segments;
+  return cap.radius_m * std::cos(kPi / drum_shell_segments(rim));
+}
+
+// Over the disc a planar mesh covers, the plane answers (no triangle test); the contact is the one the
+// exact tests give: the nearest point of all triangles, by brute force here.
+TEST(DiscContact, OverItsCoveredDiscThePlaneAnswersWithTheNearestPointOfTheMesh) {
+  DiscSpec cap;
+  cap.radius_m = 0.045;
+  cap.y_m = 0.002;
+  cap.normal_sign = -1;  // solid-free side towards -y, as a drum's back cap
+  const TriangleMesh mesh = make_disc(cap);
+  const double inradius = disc_inradius(cap);
+  WallSet ws;
+  ws.add_wall("cap", mesh);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Spheres s;
+  const double r = 1.5e-3, range = 2e-4;
+  for (int i = 0; i < 400; ++i) {  // projections within 0.98 of the rim's inradius; gaps -0.5 r ... reach
+    const double phi = kPi * u(rng), rho = 0.98 * inradius * std::sqrt(0.5 + 0.5 * u(rng));
+    const double gap = 0.5 * r + (0.5 * r + 0.5 * range) * u(rng);  // centre's distance in front of the plane
+    s.add(Eigen::Vector3d(rho * std::cos(phi), cap.y_m - gap, rho * std::sin(phi)), r);
+  }
+  s.add(Eigen::Vector3d(0.0, cap.y_m + 0.5 * r, 0.0), r);  // behind the one-sided cap: pushed back
+  ws.reset_stats();
+  const auto out = contacts(ws, s, range);
+  EXPECT_EQ(ws.stats().disc_evaluations, s.size());
+  EXPECT_EQ(ws.stats().triangle_tests, 0u);
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const Eigen::Vector3d p(s.x[i], s.y[i], s.z[i]);
+    double nearest = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d nearest_point = Eigen::Vector3d::Zero();
+    for (const auto& t : mesh.triangles) {
+      const auto cp = closest_point_on_triangle(p, mesh.vertices_m[t[0]], mesh.vertices_m[t[1]], mesh.vertices_m[t[2]]);
+      if ((p - cp.point_m).norm() < nearest) nearest = (p - cp.point_m).norm(), nearest_point = cp.point_m;
+    }
+    const bool behind = p.y() > cap.y_m;
+    const double overlap = behind ? r + nearest : r - nearest;
+    if (!behind && overlap < -range) continue;  // beyond reach: no contact
+    ASSERT_LT(k, out.size());
+    EXPECT_EQ(out[k].particle, i);
+    EXPECT_NEAR(out[k].overlap_m, overlap, 1e-15) << i;
+    EXPECT_NEAR((out[k].point_m - nearest_point).norm(), 0.0, 1e-15) << i;
+    EXPECT_NEAR((out[k].normal + Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-12) << i;
+    ++k;
+  }
+  EXPECT_EQ(k, out.size());
+  EXPECT_GT(k, 300u);
+}
+
+// The disc's edge: a sphere over the mesh but beyond the covered disc (near the rim), and any mesh that
+// is not one planar patch around its centroid (an annulus, a drum shell), goes through the triangles.
+TEST(DiscContact, RimSpheresAnnuliAndCurvedMeshesUseTheTriangles) {
+  DiscSpec cap;
+  cap.radius_m = 0.045;
+  WallSet ws;
+  ws.add_wall("cap", make_disc(cap));
+  Spheres rim;  // over the mesh near a rim vertex (angle 0), beyond the rim edges' distance
+  rim.add(Eigen::Vector3d(0.5 * (disc_inradius(cap) + cap.radius_m), 1e-3, 0.0), 1.5e-3);
+  ws.reset_stats();
+  auto out = contacts(ws, rim);
+  EXPECT_EQ(ws.stats().disc_evaluations, 0u);
+  EXPECT_GT(ws.stats().triangle_tests, 0u);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].overlap_m, 0.5e-3, 1e-15);
+
+  AnnulusSpec ring;
+  ring.inner_radius_m = 0.01;
+  ring.outer_radius_m = 0.05;
+  WallSet annulus;
+  annulus.add_wall("ring", make_annulus(ring));
+  Spheres over_ring;
+  over_ring.add(Eigen::Vector3d(0.03, 0.0, ring.z_m + 1e-3), 1.5e-3);
+  annulus.reset_stats();
+  out = contacts(annulus, over_ring);
+  EXPECT_EQ(annulus.stats().disc_evaluations, 0u);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_NEAR(out[0].overlap_m, 0.5e-3, 1e-12);
+
+  WallSet shell;
+  shell.add_wall("shell", make_drum_shell(0.045, 0.01));
+  Spheres inside;
+  inside.add(Eigen::Vector3d(0.0, 0.0, -0.045 + 1e-3), 1.5e-3);
+  out = contacts(shell, inside);
+  EXPECT_EQ(shell.stats().disc_evaluations, 0u);
+  EXPECT_EQ(out.size(), 1u);
+}
+
+// With the disc answering, the cached search stays bit-identical to fresh queries on a turning cap.
+TEST(DiscContact, CachedSearchOverATurningCapIsBitIdenticalToFreshQueries) {
+  DiscSpec cap;
+  cap.radius_m = 0.045;
+  cap.y_m = -0.005;
+  WallSetParams params;
+  params.chunk_particles = 16;
+  WallSet ws(params);
+  ws.add_wall("cap", make_disc(cap));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Spheres s;
+  for (int i = 0; i < 200; ++i) {  // over the whole cap, rim included, within reach of it
+    const double phi = kPi * u(rng), rho = 0.046 * std::sqrt(0.5 + 0.5 * u(rng));
+    s.add(Eigen::Vector3d(rho * std::cos(phi), cap.y_m + 1.2e-3 + 4e-4 * u(rng), rho * std::sin(phi)), 1.5e-3);
+  }
+  std::vector<WallContact> cached, fresh;
+  const double omega = 1.5708, dt = 1e-3;
+  for (int step = 0; step < 40; ++step) {
+    RigidMotion m;
+    m.rotation = Eigen::AngleAxisd(omega * dt * step, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    m.angular_velocity_rad_s = Eigen::Vector3d(0.0, omega, 0.0);
+    ws.set_motion(0, m);
+    ws.find_contacts(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), 1e-4, cached);
+    ws.find_contacts_uncached(s.x.data(), s.y.data(), s.z.data(), s.r.data(), s.size(), 1e-4, fresh);
+    ASSERT_EQ(cached.size(), fresh.size()) << "step " << step;
+    for (std::size_t k = 0; k < cached.size(); ++k) {
+      EXPECT_EQ(cached[k].particle, fresh[k].particle);
+      EXPECT_EQ(cached[k].overlap_m, fresh[k].overlap_m);
+      EXPECT_EQ(cached[k].normal, fresh[k].normal);
+      EXPECT_EQ(cached[k].point_m, fresh[k].point_m);
+    }
+  }
+  EXPECT_GT(ws.stats().disc_evaluations, 0u);
+  EXPECT_GT(ws.stats().triangle_tests, 0u);
 }
 
 // Tests: flat plates: zero margin, sides, cohesion range.
