@@ -98,7 +98,7 @@ struct PlanarDisc {
   bool valid = false;
   Eigen::Vector3d normal_b = Eigen::Vector3d::UnitZ();  // unit normal of every triangle (the solid-free side)
   Eigen::Vector3d centre_b = Eigen::Vector3d::Zero();   // a point of the plane: the disc's centre, m
-  double radius_m = 0.0;                                // every point of the plane this close to centre_b is on the mesh, m
+  double radius_m = 0.0;  // every point of the plane this close to centre_b is on the mesh, m
 };
 
 struct Wall {
@@ -873,7 +873,8 @@ void WallSet::Impl::query_and_test(const Search& q, std::size_t b, std::size_t n
       if (over_disc(w, p_b)) {  // the plane's contact: no triangle test (same decision in find_contacts_uncached)
         ++st.disc_evaluations;
         const std::size_t before = co.size();
-        evaluate_on_disc(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, q.radius[i], q.range_m, co);
+        evaluate_on_disc(w, static_cast<std::uint32_t>(wi), static_cast<std::uint32_t>(i), p_b, q.radius[i],
+                         q.range_m, co);
         st.contacts += co.size() - before;
         continue;
       }
