@@ -104,7 +104,14 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
   g << gnuplot_png_header(png.filename().string(), spec.width_px, spec.height_px, spec.title);
   g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";
   if (!spec.y2_label.empty()) g << "set y2label " << quote(spec.y2_label) << "\nset y2tics\nset ytics nomirror\n";
-  g << "set grid\nset key outside bottom center horizontal\n";
+  // The key sits below the x label, kKeyColumns entries per row; the bottom margin grows by one text line
+  // per key row so that the two never overlap (gnuplot's own "outside bottom" key does, from two rows).
+  constexpr std::size_t kKeyColumns = 4;
+  std::size_t key_entries = spec.shaded_x_bands.empty() || spec.shaded_band_title.empty() ? 0 : 1;
+  for (const auto& ser : spec.series) key_entries += ser.title.empty() ? 0 : 1;
+  const std::size_t key_rows = (key_entries + kKeyColumns - 1) / kKeyColumns;
+  g << "set grid\nset bmargin " << 4 + key_rows
+    << "\nset key at screen 0.5, screen 0.01 center bottom horizontal maxcols " << kKeyColumns << "\n";
   if (spec.log_x) {
     g << "set logscale x\n";
     log_axis_format(g, "x", spec.x_range);
