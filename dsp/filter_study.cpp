@@ -234,12 +234,21 @@ double window_power(const Spectrum& s, double centre_hz, double half_width_hz) {
   return p;
 }
 
-double separation_ratio(std::span<const double> cohesive_sd, std::span<const double> control_sd) {
-  if (cohesive_sd.empty() || control_sd.empty()) return kNaN;
-  const double num = *std::min_element(cohesive_sd.begin(), cohesive_sd.end());
-  const double den = *std::max_element(control_sd.begin(), control_sd.end());
-  if (den == 0.0) return num == 0.0 ? kNaN : kInf;
-  return num / den;
+double separation_ratio(std::span<const RunSd> cohesive, std::span<const RunSd> controls) {
+  if (cohesive.empty() || controls.empty()) return kNaN;
+  double ratio = kInf;
+  for (const RunSd& c : cohesive) {
+    for (const RunSd& k : controls) {
+      if (k.sd_load_N == 0.0) {
+        if (c.sd_load_N == 0.0) return kNaN;
+        continue;  // +inf: the minimum is elsewhere
+      }
+      // RSD_c / RSD_k = (SD_c / W_c) / (SD_k / W_k); an empty-drum control (W_k = 0) uses W_c.
+      const double weights = c.bed_weight_N > 0.0 && k.bed_weight_N > 0.0 ? k.bed_weight_N / c.bed_weight_N : 1.0;
+      ratio = std::min(ratio, c.sd_load_N / k.sd_load_N * weights);
+    }
+  }
+  return ratio;
 }
 
 namespace {
@@ -477,7 +486,7 @@ BandAggregate aggregate_band(const StudyResult& result, std::size_t f, std::size
   a.band = result.grid.bands[b];
   a.filter = result.options.filters[f];
   a.max_frame_leakage_db = a.max_vibration_leakage_db = kNaN;
-  std::vector<double> cohesive_sd, control_sd;
+  std::vector<RunSd> cohesive_sd, control_sd;
   double sum_cb = 0, sum_cf = 0, sum_tf = 0;
   a.min_corr_filtered = kInf;
   a.min_snr_db = kInf;
@@ -486,11 +495,12 @@ BandAggregate aggregate_band(const StudyResult& result, std::size_t f, std::size
     const BandMetrics& m = result.metrics_at(r, f, b);
     a.max_frame_leakage_db = max_ignoring_nan(a.max_frame_leakage_db, m.frame_leakage_db);
     a.max_vibration_leakage_db = max_ignoring_nan(a.max_vibration_leakage_db, m.vibration_leakage_db);
+    const RunSd sd{m.sd_load_N, result.runs[r].bed_weight_N};
     if (result.runs[r].is_control) {
-      control_sd.push_back(m.sd_load_N);
+      control_sd.push_back(sd);
       continue;
     }
-    cohesive_sd.push_back(m.sd_load_N);
+    cohesive_sd.push_back(sd);
     if (!result.runs[r].has_truth) continue;
     ++a.cohesive_runs;
     // NaN metrics (a flat truth) propagate into the sums and make the band unrankable.

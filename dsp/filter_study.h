@@ -203,7 +203,7 @@ struct BandAggregate {
   double mean_truth_fraction = 0.0;
   double max_frame_leakage_db = 0.0;      // over all runs (controls included)
   double max_vibration_leakage_db = 0.0;
-  double separation_ratio = 0.0;  // min cohesive SD(F) / max control SD(F); NaN without controls
+  double separation_ratio = 0.0;  // min over cohesive runs and controls of RSD / RSD (separation_ratio); NaN without controls
   bool eligible = false;
   std::string ineligible_reason;  // empty when eligible
   std::size_t rank = 0;           // 1 = best within this filter; 0 = not ranked (no cohesive run)
@@ -249,8 +249,19 @@ double power_ratio_db(double numerator, double denominator);
 // Sum of psd over bins with |f - centre_hz| <= half_width_hz (bin 0 excluded).
 double window_power(const Spectrum& spectrum, double centre_hz, double half_width_hz);
 
-// min(cohesive_sd) / max(control_sd): NaN when either list is empty, +inf for a zero control SD.
-double separation_ratio(std::span<const double> cohesive_sd, std::span<const double> control_sd);
+// One run's SD of the band-passed load [N] and the bed weight its RSD refers to [N] (0: no bed, the
+// empty drum).
+struct RunSd {
+  double sd_load_N = 0.0;
+  double bed_weight_N = 0.0;
+};
+
+// How far the cohesive runs stand above the controls in one band, on the scale a GDR reports (the RSD,
+// SD(F) / bed weight): min over cohesive runs c and controls k of RSD_c / RSD_k. A control without a bed
+// (weight 0: the empty drum) is taken relative to the cohesive run's weight, i.e. its SD(F) against the
+// bed the drum would carry. With equal weights this is min SD(F) / max SD(F). NaN when either list is
+// empty or a zero SD meets a zero SD, +inf for a zero control SD.
+double separation_ratio(std::span<const RunSd> cohesive, std::span<const RunSd> controls);
 
 // The metrics of one prepared run for one band and filter (the building block of run_filter_study).
 // e = truth-equivalent load (mean removed), or empty when the run has no truth.

@@ -180,12 +180,12 @@ std::vector<std::vector<std::size_t>> cohesive_groups(const StudyResult& s) {
   return groups;
 }
 
-// The SD(F) of the control runs at `speed_rpm` in band b under filter f.
-std::vector<double> control_sds(const StudyResult& s, std::size_t f, std::size_t b, double speed_rpm) {
-  std::vector<double> sd;
+// The SD(F) and bed weights of the control runs at `speed_rpm` in band b under filter f.
+std::vector<RunSd> control_sds(const StudyResult& s, std::size_t f, std::size_t b, double speed_rpm) {
+  std::vector<RunSd> sd;
   for (std::size_t r = 0; r < s.runs.size(); ++r)
     if (s.runs[r].is_control && s.runs[r].speed_rpm && same_speed(*s.runs[r].speed_rpm, speed_rpm))
-      sd.push_back(s.metrics_at(r, f, b).sd_load_N);
+      sd.push_back({s.metrics_at(r, f, b).sd_load_N, s.runs[r].bed_weight_N});
   return sd;
 }
 
@@ -193,7 +193,8 @@ GroupBand group_band(const StudyResult& s, std::span<const std::size_t> runs, st
   GroupBand g;
   g.band_index = b;
   g.band = s.grid.bands[b];
-  std::vector<double> score, corr, err, err_bb, rsd, sd;
+  std::vector<double> score, corr, err, err_bb, rsd;
+  std::vector<RunSd> sd;
   bool within = true;
   for (std::size_t r : runs) {
     const BandMetrics& m = s.metrics_at(r, f, b);
@@ -202,7 +203,7 @@ GroupBand group_band(const StudyResult& s, std::span<const std::size_t> runs, st
     err.push_back(m.rsd_error_band);
     err_bb.push_back(m.rsd_error_broadband);
     rsd.push_back(m.rsd_load_percent);
-    sd.push_back(m.sd_load_N);
+    sd.push_back({m.sd_load_N, s.runs[r].bed_weight_N});
     within = within && std::isfinite(m.rsd_error_band) &&
              std::abs(m.rsd_error_band) <= s.options.ranking.max_rsd_error;
   }
@@ -211,7 +212,7 @@ GroupBand group_band(const StudyResult& s, std::span<const std::size_t> runs, st
   g.rsd_error_band = seed_spread(err);
   g.rsd_error_broadband = seed_spread(err_bb);
   g.rsd_load_percent = seed_spread(rsd);
-  const std::vector<double> controls = control_sds(s, f, b, *s.runs[runs.front()].speed_rpm);
+  const std::vector<RunSd> controls = control_sds(s, f, b, *s.runs[runs.front()].speed_rpm);
   g.separation_ratio = separation_ratio(sd, controls);
   g.eligible = within && (controls.empty() || g.separation_ratio >= s.options.ranking.min_separation_ratio);
   return g;

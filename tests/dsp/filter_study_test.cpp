@@ -359,10 +359,24 @@ TEST(FilterStudyMetrics, SeparationRatioOfThreeConstantSdSignals) {
                                    tone_run({{2.0, r2}}, {}, 0.0, true, "control")};
   const StudyResult s = run_filter_study(runs, small_grid(), cache);
   EXPECT_NEAR(s.aggregate_at(0, s.grid.paper_index).separation_ratio, 2.0, 1e-9);
-  const double sd[] = {2.0, 3.0}, ctl[] = {1.0}, zero[] = {0.0};
+  const RunSd sd[] = {{2.0, 1.0}, {3.0, 1.0}}, ctl[] = {{1.0, 1.0}}, zero[] = {{0.0, 1.0}};
   EXPECT_DOUBLE_EQ(separation_ratio(sd, ctl), 2.0);
   EXPECT_TRUE(std::isnan(separation_ratio(sd, {})));
   EXPECT_EQ(separation_ratio(sd, zero), std::numeric_limits<double>::infinity());
+}
+
+// The separation is a ratio of RSDs: a control bed twice as heavy with the same SD(F) has half the RSD,
+// and an empty drum (no bed) is measured against each cohesive bed's own weight.
+TEST(FilterStudyMetrics, SeparationRatioComparesRsdsNotForces) {
+  const RunSd cohesive[] = {{3.0, 1.0}, {4.0, 2.0}};  // RSDs 3 and 2 (SD per weight)
+  const RunSd heavy_beads[] = {{1.5, 3.0}};           // RSD 0.5; SD(F) alone would give 3 / 1.5 = 2
+  EXPECT_DOUBLE_EQ(separation_ratio(cohesive, heavy_beads), 4.0);  // min(3 / 0.5, 2 / 0.5)
+  const RunSd empty_drum[] = {{0.5, 0.0}};            // RSD 0.5 against weight 1, 0.25 against 2
+  EXPECT_DOUBLE_EQ(separation_ratio(cohesive, empty_drum), 6.0);   // min(3 / 0.5, 2 / 0.25)
+  const RunSd both[] = {{1.5, 3.0}, {0.5, 0.0}};
+  EXPECT_DOUBLE_EQ(separation_ratio(cohesive, both), 4.0);
+  const RunSd flat[] = {{0.0, 1.0}}, zero_control[] = {{0.0, 1.0}};
+  EXPECT_TRUE(std::isnan(separation_ratio(flat, zero_control)));
 }
 
 TEST(FilterStudyMetrics, RegressionRecoversTheFactorWhenNoneIsGiven) {
