@@ -95,8 +95,11 @@ std::string calibrated_material_toml(const Scenario& base, const CalibrationRepo
     << "bond_number_reference_diameter_m = " << format_number(m.bond_number_reference_diameter_m) << "\n"
     << "cohesion_range_m = " << format_number(m.dem.cohesion_range_m) << "\n";
   // The powder's own Table 4 cells travel with it, so a hopper map of the calibrated file compares them.
-  if (!m.paper_hopper_regimes.empty())
+  if (!m.paper_hopper_regimes.empty()) {
+    t << "# The paper's Table 4 cells of the scenario's material, carried for hopper-matrix's comparison;\n"
+         "# the fit does not read them (its targets are the lines at the top).\n";
     t << "paper_hopper_regimes = " << paper_hopper_regimes_toml(m.paper_hopper_regimes) << "\n";
+  }
   return t.str();
 }
 
