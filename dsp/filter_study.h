@@ -203,7 +203,7 @@ struct BandAggregate {
   double mean_truth_fraction = 0.0;
   double max_frame_leakage_db = 0.0;      // over all runs (controls included)
   double max_vibration_leakage_db = 0.0;
-  double separation_ratio = 0.0;  // min over cohesive runs and controls of RSD / RSD (separation_ratio); NaN without controls
+  double separation_ratio = 0.0;  // separation_ratio of the cohesive runs from the controls; NaN without controls
   bool eligible = false;
   std::string ineligible_reason;  // empty when eligible
   std::size_t rank = 0;           // 1 = best within this filter; 0 = not ranked (no cohesive run)

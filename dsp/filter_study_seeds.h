@@ -96,7 +96,7 @@ struct GroupBand {
   SeedSpread rsd_error_band;      // SD(F) / SD(T) - 1
   SeedSpread rsd_error_broadband; // SD(F) / SD(e) - 1
   SeedSpread rsd_load_percent;
-  double separation_ratio = 0.0;  // separation_ratio of the group's runs from the controls at the speed; NaN without
+  double separation_ratio = 0.0;  // separation_ratio from the controls at the speed; NaN without controls
 };
 
 // Per (material, speed, filter): the runs (seeds) of the group and what they say.

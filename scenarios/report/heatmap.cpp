@@ -103,13 +103,10 @@ std::string heatmap_script(const HeatmapSpec& spec, const HeatmapRanges& r, cons
   g << "set cbrange [" << r.vmin << ":" << r.vmax << "]\n";
   g << "set palette defined (" << kViridis << ")" << (spec.reverse_palette ? " negative" : "") << "\n";
   g << "set style textbox opaque fillcolor rgb 'white' noborder\n";
-  // The key (one entry per outlined rectangle with a text, two per row) sits below the x label: the
-  // bottom margin grows by one text line per key row so that the two never overlap.
+  // The key: one entry per outlined rectangle with a text, two per row, below the x label.
   std::size_t key_entries = 0;
   for (const HeatmapMarker& m : spec.markers) key_entries += m.text.empty() ? 0 : 1;
-  const std::size_t key_rows = (key_entries + 1) / 2;
-  g << "set tics front\nset bmargin " << 4 + key_rows
-    << "\nset key at screen 0.5, screen 0.01 center bottom horizontal maxcols 2 noenhanced\n";
+  g << "set tics front\n" << gnuplot_key_below_label(key_entries, 2) << " noenhanced\n";
   auto tics = [&g](const char* axis, const std::vector<double>& at, const std::vector<std::string>& labels) {
     if (at.empty()) return;
     g << "set " << axis << " (";

@@ -64,6 +64,12 @@ std::string gnuplot_png_header(const std::string& png_name, int width_px, int he
   return g.str();
 }
 
+std::string gnuplot_key_below_label(std::size_t entries, std::size_t columns) {
+  const std::size_t rows = (entries + columns - 1) / columns;
+  return "set bmargin " + std::to_string(4 + rows) +
+         "\nset key at screen 0.5, screen 0.01 center bottom horizontal maxcols " + std::to_string(columns);
+}
+
 std::string render_gnuplot_script(const fs::path& folder, const std::string& stem, const std::string& script,
                                   const std::string& what) {
   const fs::path gp = folder / (stem + ".gp");
@@ -104,14 +110,10 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
   g << gnuplot_png_header(png.filename().string(), spec.width_px, spec.height_px, spec.title);
   g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";
   if (!spec.y2_label.empty()) g << "set y2label " << quote(spec.y2_label) << "\nset y2tics\nset ytics nomirror\n";
-  // The key sits below the x label, kKeyColumns entries per row; the bottom margin grows by one text line
-  // per key row so that the two never overlap (gnuplot's own "outside bottom" key does, from two rows).
-  constexpr std::size_t kKeyColumns = 4;
+  constexpr std::size_t kKeyColumns = 4;  // key entries per row below the x label
   std::size_t key_entries = spec.shaded_x_bands.empty() || spec.shaded_band_title.empty() ? 0 : 1;
   for (const auto& ser : spec.series) key_entries += ser.title.empty() ? 0 : 1;
-  const std::size_t key_rows = (key_entries + kKeyColumns - 1) / kKeyColumns;
-  g << "set grid\nset bmargin " << 4 + key_rows
-    << "\nset key at screen 0.5, screen 0.01 center bottom horizontal maxcols " << kKeyColumns << "\n";
+  g << "set grid\n" << gnuplot_key_below_label(key_entries, kKeyColumns) << "\n";
   if (spec.log_x) {
     g << "set logscale x\n";
     log_axis_format(g, "x", spec.x_range);

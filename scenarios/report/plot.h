@@ -4,6 +4,7 @@
 #pragma once
 #include <filesystem>
 #include <optional>
+#include <cstddef>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,6 +53,12 @@ std::string gnuplot_quote(const std::string& text);
 // The first lines of every PNG script: the pngcairo terminal of width_px x height_px, the output file
 // png_name (relative to the script's folder) and the title (not enhanced).
 std::string gnuplot_png_header(const std::string& png_name, int width_px, int height_px, const std::string& title);
+
+// The key below the x label, `columns` entries per row, with the bottom margin grown by one text line per
+// key row so that the two never overlap (gnuplot's own "outside bottom" key does, from two rows): the
+// lines "set bmargin N" and "set key at screen 0.5, screen 0.01 center bottom horizontal maxcols C",
+// the second without its line end (for options the caller appends). Precondition: columns > 0.
+std::string gnuplot_key_below_label(std::size_t entries, std::size_t columns);
 
 // The one place that runs gnuplot: writes `script` as <stem>.gp in `folder` and runs gnuplot on it in
 // that folder. `what` names the figure in the messages ("plot", "heat-map"). Returns an empty string on
