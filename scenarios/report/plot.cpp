@@ -2,7 +2,9 @@
 
 #include "dsp/format.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <ostream>
 #include <cstdio>
 #include <cstdlib>
@@ -24,6 +26,34 @@ std::string gnuplot_quote(const std::string& s) {
 
 namespace {
 std::string quote(const std::string& s) { return gnuplot_quote(s); }
+
+// The labels' font (points) and, for label_lines_log_x, its mean character width and the graph's
+// share of the image width (pngcairo, 'Sans,10', gnuplot's default margins; measured on the tiny
+// run's spectrum plot: 7.1-7.4 px per character of its labels, the graph 1,073 of 1,200 px); a text
+// line's height in character heights (gnuplot's offset unit).
+constexpr int kLabelFontPt = 10;
+constexpr double kLabelCharPx = 7.3;
+constexpr double kGraphWidthFraction = 0.9;
+constexpr double kLabelLineHeightChars = 1.2;
+
+// Every label's text line: on a log-x axis, label_lines_log_x over the decades the axis spans (its
+// range, else the series' x extent widened to whole decades, as gnuplot autoscales); else all 0.
+std::vector<int> label_lines(const PlotSpec& spec) {
+  std::vector<int> zero(spec.labels.size(), 0);
+  if (!spec.log_x || spec.labels.size() < 2) return zero;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  if (spec.x_range) {
+    lo = spec.x_range->first, hi = spec.x_range->second;
+  } else {
+    for (const auto& ser : spec.series)
+      for (double x : ser.x)
+        if (x > 0.0 && std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    if (hi > 0.0) lo = std::pow(10.0, std::floor(std::log10(lo))), hi = std::pow(10.0, std::ceil(std::log10(hi)));
+  }
+  if (!(lo > 0.0 && hi > lo && std::isfinite(hi))) return zero;
+  const double chars = kGraphWidthFraction * spec.width_px / kLabelCharPx;
+  return label_lines_log_x(spec.labels, std::log10(hi / lo) / chars);
+}
 
 // The ticks of a log axis: log_axis_ticks over its range when it has one and they exist, else
 // gnuplot's powers of ten labelled 10^k.
@@ -54,6 +84,32 @@ std::vector<double> log_axis_ticks(double lo, double hi, double max_decades) {
   std::vector<double> ticks = ticks_with({1, 2, 5});
   if (ticks.size() < 3) ticks = ticks_with({1, 2, 3, 4, 5, 6, 7, 8, 9});
   return ticks;
+}
+
+std::vector<int> label_lines_log_x(const std::vector<PlotLabel>& labels, double decades_per_char) {
+  struct Span {
+    double lo, hi;  // log10 x of the text's ends
+    std::size_t label;
+  };
+  std::vector<Span> spans;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const PlotLabel& l = labels[i];
+    if (!(l.x > 0.0 && std::isfinite(l.x))) continue;
+    const double at = std::log10(l.x), width = (1.0 + static_cast<double>(l.text.size())) * decades_per_char;
+    spans.push_back(l.right_aligned ? Span{at - width, at, i} : Span{at, at + width, i});
+  }
+  std::sort(spans.begin(), spans.end(),
+            [](const Span& a, const Span& b) { return a.lo < b.lo || (a.lo == b.lo && a.label < b.label); });
+  std::vector<int> line(labels.size(), 0);
+  std::vector<double> line_end;  // per text line: the right end of its last text
+  for (const Span& s : spans) {
+    std::size_t k = 0;
+    while (k < line_end.size() && line_end[k] > s.lo) ++k;
+    if (k == line_end.size()) line_end.push_back(s.hi);
+    else line_end[k] = s.hi;
+    line[s.label] = static_cast<int>(k);
+  }
+  return line;
 }
 
 std::string gnuplot_png_header(const std::string& png_name, int width_px, int height_px, const std::string& title) {
@@ -129,10 +185,12 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
     g << "set object " << obj++ << " rect from " << lo << ", graph 0 to " << hi
       << ", graph 1 behind fillcolor rgb '#cfe8cf' fillstyle solid 0.6 noborder\n";
   }
-  int lab = 1;
-  for (const auto& l : spec.labels) {
-    g << "set label " << lab++ << " " << quote(l.text) << " at " << l.x << "," << l.y
-      << (l.right_aligned ? " right offset -0.5,0.8" : " offset 0.5,0.8") << " font 'Sans,10' noenhanced\n";
+  const std::vector<int> lines = label_lines(spec);
+  for (std::size_t i = 0; i < spec.labels.size(); ++i) {
+    const PlotLabel& l = spec.labels[i];
+    g << "set label " << i + 1 << " " << quote(l.text) << " at " << l.x << "," << l.y
+      << (l.right_aligned ? " right offset -0.5," : " offset 0.5,") << 0.8 + kLabelLineHeightChars * lines[i]
+      << " font 'Sans," << kLabelFontPt << "' noenhanced\n";
   }
   g << "plot ";
   bool first = true;

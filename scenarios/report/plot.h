@@ -30,6 +30,14 @@ struct PlotLabel {
   bool right_aligned = false;  // text ends at the point (for points near the right edge)
 };
 
+// The text line of each label on a log-x plot (0: the usual one just above its point, k: k lines
+// higher) such that labels whose texts would overlap horizontally sit on different lines, each on the
+// lowest free one, taken in order of the texts' left ends. A text spans one character's gap plus one
+// character per byte of its text, each `decades_per_char` decades of x, to the right of its point, or
+// to the left when right_aligned; the labels' heights are not compared (conservative). Labels with
+// x <= 0 or a non-finite x stay on line 0. Precondition: decades_per_char > 0.
+std::vector<int> label_lines_log_x(const std::vector<PlotLabel>& labels, double decades_per_char);
+
 struct PlotSpec {
   std::string title;
   std::string x_label;
