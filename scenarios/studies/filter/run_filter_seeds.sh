@@ -10,7 +10,10 @@
 # finished runs and the checkpoints of the others; a step whose results folder exists is done. Run the
 # same command again to continue. The report of the runs finished so far, while it runs: the step's
 # `vgdr filter-study` command line (driver.log) plus --report-finished DIR (docs/filter-study.md). Environment: VGDR (the binary; default build/vgdr), JOBS (runs at
-# once, default 2), SEEDS (default 3), SLICE=0 to skip the paper-scale step. The body is one function,
+# once, default 2), SEEDS (default 3), SLICE=0 to skip the paper-scale step, DEFAULT_SCALE=0 to skip the
+# default-scale step (so the two can run as two processes at once; never two on the same step: the
+# step's lock refuses the second). The paper-scale run checkpoints every simulated second (≈ 6 CPU-min),
+# so an interrupted session loses little of its ≈ 10 CPU-h. The body is one function,
 # read whole before it starts, so editing this file does not disturb a running driver.
 set -euo pipefail
 
@@ -40,12 +43,14 @@ main() {
     log "finished: $out"
   }
   log "driver start: results $res, vgdr $vgdr ($("$vgdr" --version 2>/dev/null | head -1))"
-  step default-scale "$repo/scenarios/filter_study_100s.toml" \
-    --materials regular_lactose,fast_flo_lactose,avicel_ph101,avicel_ph102 --rpm 5,10,15,20,30 \
-    --seeds "$seeds" --threads-per-run 1 --jobs "$jobs" --quiet
+  if [[ ${DEFAULT_SCALE:-1} != 0 ]]; then
+    step default-scale "$repo/scenarios/filter_study_100s.toml" \
+      --materials regular_lactose,fast_flo_lactose,avicel_ph101,avicel_ph102 --rpm 5,10,15,20,30 \
+      --seeds "$seeds" --threads-per-run 1 --jobs "$jobs" --quiet
+  fi
   if [[ ${SLICE:-1} != 0 ]]; then
     step paper-scale-slice "$repo/scenarios/full_scale_slice.toml" --materials avicel_ph101 --rpm 15 --no-controls \
-      --threads-per-run 1 --jobs 1 --quiet --set run.record_duration_s=100 --set output.checkpoint_interval_s=5
+      --threads-per-run 1 --jobs 1 --quiet --set run.record_duration_s=100 --set output.checkpoint_interval_s=1
   fi
   log "all steps finished: $res/default-scale/seeds.md"
 }
