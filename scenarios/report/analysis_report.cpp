@@ -210,8 +210,6 @@ void write_analysis_outputs(const fs::path& folder, const std::string& prefix, c
   // strongest peak in its search window), then the strongest in-band peaks; without known lines, the
   // strongest peaks above and below the band. Labels stay at least a factor 1.5 apart in frequency.
   PlotSeries pk = series("labelled peaks", "points", "#c0392b", 2.0);
-  // Within a factor 5 of the highest frequency a left-aligned label would run off the plot.
-  auto near_right_edge = [&](double f_hz) { return f_hz > r.spectrum.frequency_hz.back() / 5; };
   const std::vector<dsp::LineMatch> matches = dsp::match_expected_lines(r.spectrum, expected_lines);
   if (!matches.empty()) {
     json lines = json::array();
@@ -224,8 +222,7 @@ void write_analysis_outputs(const fs::path& folder, const std::string& prefix, c
       if (!m.peak) continue;
       pk.x.push_back(m.peak->frequency_hz);
       pk.y.push_back(m.peak->power);
-      spec.labels.push_back({m.peak->frequency_hz, m.peak->power, m.line.name + " " + si(m.peak->frequency_hz) + " Hz",
-                             near_right_edge(m.peak->frequency_hz)});
+      spec.labels.push_back({m.peak->frequency_hz, m.peak->power, m.line.name + " " + si(m.peak->frequency_hz) + " Hz"});
     }
     summary["expected_lines"] = std::move(lines);
   }
@@ -242,7 +239,7 @@ void write_analysis_outputs(const fs::path& folder, const std::string& prefix, c
       if (crowded) continue;
       pk.x.push_back(p.frequency_hz);
       pk.y.push_back(p.power);
-      spec.labels.push_back({p.frequency_hz, p.power, si(p.frequency_hz) + " Hz", near_right_edge(p.frequency_hz)});
+      spec.labels.push_back({p.frequency_hz, p.power, si(p.frequency_hz) + " Hz"});
       ++used;
     }
   };

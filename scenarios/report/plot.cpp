@@ -27,32 +27,45 @@ std::string gnuplot_quote(const std::string& s) {
 namespace {
 std::string quote(const std::string& s) { return gnuplot_quote(s); }
 
-// The labels' font (points) and, for label_lines_log_x, its mean character width and the graph's
-// share of the image width (pngcairo, 'Sans,10', gnuplot's default margins; measured on the tiny
-// run's spectrum plot: 7.1-7.4 px per character of its labels, the graph 1,073 of 1,200 px); a text
-// line's height in character heights (gnuplot's offset unit).
+// The labels' font (points) and, for place_labels_log_x, its mean character width and text line
+// height and the graph's share of the image (pngcairo, 'Sans,10', gnuplot's default margins with the key
+// below; measured on the spectrum plots: 7.1-7.4 px per character of their labels, lines 14 px apart,
+// the graph 1,073 of 1,200 px wide and 549 of 700 px high).
 constexpr int kLabelFontPt = 10;
 constexpr double kLabelCharPx = 7.3;
+constexpr double kLabelLinePx = 14.0;
 constexpr double kGraphWidthFraction = 0.9;
-constexpr double kLabelLineHeightChars = 1.2;
+constexpr double kGraphHeightFraction = 0.78;
 
-// Every label's text line: on a log-x axis, label_lines_log_x over the decades the axis spans (its
-// range, else the series' x extent widened to whole decades, as gnuplot autoscales); else all 0.
-std::vector<int> label_lines(const PlotSpec& spec) {
-  std::vector<int> zero(spec.labels.size(), 0);
-  if (!spec.log_x || spec.labels.size() < 2) return zero;
+// The range [lo, hi] a log axis shows: its set range, else the positive finite values of the series
+// (x or y) widened to whole decades, as gnuplot autoscales; nullopt when there is none.
+std::optional<std::pair<double, double>> log_axis_extent(const PlotSpec& spec, bool x_axis) {
+  const auto& range = x_axis ? spec.x_range : spec.y_range;
   double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
-  if (spec.x_range) {
-    lo = spec.x_range->first, hi = spec.x_range->second;
+  if (range) {
+    lo = range->first, hi = range->second;
   } else {
     for (const auto& ser : spec.series)
-      for (double x : ser.x)
-        if (x > 0.0 && std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+      for (double v : x_axis ? ser.x : ser.y)
+        if (v > 0.0 && std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
     if (hi > 0.0) lo = std::pow(10.0, std::floor(std::log10(lo))), hi = std::pow(10.0, std::ceil(std::log10(hi)));
   }
-  if (!(lo > 0.0 && hi > lo && std::isfinite(hi))) return zero;
-  const double chars = kGraphWidthFraction * spec.width_px / kLabelCharPx;
-  return label_lines_log_x(spec.labels, std::log10(hi / lo) / chars);
+  if (!(lo > 0.0 && hi > lo && std::isfinite(hi))) return std::nullopt;
+  return std::make_pair(lo, hi);
+}
+
+// Every label's placement: on a log-x axis place_labels_log_x (heights compared on a log-y axis); else
+// the default.
+std::vector<LabelPlacement> label_placements(const PlotSpec& spec) {
+  const auto x = spec.log_x ? log_axis_extent(spec, true) : std::nullopt;
+  if (!x) return std::vector<LabelPlacement>(spec.labels.size());
+  LabelScales scales;
+  scales.x_hi = x->second;
+  scales.x_decades_per_char = std::log10(x->second / x->first) * kLabelCharPx / (kGraphWidthFraction * spec.width_px);
+  if (const auto y = spec.log_y ? log_axis_extent(spec, false) : std::nullopt) {
+    scales.y_decades_per_line = std::log10(y->second / y->first) * kLabelLinePx / (kGraphHeightFraction * spec.height_px);
+  }
+  return place_labels_log_x(spec.labels, scales);
 }
 
 // The ticks of a log axis: log_axis_ticks over its range when it has one and they exist, else
@@ -86,30 +99,36 @@ std::vector<double> log_axis_ticks(double lo, double hi, double max_decades) {
   return ticks;
 }
 
-std::vector<int> label_lines_log_x(const std::vector<PlotLabel>& labels, double decades_per_char) {
-  struct Span {
+std::vector<LabelPlacement> place_labels_log_x(const std::vector<PlotLabel>& labels, const LabelScales& scales) {
+  struct Text {
     double lo, hi;  // log10 x of the text's ends
+    double base;    // height of its point in text lines (log10 y / decades per line; 0 without heights)
     std::size_t label;
   };
-  std::vector<Span> spans;
+  std::vector<LabelPlacement> place(labels.size());
+  std::vector<Text> texts;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const PlotLabel& l = labels[i];
-    if (!(l.x > 0.0 && std::isfinite(l.x))) continue;
-    const double at = std::log10(l.x), width = (1.0 + static_cast<double>(l.text.size())) * decades_per_char;
-    spans.push_back(l.right_aligned ? Span{at - width, at, i} : Span{at, at + width, i});
+    const bool heights = scales.y_decades_per_line > 0.0;
+    if (!(l.x > 0.0 && std::isfinite(l.x)) || (heights && !(l.y > 0.0 && std::isfinite(l.y)))) continue;
+    const double at = std::log10(l.x), width = (1.0 + static_cast<double>(l.text.size())) * scales.x_decades_per_char;
+    const double base = heights ? std::log10(l.y) / scales.y_decades_per_line : 0.0;
+    place[i].right_aligned = at + width > std::log10(scales.x_hi);
+    texts.push_back(place[i].right_aligned ? Text{at - width, at, base, i} : Text{at, at + width, base, i});
   }
-  std::sort(spans.begin(), spans.end(),
-            [](const Span& a, const Span& b) { return a.lo < b.lo || (a.lo == b.lo && a.label < b.label); });
-  std::vector<int> line(labels.size(), 0);
-  std::vector<double> line_end;  // per text line: the right end of its last text
-  for (const Span& s : spans) {
-    std::size_t k = 0;
-    while (k < line_end.size() && line_end[k] > s.lo) ++k;
-    if (k == line_end.size()) line_end.push_back(s.hi);
-    else line_end[k] = s.hi;
-    line[s.label] = static_cast<int>(k);
+  std::sort(texts.begin(), texts.end(),
+            [](const Text& a, const Text& b) { return a.lo < b.lo || (a.lo == b.lo && a.label < b.label); });
+  const auto height = [&](const Text& t) { return t.base + kLabelLineSpacing * place[t.label].line; };
+  for (std::size_t n = 0; n < texts.size(); ++n) {
+    const Text& t = texts[n];
+    for (bool clash = true; clash;) {
+      clash = false;
+      for (std::size_t m = 0; m < n && !clash; ++m)
+        clash = texts[m].hi > t.lo && std::abs(height(texts[m]) - height(t)) < 1.0;
+      if (clash) ++place[t.label].line;
+    }
   }
-  return line;
+  return place;
 }
 
 std::string gnuplot_png_header(const std::string& png_name, int width_px, int height_px, const std::string& title) {
@@ -185,12 +204,12 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
     g << "set object " << obj++ << " rect from " << lo << ", graph 0 to " << hi
       << ", graph 1 behind fillcolor rgb '#cfe8cf' fillstyle solid 0.6 noborder\n";
   }
-  const std::vector<int> lines = label_lines(spec);
+  const std::vector<LabelPlacement> placed = label_placements(spec);
   for (std::size_t i = 0; i < spec.labels.size(); ++i) {
     const PlotLabel& l = spec.labels[i];
     g << "set label " << i + 1 << " " << quote(l.text) << " at " << l.x << "," << l.y
-      << (l.right_aligned ? " right offset -0.5," : " offset 0.5,") << 0.8 + kLabelLineHeightChars * lines[i]
-      << " font 'Sans," << kLabelFontPt << "' noenhanced\n";
+      << (placed[i].right_aligned ? " right offset -0.5," : " offset 0.5,")
+      << 0.8 + kLabelLineSpacing * placed[i].line << " font 'Sans," << kLabelFontPt << "' noenhanced\n";
   }
   g << "plot ";
   bool first = true;

@@ -23,20 +23,38 @@ struct PlotSeries {
   std::vector<double> y_error;
 };
 
+// A text at a point of the plot (e.g. a peak's annotation); write_plot places it (place_labels_log_x).
 struct PlotLabel {
   double x = 0.0;
   double y = 0.0;
   std::string text;
-  bool right_aligned = false;  // text ends at the point (for points near the right edge)
 };
 
-// The text line of each label on a log-x plot (0: the usual one just above its point, k: k lines
-// higher) such that labels whose texts would overlap horizontally sit on different lines, each on the
-// lowest free one, taken in order of the texts' left ends. A text spans one character's gap plus one
-// character per byte of its text, each `decades_per_char` decades of x, to the right of its point, or
-// to the left when right_aligned; the labels' heights are not compared (conservative). Labels with
-// x <= 0 or a non-finite x stay on line 0. Precondition: decades_per_char > 0.
-std::vector<int> label_lines_log_x(const std::vector<PlotLabel>& labels, double decades_per_char);
+// Where a label's text goes: beside its point to the right, or ending at it (right_aligned), on text
+// line `line` (0: the usual one just above the point, k: k lines higher).
+struct LabelPlacement {
+  bool right_aligned = false;
+  int line = 0;
+};
+
+// The scales of a log-x plot that placing its labels needs: the x axis's high end, the decades of x
+// one character of label text spans, and, for a log-y axis, the decades of y one text line spans (0:
+// the labels' heights are not compared, as if all were at one height: conservative).
+struct LabelScales {
+  double x_hi = 1.0;
+  double x_decades_per_char = 0.0;
+  double y_decades_per_line = 0.0;
+};
+
+// The placement of each label on a log-x plot: its text runs to the right of its point unless it would
+// then end past x_hi (then it ends at the point); taken in order of the texts' left ends, each goes on
+// the lowest text line on which it keeps at least one line's height from every text placed before that
+// it overlaps horizontally. A text spans one character's gap plus one character per byte of its text;
+// line k is k x kLabelLineSpacing lines above line 0. Labels with x <= 0 or a non-finite x, or y <= 0
+// where heights are compared, get the default placement and are not avoided.
+// Precondition: x_decades_per_char > 0, y_decades_per_line >= 0.
+inline constexpr double kLabelLineSpacing = 1.2;
+std::vector<LabelPlacement> place_labels_log_x(const std::vector<PlotLabel>& labels, const LabelScales& scales);
 
 struct PlotSpec {
   std::string title;
