@@ -61,9 +61,11 @@ std::vector<LabelPlacement> label_placements(const PlotSpec& spec) {
   if (!x) return std::vector<LabelPlacement>(spec.labels.size());
   LabelScales scales;
   scales.x_hi = x->second;
-  scales.x_decades_per_char = std::log10(x->second / x->first) * kLabelCharPx / (kGraphWidthFraction * spec.width_px);
+  scales.x_decades_per_char =
+      std::log10(x->second / x->first) * kLabelCharPx / (kGraphWidthFraction * spec.width_px);
   if (const auto y = spec.log_y ? log_axis_extent(spec, false) : std::nullopt) {
-    scales.y_decades_per_line = std::log10(y->second / y->first) * kLabelLinePx / (kGraphHeightFraction * spec.height_px);
+    scales.y_decades_per_line =
+        std::log10(y->second / y->first) * kLabelLinePx / (kGraphHeightFraction * spec.height_px);
   }
   return place_labels_log_x(spec.labels, scales);
 }
@@ -107,9 +109,9 @@ std::vector<LabelPlacement> place_labels_log_x(const std::vector<PlotLabel>& lab
   };
   std::vector<LabelPlacement> place(labels.size());
   std::vector<Text> texts;
+  const bool heights = scales.y_decades_per_line > 0.0;
   for (std::size_t i = 0; i < labels.size(); ++i) {
     const PlotLabel& l = labels[i];
-    const bool heights = scales.y_decades_per_line > 0.0;
     if (!(l.x > 0.0 && std::isfinite(l.x)) || (heights && !(l.y > 0.0 && std::isfinite(l.y)))) continue;
     const double at = std::log10(l.x), width = (1.0 + static_cast<double>(l.text.size())) * scales.x_decades_per_char;
     const double base = heights ? std::log10(l.y) / scales.y_decades_per_line : 0.0;

@@ -86,7 +86,8 @@ TEST(PlaceLabelsLogX, OnALogYAxisTextsALineApartInHeightDoNotClash) {
   EXPECT_EQ(lines(place_labels_log_x(below, s)), (std::vector<int>{0, 2}));
   // The tiny run's 180 Hz and 480 Hz lines are 0.07 decades apart in power: on its plot (6 decades
   // of y, 549 px, lines of 14 px: 0.153 decades per line) they still clash.
-  const std::vector<PlotLabel> tiny = {{180.0, 6.16e-8, "vibration 180 Hz"}, {480.0, 5.27e-8, "commutator ripple 480 Hz"}};
+  const std::vector<PlotLabel> tiny = {{180.0, 6.16e-8, "vibration 180 Hz"},
+                                       {480.0, 5.27e-8, "commutator ripple 480 Hz"}};
   EXPECT_EQ(lines(place_labels_log_x(tiny, scales(1e3, kTiny.x_decades_per_char, 0.153))), (std::vector<int>{1, 0}));
   // A label with no height on a log-y axis is placed by default and not avoided.
   const std::vector<PlotLabel> no_height = {{10.0, 0.0, "zero"}, {10.0, 1.0, "one"}};
