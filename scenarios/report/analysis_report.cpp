@@ -222,7 +222,8 @@ void write_analysis_outputs(const fs::path& folder, const std::string& prefix, c
       if (!m.peak) continue;
       pk.x.push_back(m.peak->frequency_hz);
       pk.y.push_back(m.peak->power);
-      spec.labels.push_back({m.peak->frequency_hz, m.peak->power, m.line.name + " " + si(m.peak->frequency_hz) + " Hz"});
+      const std::string text = m.line.name + " " + si(m.peak->frequency_hz) + " Hz";
+      spec.labels.push_back({m.peak->frequency_hz, m.peak->power, text});
     }
     summary["expected_lines"] = std::move(lines);
   }
