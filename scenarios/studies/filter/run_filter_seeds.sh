@@ -52,7 +52,7 @@ main() {
     step paper-scale-slice "$repo/scenarios/full_scale_slice.toml" --materials avicel_ph101 --rpm 15 --no-controls \
       --threads-per-run 1 --jobs 1 --quiet --set run.record_duration_s=100 --set output.checkpoint_interval_s=1
   fi
-  log "all steps finished: $res/default-scale/seeds.md"
+  log "every step asked for has finished (default scale: $res/default-scale/seeds.md, slice: $res/paper-scale-slice/seeds.md)"
 }
 
 main "$@"
