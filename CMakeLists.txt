@@ -32,8 +32,10 @@ if(VGDR_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "VGDR_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
+  # -Wno-pass-failed: clang cannot vectorise the `omp simd` loops of an instrumented build and says so
+  # as a warning, which -Werror (the CI's sanitizer pass) would turn into an error.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined)
+                      -fno-sanitize-recover=undefined -Wno-pass-failed)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
