@@ -218,6 +218,12 @@ GroupBand group_band(const StudyResult& s, std::span<const std::size_t> runs, st
   return g;
 }
 
+// The ranking of bands: an eligible band above an ineligible one, then the higher score (a tie keeps
+// the earlier band).
+bool ranks_above(bool eligible, double score, bool best_eligible, double best_score) {
+  return (eligible && !best_eligible) || (eligible == best_eligible && score > best_score);
+}
+
 // The best band for `runs` under filter f: eligible bands first, then the highest mean score, ties by
 // band order.
 GroupBand best_band(const StudyResult& s, std::span<const std::size_t> runs, std::size_t f) {
@@ -225,9 +231,7 @@ GroupBand best_band(const StudyResult& s, std::span<const std::size_t> runs, std
   for (std::size_t b = 0; b < s.grid.bands.size(); ++b) {
     GroupBand g = group_band(s, runs, f, b);
     if (!std::isfinite(g.score.mean)) continue;
-    if (!best || (g.eligible && !best->eligible) ||
-        (g.eligible == best->eligible && g.score.mean > best->score.mean))
-      best = std::move(g);
+    if (!best || ranks_above(g.eligible, g.score.mean, best->eligible, best->score.mean)) best = std::move(g);
   }
   return best ? *best : group_band(s, runs, f, s.grid.paper_index);
 }
@@ -295,6 +299,48 @@ std::optional<SpeedBandRule> fit_rule(const StudyResult& s, const std::vector<Gr
   }
   if (best.empty()) return std::nullopt;
   return SpeedBandRule{s.options.grid.paper_lo_hz, fit_hi_per_revolution(best, rpm)};
+}
+
+// The best fixed band of filter f (FixedBandChoice) over the groups, leaving out `without` (empty:
+// none); nothing without a group.
+std::optional<FixedBandChoice> choose_fixed_band(const StudyResult& s, const std::vector<GroupSummary>& groups,
+                                                 std::size_t f, const std::string& without) {
+  std::optional<FixedBandChoice> best;
+  for (std::size_t b = 0; b < s.grid.bands.size(); ++b) {
+    FixedBandChoice c{b, s.grid.bands[b], true, 0.0};
+    std::size_t n = 0;
+    bool finite = true;
+    for (const GroupSummary& g : groups) {
+      if (g.filter != f || (!without.empty() && g.material == without)) continue;
+      const GroupBand gb = group_band(s, g.runs, f, b);
+      finite = finite && std::isfinite(gb.score.mean);
+      c.eligible_everywhere = c.eligible_everywhere && gb.eligible;
+      c.mean_score += gb.score.mean;
+      ++n;
+    }
+    if (n == 0 || !finite) continue;
+    c.mean_score /= static_cast<double>(n);
+    if (!best || ranks_above(c.eligible_everywhere, c.mean_score, best->eligible_everywhere, best->mean_score))
+      best = c;
+  }
+  return best;
+}
+
+// Per material: what `fit(filter, without)` gives, at [filter * 2 + (0: fitted on every material, 1:
+// fitted without this one, nothing unless leave_one_out)].
+template <class T, class Fit>
+std::map<std::string, std::vector<std::optional<T>>> per_material(const std::vector<GroupSummary>& groups,
+                                                                   std::size_t n_filters, bool leave_one_out, Fit fit) {
+  std::map<std::string, std::vector<std::optional<T>>> out;
+  for (const GroupSummary& g : groups) {
+    if (out.count(g.material)) continue;
+    auto& m = out[g.material];
+    for (std::size_t f = 0; f < n_filters; ++f) {
+      m.push_back(fit(f, std::string()));
+      m.push_back(leave_one_out ? fit(f, g.material) : std::nullopt);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -376,11 +422,15 @@ std::map<std::string, std::map<long long, std::vector<std::pair<double, std::siz
   return out;
 }
 
+using FixedBands = std::map<std::string, std::vector<std::optional<FixedBandChoice>>>;
+
 std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vector<GroupSummary>& groups,
                                           const std::vector<RunExtras>& extras,
                                           const std::vector<std::vector<std::optional<SpeedBandRule>>>& rules,
-                                          std::vector<std::string>& notes) {
+                                          const FixedBands& fixed, std::vector<std::string>& notes) {
   const std::size_t paper = s.grid.paper_index;
+  const std::string choices[] = {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it",
+                                 "best fixed band", "best fixed band, chosen without it"};
   std::vector<FlowIndexRow> rows;
   for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
     for (const auto& material_seeds : runs_by_seed(s)) {
@@ -388,29 +438,32 @@ std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vecto
       // capturing a structured binding; clang rejects it).
       const std::string& material = material_seeds.first;
       const auto& seeds = material_seeds.second;
-      const std::string choices[] = {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it"};
-      std::vector<std::vector<double>> fi(4), truth(4);
+      const std::optional<FixedBandChoice>* fix = &fixed.at(material)[f * 2];
+      auto rsd_in = [&](std::size_t r, std::size_t b) { return s.metrics_at(r, f, b).rsd_load_percent; };
+      std::vector<std::vector<double>> fi(6), truth(6);
       for (const auto& [seed, by_speed] : seeds) {
         const double t = seed_flow_index(by_speed, [&](std::size_t r) { return s.metrics_at(r, f, paper).rsd_truth_broadband_percent; });
-        fi[0].push_back(seed_flow_index(by_speed, [&](std::size_t r) { return s.metrics_at(r, f, paper).rsd_load_percent; }));
+        fi[0].push_back(seed_flow_index(by_speed, [&](std::size_t r) { return rsd_in(r, paper); }));
         fi[1].push_back(seed_flow_index(by_speed, [&](std::size_t r) {
-          const GroupSummary* g = find_group(groups, material, *s.runs[r].speed_rpm, f);
-          return s.metrics_at(r, f, g->best.band_index).rsd_load_percent;
+          return rsd_in(r, find_group(groups, material, *s.runs[r].speed_rpm, f)->best.band_index);
         }));
-        for (std::size_t k = 0; k < 2; ++k)
+        for (std::size_t k = 0; k < 2; ++k) {
           fi[2 + k].push_back(seed_flow_index(by_speed, [&](std::size_t r) { return extras[r].rule_rsd_percent[f * 2 + k]; }));
+          fi[4 + k].push_back(fix[k] ? seed_flow_index(by_speed, [&](std::size_t r) { return rsd_in(r, fix[k]->band_index); })
+                                     : kNaN);
+        }
         for (auto& v : truth) v.push_back(t);
       }
       if (std::none_of(fi[0].begin(), fi[0].end(), [](double v) { return std::isfinite(v); })) {
         if (f == 0) notes.push_back(material + ": no seed has all four flow-index speeds (5, 10, 15, 20 rpm)");
         continue;
       }
-      for (std::size_t c = 0; c < 4; ++c) {
-        FlowIndexRow row{f, material, choices[c], {}, seed_spread(fi[c]), seed_spread(truth[c]), {}};
-        if (c >= 2) {
-          const std::size_t r0 = seeds.begin()->second.front().second;
-          if (rules[r0][f * 2 + (c - 2)]) row.rule = *rules[r0][f * 2 + (c - 2)];
-        }
+      for (std::size_t c = 0; c < 6; ++c) {
+        FlowIndexRow row{f, material, choices[c], {}, {}, seed_spread(fi[c]), seed_spread(truth[c]), {}};
+        const std::size_t r0 = seeds.begin()->second.front().second;
+        if (c == 0) row.band = s.grid.bands[paper];
+        if ((c == 2 || c == 3) && rules[r0][f * 2 + (c - 2)]) row.rule = *rules[r0][f * 2 + (c - 2)];
+        if (c >= 4 && fix[c - 4]) row.band = fix[c - 4]->band;
         std::vector<double> err;
         for (std::size_t i = 0; i < fi[c].size(); ++i) err.push_back(ratio_minus_one(fi[c][i], truth[c][i]));
         row.relative_error = seed_spread(err);
@@ -421,15 +474,17 @@ std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vecto
   return rows;
 }
 
-// Per filter: does the out-of-sample speed rule beat the paper band on every material's flow index?
-std::vector<bool> rule_beats_paper(const std::vector<FlowIndexRow>& rows, std::size_t filters) {
+// Per filter: does the out-of-sample `choice` ("speed rule, fitted without it", "best fixed band,
+// chosen without it") beat the paper band on every material's flow index?
+std::vector<bool> beats_paper_on_all(const std::vector<FlowIndexRow>& rows, std::size_t filters,
+                                     const std::string& choice) {
   std::vector<bool> out(filters, false);
   for (std::size_t f = 0; f < filters; ++f) {
     bool any = false, all = true;
     for (const FlowIndexRow& p : rows) {
       if (p.filter != f || p.choice != "paper band") continue;
       for (const FlowIndexRow& q : rows) {
-        if (q.filter != f || q.material != p.material || q.choice != "speed rule, fitted without it") continue;
+        if (q.filter != f || q.material != p.material || q.choice != choice) continue;
         any = true;
         all = all && std::abs(q.relative_error.mean) < std::abs(p.relative_error.mean);
       }
@@ -456,17 +511,16 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
     for (std::size_t f = 0; f < n_filters; ++f) out.groups.push_back(summarize_group(s, g, f));
   std::vector<std::vector<std::optional<SpeedBandRule>>> rules(s.runs.size());
   std::vector<RunExtras> extras(s.runs.size());
-  // Per material: [filter * 2 + (0: the rule fitted on every material, 1: fitted without this one)].
-  std::map<std::string, std::vector<std::optional<SpeedBandRule>>> material_rules;
-  for (std::size_t f = 0; f < n_filters; ++f) out.rules.push_back(fit_rule(s, out.groups, f, "").value_or(SpeedBandRule{}));
-  for (const GroupSummary& g : out.groups) {
-    if (material_rules.count(g.material)) continue;
-    auto& m = material_rules[g.material];
-    for (std::size_t f = 0; f < n_filters; ++f) {
-      m.push_back(fit_rule(s, out.groups, f, ""));
-      m.push_back(o.leave_one_material_out ? fit_rule(s, out.groups, f, g.material) : std::nullopt);
-    }
+  for (std::size_t f = 0; f < n_filters; ++f) {
+    out.rules.push_back(fit_rule(s, out.groups, f, "").value_or(SpeedBandRule{}));
+    out.fixed_bands.push_back(choose_fixed_band(s, out.groups, f, "").value_or(FixedBandChoice{}));
   }
+  const auto material_rules = per_material<SpeedBandRule>(
+      out.groups, n_filters, o.leave_one_material_out,
+      [&](std::size_t f, const std::string& without) { return fit_rule(s, out.groups, f, without); });
+  const FixedBands fixed = per_material<FixedBandChoice>(
+      out.groups, n_filters, o.leave_one_material_out,
+      [&](std::size_t f, const std::string& without) { return choose_fixed_band(s, out.groups, f, without); });
   for (std::size_t r = 0; r < s.runs.size(); ++r) {
     if (!is_cohesive(s.runs[r])) continue;
     rules[r] = material_rules.at(s.runs[r].material);
@@ -495,8 +549,9 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
   }
   out.low_edges = low_edge_rows(s);
   for (const RunExtras& x : extras) out.run_block_rsd_percent.push_back(x.blocks);
-  out.flow_index = flow_index_rows(s, out.groups, extras, rules, out.notes);
-  out.rule_beats_paper_on_all = rule_beats_paper(out.flow_index, n_filters);
+  out.flow_index = flow_index_rows(s, out.groups, extras, rules, fixed, out.notes);
+  out.rule_beats_paper_on_all = beats_paper_on_all(out.flow_index, n_filters, "speed rule, fitted without it");
+  out.fixed_beats_paper_on_all = beats_paper_on_all(out.flow_index, n_filters, "best fixed band, chosen without it");
   if (groups.empty()) out.notes.push_back("no cohesive run with a truth channel and a speed: nothing to summarise");
   return out;
 }

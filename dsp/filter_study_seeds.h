@@ -132,13 +132,27 @@ struct LowEdgeRow {
   SeedSpread wobble_residual_fraction;
 };
 
+// One band of the grid for every speed, what a user who wants one filter for all speeds would take:
+// among the bands with a finite mean score in every (material, speed) group of a filter, those
+// eligible (GroupBand::eligible) in every group first, then the highest mean over the groups of their
+// mean score r(F, e); ties by band order.
+struct FixedBandChoice {
+  std::size_t band_index = 0;
+  Band band;
+  bool eligible_everywhere = false;  // eligible in every group it was chosen on
+  double mean_score = 0.0;           // mean over those groups of their mean r(F, e)
+};
+
 // Per filter, material and band choice: the flow index (mean RSD over kFlowIndexSpeeds_rpm) of each
 // seed against the flow index of the bed signal itself (the truth-equivalent load's RSD, broadband).
 struct FlowIndexRow {
   std::size_t filter = 0;
   std::string material;
-  std::string choice;            // "paper band", "best band per speed", "speed rule", "speed rule, fitted without it"
+  // "paper band", "best band per speed", "speed rule", "speed rule, fitted without it", "best fixed band",
+  // "best fixed band, chosen without it"
+  std::string choice;
   SpeedBandRule rule;            // for the rule choices
+  Band band;                     // for the paper band and the fixed-band choices ({0, 0} otherwise)
   SeedSpread flow_index_percent; // of the band-passed load
   SeedSpread truth_flow_index_percent;
   SeedSpread relative_error;     // flow index / truth flow index - 1
@@ -154,6 +168,9 @@ struct SeedStudySummary {
   // Per filter: whether the speed rule fitted without each material beats the paper band's flow-index
   // error (|relative_error.mean|) on every material that has a flow index; false without any.
   std::vector<bool> rule_beats_paper_on_all;
+  std::vector<FixedBandChoice> fixed_bands;  // per filter: chosen on every material's groups
+  // Per filter: the same for the best fixed band chosen without each material.
+  std::vector<bool> fixed_beats_paper_on_all;
   std::vector<std::string> notes;        // what could not be computed, and why
 };
 

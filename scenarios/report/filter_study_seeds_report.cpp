@@ -127,10 +127,23 @@ std::string low_edge_table(const StudyResult& s, const SeedStudySummary& m, std:
 namespace vgdr::scenarios {
 namespace {
 
-// The speed rule on the flow index, and whether it beats the paper band on every material.
+// Whether the out-of-sample `what` beats the paper band's flow-index error on every material.
+std::string beats_line(const std::string& what, bool beats) {
+  return what + (beats ? " **beats** the paper band's flow-index error on every material."
+                       : " does **not** beat the paper band's flow-index error on every material "
+                         "(or could not be chosen out of sample).");
+}
+
+// One band for every speed and the speed rule on the flow index, and whether each beats the paper band
+// on every material.
 std::string rule_section(const SeedStudySummary& m, std::size_t f) {
   std::ostringstream o;
   const dsp::SpeedBandRule& rule = m.rules[f];
+  const dsp::FixedBandChoice& fixed = m.fixed_bands[f];
+  o << "Best fixed band (one band at every speed) over every material and speed: **" << band_text(fixed.band)
+    << "** (mean r(F, e) " << num(fixed.mean_score) << "; "
+    << (fixed.eligible_everywhere ? "eligible in every material and speed" : "not eligible in every material and speed")
+    << ").\n\n";
   o << "Rule fitted on every material's best band per speed: **" << num(rule.lo_hz) << " Hz to "
     << num(rule.hi_per_revolution) << " × rpm / 60** (the high edge " << num(rule.hi_per_revolution)
     << " times the drum's revolution frequency; " << num(rule.hi_per_revolution * 5 / 60) << " Hz at 5 rpm, "
@@ -142,12 +155,15 @@ std::string rule_section(const SeedStudySummary& m, std::size_t f) {
     std::string choice = r.choice;
     if (r.choice == "speed rule, fitted without it")
       choice += r.flow_index_percent.n ? " (× " + num(r.rule.hi_per_revolution) + ")" : " (one material: none)";
+    if (r.choice == "best fixed band, chosen without it")
+      choice += r.flow_index_percent.n ? " (" + band_text(r.band) + ")" : " (one material: none)";
     o << "| " << r.material << " | " << choice << " | " << spread(r.flow_index_percent) << " | "
       << spread(r.truth_flow_index_percent) << " | " << spread_pct(r.relative_error) << " |\n";
   }
   // By how much: the mean |flow-index error| over the materials of each choice.
   o << "\nMean |flow-index error| over the materials:";
-  for (const char* choice : {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it"}) {
+  for (const char* choice : {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it",
+                             "best fixed band", "best fixed band, chosen without it"}) {
     std::vector<double> abs_err;
     for (const dsp::FlowIndexRow& r : m.flow_index)
       if (r.filter == f && r.choice == choice && std::isfinite(r.relative_error.mean))
@@ -155,11 +171,8 @@ std::string rule_section(const SeedStudySummary& m, std::size_t f) {
     o << " " << choice << " "
       << (abs_err.empty() ? std::string("n/a") : format_fixed(100 * dsp::seed_spread(abs_err).mean, 1) + " %") << ";";
   }
-  o << "\n\nThe rule fitted without each material "
-    << (m.rule_beats_paper_on_all[f] ? "**beats** the paper band's flow-index error on every material."
-                                     : "does **not** beat the paper band's flow-index error on every material "
-                                       "(or could not be fitted out of sample).")
-    << "\n";
+  o << "\n\n" << beats_line("The rule fitted without each material", m.rule_beats_paper_on_all[f]) << "\n"
+    << beats_line("The best fixed band chosen without each material", m.fixed_beats_paper_on_all[f]) << "\n";
   return o.str();
 }
 
@@ -197,7 +210,8 @@ std::string filter_study_seeds_markdown(const StudyResult& s, const SeedStudySum
   for (std::size_t f = 0; f < s.options.filters.size(); ++f)
     o << "## " << filter_name(s, f) << ": the low edge, with the paper's high edge\n\n" << low_edge_table(s, m, f) << "\n";
   for (std::size_t f = 0; f < s.options.filters.size(); ++f)
-    o << "## " << filter_name(s, f) << ": a band that follows the drum speed, on the flow index\n\n"
+    o << "## " << filter_name(s, f) << ": one band for every speed, or a band that follows the drum speed, on the "
+      << "flow index\n\n"
       << rule_section(m, f) << "\n";
   o << "## Cost\n\n" << cost_section(run_cpu_s);
   if (!m.notes.empty()) {
@@ -239,13 +253,15 @@ std::string groups_csv(const StudyResult& s, const SeedStudySummary& m) {
 std::string flow_index_csv(const StudyResult& s, const SeedStudySummary& m) {
   std::ostringstream o;
   o << "filter,material,choice,hi_per_revolution,seeds,flow_index_percent_mean,flow_index_percent_sd,"
-       "truth_flow_index_percent_mean,relative_error_mean,relative_error_sd\n";
+       "truth_flow_index_percent_mean,relative_error_mean,relative_error_sd,band_lo_hz,band_hi_hz\n";
   for (const dsp::FlowIndexRow& r : m.flow_index) {
     o << filter_name(s, r.filter) << "," << r.material << ",\"" << r.choice << "\","
       << csv_number(r.choice.rfind("speed rule", 0) == 0 ? r.rule.hi_per_revolution : std::nan("")) << ","
       << r.flow_index_percent.n << "," << csv_number(r.flow_index_percent.mean) << ","
       << csv_number(r.flow_index_percent.sd) << "," << csv_number(r.truth_flow_index_percent.mean) << ","
-      << csv_number(r.relative_error.mean) << "," << csv_number(r.relative_error.sd) << "\n";
+      << csv_number(r.relative_error.mean) << "," << csv_number(r.relative_error.sd) << ","
+      << csv_number(r.band.hi_hz > 0 ? r.band.lo_hz : std::nan("")) << ","
+      << csv_number(r.band.hi_hz > 0 ? r.band.hi_hz : std::nan("")) << "\n";
   }
   return o.str();
 }

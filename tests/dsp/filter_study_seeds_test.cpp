@@ -146,10 +146,12 @@ TEST(SummarizeOverSeeds, GroupsBySpeedGivesTheToneAlgebraWithItsSeedSpreadAndThe
   EXPECT_GE(g5.best.score.mean, g5.paper.score.mean);
   ASSERT_EQ(s.rules.size(), 2u);
   EXPECT_GT(s.rules[0].hi_per_revolution, 0.0);
-  // Flow index rows: per filter the four band choices; the paper band's error over seeds as above.
-  ASSERT_EQ(s.flow_index.size(), 8u);
+  // Flow index rows: per filter the six band choices; the paper band's error over seeds as above.
+  ASSERT_EQ(s.flow_index.size(), 12u);
   const FlowIndexRow& paper = s.flow_index[0];
   EXPECT_EQ(paper.choice, "paper band");
+  EXPECT_DOUBLE_EQ(paper.band.lo_hz, 0.1);
+  EXPECT_DOUBLE_EQ(paper.band.hi_hz, 5.0);
   EXPECT_EQ(paper.flow_index_percent.n, 2u);
   EXPECT_NEAR(paper.truth_flow_index_percent.mean, 100 * (a1 + a2) / 2 / std::sqrt(2.0) / kW, 1e-9);
   EXPECT_NEAR(paper.relative_error.mean, (e1 + e2) / 2, 1e-9);
@@ -157,8 +159,74 @@ TEST(SummarizeOverSeeds, GroupsBySpeedGivesTheToneAlgebraWithItsSeedSpreadAndThe
   // One material: the rule fitted without it does not exist.
   EXPECT_EQ(s.flow_index[3].flow_index_percent.n, 0u);
   EXPECT_FALSE(s.rule_beats_paper_on_all[0]);
+  // The best fixed band: every band that keeps the bed tone keeps the wobble too (the wobble lies below
+  // the bed tone at every speed), so its flow index is chosen, and with one material none out of sample.
+  ASSERT_EQ(s.fixed_bands.size(), 2u);
+  EXPECT_EQ(s.flow_index[4].choice, "best fixed band");
+  EXPECT_EQ(s.flow_index[4].flow_index_percent.n, 2u);
+  EXPECT_EQ(s.flow_index[5].choice, "best fixed band, chosen without it");
+  EXPECT_EQ(s.flow_index[5].flow_index_percent.n, 0u);
+  EXPECT_FALSE(s.fixed_beats_paper_on_all[0]);
   // The low edge at the paper's high edge: one row per filter, speed and low edge.
   EXPECT_EQ(s.low_edges.size(), 2u * 4u * study.grid.lo_edges_hz.size());
+}
+
+// Two materials at the four flow-index speeds, one seed each: the bed tone (bin 2 rpm + 1, at most
+// 0.68 Hz, amplitude a; material "n" 1.5 a) and a load-only tone at 2.5 Hz of amplitude c, inside the
+// paper band and above the grid's lowest high edge (1 Hz).
+std::vector<StudyRun> vibration_runs(double a, double c) {
+  std::vector<StudyRun> runs;
+  for (const char* material : {"m", "n"}) {
+    for (double rpm : {5.0, 10.0, 15.0, 20.0}) {
+      const double as = material[0] == 'm' ? a : 1.5 * a;
+      const Tone bed[] = {{(2 * rpm + 1) / kT, as}};
+      const Tone both[] = {{(2 * rpm + 1) / kT, as}, {2.5, c}};
+      StudyRun r;
+      r.material = material;
+      r.speed_rpm = rpm;
+      r.seed = 1;
+      r.sample_rate_hz = kFs;
+      r.load_N = make_signal(both, 3.0, 0.0, 1, kN, kFs);
+      r.truth = make_signal(bed, 0.0, 0.0, 1, kN, kFs);
+      r.truth_to_load_factor = 1.0;
+      r.bed_weight_N = kW;
+      r.structure = {20.0, 45.0, 2 * rpm / 60.0};
+      runs.push_back(std::move(r));
+    }
+  }
+  return runs;
+}
+
+TEST(SummarizeOverSeeds, AFixedBandBelowAVibrationToneBeatsThePaperBandOnEveryMaterialOutOfSample) {
+  const double a = 0.3, c = 0.15;
+  const std::vector<StudyRun> runs = vibration_runs(a, c);
+  FftPlanCache cache;
+  const StudyResult study = run_filter_study(runs, test::seed_study_grid(), cache);
+  const SeedStudySummary s = summarize_over_seeds(study, runs, {}, cache);
+  // Brick-wall: a band up to 1 Hz keeps every bed tone and leaves out the 2.5 Hz tone at every speed,
+  // so it is eligible everywhere and scores r(F, e) = 1.
+  const FixedBandChoice& fixed = s.fixed_bands[0];
+  EXPECT_TRUE(fixed.eligible_everywhere);
+  EXPECT_DOUBLE_EQ(fixed.band.hi_hz, 1.0);
+  EXPECT_LE(fixed.band.lo_hz, 2 * 5.0 / kT);  // below the 5 rpm bed tone
+  EXPECT_NEAR(fixed.mean_score, 1.0, 1e-9);
+  for (const char* material : {"m", "n"}) {
+    const FlowIndexRow *paper = nullptr, *own = nullptr, *out_of_sample = nullptr;
+    for (const FlowIndexRow& r : s.flow_index) {
+      if (r.filter != 0 || r.material != material) continue;
+      if (r.choice == "paper band") paper = &r;
+      if (r.choice == "best fixed band") own = &r;
+      if (r.choice == "best fixed band, chosen without it") out_of_sample = &r;
+    }
+    ASSERT_TRUE(paper && own && out_of_sample) << material;
+    // The paper band's RSD is sqrt(A^2 + C^2) / A - 1 too high; the fixed band's is the bed tone's.
+    const double as = material[0] == 'm' ? a : 1.5 * a;
+    EXPECT_NEAR(paper->relative_error.mean, std::sqrt(1 + (c / as) * (c / as)) - 1, 1e-9) << material;
+    EXPECT_NEAR(own->relative_error.mean, 0.0, 1e-9) << material;
+    EXPECT_DOUBLE_EQ(out_of_sample->band.hi_hz, 1.0) << material;  // the other material alone picks it too
+    EXPECT_NEAR(out_of_sample->relative_error.mean, 0.0, 1e-9) << material;
+  }
+  EXPECT_TRUE(s.fixed_beats_paper_on_all[0]);
 }
 
 TEST(SummarizeOverSeeds, RefusesRunsThatAreNotTheStudys) {

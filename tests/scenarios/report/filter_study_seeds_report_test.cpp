@@ -31,6 +31,12 @@ TEST(FilterStudySeedsReport, TablesTheGroupsTheFlowIndexAndTheCostAndWritesAHeat
   EXPECT_THAT(md, HasSubstr("Mean |flow-index error| over the materials: paper band " + format_fixed(100 * err, 1) + " %"));
   EXPECT_THAT(md, HasSubstr("| m | paper band | "));
   EXPECT_THAT(md, HasSubstr("speed rule, fitted without it (one material: none)"));
+  // The wobble lies below the bed tone at every speed: no band separates them, the best fixed band is
+  // as wrong as the paper band, and with one material none is chosen out of sample.
+  EXPECT_THAT(md, HasSubstr("Best fixed band (one band at every speed) over every material and speed: **"));
+  EXPECT_THAT(md, HasSubstr("best fixed band, chosen without it (one material: none)"));
+  EXPECT_THAT(md, HasSubstr("best fixed band " + format_fixed(100 * err, 1) + " %"));
+  EXPECT_THAT(md, HasSubstr("The best fixed band chosen without each material does **not** beat"));
   EXPECT_THAT(md, HasSubstr("8 runs, 800 CPU-s of simulation"));
   EXPECT_THAT(md, HasSubstr("| 4 | 0.0278 h | 100 % |"));  // 8 runs of 100 s on 8 slots
   EXPECT_THAT(md, HasSubstr("| 8 | 0.0278 h | 50 % |"));   // on 16: half the slots idle
@@ -42,6 +48,8 @@ TEST(FilterStudySeedsReport, TablesTheGroupsTheFlowIndexAndTheCostAndWritesAHeat
     EXPECT_TRUE(std::filesystem::exists(tmp.path() / f)) << f;
   const std::string csv = read_text(tmp.path() / "seed_flow_index.csv");
   EXPECT_THAT(csv, HasSubstr("brickwall,m,\"paper band\",nan,2,"));
+  EXPECT_THAT(csv, HasSubstr("relative_error_sd,band_lo_hz,band_hi_hz\n"));
+  EXPECT_THAT(csv, HasSubstr(",0.1,5\n"));  // the paper band's row names its band
 }
 
 }  // namespace
