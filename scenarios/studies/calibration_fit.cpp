@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -330,6 +331,38 @@ Minimum2 minimize_in_box(const std::function<double(double, double)>& f, std::pa
     // x and fx hold the best point found
   }
   return {x[0], x[1], fx};
+}
+
+BoxReach reach_in_box(const std::function<double(double, double)>& f, std::pair<double, double> k_range,
+                      std::pair<double, double> mu_range, int n) {
+  if (!(k_range.first > 0 && k_range.first < k_range.second && mu_range.first < mu_range.second && n >= 2))
+    throw std::invalid_argument("reach_in_box: empty box or fewer than 2 points per side");
+  BoxReach r{std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), 0, 0, 0, 0};
+  for (double k : log_spaced(k_range.first, k_range.second, n)) {
+    for (int j = 0; j < n; ++j) {
+      const double mu = mu_range.first + (mu_range.second - mu_range.first) * j / (n - 1);
+      const double y = f(std::log(k), mu);
+      if (y < r.lo) r.lo = y, r.k_at_lo = k, r.mu_at_lo = mu;
+      if (y > r.hi) r.hi = y, r.k_at_hi = k, r.mu_at_hi = mu;
+    }
+  }
+  return r;
+}
+
+std::string box_edges_text(double k, double mu_s_pp, std::pair<double, double> k_range,
+                           std::pair<double, double> mu_range, double tol) {
+  std::vector<std::string> edges;
+  const double lk = std::log(k), lk0 = std::log(k_range.first), lk1 = std::log(k_range.second);
+  const double kw = tol * (lk1 - lk0), mw = tol * (mu_range.second - mu_range.first);
+  if (lk <= lk0 + kw) edges.push_back("the lower end of --k-range (K = " + format_number(k_range.first) + ")");
+  if (lk >= lk1 - kw) edges.push_back("the upper end of --k-range (K = " + format_number(k_range.second) + ")");
+  if (mu_s_pp <= mu_range.first + mw)
+    edges.push_back("the lower end of --mu-range (mu_s_pp = " + format_number(mu_range.first) + ")");
+  if (mu_s_pp >= mu_range.second - mw)
+    edges.push_back("the upper end of --mu-range (mu_s_pp = " + format_number(mu_range.second) + ")");
+  std::string text;
+  for (const std::string& e : edges) text += (text.empty() ? "" : " and ") + e;
+  return text;
 }
 
 }  // namespace vgdr::scenarios

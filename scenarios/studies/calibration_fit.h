@@ -161,4 +161,22 @@ Minimum2 minimize_in_box(const std::function<double(double, double)>& f, std::pa
                          std::pair<double, double> hi, std::pair<double, double> start, double xtol_rel = 1e-10,
                          int max_evaluations = 5000);
 
+// The least and the greatest value of f(ln K, mu_s_pp) over the box k_range x mu_range, searched on a
+// grid of n x n points (K log-spaced, mu equally spaced; the corners included), and where each lies:
+// what a surrogate can give anywhere in the design box. Preconditions: 0 < lo < hi for K, lo < hi for
+// mu, n >= 2.
+struct BoxReach {
+  double lo = 0.0, hi = 0.0;            // the values
+  double k_at_lo = 0.0, mu_at_lo = 0.0; // where the least lies
+  double k_at_hi = 0.0, mu_at_hi = 0.0; // where the greatest lies
+};
+BoxReach reach_in_box(const std::function<double(double, double)>& f, std::pair<double, double> k_range,
+                      std::pair<double, double> mu_range, int n = 41);
+
+// The edges of the box k_range x mu_range that the point (K, mu_s_pp) lies on (within tol of the range's
+// width; for K in ln K), as "the lower end of --k-range (K = 4)"-style phrases joined by " and "; empty
+// inside the box.
+std::string box_edges_text(double k, double mu_s_pp, std::pair<double, double> k_range,
+                           std::pair<double, double> mu_range, double tol = 1e-6);
+
 }  // namespace vgdr::scenarios

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include "dsp/format.h"
@@ -139,22 +140,62 @@ KMuFit fit_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationRu
   return f;
 }
 
-// "below" / "above" warning for a target outside [lo, hi] of what the range gives.
+// "below" / "above" warning for a target outside [lo, hi] of what the range gives, ending in `remedy`.
 void warn_if_outside(std::vector<std::string>& w, const std::string& what, double target, double lo, double hi,
-                     const std::string& range, const std::string& at_lo, const std::string& at_hi) {
+                     const std::string& range, const std::string& at_lo, const std::string& at_hi,
+                     const std::string& remedy = "on its own this target would put K at that end (widen --k-range "
+                                                 "or check the target)") {
   if (target >= lo && target <= hi) return;
   const bool below = target < lo;
   w.push_back(what + " " + format_number(target, 4) + " % is " + (below ? "below" : "above") + " what any " + range +
               " gives: the nearest achievable is " + format_number(below ? lo : hi, 4) + " % at " +
-              (below ? at_lo : at_hi) + "; on its own this target would put K at that end (widen --k-range or check the "
-              "target)");
+              (below ? at_lo : at_hi) + "; " + remedy);
+}
+
+// With --fit mu_pp: the targets the surrogates reach nowhere in the design box (each with the nearest
+// achievable value and where), and a fit on the box's edge.
+std::vector<std::string> k_mu_warnings(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs) {
+  std::vector<std::string> w;
+  const KMuFit f = fit_k_mu(in, runs);
+  const auto [klo, khi] = in.k_range;
+  const auto [mlo, mhi] = in.mu_range;
+  const std::string box = "(K, mu_s_pp) in [" + format_number(klo) + ", " + format_number(khi) + "] x [" +
+                          format_number(mlo) + ", " + format_number(mhi) + "] (the surrogate)";
+  const std::string remedy = "the fit trades it against the other targets (widen --k-range or --mu-range, or check "
+                             "the target)";
+  auto at = [](double k, double mu) { return "K = " + format_number(k, 3) + ", mu_s_pp = " + format_number(mu, 3); };
+  auto warn = [&](const std::string& what, double target, const std::function<double(double, double)>& y) {
+    const BoxReach r = reach_in_box(y, in.k_range, in.mu_range);
+    warn_if_outside(w, what, target, r.lo, r.hi, box, at(r.k_at_lo, r.mu_at_lo), at(r.k_at_hi, r.mu_at_hi), remedy);
+  };
+  if (in.targets.flow_index) {
+    warn("--target-flow-index", in.targets.flow_index->value, [&](double u, double v) {
+      double mean = 0.0;
+      for (const QuadraticSurface& s : f.rsd) mean += s.at(u, v).first;
+      return mean / static_cast<double>(f.rsd.size());
+    });
+  } else {
+    for (std::size_t i = 0; i < f.rsd.size(); ++i) {
+      const RsdTarget& t = in.targets.per_speed[i];
+      warn("target RSD at " + format_number(t.speed_rpm) + " rpm (" + t.source + ")", t.rsd_percent,
+           [&](double u, double v) { return f.rsd[i].at(u, v).first; });
+    }
+  }
+  warn("--target-dilation-percent", in.targets.dilation_percent->value,
+       [&](double u, double v) { return f.dilation.at(u, v).first; });
+  const std::string edges = box_edges_text(std::exp(f.best.x), f.best.y, in.k_range, in.mu_range);
+  if (!edges.empty())
+    w.push_back("the fit (" + at(std::exp(f.best.x), f.best.y) + ") lies on " + edges +
+                ": the targets ask for values beyond the design box there, so the fitted value is the box's end and "
+                "its interval is cut by it (widen that range, or the model cannot give the targets together)");
+  return w;
 }
 }  // namespace
 
 std::vector<std::string> design_warnings(const CalibrationModelInput& in,
                                                      const std::vector<CalibrationRunResult>& runs) {
+  if (in.options.fit_mu_pp) return k_mu_warnings(in, runs);
   std::vector<std::string> w;
-  if (in.options.fit_mu_pp) return w;  // the surrogate's reach is its design box: the profiles show it
   const KFit f = fit_k(in, runs);
   for (double rpm : in.targets.speeds_rpm) {
     std::vector<DesignPoint> pts;

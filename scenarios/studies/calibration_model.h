@@ -36,10 +36,11 @@ struct CalibrationModelInput {
   const CalibrationOptions& options;
 };
 
-// The first batch's warnings (K alone): per speed, where the mean RSD falls with K by more than 2 SE
+// The first batch's warnings. K alone: per speed, where the mean RSD falls with K by more than 2 SE
 // (monotonicity_violations: the monotone model does not hold there), and the targets no K in the range
-// reaches, each with the nearest achievable value. None with --fit mu_pp (its surrogate's reach is the
-// design box; the profiles show a fit at its edge).
+// reaches, each with the nearest achievable value. With --fit mu_pp: the targets (flow index or RSD
+// per speed, and the dilation) that the quadratic surrogates reach nowhere in the design box, each with
+// the nearest achievable value and where (reach_in_box), and a fit that lies on the box's edge.
 std::vector<std::string> design_warnings(const CalibrationModelInput& in,
                                                      const std::vector<CalibrationRunResult>& runs);
 

@@ -208,5 +208,34 @@ TEST(CalibrationMinimum, BobyqaFindsTheMinimumInsideAndOnTheBox) {
   EXPECT_THROW((void)dynamic_friction(0.05, 0.1), std::invalid_argument);
 }
 
+TEST(CalibrationBox, ReachIsTheLeastAndGreatestValueOnTheGridWithWhereEachLies) {
+  // y = 5 + 3 ln K - 10 mu: least at (K lo, mu hi), greatest at (K hi, mu lo), the box's corners.
+  const auto plane = [](double u, double v) { return 5.0 + 3.0 * u - 10.0 * v; };
+  const BoxReach r = reach_in_box(plane, {4.0, 24.0}, {0.3, 0.6});
+  EXPECT_NEAR(r.lo, 5.0 + 3.0 * std::log(4.0) - 6.0, 1e-9);
+  EXPECT_NEAR(r.hi, 5.0 + 3.0 * std::log(24.0) - 3.0, 1e-9);
+  EXPECT_NEAR(r.k_at_lo, 4.0, 1e-9);
+  EXPECT_NEAR(r.mu_at_lo, 0.6, 1e-12);
+  EXPECT_NEAR(r.k_at_hi, 24.0, 1e-9);
+  EXPECT_NEAR(r.mu_at_hi, 0.3, 1e-12);
+  // An inner maximum lies on a grid point near it: (ln K - ln 10)^2 and (mu - 0.45)^2 with the grid's
+  // 41 points per side (0.45 is one of them; ln 10 within half a step of one).
+  const auto dome = [](double u, double v) { return -(u - std::log(10.0)) * (u - std::log(10.0)) - (v - 0.45) * (v - 0.45); };
+  const BoxReach d = reach_in_box(dome, {4.0, 24.0}, {0.3, 0.6});
+  EXPECT_NEAR(d.mu_at_hi, 0.45, 1e-12);
+  EXPECT_NEAR(std::log(d.k_at_hi), std::log(10.0), 0.5 * std::log(6.0) / 40);
+  EXPECT_THROW((void)reach_in_box(plane, {4.0, 4.0}, {0.3, 0.6}), std::invalid_argument);
+  EXPECT_THROW((void)reach_in_box(plane, {4.0, 24.0}, {0.3, 0.6}, 1), std::invalid_argument);
+}
+
+TEST(CalibrationBox, EdgesTextNamesEveryEdgeThePointLiesOn) {
+  EXPECT_EQ(box_edges_text(10.0, 0.45, {4.0, 24.0}, {0.3, 0.6}), "");
+  EXPECT_EQ(box_edges_text(10.0, 0.3, {4.0, 24.0}, {0.3, 0.6}), "the lower end of --mu-range (mu_s_pp = 0.3)");
+  EXPECT_EQ(box_edges_text(24.0, 0.6, {4.0, 24.0}, {0.3, 0.6}),
+            "the upper end of --k-range (K = 24) and the upper end of --mu-range (mu_s_pp = 0.6)");
+  EXPECT_EQ(box_edges_text(4.0 * (1 + 1e-9), 0.45, {4.0, 24.0}, {0.3, 0.6}), "the lower end of --k-range (K = 4)");
+  EXPECT_EQ(box_edges_text(4.0 * 1.01, 0.45, {4.0, 24.0}, {0.3, 0.6}), "");  // 1 % inside is inside
+}
+
 }  // namespace
 }  // namespace vgdr::scenarios
