@@ -127,21 +127,25 @@ std::vector<double> block_rsd_percent(std::span<const double> load, double fs, c
 }
 
 Band rule_band(const SpeedBandRule& rule, double speed_rpm, double max_hi_hz, double min_width_ratio) {
-  const double hi = rule.hi_per_revolution * speed_rpm / 60.0;
+  const double hi = rule.hi_coefficient * std::pow(speed_rpm / 60.0, rule.exponent);
   return {rule.lo_hz, std::clamp(hi, rule.lo_hz * min_width_ratio, max_hi_hz)};
 }
 
-double fit_hi_per_revolution(std::span<const Band> best, std::span<const double> speeds_rpm) {
+SpeedBandRule fit_speed_rule(std::span<const Band> best, std::span<const double> speeds_rpm, double lo_hz) {
   if (best.empty() || best.size() != speeds_rpm.size())
-    throw std::invalid_argument("fit_hi_per_revolution: need as many speeds as bands, at least one");
-  double sum_log = 0.0;
+    throw std::invalid_argument("fit_speed_rule: need as many speeds as bands, at least one");
+  std::vector<double> ln_f, ln_hi;
   for (std::size_t i = 0; i < best.size(); ++i) {
     if (!(best[i].hi_hz > 0) || !(speeds_rpm[i] > 0))
-      throw std::invalid_argument("fit_hi_per_revolution: band high edge " + format_number(best[i].hi_hz, 6) +
+      throw std::invalid_argument("fit_speed_rule: band high edge " + format_number(best[i].hi_hz, 6) +
                                   " Hz and speed " + format_number(speeds_rpm[i], 6) + " rpm must be > 0");
-    sum_log += std::log(best[i].hi_hz / (speeds_rpm[i] / 60.0));
+    ln_f.push_back(std::log(speeds_rpm[i] / 60.0));
+    ln_hi.push_back(std::log(best[i].hi_hz));
   }
-  return std::exp(sum_log / static_cast<double>(best.size()));
+  const bool one_speed = std::all_of(ln_f.begin(), ln_f.end(), [&](double x) { return x == ln_f.front(); });
+  if (one_speed) return {lo_hz, std::exp(seed_spread(ln_hi).mean), 0.0};
+  const LinearFit line = linear_fit(ln_f, ln_hi);
+  return {lo_hz, std::exp(line.intercept), line.slope};
 }
 
 }  // namespace vgdr::dsp
@@ -298,7 +302,7 @@ std::optional<SpeedBandRule> fit_rule(const StudyResult& s, const std::vector<Gr
     rpm.push_back(g.speed_rpm);
   }
   if (best.empty()) return std::nullopt;
-  return SpeedBandRule{s.options.grid.paper_lo_hz, fit_hi_per_revolution(best, rpm)};
+  return fit_speed_rule(best, rpm, s.options.grid.paper_lo_hz);
 }
 
 // The best fixed band of filter f (FixedBandChoice) over the groups, leaving out `without` (empty:

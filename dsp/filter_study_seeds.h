@@ -68,17 +68,21 @@ DrumLineEffect drum_line_effect(std::span<const double> load_N, std::span<const 
 std::vector<double> block_rsd_percent(std::span<const double> load_N, double sample_rate_hz, const Band& band,
                                       double block_s, double bed_weight_N, FftPlanCache& cache);
 
-// A band whose high edge follows the drum: [lo_hz, hi_per_revolution * rpm / 60], the high edge
-// clamped to [lo_hz * min_width_ratio, max_hi_hz].
+// A band whose high edge follows the drum: [lo_hz, hi_coefficient * f_rev^exponent] with f_rev = rpm / 60
+// the revolution frequency in Hz, the high edge clamped to [lo_hz * min_width_ratio, max_hi_hz]. The
+// power law holds both plain rules: exponent 1, a high edge proportional to the drum speed
+// (hi_coefficient high-edge periods per revolution); exponent 0, one high edge at every speed.
 struct SpeedBandRule {
-  double lo_hz = 0.1;              // [Hz], > 0
-  double hi_per_revolution = 0.0;  // high edge per drum revolution frequency (dimensionless), > 0
+  double lo_hz = 0.1;            // [Hz], > 0
+  double hi_coefficient = 0.0;   // the high edge at f_rev = 1 Hz [Hz^(1 - exponent)], > 0
+  double exponent = 1.0;         // d ln(high edge) / d ln(drum speed), dimensionless
 };
 Band rule_band(const SpeedBandRule& rule, double speed_rpm, double max_hi_hz, double min_width_ratio = 2.0);
-// The hi_per_revolution that fits `best` bands found at `speeds_rpm` (equal sizes, >= 1): the geometric
-// mean of hi_hz / (rpm / 60), i.e. the least-squares fit of log hi = log c + log(rpm / 60). Throws
-// std::invalid_argument for no bands, unequal sizes, or a non-positive edge or speed.
-double fit_hi_per_revolution(std::span<const Band> best, std::span<const double> speeds_rpm);
+// The rule with low edge lo_hz whose high edge fits `best` bands found at `speeds_rpm` (equal sizes,
+// >= 1): the least-squares line ln hi = ln hi_coefficient + exponent ln f_rev (linear_fit); with every
+// speed the same, exponent 0 and the geometric mean of the high edges. Throws std::invalid_argument for
+// no bands, unequal sizes, or a non-positive edge or speed.
+SpeedBandRule fit_speed_rule(std::span<const Band> best, std::span<const double> speeds_rpm, double lo_hz);
 
 struct SeedSummaryOptions {
   double block_s = 10.0;                   // block length of block_rsd_percent [s] (1 / paper low edge), > 0

@@ -127,6 +127,11 @@ std::string low_edge_table(const StudyResult& s, const SeedStudySummary& m, std:
 namespace vgdr::scenarios {
 namespace {
 
+// "0.1 Hz to 2.66 × (rpm / 60)^0.02 Hz".
+std::string rule_text(const dsp::SpeedBandRule& rule) {
+  return num(rule.lo_hz) + " Hz to " + num(rule.hi_coefficient) + " × (rpm / 60)^" + num(rule.exponent, 2) + " Hz";
+}
+
 // Whether the out-of-sample `what` beats the paper band's flow-index error on every material.
 std::string beats_line(const std::string& what, bool beats) {
   return what + (beats ? " **beats** the paper band's flow-index error on every material."
@@ -144,17 +149,17 @@ std::string rule_section(const SeedStudySummary& m, std::size_t f) {
     << "** (mean r(F, e) " << num(fixed.mean_score) << "; "
     << (fixed.eligible_everywhere ? "eligible in every material and speed" : "not eligible in every material and speed")
     << ").\n\n";
-  o << "Rule fitted on every material's best band per speed: **" << num(rule.lo_hz) << " Hz to "
-    << num(rule.hi_per_revolution) << " × rpm / 60** (the high edge " << num(rule.hi_per_revolution)
-    << " times the drum's revolution frequency; " << num(rule.hi_per_revolution * 5 / 60) << " Hz at 5 rpm, "
-    << num(rule.hi_per_revolution * 20 / 60) << " Hz at 20 rpm).\n\n";
+  o << "Rule fitted on every material's best band per speed: **" << rule_text(rule) << "** (exponent 1: a high "
+    << "edge proportional to the drum speed, 0: one high edge for every speed; "
+    << num(rule.hi_coefficient * std::pow(5.0 / 60, rule.exponent)) << " Hz at 5 rpm, "
+    << num(rule.hi_coefficient * std::pow(20.0 / 60, rule.exponent)) << " Hz at 20 rpm).\n\n";
   if (m.flow_index.empty()) return o.str() + "No material has all four flow-index speeds: no flow-index comparison.\n";
   o << "| material | band choice | flow index [%] | bed-signal flow index [%] | error |\n|---|---|---|---|---|\n";
   for (const dsp::FlowIndexRow& r : m.flow_index) {
     if (r.filter != f) continue;
     std::string choice = r.choice;
     if (r.choice == "speed rule, fitted without it")
-      choice += r.flow_index_percent.n ? " (× " + num(r.rule.hi_per_revolution) + ")" : " (one material: none)";
+      choice += r.flow_index_percent.n ? " (" + rule_text(r.rule) + ")" : " (one material: none)";
     if (r.choice == "best fixed band, chosen without it")
       choice += r.flow_index_percent.n ? " (" + band_text(r.band) + ")" : " (one material: none)";
     o << "| " << r.material << " | " << choice << " | " << spread(r.flow_index_percent) << " | "
@@ -250,18 +255,23 @@ std::string groups_csv(const StudyResult& s, const SeedStudySummary& m) {
   return o.str();
 }
 
+// A row of a fitted speed rule (a rule that could not be fitted, out of sample with one material, is
+// left at its zero coefficient).
+bool is_rule(const dsp::FlowIndexRow& r) { return r.choice.rfind("speed rule", 0) == 0 && r.rule.hi_coefficient > 0; }
+
 std::string flow_index_csv(const StudyResult& s, const SeedStudySummary& m) {
   std::ostringstream o;
-  o << "filter,material,choice,hi_per_revolution,seeds,flow_index_percent_mean,flow_index_percent_sd,"
-       "truth_flow_index_percent_mean,relative_error_mean,relative_error_sd,band_lo_hz,band_hi_hz\n";
+  o << "filter,material,choice,rule_hi_coefficient,seeds,flow_index_percent_mean,flow_index_percent_sd,"
+       "truth_flow_index_percent_mean,relative_error_mean,relative_error_sd,band_lo_hz,band_hi_hz,rule_exponent\n";
   for (const dsp::FlowIndexRow& r : m.flow_index) {
     o << filter_name(s, r.filter) << "," << r.material << ",\"" << r.choice << "\","
-      << csv_number(r.choice.rfind("speed rule", 0) == 0 ? r.rule.hi_per_revolution : std::nan("")) << ","
+      << csv_number(is_rule(r) ? r.rule.hi_coefficient : std::nan("")) << ","
       << r.flow_index_percent.n << "," << csv_number(r.flow_index_percent.mean) << ","
       << csv_number(r.flow_index_percent.sd) << "," << csv_number(r.truth_flow_index_percent.mean) << ","
       << csv_number(r.relative_error.mean) << "," << csv_number(r.relative_error.sd) << ","
       << csv_number(r.band.hi_hz > 0 ? r.band.lo_hz : std::nan("")) << ","
-      << csv_number(r.band.hi_hz > 0 ? r.band.hi_hz : std::nan("")) << "\n";
+      << csv_number(r.band.hi_hz > 0 ? r.band.hi_hz : std::nan("")) << ","
+      << csv_number(is_rule(r) ? r.rule.exponent : std::nan("")) << "\n";
   }
   return o.str();
 }

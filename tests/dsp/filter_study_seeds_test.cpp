@@ -98,19 +98,40 @@ TEST(BlockRsd, IsEachBlocksRsdAndShowsAGrowingSignal) {
   EXPECT_TRUE(block_rsd_percent(x, kFs, {0.1, 5.0}, 40.0, kW, cache).empty());  // one block only
 }
 
-TEST(SpeedBandRule, FitsTheHighEdgePerRevolutionAndClampsIt) {
+TEST(SpeedBandRule, FitsAProportionalAFixedAndAPowerLawHighEdgeAndClampsIt) {
+  // High edges proportional to the speed: exponent 1, 10.8 high-edge periods per revolution.
   const Band best[] = {{0.1, 2.7}, {0.1, 3.6}};
   const double rpm[] = {15.0, 20.0};
-  const double c = fit_hi_per_revolution(best, rpm);
-  EXPECT_NEAR(c, 10.8, 1e-12);
-  const Band at10 = rule_band({0.1, c}, 10.0, 50.0);
+  const SpeedBandRule r = fit_speed_rule(best, rpm, 0.1);
+  EXPECT_NEAR(r.exponent, 1.0, 1e-12);
+  EXPECT_NEAR(r.hi_coefficient, 10.8, 1e-12);
+  EXPECT_DOUBLE_EQ(r.lo_hz, 0.1);
+  const Band at10 = rule_band(r, 10.0, 50.0);
   EXPECT_NEAR(at10.hi_hz, 1.8, 1e-12);
   EXPECT_DOUBLE_EQ(at10.lo_hz, 0.1);
-  EXPECT_DOUBLE_EQ(rule_band({0.1, c}, 0.5, 50.0).hi_hz, 0.2);   // at least twice the low edge
-  EXPECT_DOUBLE_EQ(rule_band({0.1, c}, 600.0, 50.0).hi_hz, 50.0);
+  EXPECT_DOUBLE_EQ(rule_band(r, 0.5, 50.0).hi_hz, 0.2);   // at least twice the low edge
+  EXPECT_DOUBLE_EQ(rule_band(r, 600.0, 50.0).hi_hz, 50.0);
+  // One high edge at every speed: exponent 0, the rule is that band.
+  const Band same[] = {{0.1, 2.66}, {0.01, 2.66}, {0.1, 2.66}};
+  const double three[] = {5.0, 10.0, 20.0};
+  const SpeedBandRule fixed = fit_speed_rule(same, three, 0.1);
+  EXPECT_NEAR(fixed.exponent, 0.0, 1e-12);
+  EXPECT_NEAR(rule_band(fixed, 30.0, 50.0).hi_hz, 2.66, 1e-12);
+  // hi = 2 f_rev^0.5 at 15 and 60 rpm (f_rev 0.25 and 1 Hz): 1 and 2 Hz.
+  const Band root[] = {{0.1, 1.0}, {0.1, 2.0}};
+  const double speeds[] = {15.0, 60.0};
+  const SpeedBandRule p = fit_speed_rule(root, speeds, 0.1);
+  EXPECT_NEAR(p.exponent, 0.5, 1e-12);
+  EXPECT_NEAR(p.hi_coefficient, 2.0, 1e-12);
+  // One speed only: the slope is unknown, so one high edge (the geometric mean).
+  const Band one_speed[] = {{0.1, 2.0}, {0.1, 8.0}};
+  const double twice[] = {15.0, 15.0};
+  const SpeedBandRule g = fit_speed_rule(one_speed, twice, 0.1);
+  EXPECT_DOUBLE_EQ(g.exponent, 0.0);
+  EXPECT_NEAR(g.hi_coefficient, 4.0, 1e-12);
   const double bad_rpm[] = {0.0, 20.0};
-  EXPECT_THROW(fit_hi_per_revolution(best, bad_rpm), std::invalid_argument);
-  EXPECT_THROW(fit_hi_per_revolution(std::span<const Band>{}, std::span<const double>{}), std::invalid_argument);
+  EXPECT_THROW(fit_speed_rule(best, bad_rpm, 0.1), std::invalid_argument);
+  EXPECT_THROW(fit_speed_rule(std::span<const Band>{}, std::span<const double>{}, 0.1), std::invalid_argument);
 }
 
 TEST(SummarizeOverSeeds, GroupsBySpeedGivesTheToneAlgebraWithItsSeedSpreadAndTheFlowIndex) {
@@ -145,7 +166,7 @@ TEST(SummarizeOverSeeds, GroupsBySpeedGivesTheToneAlgebraWithItsSeedSpreadAndThe
   // enough; every band that keeps the bed tone scores r(F, e) = A / sqrt(A^2 + B^2) or better.
   EXPECT_GE(g5.best.score.mean, g5.paper.score.mean);
   ASSERT_EQ(s.rules.size(), 2u);
-  EXPECT_GT(s.rules[0].hi_per_revolution, 0.0);
+  EXPECT_GT(s.rules[0].hi_coefficient, 0.0);
   // Flow index rows: per filter the six band choices; the paper band's error over seeds as above.
   ASSERT_EQ(s.flow_index.size(), 12u);
   const FlowIndexRow& paper = s.flow_index[0];

@@ -48,8 +48,10 @@ TEST(FilterStudySeedsReport, TablesTheGroupsTheFlowIndexAndTheCostAndWritesAHeat
     EXPECT_TRUE(std::filesystem::exists(tmp.path() / f)) << f;
   const std::string csv = read_text(tmp.path() / "seed_flow_index.csv");
   EXPECT_THAT(csv, HasSubstr("brickwall,m,\"paper band\",nan,2,"));
-  EXPECT_THAT(csv, HasSubstr("relative_error_sd,band_lo_hz,band_hi_hz\n"));
-  EXPECT_THAT(csv, HasSubstr(",0.1,5\n"));  // the paper band's row names its band
+  EXPECT_THAT(csv, HasSubstr("relative_error_sd,band_lo_hz,band_hi_hz,rule_exponent\n"));
+  EXPECT_THAT(csv, HasSubstr(",0.1,5,nan\n"));  // the paper band's row names its band
+  // One material: no rule out of sample, so its row has no coefficient and no exponent.
+  EXPECT_THAT(csv, HasSubstr("brickwall,m,\"speed rule, fitted without it\",nan,0,nan,nan,2.12132034,nan,nan,nan,nan,nan\n"));
 }
 
 }  // namespace
