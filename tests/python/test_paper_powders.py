@@ -174,6 +174,7 @@ def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_
     assert "today's presets on the same cells 7/7 and 7/7" in text
     assert "| calibrate-K/fast_flo_lactose | partial: 1 runs finished |" in text
     assert "| calibrate-K/avicel_ph101 | not started |" in text
+    assert "| hoppers-K-mu/all (the map of the four) | not started |" in text
     assert "| 4 |  | 1 | 2.000 |  | 5.0 |" in text  # its finished run, no flow index with one speed
     assert "nan" not in text and "inf" not in text
 

@@ -451,8 +451,8 @@ def collect(results, materials_dir, preset_cells_csv):
             if (hop_dir / "cells.csv").exists():
                 rows = read_cells_csv((hop_dir / "cells.csv").read_text())
                 predictions[stage][p] = predicted_cells(rows, paper_cells(presets[p]))
-        if stage == "K":
-            statuses.append(("hoppers-K/all (the map of the four)", step_status(results / "hoppers-K" / "all" / "matrix")))
+        statuses.append((f"hoppers-{stage}/all (the map of the four)",
+                         step_status(results / f"hoppers-{stage}" / "all" / "matrix")))
     return table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses,
                           partials, preset_source=str(preset_cells_csv))
 

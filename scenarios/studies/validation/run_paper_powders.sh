@@ -121,6 +121,16 @@ main() {
       --orifices-in "$orifices_in" --seeds "$seeds" --jobs "$jobs" --quiet
   }
 
+  # map_of_four STAGE: the four calibrated powders of a stage in one Table-4 map (their cells run again:
+  # the same runs as the single-powder matrices', cell for cell)
+  map_of_four() {
+    local stage=$1 files=()
+    for p in "${powders[@]}"; do files+=("$res/hoppers-$stage/$p/$p.toml"); done
+    study "$res/hoppers-$stage/all/matrix" "$vgdr" hopper-matrix --material-file "$(IFS=,; echo "${files[*]}")" \
+      --angles "$angles_deg" --orifices-in "$orifices_in" --seeds "$seeds" --jobs "$jobs" --quiet
+    table
+  }
+
   # (c)-(e) stage 1: K alone
   for p in "${powders[@]}"; do
     local fi_arg
@@ -131,12 +141,7 @@ main() {
     table
   done
 
-  # the four calibrated powders in one Table-4 map
-  local files=()
-  for p in "${powders[@]}"; do files+=("$res/hoppers-K/$p/$p.toml"); done
-  study "$res/hoppers-K/all/matrix" "$vgdr" hopper-matrix --material-file "$(IFS=,; echo "${files[*]}")" \
-    --angles "$angles_deg" --orifices-in "$orifices_in" --seeds "$seeds" --jobs "$jobs" --quiet
-  table
+  map_of_four K
 
   # stage 2: K and mu_pp against the flow index and Table 3's dilation
   for p in "${powders[@]}"; do
@@ -150,6 +155,7 @@ main() {
     hoppers K-mu "$p"
     table
   done
+  map_of_four K-mu
   log "driver finished: every step done"
 }
 
