@@ -4,6 +4,8 @@
 // tone (the truth) at bin 3 rpm + 1 with amplitude a (1 + step x seed), the drum-locked wobble (2 per
 // revolution, bin 2 rpm) of amplitude b in the load only.
 #pragma once
+#include <span>
+#include <string>
 #include <vector>
 
 #include "dsp/filter_study.h"
@@ -15,26 +17,34 @@ inline constexpr double kSeedStudyFs_hz = 100.0;
 inline constexpr double kSeedStudyDuration_s = 60.0;
 inline constexpr double kSeedStudyBedWeight_N = 10.0;
 
+// One constructed run of `material` at `rpm` (wobble line 2 per revolution) labelled `seed`, 60 s at
+// 100 Hz: the load cell sees `load_tones` on a 3 N offset, the truth channel `truth_tones` (one N per unit).
+inline StudyRun tone_run(const std::string& material, double rpm, long long seed, std::span<const Tone> load_tones,
+                         std::span<const Tone> truth_tones) {
+  const double fs = kSeedStudyFs_hz;
+  const auto n = static_cast<std::size_t>(fs * kSeedStudyDuration_s);
+  StudyRun r;
+  r.material = material;
+  r.speed_rpm = rpm;
+  r.seed = seed;
+  r.sample_rate_hz = fs;
+  r.load_N = make_signal(load_tones, 3.0, 0.0, 1, n, fs);
+  r.truth = make_signal(truth_tones, 0.0, 0.0, 1, n, fs);
+  r.truth_to_load_factor = 1.0;
+  r.bed_weight_N = kSeedStudyBedWeight_N;
+  r.structure = {20.0, 45.0, 2 * rpm / 60.0};
+  return r;
+}
+
 inline std::vector<StudyRun> seed_study_runs(double a, double b, double step = 0.1) {
-  const double fs = kSeedStudyFs_hz, t = kSeedStudyDuration_s;
-  const auto n = static_cast<std::size_t>(fs * t);
+  const double t = kSeedStudyDuration_s;
   std::vector<StudyRun> runs;
   for (long long seed : {1LL, 2LL}) {
     for (double rpm : {5.0, 10.0, 15.0, 20.0}) {
       const double as = a * (1.0 + step * static_cast<double>(seed));
       const Tone bed[] = {{(3 * rpm + 1) / t, as}};
       const Tone both[] = {{(3 * rpm + 1) / t, as}, {2 * rpm / t, b}};
-      StudyRun r;
-      r.material = "m";
-      r.speed_rpm = rpm;
-      r.seed = seed;
-      r.sample_rate_hz = fs;
-      r.load_N = make_signal(both, 3.0, 0.0, 1, n, fs);
-      r.truth = make_signal(bed, 0.0, 0.0, 1, n, fs);
-      r.truth_to_load_factor = 1.0;
-      r.bed_weight_N = kSeedStudyBedWeight_N;
-      r.structure = {20.0, 45.0, 2 * rpm / 60.0};
-      runs.push_back(std::move(r));
+      runs.push_back(tone_run("m", rpm, seed, both, bed));
     }
   }
   return runs;

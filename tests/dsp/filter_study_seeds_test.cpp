@@ -202,17 +202,7 @@ std::vector<StudyRun> vibration_runs(double a, double c) {
       const double as = material[0] == 'm' ? a : 1.5 * a;
       const Tone bed[] = {{(2 * rpm + 1) / kT, as}};
       const Tone both[] = {{(2 * rpm + 1) / kT, as}, {2.5, c}};
-      StudyRun r;
-      r.material = material;
-      r.speed_rpm = rpm;
-      r.seed = 1;
-      r.sample_rate_hz = kFs;
-      r.load_N = make_signal(both, 3.0, 0.0, 1, kN, kFs);
-      r.truth = make_signal(bed, 0.0, 0.0, 1, kN, kFs);
-      r.truth_to_load_factor = 1.0;
-      r.bed_weight_N = kW;
-      r.structure = {20.0, 45.0, 2 * rpm / 60.0};
-      runs.push_back(std::move(r));
+      runs.push_back(test::tone_run(material, rpm, 1, both, bed));
     }
   }
   return runs;
