@@ -426,11 +426,12 @@ std::map<std::string, std::map<long long, std::vector<std::pair<double, std::siz
   return out;
 }
 
+// Per material: [filter * 2 + (0: chosen on every material, 1: without this one)] (per_material).
+using SpeedRules = std::map<std::string, std::vector<std::optional<SpeedBandRule>>>;
 using FixedBands = std::map<std::string, std::vector<std::optional<FixedBandChoice>>>;
 
 std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vector<GroupSummary>& groups,
-                                          const std::vector<RunExtras>& extras,
-                                          const std::vector<std::vector<std::optional<SpeedBandRule>>>& rules,
+                                          const std::vector<RunExtras>& extras, const SpeedRules& rules,
                                           const FixedBands& fixed, std::vector<std::string>& notes) {
   const std::size_t paper = s.grid.paper_index;
   const std::string choices[] = {"paper band", "best band per speed", "speed rule", "speed rule, fitted without it",
@@ -442,6 +443,7 @@ std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vecto
       // capturing a structured binding; clang rejects it).
       const std::string& material = material_seeds.first;
       const auto& seeds = material_seeds.second;
+      const std::optional<SpeedBandRule>* rule = &rules.at(material)[f * 2];
       const std::optional<FixedBandChoice>* fix = &fixed.at(material)[f * 2];
       auto rsd_in = [&](std::size_t r, std::size_t b) { return s.metrics_at(r, f, b).rsd_load_percent; };
       std::vector<std::vector<double>> fi(6), truth(6);
@@ -464,9 +466,8 @@ std::vector<FlowIndexRow> flow_index_rows(const StudyResult& s, const std::vecto
       }
       for (std::size_t c = 0; c < 6; ++c) {
         FlowIndexRow row{f, material, choices[c], {}, {}, seed_spread(fi[c]), seed_spread(truth[c]), {}};
-        const std::size_t r0 = seeds.begin()->second.front().second;
         if (c == 0) row.band = s.grid.bands[paper];
-        if ((c == 2 || c == 3) && rules[r0][f * 2 + (c - 2)]) row.rule = *rules[r0][f * 2 + (c - 2)];
+        if ((c == 2 || c == 3) && rule[c - 2]) row.rule = *rule[c - 2];
         if (c >= 4 && fix[c - 4]) row.band = fix[c - 4]->band;
         std::vector<double> err;
         for (std::size_t i = 0; i < fi[c].size(); ++i) err.push_back(ratio_minus_one(fi[c][i], truth[c][i]));
@@ -513,13 +514,12 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
   const auto groups = cohesive_groups(s);
   for (const auto& g : groups)
     for (std::size_t f = 0; f < n_filters; ++f) out.groups.push_back(summarize_group(s, g, f));
-  std::vector<std::vector<std::optional<SpeedBandRule>>> rules(s.runs.size());
   std::vector<RunExtras> extras(s.runs.size());
   for (std::size_t f = 0; f < n_filters; ++f) {
     out.rules.push_back(fit_rule(s, out.groups, f, "").value_or(SpeedBandRule{}));
     out.fixed_bands.push_back(choose_fixed_band(s, out.groups, f, "").value_or(FixedBandChoice{}));
   }
-  const auto material_rules = per_material<SpeedBandRule>(
+  const SpeedRules rules = per_material<SpeedBandRule>(
       out.groups, n_filters, o.leave_one_material_out,
       [&](std::size_t f, const std::string& without) { return fit_rule(s, out.groups, f, without); });
   const FixedBands fixed = per_material<FixedBandChoice>(
@@ -527,8 +527,7 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
       [&](std::size_t f, const std::string& without) { return choose_fixed_band(s, out.groups, f, without); });
   for (std::size_t r = 0; r < s.runs.size(); ++r) {
     if (!is_cohesive(s.runs[r])) continue;
-    rules[r] = material_rules.at(s.runs[r].material);
-    extras[r] = run_extras(s, r, runs[r], rules[r], o, cache);
+    extras[r] = run_extras(s, r, runs[r], rules.at(s.runs[r].material), o, cache);
   }
   for (GroupSummary& g : out.groups) {
     std::vector<double> share, change, err, err_n, cv, window, prominence;
