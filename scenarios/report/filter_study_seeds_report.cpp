@@ -145,7 +145,8 @@ std::string rule_section(const SeedStudySummary& m, std::size_t f) {
   std::ostringstream o;
   const dsp::SpeedBandRule& rule = m.rules[f];
   const dsp::FixedBandChoice& fixed = m.fixed_bands[f];
-  if (!(fixed.band.hi_hz > 0) || !(rule.hi_coefficient > 0)) return "No band could be chosen (no cohesive group with a finite score).\n";
+  if (!(fixed.band.hi_hz > 0) || !(rule.hi_coefficient > 0))
+    return "No band could be chosen (no cohesive group with a finite score).\n";
   o << "Best fixed band (one band at every speed) over every material and speed: **" << band_text(fixed.band)
     << "** (mean r(F, e) " << num(fixed.mean_score) << "; "
     << (fixed.eligible_everywhere ? "eligible in every material and speed" : "not eligible in every material and speed")
