@@ -124,7 +124,7 @@ main() {
   # map_of_four STAGE: the four calibrated powders of a stage in one Table-4 map (their cells run again:
   # the same runs as the single-powder matrices', cell for cell)
   map_of_four() {
-    local stage=$1 files=()
+    local stage=$1 p files=()
     for p in "${powders[@]}"; do files+=("$res/hoppers-$stage/$p/$p.toml"); done
     study "$res/hoppers-$stage/all/matrix" "$vgdr" hopper-matrix --material-file "$(IFS=,; echo "${files[*]}")" \
       --angles "$angles_deg" --orifices-in "$orifices_in" --seeds "$seeds" --jobs "$jobs" --quiet
