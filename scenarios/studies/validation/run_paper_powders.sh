@@ -131,27 +131,29 @@ main() {
     table
   }
 
-  # (c)-(e) stage 1: K alone
-  for p in "${powders[@]}"; do
-    local fi_arg
-    fi_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity flow_index)
-    study "$res/calibrate-K/$p" "$vgdr" calibrate "$res/scenarios/$p.toml" --target-flow-index "$fi_arg" \
-      --k-range "$k_range" --seeds "$seeds" "${run_set[@]}" --jobs "$jobs" --quiet
-    hoppers K "$p"
-    table
-  done
-
-  map_of_four K
+  # (c)-(e) stage 1: K alone (STAGE1=0 skips it: stage 2 then runs its own mu_s_pp = 0.3 column)
+  if [[ ${STAGE1:-1} != 0 ]]; then
+    for p in "${powders[@]}"; do
+      local fi_arg
+      fi_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity flow_index)
+      study "$res/calibrate-K/$p" "$vgdr" calibrate "$res/scenarios/$p.toml" --target-flow-index "$fi_arg" \
+        --k-range "$k_range" --seeds "$seeds" "${run_set[@]}" --jobs "$jobs" --quiet
+      hoppers K "$p"
+      table
+    done
+    map_of_four K
+  fi
 
   # stage 2: K and mu_pp against the flow index and Table 3's dilation
   for p in "${powders[@]}"; do
     local fi_arg dil_arg
     fi_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity flow_index)
     dil_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity dilation_percent)
+    local reuse=()   # the design's mu_s_pp = 0.3 column is stage 1's first batch, where stage 1 ran here
+    [[ -d $res/calibrate-K/$p ]] && reuse=(--reuse-runs "$res/calibrate-K/$p")
     study "$res/calibrate-K-mu/$p" "$vgdr" calibrate "$res/scenarios/$p.toml" --target-flow-index "$fi_arg" \
       --target-dilation-percent "$dil_arg" --fit mu_pp --k-range "$k_range" --mu-range "$mu_range" --seeds "$seeds" \
-      "${run_set[@]}" \
-      --reuse-runs "$res/calibrate-K/$p" --jobs "$jobs" --quiet
+      "${run_set[@]}" "${reuse[@]}" --jobs "$jobs" --quiet
     hoppers K-mu "$p"
     table
   done

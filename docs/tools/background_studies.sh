@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Starts (or continues) the long studies as idle-priority background jobs on a shared machine: issue 28's
+# validation run (run_paper_powders.sh) and issue 31's filter study (run_filter_seeds.sh, its default-scale
+# step and its paper-scale slice as two processes). Each is started only if the process in its pid file
+# is not alive, so running this again is harmless; every study resumes from its own staging folders.
+#
+#   docs/tools/background_studies.sh start|freeze|thaw|status
+#
+# Environment: VGDR (a copy of the binary the studies keep: replacing build/vgdr must not change a study
+# half-way; default /work/study-bin/vgdr), VAL_RES (default /work/val-results/paper-powders), FILT_RES
+# (default /work/filter-results), LOGS (default /work/study-logs), STAGE1 (passed to the validation
+# driver). Linux cgroup v1 with the cpu and freezer controllers (as root): the three jobs share the CPU
+# left idle by everything else (cpu.idle = 1) in the proportion of their cpu.shares; without cgroups they
+# run under nice 19 only.
+set -euo pipefail
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+vgdr=${VGDR:-/work/study-bin/vgdr}
+val_res=${VAL_RES:-/work/val-results/paper-powders}
+filt_res=${FILT_RES:-/work/filter-results}
+logs=${LOGS:-/work/study-logs}
+cg_cpu=/sys/fs/cgroup/cpu/bg
+cg_frz=/sys/fs/cgroup/freezer/bg
+declare -A shares=([val]=1024 [filt]=1024 [slice]=700)
+
+cgroups() {
+  [[ -d /sys/fs/cgroup/cpu && -w /sys/fs/cgroup/cpu ]] || return 0
+  local j
+  for j in "${!shares[@]}"; do
+    mkdir -p "$cg_cpu/$j" "$cg_frz/$j" 2>/dev/null || return 0
+    # the kernel refuses new shares on an idle group: clear cpu.idle, set the shares, set it again
+    [[ -e $cg_cpu/$j/cpu.idle ]] && echo 0 > "$cg_cpu/$j/cpu.idle"
+    echo "${shares[$j]}" > "$cg_cpu/$j/cpu.shares"
+    [[ -e $cg_cpu/$j/cpu.idle ]] && echo 1 > "$cg_cpu/$j/cpu.idle"
+  done
+}
+
+alive() { [[ -s $logs/$1.pid ]] && kill -0 "$(cat "$logs/$1.pid")" 2>/dev/null; }
+
+# launch JOB CMD...: a new session whose processes all live in the job's cgroups.
+launch() {
+  local job=$1; shift
+  if alive "$job"; then echo "$job: running (pid $(cat "$logs/$job.pid"))"; return 0; fi
+  setsid bash -c '
+    for f in "$0/tasks" "$1/tasks"; do [[ -w $f ]] && echo $$ > "$f"; done
+    shift; exec "$@"' "$cg_cpu/$job" "$cg_frz/$job" "$@" >> "$logs/$job.log" 2>&1 < /dev/null &
+  echo $! > "$logs/$job.pid"
+  echo "$job: started (pid $!, log $logs/$job.log)"
+}
+
+freezer() {
+  local j
+  for j in "${!shares[@]}"; do
+    [[ -w $cg_frz/$j/freezer.state ]] && echo "$1" > "$cg_frz/$j/freezer.state"
+  done
+  return 0
+}
+
+case ${1:-start} in
+  start)
+    [[ -x $vgdr ]] || { echo "background_studies.sh: no binary at $vgdr (copy build/vgdr there)" >&2; exit 2; }
+    mkdir -p "$logs"; cgroups
+    launch val env VGDR="$vgdr" STAGE1="${STAGE1:-1}" bash "$repo/scenarios/studies/validation/run_paper_powders.sh" "$val_res"
+    launch filt env VGDR="$vgdr" SLICE=0 bash "$repo/scenarios/studies/filter/run_filter_seeds.sh" "$filt_res"
+    launch slice env VGDR="$vgdr" DEFAULT_SCALE=0 bash "$repo/scenarios/studies/filter/run_filter_seeds.sh" "$filt_res" ;;
+  freeze) freezer FROZEN ;;
+  thaw) freezer THAWED ;;
+  status)
+    for j in val filt slice; do if alive "$j"; then echo "$j: running"; else echo "$j: not running"; fi; done ;;
+  *) echo "usage: background_studies.sh start|freeze|thaw|status" >&2; exit 2 ;;
+esac
