@@ -545,9 +545,11 @@ CLI::App* add_calibrate(CLI::App& app, CalibrateArgs& a) {
       ->capture_default_str();
   cal->add_option("--mu-points", c.mu_points, "mu_s_pp values of the first batch (with --fit mu_pp)")
       ->capture_default_str();
-  cal->add_option("--reuse-runs", c.reuse_runs, "folders of earlier calibrations of the same scenario and --set "
-                  "items (e.g. the K-only one before --fit mu_pp): their finished runs that are the same run as one "
-                  "of this design (speed, seed, K, the friction) are copied instead of run")->delimiter(',');
+  cal->add_option("--reuse-runs", c.reuse_runs, "folders of earlier calibrations with the same settings (the same "
+                  "scenario and --set items, e.g. the K-only one before --fit mu_pp, or another powder's scenario "
+                  "that differs only in names, descriptions and paper values): their finished runs that are the "
+                  "same run as one of this design (speed, seed, K, the friction) are copied instead of run")
+      ->delimiter(',');
   add_study_flags(*cal, c.farm, c.set, a.out);
   cal->add_flag("--resume", c.resume, "continue the interrupted calibration of the same command: finished runs are "
                 "kept, checkpointed ones continue");

@@ -370,6 +370,23 @@ std::string scenario_values_text(const Scenario& s) {
   return text;
 }
 
+bool is_documentary_key(std::string_view key) {
+  static constexpr std::string_view kDocumentary[] = {
+      "run.name",         "material.name",           "material.description",     "material.preset",
+      "rig.preset",       "material.paper_bond_number", "material.paper_flow_index",
+      "material.paper_hopper_regimes"};
+  return std::find(std::begin(kDocumentary), std::end(kDocumentary), key) != std::end(kDocumentary);
+}
+
+std::string scenario_physics_text(const Scenario& s) {
+  std::istringstream lines(scenario_values_text(s));
+  std::string text;
+  for (std::string line; std::getline(lines, line);) {
+    if (!is_documentary_key(std::string_view(line).substr(0, line.find(" = ")))) text.append(line).append("\n");
+  }
+  return text;
+}
+
 std::string scenario_reference_markdown() {
   std::vector<FieldDoc> docs;
   Scenario s = default_scenario();

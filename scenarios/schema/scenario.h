@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "dsp/analysis.h"
@@ -83,6 +84,17 @@ void apply_set_overrides(toml::value& root, const std::vector<std::string>& set_
 // shortest round-trip form): what the scenario's settings are after presets and overrides, e.g. to
 // tell whether a resumed run would continue under other settings. Scenario::file is not included.
 std::string scenario_values_text(const Scenario& s);
+
+// Whether a key of scenario_values_text only names or describes the scenario and never changes what a
+// run computes (its record's data, its summary's numbers): run.name, material.name,
+// material.description, the preset names material.preset and rig.preset (their values are the other
+// keys), and the paper's values a preset keeps for comparison (material.paper_bond_number,
+// material.paper_flow_index, material.paper_hopper_regimes). Two scenarios whose other values agree
+// make the same runs; the names reach the record's header and the summary only.
+bool is_documentary_key(std::string_view key);
+
+// scenario_values_text without the documentary keys' lines.
+std::string scenario_physics_text(const Scenario& s);
 
 // The code defaults of every section (what an empty scenario file gives).
 Scenario default_scenario();

@@ -284,7 +284,14 @@ int run_calibration(const fs::path& scenario_file, const CalibrationOptions& o, 
   }
   const json request = request_json(scenario_file, p, o);
   std::vector<ReuseSource> sources;
-  for (const std::string& dir : o.reuse_runs) sources.push_back(reuse_source(dir, request));
+  const std::string shared_settings = shared_run_settings(p.base);  // p.base: the scenario with p.set
+  for (const std::string& dir : o.reuse_runs) {
+    sources.push_back(reuse_source(dir, request, shared_settings));
+    if (!sources.back().same_scenario_text)
+      std::cerr << "vgdr: calibrate: --reuse-runs " << dir << ": that calibration's scenario differs from this one's "
+                << "only in names, descriptions and paper values (and in the K and friction every run sets), so its "
+                   "runs are this calibration's runs where K, friction, speed and seed agree\n";
+  }
   ResultsDir out(out_dir, ResultsDir::KeepPartial{o.resume});
   const StudyLock lock(out.staging_dir(), "calibration.lock", "calibration");
   check_or_store_request(out.path("calibration_request.json"), request, o.resume, "calibration");

@@ -2,9 +2,13 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <system_error>
+
+#include "scenarios/schema/scenario_overrides.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -14,11 +18,36 @@ namespace {
 
 std::string flag_text(const fs::path& dir) { return "--reuse-runs " + dir.string(); }
 
-// The field `key` of both requests, or an error naming it.
-void require_same(const json& theirs, const json& ours, const char* key, const fs::path& dir, const char* what) {
-  if (!theirs.contains(key) || theirs.at(key) != ours.at(key))
-    throw std::invalid_argument(flag_text(dir) + ": that calibration ran " + what + " than this one (its request's \"" +
-                                key + "\" differs), so its runs are not this calibration's runs");
+// "<key>: theirs <a>, this one <b>" for the first line where two settings texts differ.
+std::string first_difference(const std::string& theirs, const std::string& ours) {
+  std::istringstream a(theirs), b(ours);
+  std::string la, lb;
+  while (true) {
+    const bool ga = static_cast<bool>(std::getline(a, la)), gb = static_cast<bool>(std::getline(b, lb));
+    if (!ga && !gb) return "no difference";
+    if (!ga || !gb || la != lb) {
+      const std::string& any = ga ? la : lb;
+      return any.substr(0, any.find(" = ")) + ": theirs " + (ga ? la.substr(la.find(" = ") + 3) : "absent") +
+             ", this one " + (gb ? lb.substr(lb.find(" = ") + 3) : "absent");
+    }
+  }
+}
+
+// The shared run settings of the calibration whose request is `theirs`, from its scenario file read
+// with its set items; the file must still hold the text the request stored.
+std::string their_shared_settings(const json& theirs, const fs::path& dir) {
+  const std::string file = theirs.value("scenario_file", "");
+  std::ifstream in(file, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (file.empty() || !in || text.str() != theirs.value("scenario_text", ""))
+    throw std::invalid_argument(flag_text(dir) + ": that calibration's scenario text or --set items differ from this "
+                                "one's, and its scenario file " +
+                                (file.empty() ? std::string("(none in its request)") : file) +
+                                " is gone or has changed since, so its settings cannot be compared with this one's");
+  ScenarioOverrides o;
+  o.set = theirs.value("set", std::vector<std::string>{});
+  return shared_run_settings(read_scenario_with_overrides(file, o));
 }
 
 fs::path log_of(const fs::path& run_dir) {
@@ -29,7 +58,7 @@ fs::path log_of(const fs::path& run_dir) {
 
 }  // namespace
 
-ReuseSource reuse_source(const fs::path& dir, const json& request) {
+ReuseSource reuse_source(const fs::path& dir, const json& request, const std::string& shared_settings) {
   const fs::path file = dir / "calibration_request.json";
   std::ifstream in(file);
   if (!in)
@@ -41,9 +70,28 @@ ReuseSource reuse_source(const fs::path& dir, const json& request) {
   } catch (const json::exception& e) {
     throw std::invalid_argument(flag_text(dir) + ": calibration_request.json is not valid JSON: " + e.what());
   }
-  require_same(theirs, request, "scenario_text", dir, "another scenario text");
-  require_same(theirs, request, "set", dir, "other --set items (or another --threads-per-run)");
-  return ReuseSource{fs::absolute(dir).lexically_normal()};
+  const ReuseSource source{fs::absolute(dir).lexically_normal(), true};
+  if (theirs.value("scenario_text", json()) == request.at("scenario_text") &&
+      theirs.value("set", json()) == request.at("set"))
+    return source;
+  const std::string settings = their_shared_settings(theirs, dir);
+  if (settings != shared_settings)
+    throw std::invalid_argument(flag_text(dir) + ": that calibration's runs read other settings than this one's (" +
+                                first_difference(settings, shared_settings) +
+                                "), so its runs are not this calibration's runs");
+  return ReuseSource{source.dir, false};
+}
+
+std::string shared_run_settings(const Scenario& with_set_items) {
+  static constexpr std::string_view kPerRun[] = {"run.speed_rpm", "run.seed", "material.bond_number",
+                                                 "material.mu_s_pp", "material.mu_d_pp"};
+  std::istringstream lines(scenario_physics_text(with_set_items));
+  std::string text;
+  for (std::string line; std::getline(lines, line);) {
+    const std::string_view key = std::string_view(line).substr(0, line.find(" = "));
+    if (std::find(std::begin(kPerRun), std::end(kPerRun), key) == std::end(kPerRun)) text.append(line).append("\n");
+  }
+  return text;
 }
 
 std::optional<CalibrationRunIdentity> run_identity(const json& summary) {

@@ -2,10 +2,14 @@
 // (`vgdr calibrate --reuse-runs DIR`, docs/calibration.md). The case it is for: a powder calibrated
 // for K alone at the scenario's friction, then for K and mu_s_pp (--fit mu_pp) over a design whose
 // friction values include the scenario's own; the runs of that column are the K-only calibration's runs.
-// Two runs are the same run when everything that fixes a run is the same: the scenario text and the
-// --set items (the thread count included), checked once per earlier calibration from its request, and
-// per run the speed, the seed, K and the friction, checked against what the earlier run's summary.json
-// says it read. A reused run folder is copied, so neither study depends on the other's files.
+// Two runs are the same run when everything that fixes a run is the same: the settings every run of
+// the calibration shares (the scenario text and the --set items, the thread count included, or, where
+// the texts differ, the values they resolve to but for the documentary keys: two powders' scenarios
+// that differ only in their names, descriptions and paper values), checked once per earlier calibration
+// from its request, and per run the speed, the seed, K and the friction, checked against what the
+// earlier run's summary.json says it read. A reused run folder is copied, so neither study depends on
+// the other's files; a run of another scenario keeps that scenario's names in its record's header and
+// summary (its data are the same).
 #pragma once
 #include <cstdint>
 #include <filesystem>
@@ -13,18 +17,32 @@
 #include <optional>
 #include <string>
 
+#include "scenarios/schema/scenario.h"
+
 namespace vgdr::scenarios {
 
 // An earlier calibration whose runs may be reused: its output folder or its staging folder
-// ".<name>.partial" (absolute).
+// ".<name>.partial" (absolute), and whether its scenario text and --set items are this calibration's
+// (false: another text with the same shared settings).
 struct ReuseSource {
   std::filesystem::path dir;
+  bool same_scenario_text = true;
 };
 
+// The settings every run of a calibration shares, as text: scenario_physics_text of the scenario read
+// with the calibration's --set items, without the keys the calibration sets per run (run.speed_rpm,
+// run.seed, material.bond_number, material.mu_s_pp, material.mu_d_pp: those are checked per run,
+// run_identity).
+std::string shared_run_settings(const Scenario& with_set_items);
+
 // Reads `dir`/calibration_request.json and checks it against `request` (this calibration's request,
-// as stored for --resume): the same scenario_text and the same set items. Throws std::invalid_argument
-// naming --reuse-runs, the folder and what differs (or that no calibration request is there).
-ReuseSource reuse_source(const std::filesystem::path& dir, const nlohmann::json& request);
+// as stored for --resume): the same scenario_text and the same set items, or else the same shared run
+// settings (`shared_settings`, this calibration's shared_run_settings) from its scenario file read with
+// its set items, where that file still holds the text its request stored. Throws std::invalid_argument
+// naming --reuse-runs, the folder and what differs (the first differing setting with both values, or
+// that the file is gone or changed, or that no calibration request is there).
+ReuseSource reuse_source(const std::filesystem::path& dir, const nlohmann::json& request,
+                         const std::string& shared_settings);
 
 // What a calibration run reads besides the scenario and the --set items: its speed, seed, K and friction
 // (SI; the numbers as the run parsed them).

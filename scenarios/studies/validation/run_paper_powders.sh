@@ -151,6 +151,11 @@ main() {
     dil_arg=$("$py" "$tool" target-arg --targets "$res/targets.json" --powder "$p" --quantity dilation_percent)
     local reuse=()   # the design's mu_s_pp = 0.3 column is stage 1's first batch, where stage 1 ran here
     [[ -d $res/calibrate-K/$p ]] && reuse=(--reuse-runs "$res/calibrate-K/$p")
+    # PH102's preset is PH101's but for K, names and paper values, and every design run sets K: its
+    # first batch is PH101's, run for run (calibrate checks the settings and each run's K, friction,
+    # speed and seed); only the refined points differ.
+    [[ $p == avicel_ph102 && -d $res/calibrate-K-mu/avicel_ph101 ]] &&
+      reuse+=(--reuse-runs "$res/calibrate-K-mu/avicel_ph101")
     study "$res/calibrate-K-mu/$p" "$vgdr" calibrate "$res/scenarios/$p.toml" --target-flow-index "$fi_arg" \
       --target-dilation-percent "$dil_arg" --fit mu_pp --k-range "$k_range" --mu-range "$mu_range" --seeds "$seeds" \
       "${run_set[@]}" "${reuse[@]}" --jobs "$jobs" --quiet

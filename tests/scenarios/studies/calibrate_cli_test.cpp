@@ -12,6 +12,7 @@
 #include "tests/scenarios/cli_test_util.h"
 
 namespace {
+using vgdr::testing::read_text;
 using vgdr::testing::run_vgdr;
 using vgdr::testing::TempDir;
 using vgdr::testing::write_text;
@@ -108,7 +109,8 @@ TEST(CalibrateCli, ReusingTheRunsOfAnotherScenarioIsRefusedBeforeAnythingIsWritt
   fs::create_directories(tmp / "old");
   write_text(tmp / "old" / "calibration_request.json", R"({"scenario_text": "[run]\nseed = 3\n", "set": []})");
   expect_refused("--target-rsd 10:2,20:3 --reuse-runs " + (tmp / "old").string(),
-                 "--reuse-runs " + (tmp / "old").string() + ": that calibration ran another scenario text", tmp, 1);
+                 "--reuse-runs " + (tmp / "old").string() + ": that calibration's scenario text or --set items differ",
+                 tmp, 1);
   expect_refused("--target-rsd 10:2,20:3 --reuse-runs " + (tmp / "none").string(), "no calibration_request.json there",
                  tmp, 1);
 }
@@ -130,6 +132,53 @@ TEST(CalibrateCli, ATargetNoKReachesIsAWarningWithTheNearestAchievable) {
   EXPECT_EQ(j["warnings"].size(), 2u);
   EXPECT_TRUE(j["fitted"]["bond_number"]["hi_open"].get<bool>()) << j["fitted"].dump();  // pushed to the top end
   EXPECT_EQ(j["fitted"]["bond_number"]["best"].get<double>(), 12.0);
+}
+
+// kScenario with its material preset replaced: `preset` is "avicel_ph102" (the same settings as PH101's
+// but for K, names and paper values) or "regular_lactose" (another density and wall friction).
+fs::path with_preset(const TempDir& tmp, const std::string& preset) {
+  std::string text = read_text(kScenario);
+  const std::string from = "preset = \"avicel_ph101\"";
+  text.replace(text.find(from), from.size(), "preset = \"" + preset + "\"");
+  const fs::path file = tmp / (preset + ".toml");
+  write_text(file, text);
+  return file;
+}
+
+TEST(CalibrateCli, TheRunsOfAnotherPowderWithTheSameSettingsAreReusedAndAreTheSameRuns) {
+  TempDir tmp;
+  const std::string design = " --target-rsd 10:2,20:3.5 --k-range 1:12 --design-points 2 --refine-points 0 --seeds 1 "
+                             "--jobs 2 --quiet --out ";
+  const auto ph101 = run_vgdr("calibrate " + kScenario + design + (tmp / "ph101").string());
+  ASSERT_EQ(ph101.exit_code, 0) << ph101.output;
+  const fs::path ph102_file = with_preset(tmp, "avicel_ph102");
+  const auto ph102 = run_vgdr("calibrate " + ph102_file.string() + design + (tmp / "ph102").string() +
+                              " --reuse-runs " + (tmp / "ph101").string());
+  ASSERT_EQ(ph102.exit_code, 0) << ph102.output;
+  EXPECT_NE(ph102.output.find("differs from this one's only in names, descriptions and paper values"),
+            std::string::npos) << ph102.output;
+  EXPECT_NE(ph102.output.find("reused 4 finished runs of earlier calibrations"), std::string::npos) << ph102.output;
+  // The reused run is the run PH102's scenario makes: the same record but for the header's names.
+  const auto fresh = run_vgdr("run " + ph102_file.string() + " --rpm 20 --seed 5 --set material.bond_number=12 "
+                              "--quiet --out " + (tmp / "fresh").string());
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.output;
+  auto data_lines = [](const fs::path& record) {
+    std::string text = read_text(record), out;
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);)
+      if (line.rfind('#', 0) != 0) out += line + "\n";
+    return out;
+  };
+  EXPECT_EQ(data_lines(tmp / "fresh" / "record.csv"), data_lines(tmp / "ph102" / "K12_rpm20.0_seed5" / "record.csv"));
+  EXPECT_NE(read_text(tmp / "fresh" / "record.csv"), read_text(tmp / "ph102" / "K12_rpm20.0_seed5" / "record.csv"))
+      << "the header names the powder";
+
+  const auto lactose = run_vgdr("calibrate " + with_preset(tmp, "regular_lactose").string() + design +
+                                (tmp / "lactose").string() + " --reuse-runs " + (tmp / "ph101").string());
+  EXPECT_NE(lactose.exit_code, 0);
+  EXPECT_NE(lactose.output.find("that calibration's runs read other settings than this one's (material."),
+            std::string::npos) << lactose.output;
+  EXPECT_FALSE(fs::exists(tmp / "lactose")) << "refused before anything is written";
 }
 
 }  // namespace
