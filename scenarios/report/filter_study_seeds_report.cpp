@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <numeric>
 #include <sstream>
 
 #include "dsp/format.h"
 #include "scenarios/report/heatmap.h"
+#include "scenarios/report/plot.h"
 #include "scenarios/report/results_dir.h"
 #include "scenarios/studies/farm/farm_schedule.h"
 
@@ -327,6 +329,64 @@ HeatmapSpec speed_heatmap(const StudyResult& s, const SeedStudySummary& m, std::
   return spec;
 }
 
+// Per filter: the paper band's and each group's best band's RSD error against the band-limited bed
+// signal [%] over the drum speed, one colour per material (seed mean; the seed SD as error bars, none
+// with one seed), with the eligibility bounds +-ranking.max_rsd_error: the study's verdict per speed.
+PlotSpec paper_vs_best_plot(const StudyResult& s, const SeedStudySummary& m, std::size_t f) {
+  static constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2"};
+  PlotSpec spec;
+  spec.title = filter_name(s, f) + ": RSD error of the paper band " + band_text(s.grid.bands[s.grid.paper_index]) +
+               " (solid) and of the best band per speed (dashed) against the band-limited bed signal";
+  spec.x_label = "drum speed [rpm]";
+  spec.y_label = "RSD error SD(F) / SD(T) - 1 [%] (seed mean +- SD)";
+  std::vector<std::string> materials;
+  double lo_rpm = 1e300, hi_rpm = -1e300;
+  for (const GroupSummary& g : m.groups) {
+    if (g.filter != f) continue;
+    if (std::find(materials.begin(), materials.end(), g.material) == materials.end()) materials.push_back(g.material);
+    lo_rpm = std::min(lo_rpm, g.speed_rpm), hi_rpm = std::max(hi_rpm, g.speed_rpm);
+  }
+  if (materials.empty()) return spec;
+  const double bound = 100 * s.options.ranking.max_rsd_error;
+  const double pad = 0.05 * std::max(hi_rpm - lo_rpm, 1.0);
+  spec.x_range = std::pair{lo_rpm - pad, hi_rpm + pad};
+  auto series = [](std::string title, std::string style, std::string colour, double width, int dash) {
+    PlotSeries p;
+    p.title = std::move(title), p.style = std::move(style), p.color = std::move(colour);
+    p.line_width = width, p.dash_type = dash;
+    return p;
+  };
+  for (const double y : {bound, -bound}) {
+    PlotSeries edge = series(y > 0 ? "eligible: |error| <= " + num(bound) + " %" : "", "lines", "#bbbbbb", 3.0, 1);
+    edge.x = {lo_rpm, hi_rpm}, edge.y = {y, y};
+    spec.series.push_back(std::move(edge));
+  }
+  for (std::size_t i = 0; i < materials.size(); ++i) {
+    const std::string colour = kColours[i % std::size(kColours)];
+    PlotSeries paper = series(materials[i] + ", paper band", "linespoints", colour, 1.5, 1);
+    PlotSeries best = series(materials[i] + ", best band", "linespoints", colour, 1.5, 2);
+    for (const GroupSummary& g : m.groups) {
+      if (g.filter != f || g.material != materials[i]) continue;
+      for (auto [series, spread] : {std::pair{&paper, &g.paper.rsd_error_band}, std::pair{&best, &g.best.rsd_error_band}}) {
+        series->x.push_back(g.speed_rpm);
+        series->y.push_back(100 * spread->mean);
+        series->y_error.push_back(std::isfinite(spread->sd) ? 100 * spread->sd : 0.0);
+      }
+    }
+    spec.series.push_back(std::move(paper));
+    spec.series.push_back(std::move(best));
+  }
+  double y_lo = -bound, y_hi = bound;  // the bounds and every point with its error bar, with a margin
+  for (const PlotSeries& ser : spec.series)
+    for (std::size_t k = 0; k < ser.y.size(); ++k) {
+      const double e = k < ser.y_error.size() ? ser.y_error[k] : 0.0;
+      if (std::isfinite(ser.y[k])) y_lo = std::min(y_lo, ser.y[k] - e), y_hi = std::max(y_hi, ser.y[k] + e);
+    }
+  const double margin = 0.08 * (y_hi - y_lo);
+  spec.y_range = std::pair{y_lo - margin, y_hi + margin};
+  return spec;
+}
+
 }  // namespace
 
 std::vector<std::string> write_filter_study_seeds(const fs::path& folder, const StudyResult& s,
@@ -342,6 +402,8 @@ std::vector<std::string> write_filter_study_seeds(const fs::path& folder, const 
   std::sort(speeds.begin(), speeds.end());
   std::vector<std::string> warnings;
   for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
+    const std::string w = write_plot(folder, "paper_vs_best_" + filter_name(s, f), paper_vs_best_plot(s, m, f));
+    if (!w.empty()) warnings.push_back(w);
     for (double rpm : speeds) {
       std::string tag = num(rpm);
       std::replace(tag.begin(), tag.end(), '.', 'p');

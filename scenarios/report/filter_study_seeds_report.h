@@ -5,6 +5,9 @@
 //   seed_groups.csv        one row per material x speed x filter
 //   seed_flow_index.csv    one row per filter x material x band choice
 //   seed_low_edge.csv      one row per filter x speed x low edge (high edge: the paper's)
+//   paper_vs_best_<filter>.png (+ .dat, .gp): per material, the paper band's and the best band's RSD
+//                          error against the band-limited bed signal over the drum speed (seed mean and
+//                          SD), with the eligibility bounds
 //   heatmap_rpm<rpm>_<filter>_score.png (+ .dat, .gp) per speed: the mean score of every band over the
 //                          cohesive runs at that speed, the paper band outlined in red and each
 //                          material's best band in orange

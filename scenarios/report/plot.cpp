@@ -231,6 +231,7 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
       g << " using 1:2 with " << ser.style;
     }
     g << " lw " << ser.line_width;
+    if (ser.dash_type != 1) g << " dt " << ser.dash_type;
     if (!ser.color.empty()) g << " lc rgb " << quote(ser.color);
     if (ser.second_y_axis) g << " axes x1y2";
     g << " title " << quote(ser.title) << " noenhanced";

@@ -21,6 +21,7 @@ struct PlotSeries {
   bool second_y_axis = false;   // plot against y2 (right axis)
   // Optional symmetric error bars (same length as y) drawn with "yerrorlines".
   std::vector<double> y_error;
+  int dash_type = 1;            // gnuplot dashtype: 1 solid, 2 dashed, 3 dotted, ...
 };
 
 // A text at a point of the plot (e.g. a peak's annotation); write_plot places it (place_labels_log_x).

@@ -46,6 +46,15 @@ TEST(FilterStudySeedsReport, TablesTheGroupsTheFlowIndexAndTheCostAndWritesAHeat
   for (const char* f : {"seeds.md", "seed_groups.csv", "seed_flow_index.csv", "seed_low_edge.csv",
                         "heatmap_rpm5_brickwall_score.dat", "heatmap_rpm20_butterworth_score.gp"})
     EXPECT_TRUE(std::filesystem::exists(tmp.path() / f)) << f;
+  // The verdict per speed: the paper band (solid) and the best band (dashed) of material m, with the
+  // eligibility bounds; the paper band's error is the wobble's 11.8 % at every speed.
+  const std::string gp = read_text(tmp.path() / "paper_vs_best_brickwall.gp");
+  EXPECT_THAT(gp, HasSubstr("title \"m, paper band\""));
+  EXPECT_THAT(gp, HasSubstr("dt 2 lc rgb \"#1f77b4\" title \"m, best band\""));
+  EXPECT_THAT(gp, HasSubstr("lw 3 lc rgb \"#bbbbbb\" title \"eligible: |error| <= 10 %\""));
+  const std::string dat = read_text(tmp.path() / "paper_vs_best_brickwall.dat");
+  for (const char* rpm : {"5 ", "10 ", "15 ", "20 "})
+    EXPECT_THAT(dat, HasSubstr(std::string("\n") + rpm + format_number(100 * err, 6).substr(0, 5))) << rpm << dat;
   const std::string csv = read_text(tmp.path() / "seed_flow_index.csv");
   EXPECT_THAT(csv, HasSubstr("brickwall,m,\"paper band\",nan,2,"));
   EXPECT_THAT(csv, HasSubstr("relative_error_sd,band_lo_hz,band_hi_hz,rule_exponent\n"));
