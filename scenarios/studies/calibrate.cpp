@@ -62,9 +62,9 @@ void check_counts(const CalibrationOptions& o) {
     throw_invalid_value("--refine-points", o.refine_points, "in [0, " + std::to_string(kMaxCalibrationPoints) + "]");
   if (!in(o.seeds, 1, kMaxCalibrationSeeds))
     throw_invalid_value("--seeds", o.seeds, "in [1, " + std::to_string(kMaxCalibrationSeeds) + "]");
-  if (o.fit_mu_pp && !in(o.mu_points, 3, kMaxCalibrationPoints))
-    throw_invalid_value("--mu-points", o.mu_points, "in [3, " + std::to_string(kMaxCalibrationPoints) + "] (a quadratic "
-                        "surface needs three values)");
+  if (o.fit_mu_pp && !in(o.mu_points, 2, kMaxCalibrationPoints))
+    throw_invalid_value("--mu-points", o.mu_points, "in [2, " + std::to_string(kMaxCalibrationPoints) + "] (the "
+                        "surrogate interpolates between friction columns)");
   check_study_farm_flags(o.farm);
 }
 

@@ -8,11 +8,12 @@
 // interval that brackets that interval (sequential design) and the same fit on all runs.
 // With --fit mu_pp (K and the particle-particle static friction mu_s_pp, mu_d_pp = mu_s_pp - 0.1 as the
 // presets) the design is a grid over (ln K, mu_s_pp), each measured quantity (RSD per speed, the mean
-// dilation over the speeds) gets a weighted quadratic surrogate surface, and chi2 on the surrogates is
-// minimised by NLopt's BOBYQA (LN_BOBYQA: derivative-free, bounded, built for smooth objectives such as
-// a quadratic surrogate; started from the best point of a grid), the intervals from the profiles
-// (chi2 minimised over the other parameter, delta chi2 = 1); the second batch is the centre and the
-// corners of the 68 % box.
+// dilation over the speeds) gets a surrogate built from the grid's friction columns (along each the
+// monotone fit of the RSD, or the dilation's means, in ln K; linear in mu_s_pp between columns), and
+// chi2 on the surrogates is minimised by NLopt's BOBYQA (LN_BOBYQA: derivative-free, bounded; started
+// from the best point of the profile grids), the intervals from the profiles (chi2 minimised over the
+// other parameter, delta chi2 = 1); the second batch refines the column(s) where the fit lies, in K, as
+// the K-only calibration does.
 // The runs live in ".<out name>.partial" beside --out with calibration_request.json and a lock
 // (scenarios/studies/staged_study.h): `--resume` keeps the finished runs, continues checkpointed ones
 // and plans the second batch again from the same first batch (the plan is deterministic).
@@ -44,6 +45,11 @@ struct CalibrationOptions {
   double mu_dynamic_gap = 0.1;     // mu_d_pp = mu_s_pp - this (the presets' choice)
   int profile_points = 2001;       // grid of the chi2 profiles, log-spaced in K (linear in mu)
   int k_digits = 3;                // significant digits of a run's K (and mu): its folder name holds it
+  // With --fit mu_pp: a surrogate that misses a design point's mean by more than this many pooled SEs
+  // (pooled_point_se) is reported as not following the runs there (a warning and calibration.json's
+  // fit.lack_of_fit). 4: with ~30 degrees of freedom in the pool, about one false alarm in 30
+  // calibrations of 75 point-surrogate pairs.
+  double lack_of_fit_z = 4.0;
   bool resume = false;             // --resume: continue the interrupted calibration of the same request
   std::vector<std::string> set;    // --set items for every run
   // --reuse-runs: folders of earlier calibrations (output or staging) whose finished runs that are the

@@ -1,6 +1,5 @@
 #include "scenarios/studies/calibration_fit.h"
 
-#include <Eigen/Dense>
 #include <nlopt.hpp>
 
 #include <algorithm>
@@ -259,44 +258,84 @@ std::vector<std::pair<double, double>> monotonicity_violations(std::vector<Desig
 
 std::pair<double, double> achievable_rsd(const MonotoneCurve& curve) { return {curve.rsd.front(), curve.rsd.back()}; }
 
-namespace {
-Eigen::Matrix<double, 6, 1> quadratic_terms(double u, double v) {
-  Eigen::Matrix<double, 6, 1> x;
-  x << 1.0, u, v, u * u, u * v, v * v;
-  return x;
-}
-}  // namespace
-
-std::pair<double, double> QuadraticSurface::at(double u, double v) const {
-  const Eigen::Matrix<double, 6, 1> x = quadratic_terms(u, v);
-  const Eigen::Map<const Eigen::Matrix<double, 6, 1>> c(coefficients.data());
-  const Eigen::Map<const Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> cov(covariance.data());
-  return {x.dot(c), std::sqrt(std::max(0.0, x.dot(cov * x)))};
+std::pair<double, double> ColumnSurface::at(double u, double v) const {
+  const double k = std::exp(u);
+  if (v <= mu.front()) return columns.front().at(k);
+  if (v >= mu.back()) return columns.back().at(k);
+  std::size_t j = 1;
+  while (j + 1 < mu.size() && mu[j] < v) ++j;
+  const double t = (v - mu[j - 1]) / (mu[j] - mu[j - 1]);
+  const auto [a, sa] = columns[j - 1].at(k);
+  const auto [b, sb] = columns[j].at(k);
+  return {a + t * (b - a), std::sqrt((1 - t) * (1 - t) * sa * sa + t * t * sb * sb)};
 }
 
-QuadraticSurface fit_quadratic_surface(const std::vector<SurfacePoint>& points, double se_floor) {
-  if (points.size() < 6) throw std::invalid_argument("fit_quadratic_surface: need 6 points or more");
-  Eigen::Matrix<double, 6, 6> xtwx = Eigen::Matrix<double, 6, 6>::Zero();
-  Eigen::Matrix<double, 6, 1> xtwy = Eigen::Matrix<double, 6, 1>::Zero();
-  for (const SurfacePoint& p : points) {
-    const Eigen::Matrix<double, 6, 1> x = quadratic_terms(p.u, p.v);
-    const double se = std::max(p.se, se_floor);
-    const double w = 1.0 / (se * se);
-    xtwx += w * x * x.transpose();
-    xtwy += w * p.y * x;
-  }
-  const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(xtwx);
-  if (!lu.isInvertible())
-    throw std::invalid_argument("fit_quadratic_surface: the design points do not determine a quadratic surface");
-  const Eigen::Matrix<double, 6, 6> cov = lu.inverse();
-  const Eigen::Matrix<double, 6, 1> c = cov * xtwy;
-  QuadraticSurface s;
-  s.coefficients.assign(c.data(), c.data() + 6);
-  s.covariance.resize(36);
-  for (int r = 0; r < 6; ++r) {
-    for (int k = 0; k < 6; ++k) s.covariance[static_cast<std::size_t>(r * 6 + k)] = cov(r, k);
+ColumnSurface fit_column_surface(const std::vector<ColumnPoint>& points, bool monotone, double se_floor) {
+  std::vector<double> mu;
+  for (const ColumnPoint& p : points) mu.push_back(p.mu_s_pp);
+  std::sort(mu.begin(), mu.end());
+  mu.erase(std::unique(mu.begin(), mu.end()), mu.end());
+  if (mu.size() < 2) throw std::invalid_argument("fit_column_surface: need two mu_s_pp columns or more");
+  ColumnSurface s;
+  s.mu = mu;
+  for (double m : mu) {
+    std::vector<DesignPoint> column;
+    for (const ColumnPoint& p : points)
+      if (p.mu_s_pp == m) column.push_back({p.K, p.value});
+    if (column.size() < 2)
+      throw std::invalid_argument("fit_column_surface: the column mu_s_pp = " + format_number(m) + " has fewer than "
+                                  "two K values");
+    if (monotone) {
+      s.columns.push_back(monotone_fit(column, se_floor));
+      continue;
+    }
+    std::sort(column.begin(), column.end(), [](const auto& x, const auto& y) { return x.K < y.K; });
+    MonotoneCurve c;  // the means joined in ln K, not forced monotone
+    for (const DesignPoint& p : column) {
+      if (!c.K.empty() && p.K == c.K.back())
+        throw std::invalid_argument("fit_column_surface: a K is given twice in the column mu_s_pp = " + format_number(m));
+      c.K.push_back(p.K), c.rsd.push_back(p.rsd.mean), c.se.push_back(std::max(p.rsd.se, se_floor));
+    }
+    s.columns.push_back(std::move(c));
   }
   return s;
+}
+
+std::vector<double> pooled_point_se(const std::vector<std::vector<double>>& values_per_point) {
+  std::vector<double> means;
+  double ss = 0.0, dof = 0.0;
+  for (const std::vector<double>& v : values_per_point) {
+    double mean = 0.0;
+    for (double x : v) mean += x;
+    mean = v.empty() ? 0.0 : mean / static_cast<double>(v.size());
+    means.push_back(mean);
+    if (v.size() < 2 || mean == 0.0) continue;
+    for (double x : v) ss += (x / mean - 1.0) * (x / mean - 1.0);
+    dof += static_cast<double>(v.size() - 1);
+  }
+  const double sd = dof > 0.0 ? std::sqrt(ss / dof) : std::nan("");
+  std::vector<double> se;
+  for (std::size_t i = 0; i < values_per_point.size(); ++i) {
+    const double n = static_cast<double>(values_per_point[i].size());
+    se.push_back(n > 0.0 && means[i] != 0.0 ? sd * std::abs(means[i]) / std::sqrt(n) : std::nan(""));
+  }
+  return se;
+}
+
+SurfaceMisfit surface_misfit(const ColumnSurface& s, const std::vector<SurfacePoint>& points, double z_max) {
+  if (points.empty()) throw std::invalid_argument("surface_misfit: no points");
+  SurfaceMisfit m;
+  double worst = -1.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const SurfacePoint& p = points[i];
+    const double model = s.at(p.u, p.v).first;
+    const double z = p.se > 0.0 ? (p.y - model) / p.se : std::nan("");
+    m.z.push_back(z);
+    if (std::isfinite(z) && std::abs(z) > worst) worst = std::abs(z), m.worst = i, m.model_at_worst = model;
+    if (std::isfinite(z) && std::abs(z) > z_max) ++m.over;
+  }
+  if (worst < 0.0) m.model_at_worst = s.at(points.front().u, points.front().v).first;
+  return m;
 }
 
 double dynamic_friction(double mu_s_pp, double gap) {

@@ -2,7 +2,7 @@
 // targets (parsed from flags), the design over the Bond number K, the mean and standard error of the
 // seeds at a design point, the monotone (isotonic) fit of RSD vs K per speed, the chi-square that
 // compares it with the targets, its minimum with the 68 % interval (delta chi2 = 1), the refined
-// design around the estimate, and for two parameters (K, mu_s_pp) a quadratic surrogate surface.
+// design around the estimate, and for two parameters (K, mu_s_pp) a surrogate built from design columns.
 // RSD values and their standard errors are in percent (of the bed weight), K is dimensionless (vgdr's
 // Bond number at the material's reference grain size), friction coefficients are dimensionless.
 #pragma once
@@ -130,23 +130,55 @@ std::vector<std::pair<double, double>> monotonicity_violations(std::vector<Desig
 // The range of the curve's RSD over its K range: [rsd(K.front()), rsd(K.back())].
 std::pair<double, double> achievable_rsd(const MonotoneCurve& curve);
 
-// A smooth surrogate for two parameters: y = c0 + c1 u + c2 v + c3 u^2 + c4 u v + c5 v^2, fitted by
-// weighted least squares (weights 1 / se^2) to points (u, v, y, se), with u = ln K and v = mu_s_pp.
-// Its SE at (u, v) is the prediction SE from the coefficients' covariance (X^T W X)^-1.
+// A surrogate for two parameters from design columns at fixed mu_s_pp (the first batch's grid, and the
+// K values the second batch adds to a column): along each column a curve in ln K — for the RSD the
+// monotone fit of the column's points (monotone_fit), for the dilation the points' means joined
+// linearly in ln K — and between two neighbouring columns linear interpolation in mu_s_pp (clamped to
+// the outer columns, and along a column to its K range). Unlike one quadratic over the whole box it
+// follows a response that is flat and then steep (the RSD towards the slab regime) or that falls again
+// (the dilation of a bed that turns as a solid body), at the design's resolution: the second batch
+// refines the columns where the fit lies. SE: interpolated along a column, combined in quadrature
+// between columns. u = ln K, v = mu_s_pp.
+struct ColumnPoint {
+  double K = 0.0;
+  double mu_s_pp = 0.0;
+  MeanSe value;
+};
+struct ColumnSurface {
+  std::vector<double> mu;              // the columns' mu_s_pp, increasing
+  std::vector<MonotoneCurve> columns;  // per column: its K, fitted value and SE
+  std::pair<double, double> at(double u, double v) const;  // value and SE
+};
+// Preconditions: two columns or more, each with two distinct K > 0 or more (throws std::invalid_argument
+// naming the column otherwise). `monotone`: the RSD's isotonic fit along K; else the means as they are.
+ColumnSurface fit_column_surface(const std::vector<ColumnPoint>& points, bool monotone, double se_floor = 1e-6);
+
+// A design point of a two-parameter surrogate: (u, v) = (ln K, mu_s_pp), the runs' mean y and its SE.
 struct SurfacePoint {
   double u = 0.0;
   double v = 0.0;
   double y = 0.0;
   double se = 0.0;
 };
-struct QuadraticSurface {
-  std::vector<double> coefficients;  // c0..c5
-  std::vector<double> covariance;    // 6 x 6, row-major
-  std::pair<double, double> at(double u, double v) const;  // value and SE
+
+// The standard error of each design point's mean from the seeds' scatter pooled over all the points:
+// a point's own few seeds (three in a typical design) give an SE too rough to judge a misfit by. The
+// scatter is taken relative to each point's mean (the RSD's seed spread is a fraction of it, 1-10 %):
+// pooled relative variance = sum over points of ((x / mean_i) - 1)^2 / sum of (n_i - 1); each point's
+// SE: pooled relative SD x |mean_i| / sqrt(n_i). Points of one run add nothing to the pool; no point
+// with two runs, or a zero mean: NaN for those.
+std::vector<double> pooled_point_se(const std::vector<std::vector<double>>& values_per_point);
+
+// How far a surrogate misses its design points: per point (y - s(u, v)) / se with the points' own se
+// (pass the pooled SEs), and the largest |z| with its point. `over` counts the points with |z| > z_max.
+// NaN z where se is not > 0. Precondition: points not empty.
+struct SurfaceMisfit {
+  std::vector<double> z;         // per point, in the points' order
+  std::size_t worst = 0;         // index of the largest |z| (finite)
+  double model_at_worst = 0.0;   // s(u, v) there
+  std::size_t over = 0;          // points with |z| > z_max
 };
-// Preconditions: at least 6 points that are not all on one line or conic in (u, v) (throws
-// std::invalid_argument when X^T W X is singular); se floored at se_floor.
-QuadraticSurface fit_quadratic_surface(const std::vector<SurfacePoint>& points, double se_floor = 1e-6);
+SurfaceMisfit surface_misfit(const ColumnSurface& s, const std::vector<SurfacePoint>& points, double z_max);
 
 // mu_d_pp = mu_s_pp - gap (>= 0), rounded to 1e-9 so that its text in a --set item is short.
 double dynamic_friction(double mu_s_pp, double gap);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include "dsp/format.h"
 #include "dsp/statistics.h"
@@ -66,8 +67,8 @@ KFit fit_k(const CalibrationModelInput& in, const std::vector<CalibrationRunResu
 
 // The (K, mu_s_pp) fit: a surrogate per speed and one for the dilation, the minimum, two profiles.
 struct KMuFit {
-  std::vector<QuadraticSurface> rsd;
-  QuadraticSurface dilation;
+  std::vector<ColumnSurface> rsd;
+  ColumnSurface dilation;
   Minimum2 best;  // x = ln K, y = mu_s_pp
   Profile k_profile, mu_profile;
   ProfileEstimate k_estimate, mu_estimate;
@@ -77,7 +78,7 @@ double chi2_k_mu(const CalibrationModelInput& in, const KMuFit& f, double u, dou
   double chi2 = 0.0;
   if (in.targets.flow_index) {
     double mean = 0.0, var = 0.0;
-    for (const QuadraticSurface& s : f.rsd) {
+    for (const ColumnSurface& s : f.rsd) {
       const auto [m, se] = s.at(u, v);
       mean += m;
       var += se * se;
@@ -94,9 +95,9 @@ double chi2_k_mu(const CalibrationModelInput& in, const KMuFit& f, double u, dou
   return chi2 + chi2_term(d, dse, in.targets.dilation_percent->value, in.targets.dilation_percent->se);
 }
 
-std::vector<SurfacePoint> surface_points(const std::map<PointKey, MeanSe>& by_point) {
-  std::vector<SurfacePoint> pts;
-  for (const auto& [key, m] : by_point) pts.push_back({std::log(key.first), key.second, m.mean, m.se});
+std::vector<ColumnPoint> column_points(const std::map<PointKey, MeanSe>& by_point) {
+  std::vector<ColumnPoint> pts;
+  for (const auto& [key, m] : by_point) pts.push_back({key.first, key.second, m});
   return pts;
 }
 
@@ -123,8 +124,8 @@ Profile k_mu_profile(const CalibrationModelInput& in, const KMuFit& f, bool over
 
 KMuFit fit_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs) {
   KMuFit f;
-  for (double rpm : in.targets.speeds_rpm) f.rsd.push_back(fit_quadratic_surface(surface_points(rsd_by_point(runs, rpm))));
-  f.dilation = fit_quadratic_surface(surface_points(dilation_by_point(runs)));
+  for (double rpm : in.targets.speeds_rpm) f.rsd.push_back(fit_column_surface(column_points(rsd_by_point(runs, rpm)), true));
+  f.dilation = fit_column_surface(column_points(dilation_by_point(runs)), false);
   f.k_profile = k_mu_profile(in, f, true);
   f.mu_profile = k_mu_profile(in, f, false);
   f.k_estimate = profile_estimate(f.k_profile.x, f.k_profile.chi2);
@@ -138,6 +139,55 @@ KMuFit fit_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationRu
   f.mu_estimate.best = std::clamp(f.best.y, f.mu_estimate.lo, f.mu_estimate.hi);
   f.k_estimate.chi2_min = f.mu_estimate.chi2_min = std::min(f.best.f, f.k_estimate.chi2_min);
   return f;
+}
+
+// The RSD values at `speed_rpm` per design point.
+std::map<PointKey, std::vector<double>> rsd_values_by_point(const std::vector<CalibrationRunResult>& runs,
+                                                            double speed_rpm) {
+  std::map<PointKey, std::vector<double>> values;
+  for (const CalibrationRunResult& r : runs)
+    if (r.speed_rpm == speed_rpm) values[key_of(r)].push_back(r.rsd_percent);
+  return values;
+}
+
+// The RSD surrogate of one speed against its design points, each with the SE of the seeds' scatter
+// pooled over the points (pooled_point_se). A column's monotone fit passes through its points' means
+// unless the RSD falls with K there, which it then pools: the misfit measures that fall.
+struct SurrogateCheck {
+  double speed_rpm = 0.0;
+  std::vector<SurfacePoint> points;
+  SurfaceMisfit misfit;
+};
+
+std::vector<SurrogateCheck> surrogate_checks(const CalibrationModelInput& in, const KMuFit& f,
+                                             const std::vector<CalibrationRunResult>& runs) {
+  std::vector<SurrogateCheck> out;
+  for (std::size_t i = 0; i < f.rsd.size(); ++i) {
+    const auto values = rsd_values_by_point(runs, in.targets.speeds_rpm[i]);
+    std::vector<std::vector<double>> per_point;
+    for (const auto& [key, v] : values) per_point.push_back(v);
+    const std::vector<double> se = pooled_point_se(per_point);
+    SurrogateCheck c{in.targets.speeds_rpm[i], {}, {}};
+    std::size_t j = 0;
+    for (const auto& [key, v] : values)
+      c.points.push_back({std::log(key.first), key.second, mean_with_se(v).mean, se[j++]});
+    c.misfit = surface_misfit(f.rsd[i], c.points, in.options.lack_of_fit_z);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+// The warning for an RSD surrogate that misses a design point by more than lack_of_fit_z pooled SEs.
+std::string misfit_warning(const SurrogateCheck& c, double z_max) {
+  const SurfacePoint& p = c.points[c.misfit.worst];
+  std::string w = "at " + format_number(c.speed_rpm) + " rpm the monotone fit misses the design point K = " +
+                  format_number(std::exp(p.u), 3) + ", mu_s_pp = " + format_number(p.v, 3) + " by " +
+                  format_fixed(std::abs(c.misfit.z[c.misfit.worst]), 1) + " pooled SE (the runs' mean " +
+                  format_number(p.y, 4) + " %, the fit " + format_number(c.misfit.model_at_worst, 4) + " %)";
+  if (c.misfit.over > 1)
+    w += " and " + std::to_string(c.misfit.over - 1) + " more point(s) by more than " + format_number(z_max) + " SE";
+  return w + ": the mean RSD falls with K there, which the monotone model does not hold (a strongly cohesive "
+             "small bed can turn as a solid body); the fit pools those points; narrow --k-range";
 }
 
 // "below" / "above" warning for a target outside [lo, hi] of what the range gives, ending in `remedy`.
@@ -171,7 +221,7 @@ std::vector<std::string> k_mu_warnings(const CalibrationModelInput& in, const st
   if (in.targets.flow_index) {
     warn("--target-flow-index", in.targets.flow_index->value, [&](double u, double v) {
       double mean = 0.0;
-      for (const QuadraticSurface& s : f.rsd) mean += s.at(u, v).first;
+      for (const ColumnSurface& s : f.rsd) mean += s.at(u, v).first;
       return mean / static_cast<double>(f.rsd.size());
     });
   } else {
@@ -183,6 +233,8 @@ std::vector<std::string> k_mu_warnings(const CalibrationModelInput& in, const st
   }
   warn("--target-dilation-percent", in.targets.dilation_percent->value,
        [&](double u, double v) { return f.dilation.at(u, v).first; });
+  for (const SurrogateCheck& c : surrogate_checks(in, f, runs))
+    if (c.misfit.over > 0) w.push_back(misfit_warning(c, in.options.lack_of_fit_z));
   const std::string edges = box_edges_text(std::exp(f.best.x), f.best.y, in.k_range, in.mu_range);
   if (!edges.empty())
     w.push_back("the fit (" + at(std::exp(f.best.x), f.best.y) + ") lies on " + edges +
@@ -237,17 +289,22 @@ std::vector<std::pair<double, std::optional<double>>> refined_points(const Calib
     for (double k : refined_design(design, fit_k(in, runs).estimate, o.refine_points, o.k_digits)) out.push_back({k, {}});
     return out;
   }
+  // On the column(s) where the fit lies (the nearest, or both neighbours when it lies between two by
+  // more than a quarter of their spacing): the K-only refinement of that column's K values around the
+  // K estimate, so that the surrogate's columns gain resolution where it is read.
   const KMuFit f = fit_k_mu(in, runs);
-  const ProfileEstimate& ke = f.k_estimate;
-  const ProfileEstimate& me = f.mu_estimate;
-  const std::pair<double, double> box[] = {{ke.best, me.best}, {ke.lo, me.lo}, {ke.lo, me.hi}, {ke.hi, me.lo},
-                                           {ke.hi, me.hi}};
-  for (const auto& [k, mu] : box) {
-    const std::pair<double, std::optional<double>> p{round_significant(k, o.k_digits),
-                                                     round_significant(mu, o.k_digits)};
-    const bool seen = std::any_of(runs.begin(), runs.end(), [&](const auto& r) { return r.K == p.first && r.mu_s_pp == p.second; });
-    if (!seen && std::find(out.begin(), out.end(), p) == out.end()) out.push_back(p);
-  }
+  const std::vector<double>& mu = f.dilation.mu;
+  const double v = f.best.y;
+  std::size_t j = 0;
+  for (std::size_t c = 1; c < mu.size(); ++c)
+    if (std::abs(mu[c] - v) < std::abs(mu[j] - v)) j = c;
+  std::vector<std::size_t> columns{j};
+  const std::size_t other = v > mu[j] ? j + 1 : (j > 0 ? j - 1 : j);
+  if (other != j && other < mu.size() && std::abs(v - mu[j]) > 0.25 * std::abs(mu[other] - mu[j]))
+    columns.push_back(other);
+  for (std::size_t c : columns)
+    for (double k : refined_design(f.dilation.columns[c].K, f.k_estimate, o.refine_points, o.k_digits))
+      out.push_back({k, mu[c]});
   return out;
 }
 
@@ -294,6 +351,15 @@ void add_rsd_residuals(const CalibrationModelInput& in, const std::vector<std::p
     r.residuals.push_back({"RSD at " + format_number(t.speed_rpm) + " rpm", t.source, t.rsd_percent, t.se_percent,
                            model[i].first, model[i].second});
   }
+}
+
+// A column surrogate as {mu_s_pp, bond_number[], value_percent[], se_percent[]} per column.
+json columns_json(const ColumnSurface& s) {
+  json j = json::array();
+  for (std::size_t c = 0; c < s.mu.size(); ++c)
+    j.push_back({{"mu_s_pp", s.mu[c]}, {"bond_number", s.columns[c].K}, {"value_percent", s.columns[c].rsd},
+                 {"se_percent", s.columns[c].se}});
+  return j;
 }
 
 json profile_json(const Profile& p, std::size_t max_points) {
@@ -356,7 +422,7 @@ void report_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationR
       if (key.second == nearest_mu) ps.K.push_back(key.first), ps.mean.push_back(m.mean), ps.se.push_back(m.se);
     }
     for (double k : grid) ps.curve_K.push_back(k), ps.curve_rsd.push_back(f.rsd[i].at(std::log(k), v).first);
-    r.fit["per_speed"].push_back({{"speed_rpm", ps.speed_rpm}, {"surrogate_coefficients", f.rsd[i].coefficients},
+    r.fit["per_speed"].push_back({{"speed_rpm", ps.speed_rpm}, {"surrogate_columns", columns_json(f.rsd[i])},
                                   {"plotted_design_mu_s_pp", nearest_mu}});
     r.plot.push_back(ps);
   }
@@ -364,9 +430,21 @@ void report_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationR
   const auto [d, dse] = f.dilation.at(u, v);
   r.residuals.push_back({"dilation", "--target-dilation-percent", in.targets.dilation_percent->value,
                          in.targets.dilation_percent->se, d, dse});
-  r.fit["method"] = "weighted quadratic surrogates in (ln K, mu_s_pp) for the RSD per speed and the mean dilation; "
-                    "chi2 minimised by NLopt LN_BOBYQA; 68 % intervals from the profiles at delta chi2 = 1";
-  r.fit["dilation_surrogate_coefficients"] = f.dilation.coefficients;
+  r.fit["method"] = "surrogates from the design's mu_s_pp columns: along each column the isotonic fit of the seeds' "
+                    "mean RSD vs K per speed (weights 1/SE^2) and the mean dilation joined linearly, both linear in "
+                    "ln K between points; linear in mu_s_pp between columns; chi2 minimised by NLopt LN_BOBYQA from "
+                    "the best point of the profile grids; 68 % intervals from the profiles at delta chi2 = 1";
+  r.fit["dilation_surrogate_columns"] = columns_json(f.dilation);
+  for (const SurrogateCheck& c : surrogate_checks(in, f, runs)) {
+    const SurfacePoint& p = c.points[c.misfit.worst];
+    const double z = c.misfit.z[c.misfit.worst];
+    r.fit["lack_of_fit"].push_back(
+        {{"speed_rpm", c.speed_rpm}, {"pooled_se", "the seeds' scatter relative to each point's mean, pooled"},
+         {"max_abs_z", std::isfinite(z) ? json(std::abs(z)) : json(nullptr)},  // null: no pool (one run per point)
+         {"at_bond_number", std::exp(p.u)}, {"at_mu_s_pp", p.v}, {"runs_mean_percent", p.y},
+         {"fit_percent", c.misfit.model_at_worst}, {"points_over_limit", c.misfit.over},
+         {"limit_z", in.options.lack_of_fit_z}});
+  }
   r.fit["chi2_profile_K"] = profile_json(f.k_profile, kJsonProfilePoints);
   r.fit["chi2_profile_mu_s_pp"] = profile_json(f.mu_profile, kJsonProfilePoints);
 }

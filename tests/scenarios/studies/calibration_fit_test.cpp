@@ -177,22 +177,37 @@ TEST(CalibrationMonotoneFit, FlagsSignificantFallsOnly) {
   EXPECT_EQ(v[0], (std::pair<double, double>{4.0, 16.0}));
 }
 
-TEST(CalibrationSurface, QuadraticRecoversItsCoefficients) {
-  std::vector<SurfacePoint> pts;
-  for (double u : {0.0, 1.0, 2.0}) {
-    for (double v : {0.3, 0.6, 0.9}) pts.push_back({u, v, 1 + 2 * u - 3 * v + 0.5 * u * u + u * v - v * v, 0.1});
+TEST(CalibrationSurface, ColumnsFollowAFlatThenSteepResponseAndInterpolateLinearlyInFriction) {
+  // Two columns: at mu 0.3 flat, then steep (the RSD towards the slab regime); at mu 0.6 one higher.
+  auto y = [](double k, double mu) { return (k < 15.0 ? 3.0 + 0.01 * k : 3.15 + 0.5 * (k - 15.0)) + 2.0 * (mu - 0.3); };
+  std::vector<ColumnPoint> pts;
+  for (double mu : {0.3, 0.6})
+    for (double k : {4.0, 9.8, 15.0, 19.0, 24.0}) pts.push_back({k, mu, {y(k, mu), 0.05, 3}});
+  const ColumnSurface s = fit_column_surface(pts, true);
+  ASSERT_EQ(s.mu, (std::vector<double>{0.3, 0.6}));
+  // Through every point (a rising response is its own monotone fit), at the points' own SE ...
+  for (const ColumnPoint& p : pts) {
+    EXPECT_NEAR(s.at(std::log(p.K), p.mu_s_pp).first, p.value.mean, 1e-12) << p.K << " " << p.mu_s_pp;
+    EXPECT_NEAR(s.at(std::log(p.K), p.mu_s_pp).second, 0.05, 1e-12);
   }
-  const QuadraticSurface s = fit_quadratic_surface(pts);
-  const std::vector<double> expect{1, 2, -3, 0.5, 1, -1};
-  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(s.coefficients[i], expect[i], 1e-9) << i;
-  const auto [y, se] = s.at(1.5, 0.45);
-  EXPECT_NEAR(y, 1 + 3 - 1.35 + 1.125 + 0.675 - 0.2025, 1e-9);
-  EXPECT_GT(se, 0.0);
-  EXPECT_LT(se, 0.1);  // nine points inform the prediction
-  // Points on one line in (u, v) do not determine the surface.
-  std::vector<SurfacePoint> line;
-  for (double u : {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}) line.push_back({u, 0.5, u, 0.1});
-  EXPECT_THROW((void)fit_quadratic_surface(line), std::invalid_argument);
+  // ... linear in ln K between them, and linear in mu between the columns, SEs in quadrature.
+  const double t = (std::log(17.0) - std::log(15.0)) / (std::log(19.0) - std::log(15.0));
+  const double at_03 = y(15.0, 0.3) + t * (y(19.0, 0.3) - y(15.0, 0.3));
+  EXPECT_NEAR(s.at(std::log(17.0), 0.3).first, at_03, 1e-12);
+  const auto [mid, mid_se] = s.at(std::log(17.0), 0.4);
+  EXPECT_NEAR(mid, at_03 + (1.0 / 3.0) * 0.6, 1e-12);
+  EXPECT_NEAR(mid_se, 0.05 * std::sqrt(4.0 / 9.0 + 1.0 / 9.0), 1e-12);
+  EXPECT_NEAR(s.at(std::log(17.0), 0.9).first, s.at(std::log(17.0), 0.6).first, 1e-12) << "clamped to the columns";
+  // The dilation falls again at the largest K: not forced monotone, the means as they are.
+  std::vector<ColumnPoint> dil = pts;
+  dil[4].value.mean = dil[9].value.mean = 1.0;
+  EXPECT_NEAR(fit_column_surface(dil, false).at(std::log(24.0), 0.3).first, 1.0, 1e-12);
+  EXPECT_GT(fit_column_surface(dil, true).at(std::log(24.0), 0.3).first, 1.0) << "the monotone fit pools the fall";
+  // A column of one K, or one column, does not determine the surface.
+  std::vector<ColumnPoint> lone = pts;
+  lone.push_back({9.8, 0.45, {3.5, 0.05, 3}});
+  EXPECT_THROW((void)fit_column_surface(lone, true), std::invalid_argument);
+  EXPECT_THROW((void)fit_column_surface({pts.begin(), pts.begin() + 5}, true), std::invalid_argument);
 }
 
 TEST(CalibrationMinimum, BobyqaFindsTheMinimumInsideAndOnTheBox) {
@@ -238,4 +253,39 @@ TEST(CalibrationBox, EdgesTextNamesEveryEdgeThePointLiesOn) {
 }
 
 }  // namespace
+TEST(CalibrationSurface, PooledSeIsTheSeedsRelativeScatterOverAllPoints) {
+  // Points {1, 3} and {4, 6, 8}: relative deviations (0.5^2 + 0.5^2) + ((1/3)^2 + 0 + (1/3)^2) over 1 + 2
+  // degrees of freedom, scaled back by each mean; {5} adds nothing to the pool.
+  const std::vector<std::vector<double>> v{{1.0, 3.0}, {4.0, 6.0, 8.0}, {5.0}};
+  const double rel = std::sqrt((0.5 + 2.0 / 9.0) / 3.0);
+  const std::vector<double> se = pooled_point_se(v);
+  ASSERT_EQ(se.size(), 3u);
+  EXPECT_NEAR(se[0], rel * 2.0 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(se[1], rel * 6.0 / std::sqrt(3.0), 1e-12);
+  EXPECT_NEAR(se[2], rel * 5.0, 1e-12);
+  EXPECT_TRUE(std::isnan(pooled_point_se({{1.0}, {2.0}})[0])) << "no point with two runs";
+}
+
+TEST(CalibrationSurface, MisfitIsEachPointsResidualInItsSeWithTheWorstAndTheCountOverTheLimit) {
+  // Columns at mu 0.3 and 0.6 through y = 1 + 2 ln K - mu; the points then moved off them.
+  std::vector<ColumnPoint> col;
+  auto y = [](double u, double v) { return 1.0 + 2.0 * u - v; };
+  for (double v : {0.3, 0.6})
+    for (double u : {0.0, 1.0, 2.0}) col.push_back({std::exp(u), v, {y(u, v), 0.1, 3}});
+  const ColumnSurface s = fit_column_surface(col, false);
+  std::vector<SurfacePoint> pts;
+  for (const ColumnPoint& c : col) pts.push_back({std::log(c.K), c.mu_s_pp, c.value.mean, 0.1});
+  pts[4].y += 0.5;   // 5 SE above
+  pts[1].y -= 0.45;  // 4.5 SE below
+  pts[2].y += 0.3;   // 3 SE: under the limit
+  const SurfaceMisfit m = surface_misfit(s, pts, 4.0);
+  EXPECT_EQ(m.worst, 4u);
+  EXPECT_NEAR(m.z[4], 5.0, 1e-9);
+  EXPECT_NEAR(m.z[1], -4.5, 1e-9);
+  EXPECT_NEAR(m.model_at_worst, y(1.0, 0.6), 1e-12);
+  EXPECT_EQ(m.over, 2u);
+  pts[0].se = 0.0;
+  EXPECT_TRUE(std::isnan(surface_misfit(s, pts, 4.0).z[0])) << "no SE, no z";
+}
+
 }  // namespace vgdr::scenarios

@@ -1,6 +1,7 @@
 // The warnings of `vgdr calibrate --fit mu_pp` (scenarios/studies/calibration_model.h) on constructed
-// design runs whose surrogates are exact: RSD and dilation linear in ln K and mu_s_pp, the dilation
-// falling with friction as in vgdr's beds (docs/validation.md, "Friction calibration").
+// design runs whose surrogates are exact: RSD and dilation linear in ln K and mu_s_pp (which the
+// design columns' piecewise-linear surrogates reproduce), the dilation falling with friction as in
+// vgdr's beds (docs/validation.md, "Friction calibration").
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -43,7 +44,8 @@ std::vector<CalibrationRunResult> design_runs() {
   return runs;
 }
 
-std::vector<std::string> warnings_for(double flow_index_percent, double dilation_target_percent) {
+std::vector<std::string> warnings_for(double flow_index_percent, double dilation_target_percent,
+                                      const std::vector<CalibrationRunResult>& runs = design_runs()) {
   const Scenario base = default_scenario();
   CalibrationTargets t;
   t.flow_index = ValueTarget{flow_index_percent, 0.05};
@@ -53,7 +55,7 @@ std::vector<std::string> warnings_for(double flow_index_percent, double dilation
   o.fit_mu_pp = true;
   o.profile_points = 401;
   const CalibrationModelInput in{base, t, {4.0, 24.0}, {0.3, 0.6}, o};
-  return design_warnings(in, design_runs());
+  return design_warnings(in, runs);
 }
 
 std::string joined(const std::vector<std::string>& w) {
@@ -88,6 +90,58 @@ TEST(CalibrationKMuWarnings, AFlowIndexAboveEveryPointIsNamedWithTheNearest) {
   const std::string w = joined(warnings_for(most + 1.0, 8.0));
   EXPECT_THAT(w, HasSubstr("--target-flow-index " + format_number(most + 1.0, 4) + " % is above what any (K, mu_s_pp)"));
   EXPECT_THAT(w, HasSubstr("the nearest achievable is " + format_number(most, 4) + " % at K = 24, mu_s_pp = 0.6"));
+}
+
+TEST(CalibrationKMuWarnings, AnRsdThatFallsWithKIsNamedWithTheWorstPointTheMonotoneFitMisses) {
+  // The RSD falls by 1 % at the largest K at every friction and speed (a strongly cohesive small bed
+  // turning as a solid body): each column's monotone fit pools K = 15.3 and 24 and misses both by far
+  // more than 4 pooled SE (the seeds scatter by 0.01 %). The dilation's columns follow their points.
+  std::vector<CalibrationRunResult> runs = design_runs();
+  for (CalibrationRunResult& r : runs)
+    if (r.K == 24.0) r.rsd_percent -= 1.0;
+  const double k = 12.0, mu = 0.4;
+  double fi = 0.0;
+  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
+  const std::string w = joined(warnings_for(fi, dilation_percent(k, mu), runs));
+  EXPECT_THAT(w, HasSubstr("at 5 rpm the monotone fit misses the design point K = "));
+  EXPECT_THAT(w, HasSubstr("more point(s) by more than 4 SE: the mean RSD falls with K there"));
+  EXPECT_THAT(w, HasSubstr("at 20 rpm the monotone fit misses"));
+  EXPECT_EQ(joined(warnings_for(fi, dilation_percent(k, mu))), "") << "the design's own runs pass";
+}
+
+TEST(CalibrationKMuFit, RecoversAKnownPointInsideTheBoxWithIntervalsAroundItAndRefinesItsColumns) {
+  // Targets made at K = 12, mu_s_pp = 0.4 (between the design's columns 0.3 and 0.45): the column
+  // surrogates are exact for these responses, so the fit gives the point back.
+  const double k = 12.0, mu = 0.4;
+  CalibrationTargets t;
+  double fi = 0.0;
+  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
+  t.flow_index = ValueTarget{fi, 0.05};
+  t.dilation_percent = ValueTarget{dilation_percent(k, mu), 0.5};
+  t.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
+  CalibrationOptions o;
+  o.fit_mu_pp = true;
+  o.profile_points = 401;
+  const Scenario base = default_scenario();
+  const CalibrationModelInput in{base, t, {4.0, 24.0}, {0.3, 0.6}, o};
+  const CalibrationReport r = calibration_report(in, design_runs());
+  EXPECT_NEAR(r.K.best, k, 0.05 * k);
+  ASSERT_TRUE(r.mu_s_pp.has_value());
+  EXPECT_NEAR(r.mu_s_pp->best, mu, 0.01);
+  EXPECT_LE(r.K.lo, k);
+  EXPECT_GE(r.K.hi, k);
+  EXPECT_LE(r.mu_s_pp->lo, mu);
+  EXPECT_GE(r.mu_s_pp->hi, mu);
+  // The second batch: the default 3 K values inside the design interval around the estimate (9.8 .. 15.3),
+  // on both columns beside mu = 0.4 (0.3 and 0.45: the fit is 2/3 of the way from one to the other).
+  const auto refined = refined_points(in, design_runs());
+  ASSERT_EQ(refined.size(), 6u);
+  for (const auto& [rk, rmu] : refined) {
+    EXPECT_GT(rk, 9.8);
+    EXPECT_LT(rk, 15.3);
+    ASSERT_TRUE(rmu.has_value());
+    EXPECT_TRUE(*rmu == 0.3 || *rmu == 0.45) << *rmu;
+  }
 }
 
 }  // namespace
