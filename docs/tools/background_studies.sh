@@ -9,7 +9,8 @@
 # Environment: VGDR (a copy of the binary the studies keep: replacing build/vgdr must not change a study
 # half-way; default /work/study-bin/vgdr), VAL_RES (default /work/val-results/paper-powders), FILT_RES
 # (default /work/filter-results), LOGS (default /work/study-logs), STAGE1 (passed to the validation
-# driver). Linux cgroup v1 with the cpu and freezer controllers (as root): the three jobs share the CPU
+# driver; default 0 here: stage 1 is finished and written up, docs/validation.md, and its run folders were
+# lost with the machine of 2026-12-24, so the restarted study runs stage 2 alone). Linux cgroup v1 with the cpu and freezer controllers (as root): the three jobs share the CPU
 # left idle by everything else (cpu.idle = 1) in the proportion of their cpu.shares; without cgroups they
 # run under nice 19 only.
 set -euo pipefail
@@ -59,7 +60,7 @@ case ${1:-start} in
   start)
     [[ -x $vgdr ]] || { echo "background_studies.sh: no binary at $vgdr (copy build/vgdr there)" >&2; exit 2; }
     mkdir -p "$logs"; cgroups
-    launch val env VGDR="$vgdr" STAGE1="${STAGE1:-1}" bash "$repo/scenarios/studies/validation/run_paper_powders.sh" "$val_res"
+    launch val env VGDR="$vgdr" STAGE1="${STAGE1:-0}" bash "$repo/scenarios/studies/validation/run_paper_powders.sh" "$val_res"
     launch filt env VGDR="$vgdr" SLICE=0 bash "$repo/scenarios/studies/filter/run_filter_seeds.sh" "$filt_res"
     launch slice env VGDR="$vgdr" DEFAULT_SCALE=0 bash "$repo/scenarios/studies/filter/run_filter_seeds.sh" "$filt_res" ;;
   freeze) freezer FROZEN ;;
