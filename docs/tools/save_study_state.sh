@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# What a session runs before it stops while the long studies are under way (docs/study-state/README.md):
+# issue 31's report of the runs finished so far (`vgdr filter-study ... --report-finished`, which runs
+# nothing and only reads the study's staging folder), then the snapshots of issue 28's results tree and of
+# that report into docs/study-state/, to be committed. Each part is skipped, with a line saying so, when
+# its study has not started or has finished nothing yet.
+#
+#   docs/tools/save_study_state.sh          (environment: VGDR, VAL_RES, FILT_RES as background_studies.sh)
+set -euo pipefail
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+vgdr=${VGDR:-$repo/build/vgdr}
+val_root=$(dirname "${VAL_RES:-/work/val-results/paper-powders}")
+filt_res=${FILT_RES:-/work/filter-results}
+py=${PYTHON:-/usr/bin/python3}
+snap=$repo/docs/tools/study_snapshot.py
+state=$repo/docs/study-state
+
+if [[ -d $val_root ]]; then
+  "$py" "$snap" save --root "$val_root" --out "$state/$(basename "$val_root").tar.xz"
+else
+  echo "save_study_state.sh: no $val_root: issue 28's study has not started here"
+fi
+
+staging=$filt_res/.default-scale.partial
+if [[ -d $filt_res/default-scale ]] || compgen -G "$staging/runs/*/summary.json" > /dev/null; then
+  report=$filt_res/so-far
+  rm -rf "$report"
+  # The study's own request (docs/filter-study.md, "The report of the runs finished so far").
+  "$vgdr" filter-study "$repo/scenarios/filter_study_100s.toml" \
+    --materials regular_lactose,fast_flo_lactose,avicel_ph101,avicel_ph102 --rpm 5,10,15,20,30 --seeds 3 \
+    --threads-per-run 1 --jobs 2 --quiet --out "$filt_res/default-scale" --report-finished "$report"
+  "$py" "$snap" save --root "$report" --out "$state/filter-so-far.tar.xz"
+else
+  echo "save_study_state.sh: no finished run in $staging yet: no filter-study report to keep"
+fi
