@@ -239,3 +239,39 @@ def test_collect_lists_the_finished_runs_of_a_running_calibration(tmp_path):
     (tmp_path / "calibrate-K/.regular_lactose.partial/K4_rpm05.0_seed1/summary.json").write_text("{}")
     with pytest.raises(pp.InputError, match="K4_rpm05.0_seed1/summary.json: no rsd_percent"):
         pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS)
+
+
+def test_design_table_means_the_finished_seeds_per_point_and_speed():
+    runs = [(4.0, 0.3, 5.0, 1, 2.0, 7.0), (4.0, 0.3, 5.0, 2, 3.0, 8.0), (4.0, 0.45, 5.0, 1, 2.5, 5.0),
+            (15.3, 0.3, 10.0, 1, 3.5, 17.0)]
+    text = pp.design_table(runs, "dilation")
+    assert text.startswith("dilation [%], mean over the finished seeds")
+    assert "| K | mu_s_pp | 5 rpm | 10 rpm |" in text
+    assert "| 4 | 0.3 | 7.50 (2) | – |" in text
+    assert "| 4 | 0.45 | 5.00 (1) | – |" in text
+    assert "| 15.3 | 0.3 | – | 17.00 (1) |" in text
+    assert "| 4 | 0.3 | 2.50 (2) | – |" in pp.design_table(runs, "rsd")
+    assert "| K | 20 rpm |" in pp.design_table([(6.26, None, 20.0, 3, 2.0, 10.0)], "dilation")
+
+
+def test_main_design_reads_a_running_calibration_and_refuses_an_empty_folder(tmp_path, capsys):
+    write(tmp_path / "K4_mu0.3_rpm05.0_seed1/summary.json", json.dumps({"rsd_percent": 2.0, "bed": {"dilation_percent": 7.0}}))
+    (tmp_path / ".K4_mu0.6_rpm05.0_seed1.tmp-1-2").mkdir()  # under way
+    assert pp.main(["design", "--folder", str(tmp_path)]) == 0
+    assert "| 4 | 0.3 | 7.00 (1) |" in capsys.readouterr().out
+    (tmp_path / "empty").mkdir()
+    assert pp.main(["design", "--folder", str(tmp_path / "empty")]) == 2
+    assert "no finished run" in capsys.readouterr().err
+
+
+def test_collect_takes_stage_1_cells_from_the_committed_map_where_its_folders_are_gone(tmp_path):
+    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
+    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, {p: m["paper_flow_index"] for p, m in presets.items()},
+                              {p: 10.0 for p in POWDERS})
+    write(tmp_path / "targets.json", json.dumps(doc))
+    stage1 = ROOT / "docs/figures/calibrated-paper-powders-stage1/cells.csv"
+    text = pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS, stage1)
+    # docs/validation.md, "Stage 1 over the four powders": 14 of 28 with the paper's regime, 16 of 28 on flow.
+    assert "calibrated 14/28 cells with the paper's regime, 16/28 right on flow vs no flow" in text
+    assert f"| hoppers-K/avicel_ph102 | cells taken from {stage1} |" in text
+    assert "No calibration of this stage has finished." in text  # stage 1's calibrations are not in the csv

@@ -7,6 +7,8 @@ for the comparison, and the collected table (paper / today's presets / calibrate
     paper_powders.py target-arg --targets FILE --powder NAME --quantity flow_index|dilation_percent
     paper_powders.py hopper-material --calibrated TOML --preset TOML --out FILE
     paper_powders.py table --results DIR --materials-dir DIR --preset-cells docs/figures/hopper-matrix/cells.csv --out FILE
+        [--stage1-cells docs/figures/calibrated-paper-powders-stage1/cells.csv]
+    paper_powders.py design --folder RES/calibrate-K-mu/.P.partial [--quantity dilation|rsd]
 
 Units: flow index and RSD in % of the bed weight, dilation in % of the settled bed's volume, wall
 angles in degrees from the horizontal, orifices in inches (the paper's). Every file is written
@@ -331,6 +333,25 @@ def read_partial_runs(partial):
     return runs
 
 
+def design_table(runs, quantity):
+    """A calibration's design while it runs, in Markdown: per design point (K, mu_s_pp) and speed the
+    mean over the finished seeds of the dilation or the RSD (their number in brackets); `runs` as
+    read_partial_runs gives them."""
+    column = {"dilation": 5, "rsd": 4}[quantity]
+    found = {}
+    for run in runs:
+        found.setdefault((run[0], run[1]), {}).setdefault(run[2], []).append(run[column])
+    speeds = sorted({rpm for point in found.values() for rpm in point})
+    with_mu = any(mu is not None for _, mu in found)
+    header = ["K"] + (["mu_s_pp"] if with_mu else []) + [f"{r:g} rpm" for r in speeds]
+    rows = []
+    for (K, mu) in sorted(found, key=lambda p: (p[0], p[1] if p[1] is not None else -1.0)):
+        cells = [f"{sum(v) / len(v):.2f} ({len(v)})" if (v := found[(K, mu)].get(r)) else "–" for r in speeds]
+        rows.append([f"{K:g}"] + ([f"{mu:g}"] if with_mu else []) + cells)
+    title = {"dilation": "dilation [%]", "rsd": "RSD [%]"}[quantity]
+    return f"{title}, mean over the finished seeds (their number in brackets)\n\n" + markdown_table(header, rows) + "\n"
+
+
 def partial_section(step, points):
     """A markdown block of the finished runs of an unfinished calibration (marked partial)."""
     speeds = sorted({rpm for p in points.values() for rpm in p["rsd"]})
@@ -425,7 +446,18 @@ def load_presets(materials_dir, names):
     return presets
 
 
-def collect(results, materials_dir, preset_cells_csv):
+def stage1_predictions_from(rows, powders, presets, have):
+    """{powder: predicted_cells} of stage 1 from a committed cells.csv of the four calibrated powders
+    (rows named <powder>_calibrated), for the powders not in `have` (their run folders are gone)."""
+    out = {}
+    for p in powders:
+        mine = [r for r in rows if r["material"] == f"{p}_calibrated"]
+        if p not in have and mine:
+            out[p] = predicted_cells(mine, paper_cells(presets[p]))
+    return out
+
+
+def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None):
     results = Path(results)
     targets_file = results / "targets.json"
     targets = json.loads(targets_file.read_text()) if targets_file.exists() else None
@@ -453,6 +485,11 @@ def collect(results, materials_dir, preset_cells_csv):
                 predictions[stage][p] = predicted_cells(rows, paper_cells(presets[p]))
         statuses.append((f"hoppers-{stage}/all (the map of the four)",
                          step_status(results / f"hoppers-{stage}" / "all" / "matrix")))
+    if stage1_cells_csv:
+        taken = stage1_predictions_from(read_cells_csv(Path(stage1_cells_csv).read_text()), powders, presets,
+                                        predictions["K"])
+        predictions["K"].update(taken)
+        statuses += [(f"hoppers-K/{p}", f"cells taken from {stage1_cells_csv}") for p in taken]
     return table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses,
                           partials, preset_source=str(preset_cells_csv))
 
@@ -466,11 +503,16 @@ def main(argv=None):
         "target-arg": ("targets", "powder", "quantity"),
         "hopper-material": ("calibrated", "preset", "out"),
         "table": ("results", "materials-dir", "preset-cells", "out"),
+        "design": ("folder",),
     }
+    parsers = {}
     for name, names in flags.items():
-        parser = sub.add_parser(name)
+        parsers[name] = sub.add_parser(name)
         for flag in names:
-            parser.add_argument("--" + flag, required=True)
+            parsers[name].add_argument("--" + flag, required=True)
+    parsers["table"].add_argument("--stage1-cells", help="stage 1's committed cells.csv, for powders whose stage-1 "
+                                  "hopper folders are not in --results")
+    parsers["design"].add_argument("--quantity", choices=("dilation", "rsd"), default="dilation")
     args = ap.parse_args(argv)
     try:
         if args.command == "targets":
@@ -485,8 +527,13 @@ def main(argv=None):
         elif args.command == "hopper-material":
             preset = tomllib.loads(Path(args.preset).read_text())["material"]
             write_atomically(args.out, hopper_material_text(Path(args.calibrated).read_text(), paper_cells(preset)))
+        elif args.command == "design":
+            runs = read_partial_runs(Path(args.folder))
+            if not runs:
+                raise InputError(f"{args.folder}: no finished run named K<k>[_mu<m>]_rpm<r>_seed<s>")
+            sys.stdout.write(design_table(runs, args.quantity))
         else:
-            write_atomically(args.out, collect(args.results, args.materials_dir, args.preset_cells))
+            write_atomically(args.out, collect(args.results, args.materials_dir, args.preset_cells, args.stage1_cells))
     except (InputError, OSError, KeyError, json.JSONDecodeError, tomllib.TOMLDecodeError) as e:
         print(f"paper_powders.py {args.command}: {e}", file=sys.stderr)
         return 2
