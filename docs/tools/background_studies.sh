@@ -26,6 +26,9 @@ declare -A shares=([val]=1024 [filt]=1024 [slice]=700)
 cgroups() {
   [[ -d /sys/fs/cgroup/cpu && -w /sys/fs/cgroup/cpu ]] || return 0
   local j
+  mkdir -p "$cg_cpu" 2>/dev/null || return 0
+  # The parent idle too: else the group as a whole competes with the session's own work at full weight.
+  [[ -e $cg_cpu/cpu.idle ]] && echo 1 > "$cg_cpu/cpu.idle"
   for j in "${!shares[@]}"; do
     mkdir -p "$cg_cpu/$j" "$cg_frz/$j" 2>/dev/null || return 0
     # the kernel refuses new shares on an idle group: clear cpu.idle, set the shares, set it again
@@ -50,6 +53,9 @@ launch() {
 
 freezer() {
   local j
+  mkdir -p "$cg_cpu" 2>/dev/null || return 0
+  # The parent idle too: else the group as a whole competes with the session's own work at full weight.
+  [[ -e $cg_cpu/cpu.idle ]] && echo 1 > "$cg_cpu/cpu.idle"
   for j in "${!shares[@]}"; do
     [[ -w $cg_frz/$j/freezer.state ]] && echo "$1" > "$cg_frz/$j/freezer.state"
   done
