@@ -10,9 +10,10 @@
 # half-way; default /work/study-bin/vgdr), VAL_RES (default /work/val-results/paper-powders), FILT_RES
 # (default /work/filter-results), LOGS (default /work/study-logs), STAGE1 (passed to the validation
 # driver; default 0 here: stage 1 is finished and written up, docs/validation.md, and its run folders were
-# lost with the machine of 2026-12-24, so the restarted study runs stage 2 alone). Linux cgroup v1 with the cpu and freezer controllers (as root): the three jobs share the CPU
-# left idle by everything else (cpu.idle = 1) in the proportion of their cpu.shares; without cgroups they
-# run under nice 19 only.
+# lost with the machine of 2026-12-24, so the restarted study runs stage 2 alone). Linux cgroup v1 with
+# the cpu and freezer controllers (as root): the group bg is idle (cpu.idle = 1: it gets only the CPU that
+# everything else leaves), and inside it the three jobs share that in the proportion of their
+# cpu.shares (the slice, one process, a little less); without cgroups they run under nice 19 only.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 vgdr=${VGDR:-/work/study-bin/vgdr}
@@ -31,10 +32,9 @@ cgroups() {
   [[ -e $cg_cpu/cpu.idle ]] && echo 1 > "$cg_cpu/cpu.idle"
   for j in "${!shares[@]}"; do
     mkdir -p "$cg_cpu/$j" "$cg_frz/$j" 2>/dev/null || return 0
-    # the kernel refuses new shares on an idle group: clear cpu.idle, set the shares, set it again
+    # inside the idle parent the jobs keep ordinary weights (an idle group's shares cannot be set)
     [[ -e $cg_cpu/$j/cpu.idle ]] && echo 0 > "$cg_cpu/$j/cpu.idle"
     echo "${shares[$j]}" > "$cg_cpu/$j/cpu.shares"
-    [[ -e $cg_cpu/$j/cpu.idle ]] && echo 1 > "$cg_cpu/$j/cpu.idle"
   done
 }
 
