@@ -367,10 +367,10 @@ PlotSpec paper_vs_best_plot(const StudyResult& s, const SeedStudySummary& m, std
     PlotSeries best = series(materials[i] + ", best band", "linespoints", colour, 1.5, 2);
     for (const GroupSummary& g : m.groups) {
       if (g.filter != f || g.material != materials[i]) continue;
-      for (auto [series, spread] : {std::pair{&paper, &g.paper.rsd_error_band}, std::pair{&best, &g.best.rsd_error_band}}) {
-        series->x.push_back(g.speed_rpm);
-        series->y.push_back(100 * spread->mean);
-        series->y_error.push_back(std::isfinite(spread->sd) ? 100 * spread->sd : 0.0);
+      for (auto [line, spread] : {std::pair{&paper, &g.paper.rsd_error_band}, std::pair{&best, &g.best.rsd_error_band}}) {
+        line->x.push_back(g.speed_rpm);
+        line->y.push_back(100 * spread->mean);
+        line->y_error.push_back(std::isfinite(spread->sd) ? 100 * spread->sd : 0.0);
       }
     }
     spec.series.push_back(std::move(paper));
@@ -402,8 +402,11 @@ std::vector<std::string> write_filter_study_seeds(const fs::path& folder, const 
   std::sort(speeds.begin(), speeds.end());
   std::vector<std::string> warnings;
   for (std::size_t f = 0; f < s.options.filters.size(); ++f) {
-    const std::string w = write_plot(folder, "paper_vs_best_" + filter_name(s, f), paper_vs_best_plot(s, m, f));
-    if (!w.empty()) warnings.push_back(w);
+    const PlotSpec verdict = paper_vs_best_plot(s, m, f);
+    if (!verdict.series.empty()) {  // none without a cohesive group
+      const std::string w = write_plot(folder, "paper_vs_best_" + filter_name(s, f), verdict);
+      if (!w.empty()) warnings.push_back(w);
+    }
     for (double rpm : speeds) {
       std::string tag = num(rpm);
       std::replace(tag.begin(), tag.end(), '.', 'p');
