@@ -15,6 +15,26 @@ py=${PYTHON:-/usr/bin/python3}
 snap=$repo/docs/tools/study_snapshot.py
 state=$repo/docs/study-state
 
+# progress.md: per study folder (the folder of a sweep, calibration, hopper matrix or filter study:
+# the one holding its *_request.json, finished or staging) its finished runs, so that the state is
+# readable in the repository itself.
+progress() {
+  local root=$1 req d n
+  while IFS= read -r req; do
+    d=$(dirname "$req")
+    n=$(find "$d" -mindepth 2 -maxdepth 3 -name summary.json -not -path '*.tmp-*' | wc -l)
+    echo "| ${d#"$root"/} | $n |"
+  done < <(find "$root" -name '*_request.json' -not -path '*/so-far/*' | sort)
+}
+{
+  echo "# Progress of the long studies at $(date -u +%Y-%m-%dT%H:%MZ) (written by docs/tools/save_study_state.sh)"
+  echo
+  echo "| folder | finished runs |"
+  echo "|---|---|"
+  [[ -d $val_root ]] && progress "$val_root"
+  [[ -d $filt_res ]] && progress "$filt_res"
+} > "$state/.progress.md.tmp" && mv "$state/.progress.md.tmp" "$state/progress.md"
+
 if [[ -d $val_root ]]; then
   "$py" "$snap" save --root "$val_root" --out "$state/$(basename "$val_root").tar.xz"
 else
@@ -29,7 +49,8 @@ if [[ -d $filt_res/default-scale ]] || compgen -G "$staging/runs/*/summary.json"
   "$vgdr" filter-study "$repo/scenarios/filter_study_100s.toml" \
     --materials regular_lactose,fast_flo_lactose,avicel_ph101,avicel_ph102 --rpm 5,10,15,20,30 --seeds 3 \
     --threads-per-run 1 --jobs 2 --quiet --out "$filt_res/default-scale" --report-finished "$report"
-  "$py" "$snap" save --root "$report" --out "$state/filter-so-far.tar.xz"
+  # the report's PNGs are left out: its .dat and .gp files remake them (gnuplot FILE.gp)
+  "$py" "$snap" save --root "$report" --out "$state/filter-so-far.tar.xz" --exclude-suffix .png
 else
   echo "save_study_state.sh: no finished run in $staging yet: no filter-study report to keep"
 fi

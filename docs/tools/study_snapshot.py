@@ -10,7 +10,7 @@ results tree into one deterministic .tar.xz (same tree, same bytes: sorted, no t
 committed; `restore` unpacks it where the study will look for it, and the study's own --resume then
 runs only what is missing.
 
-    study_snapshot.py save --root /work/val-results --out docs/study-state/val-results.tar.xz
+    study_snapshot.py save --root /work/val-results --out docs/study-state/val-results.tar.xz [--exclude-suffix .png]
     study_snapshot.py restore --archive docs/study-state/val-results.tar.xz --root /work/val-results
 
 Not for a study whose analysis reads the runs' records (vgdr filter-study): its finished runs would be
@@ -46,8 +46,9 @@ def skipped_dir(d: Path) -> bool:
             (d.name.startswith(".") and ".tmp-" in d.name))
 
 
-def select(root: Path):
-    """The files of `root` a snapshot keeps, relative to it and sorted, and (count, bytes) left out."""
+def select(root: Path, exclude_suffixes=()):
+    """The files of `root` a snapshot keeps, relative to it and sorted, and (count, bytes) left out;
+    files ending in one of `exclude_suffixes` are left out too."""
     kept, left_out, left_bytes = [], 0, 0
 
     def walk(d: Path, in_run: bool):
@@ -65,7 +66,7 @@ def select(root: Path):
                 continue
             size = entry.stat().st_size
             keep = (entry.name in RUN_KEEP) if in_run else (
-                not entry.name.endswith(SKIP_FILE_SUFFIXES) and size <= MAX_FILE_BYTES)
+                not entry.name.endswith(SKIP_FILE_SUFFIXES + tuple(exclude_suffixes)) and size <= MAX_FILE_BYTES)
             if keep:
                 kept.append(entry.relative_to(root))
             else:
@@ -84,10 +85,10 @@ def add_bytes(tar: tarfile.TarFile, name: str, data: bytes):
     tar.addfile(info, io.BytesIO(data))
 
 
-def save(root: Path, out: Path):
+def save(root: Path, out: Path, exclude_suffixes=()):
     if not root.is_dir():
         raise InputError(f"--root {root}: not a folder")
-    kept, left_out, left_bytes = select(root)
+    kept, left_out, left_bytes = select(root, exclude_suffixes)
     kept_bytes = sum((root / f).stat().st_size for f in kept)
     buf = io.BytesIO()
     with tarfile.open(fileobj=buf, mode="w", format=tarfile.PAX_FORMAT) as tar:
@@ -132,12 +133,13 @@ def main(argv=None):
     s = sub.add_parser("save")
     s.add_argument("--root", type=Path, required=True)
     s.add_argument("--out", type=Path, required=True)
+    s.add_argument("--exclude-suffix", action="append", default=[], help="leave out files ending so (repeatable)")
     r = sub.add_parser("restore")
     r.add_argument("--archive", type=Path, required=True)
     r.add_argument("--root", type=Path, required=True)
     a = ap.parse_args(argv)
     try:
-        save(a.root, a.out) if a.cmd == "save" else restore(a.archive, a.root)
+        save(a.root, a.out, a.exclude_suffix) if a.cmd == "save" else restore(a.archive, a.root)
     except InputError as e:
         print(f"study_snapshot.py: {e}", file=sys.stderr)
         return 2

@@ -51,6 +51,8 @@ def test_keeps_finished_runs_summaries_and_study_files_only(tmp_path):
     # the record, the frames folder, the unfinished run, the checkpoint and the lock
     assert left_out == 5
     assert left_bytes == 7000 + len("frame") + len("partial") + len("state")
+    kept_no_png, _, _ = snap.select(tmp_path / "res", (".png",))
+    assert [p.as_posix() for p in kept_no_png] == [p.as_posix() for p in kept if p.suffix != ".png"]
 
 
 def test_same_tree_same_bytes_and_restore_gives_the_kept_files(tmp_path):
