@@ -8,7 +8,8 @@ its finished runs' summary.json and its study-level outputs: a few hundred kB wh
 (records, filtered signals, plots, frames, checkpoints) hold gigabytes. `save` writes that part of a
 results tree into one deterministic .tar.xz (same tree, same bytes: sorted, no times or owners), to be
 committed; `restore` unpacks it where the study will look for it, and the study's own --resume then
-runs only what is missing.
+runs only what is missing. Restore to the root it was saved from: a study's request names its scenario
+file by its absolute path (issue 28's scenarios live in its results tree), and --resume refuses another.
 
     study_snapshot.py save --root /work/val-results --out docs/study-state/val-results.tar.xz [--exclude-suffix .png]
     study_snapshot.py restore --archive docs/study-state/val-results.tar.xz --root /work/val-results
