@@ -184,8 +184,9 @@ SurfaceMisfit surface_misfit(const ColumnSurface& s, const std::vector<SurfacePo
 double dynamic_friction(double mu_s_pp, double gap);
 
 // The minimum of f(x, y) over the box [lo, hi] by NLopt's LN_BOBYQA (derivative-free, bounded, fast on
-// smooth functions such as a quadratic surrogate), started from `start` (inside the box). Stops at a
-// relative step below xtol_rel or after max_evaluations; a stop by round-off keeps the best point found.
+// smooth functions; on the piecewise-linear column surrogates it polishes the best point of a grid),
+// started from `start` (inside the box). Stops at a relative step below xtol_rel or after
+// max_evaluations; a stop by round-off keeps the best point found.
 struct Minimum2 {
   double x = 0.0, y = 0.0, f = 0.0;
 };

@@ -1,7 +1,8 @@
 // The fit of `vgdr calibrate` from its runs' results (scenarios/studies/calibrate.h for the method):
 // for K alone, the monotone curves per speed and the chi2 profile over K; with --fit mu_pp, the
-// quadratic surrogates in (ln K, mu_s_pp), their NLopt minimum and the two profiles. From it: the
-// warnings for targets out of reach, the second batch's points and the report that is written.
+// surrogates from the design's friction columns (fit_column_surface), their NLopt minimum and the two
+// profiles. From it: the warnings for targets out of reach, the second batch's points and the report
+// that is written.
 #pragma once
 #include <cstdint>
 #include <optional>
@@ -39,8 +40,9 @@ struct CalibrationModelInput {
 // The first batch's warnings. K alone: per speed, where the mean RSD falls with K by more than 2 SE
 // (monotonicity_violations: the monotone model does not hold there), and the targets no K in the range
 // reaches, each with the nearest achievable value. With --fit mu_pp: the targets (flow index or RSD
-// per speed, and the dilation) that the quadratic surrogates reach nowhere in the design box, each with
-// the nearest achievable value and where (reach_in_box), and a fit that lies on the box's edge.
+// per speed, and the dilation) that the surrogates reach nowhere in the design box, each with the
+// nearest achievable value and where (reach_in_box), an RSD that falls with K (a column's monotone fit
+// misses its points by more than lack_of_fit_z pooled SEs), and a fit that lies on the box's edge.
 std::vector<std::string> design_warnings(const CalibrationModelInput& in,
                                                      const std::vector<CalibrationRunResult>& runs);
 
