@@ -348,7 +348,7 @@ PlotSpec paper_vs_best_plot(const StudyResult& s, const SeedStudySummary& m, std
   }
   if (materials.empty()) return spec;
   const double bound = 100 * s.options.ranking.max_rsd_error;
-  const double pad = 0.05 * std::max(hi_rpm - lo_rpm, 1.0);
+  const double pad = hi_rpm > lo_rpm ? 0.05 * (hi_rpm - lo_rpm) : 1.0;  // [rpm]; one speed: +-1 rpm
   spec.x_range = std::pair{lo_rpm - pad, hi_rpm + pad};
   auto series = [](std::string title, std::string style, std::string colour, double width, int dash) {
     PlotSeries p;
@@ -358,7 +358,7 @@ PlotSpec paper_vs_best_plot(const StudyResult& s, const SeedStudySummary& m, std
   };
   for (const double y : {bound, -bound}) {
     PlotSeries edge = series(y > 0 ? "eligible: |error| <= " + num(bound) + " %" : "", "lines", "#bbbbbb", 3.0, 1);
-    edge.x = {lo_rpm, hi_rpm}, edge.y = {y, y};
+    edge.x = {lo_rpm - pad, hi_rpm + pad}, edge.y = {y, y};
     spec.series.push_back(std::move(edge));
   }
   for (std::size_t i = 0; i < materials.size(); ++i) {
