@@ -378,11 +378,13 @@ bool is_documentary_key(std::string_view key) {
   return std::find(std::begin(kDocumentary), std::end(kDocumentary), key) != std::end(kDocumentary);
 }
 
-std::string scenario_physics_text(const Scenario& s) {
+std::string scenario_physics_text(const Scenario& s, std::span<const std::string_view> also_without) {
   std::istringstream lines(scenario_values_text(s));
   std::string text;
   for (std::string line; std::getline(lines, line);) {
-    if (!is_documentary_key(std::string_view(line).substr(0, line.find(" = ")))) text.append(line).append("\n");
+    const std::string_view key = std::string_view(line).substr(0, line.find(" = "));
+    if (!is_documentary_key(key) && std::find(also_without.begin(), also_without.end(), key) == also_without.end())
+      text.append(line).append("\n");
   }
   return text;
 }

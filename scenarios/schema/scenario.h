@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -93,8 +94,8 @@ std::string scenario_values_text(const Scenario& s);
 // make the same runs; the names reach the record's header and the summary only.
 bool is_documentary_key(std::string_view key);
 
-// scenario_values_text without the documentary keys' lines.
-std::string scenario_physics_text(const Scenario& s);
+// scenario_values_text without the documentary keys' lines, nor those of the keys in `also_without`.
+std::string scenario_physics_text(const Scenario& s, std::span<const std::string_view> also_without = {});
 
 // The code defaults of every section (what an empty scenario file gives).
 Scenario default_scenario();

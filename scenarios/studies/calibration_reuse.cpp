@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -85,13 +84,7 @@ ReuseSource reuse_source(const fs::path& dir, const json& request, const std::st
 std::string shared_run_settings(const Scenario& with_set_items) {
   static constexpr std::string_view kPerRun[] = {"run.speed_rpm", "run.seed", "material.bond_number",
                                                  "material.mu_s_pp", "material.mu_d_pp"};
-  std::istringstream lines(scenario_physics_text(with_set_items));
-  std::string text;
-  for (std::string line; std::getline(lines, line);) {
-    const std::string_view key = std::string_view(line).substr(0, line.find(" = "));
-    if (std::find(std::begin(kPerRun), std::end(kPerRun), key) == std::end(kPerRun)) text.append(line).append("\n");
-  }
-  return text;
+  return scenario_physics_text(with_set_items, kPerRun);
 }
 
 std::optional<CalibrationRunIdentity> run_identity(const json& summary) {
