@@ -13,7 +13,7 @@
 # lost with the machine of 2026-12-24, so the restarted study runs stage 2 alone). Linux cgroup v1 with
 # the cpu and freezer controllers (as root): the group bg is idle (cpu.idle = 1: it gets only the CPU that
 # everything else leaves), and inside it the three jobs share that in the proportion of their
-# cpu.shares (the slice, one process, a little less); without cgroups they run under nice 19 only.
+# cpu.shares (below); without cgroups they run under nice 19 only.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 vgdr=${VGDR:-/work/study-bin/vgdr}
@@ -22,7 +22,9 @@ filt_res=${FILT_RES:-/work/filter-results}
 logs=${LOGS:-/work/study-logs}
 cg_cpu=/sys/fs/cgroup/cpu/bg
 cg_frz=/sys/fs/cgroup/freezer/bg
-declare -A shares=([val]=1024 [filt]=1024 [slice]=700)
+# Issue 28 first (four-fifths of what the session leaves: it is the nearer to finishing), issue 31's two
+# steps beside it; SHARES_VAL / SHARES_FILT / SHARES_SLICE override.
+declare -A shares=([val]=${SHARES_VAL:-4096} [filt]=${SHARES_FILT:-512} [slice]=${SHARES_SLICE:-512})
 
 cgroups() {
   [[ -d /sys/fs/cgroup/cpu && -w /sys/fs/cgroup/cpu ]] || return 0
