@@ -21,9 +21,9 @@ std::span<const FlagBound> flag_bounds() {
       {"filter-study", "--seeds", 1.0, kMaxSeedsPerSpeed, ""},
       {"calibrate", "--jobs", 0.0, kMaxThreads, ""},
       {"calibrate", "--seeds", 1.0, kMaxCalibrationSeeds, ""},
-      {"calibrate", "--design-points", 2.0, kMaxCalibrationPoints, ""},
+      {"calibrate", "--design-points", kMinDesignPoints, kMaxCalibrationPoints, ""},
       {"calibrate", "--refine-points", 0.0, kMaxCalibrationPoints, ""},
-      {"calibrate", "--mu-points", 3.0, kMaxCalibrationPoints, ""},
+      {"calibrate", "--mu-points", kMinMuPoints, kMaxCalibrationPoints, ""},
   };
   return kBounds;
 }

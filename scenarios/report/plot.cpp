@@ -147,6 +147,12 @@ std::string gnuplot_key_below_label(std::size_t entries, std::size_t columns) {
          "\nset key at screen 0.5, screen 0.01 center bottom horizontal maxcols " + std::to_string(columns);
 }
 
+std::size_t key_columns_that_fit(int width_px, std::size_t longest_title_chars, std::size_t max_columns) {
+  const double column_px = kKeyCharWidth_px * static_cast<double>(longest_title_chars + kKeySampleChars);
+  const auto fit = static_cast<std::size_t>(std::max(0.0, std::floor(static_cast<double>(width_px) / column_px)));
+  return std::clamp<std::size_t>(fit, 1, std::max<std::size_t>(1, max_columns));
+}
+
 std::string render_gnuplot_script(const fs::path& folder, const std::string& stem, const std::string& script,
                                   const std::string& what) {
   const fs::path gp = folder / (stem + ".gp");
@@ -188,9 +194,15 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
   g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";
   if (!spec.y2_label.empty()) g << "set y2label " << quote(spec.y2_label) << "\nset y2tics\nset ytics nomirror\n";
   constexpr std::size_t kKeyColumns = 4;  // key entries per row below the x label
-  std::size_t key_entries = spec.shaded_x_bands.empty() || spec.shaded_band_title.empty() ? 0 : 1;
-  for (const auto& ser : spec.series) key_entries += ser.title.empty() ? 0 : 1;
-  g << "set grid\n" << gnuplot_key_below_label(key_entries, kKeyColumns) << "\n";
+  const bool band_entry = !spec.shaded_x_bands.empty() && !spec.shaded_band_title.empty();
+  std::size_t key_entries = band_entry ? 1 : 0;
+  std::size_t longest = band_entry ? spec.shaded_band_title.size() : 0;
+  for (const auto& ser : spec.series) {
+    key_entries += ser.title.empty() ? 0 : 1;
+    longest = std::max(longest, ser.title.size());
+  }
+  const std::size_t columns = key_columns_that_fit(spec.width_px, longest, kKeyColumns);
+  g << "set grid\n" << gnuplot_key_below_label(key_entries, columns) << "\n";
   if (spec.log_x) {
     g << "set logscale x\n";
     log_axis_format(g, "x", spec.x_range);

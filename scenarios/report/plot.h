@@ -87,6 +87,15 @@ std::string gnuplot_png_header(const std::string& png_name, int width_px, int he
 // the second without its line end (for options the caller appends). Precondition: columns > 0.
 std::string gnuplot_key_below_label(std::size_t entries, std::size_t columns);
 
+// How many key columns gnuplot fits across a PNG width_px wide in the header's Sans 12: its column is
+// about kKeyCharWidth_px per character of the longest title plus kKeySampleChars for the line sample and
+// the gaps (measured on rendered keys: a 34-character title gives 2 columns at 1200 px). At least 1, at
+// most max_columns. With more columns assumed than gnuplot draws, the key's rows outgrow the bottom
+// margin and cover the x axis.
+inline constexpr double kKeyCharWidth_px = 10.0;
+inline constexpr std::size_t kKeySampleChars = 8;
+std::size_t key_columns_that_fit(int width_px, std::size_t longest_title_chars, std::size_t max_columns);
+
 // The one place that runs gnuplot: writes `script` as <stem>.gp in `folder` and runs gnuplot on it in
 // that folder. `what` names the figure in the messages ("plot", "heat-map"). Returns an empty string on
 // success, else a warning (gnuplot missing or failed; the data and script are kept). Throws

@@ -56,15 +56,15 @@ struct Plan {
 
 void check_counts(const CalibrationOptions& o) {
   auto in = [](int v, int lo, int hi) { return v >= lo && v <= hi; };
-  if (!in(o.design_points, 2, kMaxCalibrationPoints))
-    throw_invalid_value("--design-points", o.design_points, "in [2, " + std::to_string(kMaxCalibrationPoints) + "]");
+  auto range = [](int lo, int hi) { return "in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]"; };
+  if (!in(o.design_points, kMinDesignPoints, kMaxCalibrationPoints))
+    throw_invalid_value("--design-points", o.design_points, range(kMinDesignPoints, kMaxCalibrationPoints));
   if (!in(o.refine_points, 0, kMaxCalibrationPoints))
-    throw_invalid_value("--refine-points", o.refine_points, "in [0, " + std::to_string(kMaxCalibrationPoints) + "]");
-  if (!in(o.seeds, 1, kMaxCalibrationSeeds))
-    throw_invalid_value("--seeds", o.seeds, "in [1, " + std::to_string(kMaxCalibrationSeeds) + "]");
-  if (o.fit_mu_pp && !in(o.mu_points, 2, kMaxCalibrationPoints))
-    throw_invalid_value("--mu-points", o.mu_points, "in [2, " + std::to_string(kMaxCalibrationPoints) + "] (the "
-                        "surrogate interpolates between friction columns)");
+    throw_invalid_value("--refine-points", o.refine_points, range(0, kMaxCalibrationPoints));
+  if (!in(o.seeds, 1, kMaxCalibrationSeeds)) throw_invalid_value("--seeds", o.seeds, range(1, kMaxCalibrationSeeds));
+  if (o.fit_mu_pp && !in(o.mu_points, kMinMuPoints, kMaxCalibrationPoints))
+    throw_invalid_value("--mu-points", o.mu_points,
+                        range(kMinMuPoints, kMaxCalibrationPoints) + " (the surrogate interpolates between friction columns)");
   check_study_farm_flags(o.farm);
 }
 
@@ -321,7 +321,7 @@ int run_calibration(const fs::path& scenario_file, const CalibrationOptions& o, 
     result["reused_runs"] = list;
   }
   write_file_atomically(out.path("calibration.json"), result.dump(2) + "\n");
-  const std::string plot_warning = write_calibration_plot(out.staging_dir(), report);
+  const std::string plot_warning = write_calibration_plots(out.staging_dir(), report);
   std::error_code ec;
   fs::remove(lock.file(), ec);  // the flock itself ends with the object
   out.commit();

@@ -32,6 +32,10 @@ inline constexpr double kMaxCalibrationBondNumber = 1000.0;
 // The largest --seeds and the most design points per parameter (each multiplies the runs).
 inline constexpr int kMaxCalibrationSeeds = 100;
 inline constexpr int kMaxCalibrationPoints = 50;
+// The fewest values per parameter of the first batch: a curve along K needs two points, and so does the
+// surrogate's interpolation between friction columns.
+inline constexpr int kMinDesignPoints = 2;
+inline constexpr int kMinMuPoints = 2;
 
 struct CalibrationOptions {
   CalibrationTargetFlags targets;
@@ -59,8 +63,8 @@ struct CalibrationOptions {
   std::string command_line;        // the command as typed, for the preset's comments
 };
 
-// Runs the calibration and writes calibrated_material.toml, calibration.json and rsd_vs_K.png (with
-// its .dat/.gp) into `out_dir` atomically. Every input is checked before the first run (errors name
+// Runs the calibration and writes calibrated_material.toml, calibration.json, rsd_vs_K.png and with
+// --fit mu_pp dilation_vs_K.png (each with its .dat/.gp) into `out_dir` atomically. Every input is checked before the first run (errors name
 // the flag or file); a target outside what the K range gives is a warning after the first batch,
 // naming the nearest achievable value. Returns 0; throws std::invalid_argument for bad input and
 // std::runtime_error when runs fail (continue with --resume after fixing the cause).

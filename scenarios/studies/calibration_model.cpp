@@ -372,6 +372,36 @@ json profile_json(const Profile& p, std::size_t max_points) {
 constexpr std::size_t kPlotCurvePoints = 200;     // points of each fitted curve in the plot
 constexpr std::size_t kJsonProfilePoints = 200;   // points of each chi2 profile in calibration.json
 
+// A per-speed target on its plot line.
+void set_target(PlotCurve& line, const RsdTarget& t) {
+  line.target = t.rsd_percent;
+  line.target_se = t.se_percent;
+}
+
+// The dilation plot's lines: per design column its points and the surrogate along it, then the
+// surrogate at the fitted mu_s_pp (v) with the target.
+std::vector<PlotCurve> dilation_lines(const KMuFit& f, const std::vector<CalibrationRunResult>& runs,
+                                      const std::vector<double>& grid, double v, const ValueTarget& target) {
+  std::vector<PlotCurve> lines;
+  const auto by_point = dilation_by_point(runs);
+  for (double mu : f.dilation.mu) {
+    PlotCurve c;
+    c.label = "mu_s_pp = " + format_number(mu, 3);
+    for (const auto& [key, m] : by_point)
+      if (key.second == mu) c.K.push_back(key.first), c.mean.push_back(m.mean), c.se.push_back(m.se);
+    for (double k : grid) c.curve_K.push_back(k), c.curve.push_back(f.dilation.at(std::log(k), mu).first);
+    lines.push_back(c);
+  }
+  PlotCurve fit;
+  fit.label = "at the fitted mu_s_pp = " + format_number(v, 3);
+  fit.summary = true;
+  fit.target = target.value;
+  fit.target_se = target.se;
+  for (double k : grid) fit.curve_K.push_back(k), fit.curve.push_back(f.dilation.at(std::log(k), v).first);
+  lines.push_back(fit);
+  return lines;
+}
+
 void report_k(const CalibrationModelInput& in, const std::vector<CalibrationRunResult>& runs, CalibrationReport& r) {
   const KFit f = fit_k(in, runs);
   r.K = fitted_value(f.estimate);
@@ -381,19 +411,21 @@ void report_k(const CalibrationModelInput& in, const std::vector<CalibrationRunR
   for (std::size_t i = 0; i < f.curves.size(); ++i) {
     const MonotoneCurve& c = f.curves[i];
     model.push_back(c.at(r.K.best));
-    PlotSpeed ps;
-    ps.speed_rpm = in.targets.speeds_rpm[i];
-    if (!in.targets.flow_index) ps.target = in.targets.per_speed[i].rsd_percent;
+    PlotCurve ps;
+    const double rpm = in.targets.speeds_rpm[i];
+    ps.label = format_number(rpm) + " rpm";
+    if (!in.targets.flow_index) set_target(ps, in.targets.per_speed[i]);
     json design = json::array();
-    for (const auto& [key, m] : rsd_by_point(runs, ps.speed_rpm)) {
+    for (const auto& [key, m] : rsd_by_point(runs, rpm)) {
       ps.K.push_back(key.first), ps.mean.push_back(m.mean), ps.se.push_back(m.se);
       design.push_back({{"bond_number", key.first}, {"rsd_mean_percent", m.mean}, {"rsd_se_percent", m.se}, {"runs", m.n}});
     }
-    for (double k : grid) ps.curve_K.push_back(k), ps.curve_rsd.push_back(c.at(k).first);
-    r.fit["per_speed"].push_back({{"speed_rpm", ps.speed_rpm}, {"design_points", design},
+    for (double k : grid) ps.curve_K.push_back(k), ps.curve.push_back(c.at(k).first);
+    r.fit["per_speed"].push_back({{"speed_rpm", rpm}, {"design_points", design},
                                   {"monotone_fit", {{"bond_number", c.K}, {"rsd_percent", c.rsd}, {"se_percent", c.se}}}});
-    r.plot.push_back(ps);
+    r.rsd_plot.push_back(ps);
   }
+  if (in.targets.flow_index) r.rsd_plot.push_back(flow_index_line(r.rsd_plot, *in.targets.flow_index));
   add_rsd_residuals(in, model, r);
   r.fit["method"] = "isotonic (non-decreasing) fit of the seeds' mean RSD vs K per speed, weights 1/SE^2, linear in "
                     "ln K between design points; chi2 over the targets; 68 % interval at delta chi2 = 1";
@@ -410,10 +442,11 @@ void report_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationR
   const std::vector<double> grid = log_spaced(in.k_range.first, in.k_range.second, kPlotCurvePoints);
   for (std::size_t i = 0; i < f.rsd.size(); ++i) {
     model.push_back(f.rsd[i].at(u, v));
-    PlotSpeed ps;
-    ps.speed_rpm = in.targets.speeds_rpm[i];
-    if (!in.targets.flow_index) ps.target = in.targets.per_speed[i].rsd_percent;
-    const auto by_point = rsd_by_point(runs, ps.speed_rpm);
+    PlotCurve ps;
+    const double rpm = in.targets.speeds_rpm[i];
+    ps.label = format_number(rpm) + " rpm";
+    if (!in.targets.flow_index) set_target(ps, in.targets.per_speed[i]);
+    const auto by_point = rsd_by_point(runs, rpm);
     double nearest_mu = by_point.begin()->first.second;  // the design's mu closest to the fit
     for (const auto& [key, m] : by_point) {
       if (std::abs(key.second - v) < std::abs(nearest_mu - v)) nearest_mu = key.second;
@@ -421,11 +454,13 @@ void report_k_mu(const CalibrationModelInput& in, const std::vector<CalibrationR
     for (const auto& [key, m] : by_point) {
       if (key.second == nearest_mu) ps.K.push_back(key.first), ps.mean.push_back(m.mean), ps.se.push_back(m.se);
     }
-    for (double k : grid) ps.curve_K.push_back(k), ps.curve_rsd.push_back(f.rsd[i].at(std::log(k), v).first);
-    r.fit["per_speed"].push_back({{"speed_rpm", ps.speed_rpm}, {"surrogate_columns", columns_json(f.rsd[i])},
+    for (double k : grid) ps.curve_K.push_back(k), ps.curve.push_back(f.rsd[i].at(std::log(k), v).first);
+    r.fit["per_speed"].push_back({{"speed_rpm", rpm}, {"surrogate_columns", columns_json(f.rsd[i])},
                                   {"plotted_design_mu_s_pp", nearest_mu}});
-    r.plot.push_back(ps);
+    r.rsd_plot.push_back(ps);
   }
+  if (in.targets.flow_index) r.rsd_plot.push_back(flow_index_line(r.rsd_plot, *in.targets.flow_index));
+  r.dilation_plot = dilation_lines(f, runs, grid, v, *in.targets.dilation_percent);
   add_rsd_residuals(in, model, r);
   const auto [d, dse] = f.dilation.at(u, v);
   r.residuals.push_back({"dilation", "--target-dilation-percent", in.targets.dilation_percent->value,

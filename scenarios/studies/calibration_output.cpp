@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 
 #include "dsp/format.h"
 #include "scenarios/report/plot.h"
@@ -129,41 +130,92 @@ json calibration_json(const std::filesystem::path& scenario_file, const Calibrat
   return j;
 }
 
-std::string write_calibration_plot(const std::filesystem::path& folder, const CalibrationReport& r) {
+PlotCurve flow_index_line(const std::vector<PlotCurve>& speeds, const ValueTarget& target) {
+  if (speeds.empty()) throw std::invalid_argument("flow_index_line: no speeds");
+  PlotCurve fi;
+  fi.label = "flow index";
+  fi.summary = true;
+  fi.target = target.value;
+  fi.target_se = target.se;
+  const double n = static_cast<double>(speeds.size());
+  for (std::size_t k = 0; k < speeds.front().K.size(); ++k) {
+    const double K = speeds.front().K[k];
+    double sum = 0.0, var = 0.0;
+    bool everywhere = true;
+    for (const PlotCurve& s : speeds) {
+      const auto at = std::find(s.K.begin(), s.K.end(), K);
+      if (at == s.K.end()) { everywhere = false; break; }
+      const auto m = static_cast<std::size_t>(at - s.K.begin());
+      sum += s.mean[m];
+      var += s.se[m] * s.se[m];
+    }
+    if (!everywhere) continue;
+    fi.K.push_back(K), fi.mean.push_back(sum / n), fi.se.push_back(std::sqrt(var) / n);
+  }
+  fi.curve_K = speeds.front().curve_K;
+  fi.curve.assign(fi.curve_K.size(), 0.0);
+  for (const PlotCurve& s : speeds) {
+    if (s.curve.size() != fi.curve.size()) throw std::invalid_argument("flow_index_line: the speeds' curves differ in length");
+    for (std::size_t k = 0; k < s.curve.size(); ++k) fi.curve[k] += s.curve[k] / n;
+  }
+  return fi;
+}
+
+PlotSpec calibration_plot_spec(const std::vector<PlotCurve>& lines, const FittedValue& K, const std::string& title,
+                               const std::string& y_label) {
   static const char* const palette[] = {"#1f4e9c", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf"};
+  constexpr std::size_t kColours = sizeof palette / sizeof *palette;
+  constexpr int kDashed = 2;  // gnuplot dashtype of the targets
   PlotSpec spec;
-  spec.title = "RSD vs Bond number K per speed: runs (mean +- SE over seeds), fit, targets, fitted K";
+  spec.title = title;
   spec.x_label = "Bond number K";
-  spec.y_label = "RSD of the band-passed load cell [% of bed weight]";
+  spec.y_label = y_label;
   spec.log_x = true;
-  spec.shaded_x_bands = {{r.K.lo, r.K.hi}};
+  spec.shaded_x_bands = {{K.lo, K.hi}};
   spec.shaded_band_title = "68 % interval of K";
-  if (!r.plot.empty() && !r.plot.front().curve_K.empty())
-    spec.x_range = std::pair{r.plot.front().curve_K.front(), r.plot.front().curve_K.back()};  // the design range
+  if (!lines.empty() && !lines.front().curve_K.empty())
+    spec.x_range = std::pair{lines.front().curve_K.front(), lines.front().curve_K.back()};  // the design range
   double y_lo = 1e300, y_hi = -1e300;
-  for (std::size_t i = 0; i < r.plot.size(); ++i) {
-    const PlotSpeed& s = r.plot[i];
-    const std::string color = palette[i % (sizeof palette / sizeof *palette)];
-    const std::string rpm = format_number(s.speed_rpm) + " rpm";
-    PlotSeries runs{rpm + ": runs", s.K, s.mean, "points", color, 1.5, false, s.se};
-    PlotSeries curve{rpm + ": fit", s.curve_K, s.curve_rsd, "lines", color, 2.0, false, {}};
-    spec.series.push_back(runs);
-    spec.series.push_back(curve);
-    if (s.target) {
-      spec.series.push_back({rpm + ": target", {s.curve_K.front(), s.curve_K.back()}, {*s.target, *s.target}, "lines",
-                             color, 1.0, false, {}});
+  std::size_t coloured = 0;
+  for (const PlotCurve& c : lines) {
+    const std::string color = c.summary ? "#000000" : palette[coloured++ % kColours];
+    if (!c.K.empty()) spec.series.push_back({c.label + ": runs", c.K, c.mean, "points", color, 1.5, false, c.se});
+    if (!c.curve_K.empty()) spec.series.push_back({c.label + ": fit", c.curve_K, c.curve, "lines", color, 2.0, false, {}});
+    for (std::size_t k = 0; k < c.mean.size(); ++k) {
+      y_lo = std::min(y_lo, c.mean[k] - c.se[k]);
+      y_hi = std::max(y_hi, c.mean[k] + c.se[k]);
     }
-    for (std::size_t k = 0; k < s.mean.size(); ++k) {
-      y_lo = std::min(y_lo, s.mean[k] - s.se[k]);
-      y_hi = std::max(y_hi, s.mean[k] + s.se[k]);
-    }
-    if (s.target) y_lo = std::min(y_lo, *s.target), y_hi = std::max(y_hi, *s.target);
+    for (double y : c.curve) y_lo = std::min(y_lo, y), y_hi = std::max(y_hi, y);
+    if (!c.target || c.curve_K.empty()) continue;
+    std::string text = c.label + ": target " + format_number(*c.target, 4) + " %";
+    if (c.target_se) text += " +- " + format_number(*c.target_se, 2) + " %";
+    PlotSeries target{text, {c.curve_K.front(), c.curve_K.back()}, {*c.target, *c.target}, "lines", color, 1.5, false, {}};
+    target.dash_type = kDashed;
+    spec.series.push_back(target);
+    y_lo = std::min(y_lo, *c.target), y_hi = std::max(y_hi, *c.target);
   }
   if (y_hi > y_lo) {
-    spec.series.push_back({"fitted K = " + format_number(r.K.best, 3), {r.K.best, r.K.best}, {y_lo, y_hi}, "lines",
+    spec.series.push_back({"fitted K = " + format_number(K.best, 3), {K.best, K.best}, {y_lo, y_hi}, "lines",
                            "#000000", 2.5, false, {}});
   }
-  return write_plot(folder, "rsd_vs_K", spec);
+  return spec;
+}
+
+std::string write_calibration_plots(const std::filesystem::path& folder, const CalibrationReport& r) {
+  const std::string title = r.mu_s_pp ? "RSD vs K per speed at the fitted mu_s_pp = " + format_number(r.mu_s_pp->best, 3) +
+                                            " (runs: the nearest design mu_s_pp, mean +- SE over seeds)"
+                                      : "RSD vs K per speed (runs: mean +- SE over seeds)";
+  std::string warnings = write_plot(
+      folder, "rsd_vs_K", calibration_plot_spec(r.rsd_plot, r.K, title, "RSD of the band-passed load cell [% of bed weight]"));
+  if (r.dilation_plot.empty()) return warnings;
+  const std::string w = write_plot(
+      folder, "dilation_vs_K",
+      calibration_plot_spec(r.dilation_plot, r.K,
+                            "Dilation vs K per design mu_s_pp (runs: mean +- SE over speeds and seeds) and at the "
+                            "fitted mu_s_pp",
+                            "dilation of the bed [%]"));
+  if (!w.empty()) warnings += (warnings.empty() ? "" : "; ") + w;
+  return warnings;
 }
 
 }  // namespace vgdr::scenarios

@@ -1,8 +1,10 @@
 // What `vgdr calibrate` found and how it is written: calibrated_material.toml (a material preset with
 // the fitted values and, in comments, their 68 % intervals, the targets, the scale the calibration holds
 // at and the command that made it), calibration.json (every run, the fit, the residual per speed) and
-// rsd_vs_K.png (RSD vs K per speed: the runs' means with their SE, the fitted curve, the target, the
-// fitted K and its interval).
+// rsd_vs_K.png (RSD vs K per speed, and the flow index when it is the target: the runs' means with their
+// SE, the fitted curve, the target, the fitted K and its interval) and, with --fit mu_pp,
+// dilation_vs_K.png (the dilation per design friction column, the surrogate at the fitted friction, the
+// target).
 #pragma once
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -10,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "scenarios/report/plot.h"
 #include "scenarios/schema/scenario.h"
 #include "scenarios/studies/calibration_fit.h"
 
@@ -34,13 +37,23 @@ struct Residual {
   double target = 0.0, target_se = 0.0, model = 0.0, model_se = 0.0;
 };
 
-// One speed of the RSD-vs-K plot: the design points (K, mean RSD, SE), the fitted curve, the target.
-struct PlotSpeed {
-  double speed_rpm = 0.0;
-  std::vector<double> K, mean, se;        // design points (at the fitted mu with --fit mu_pp: the nearest)
-  std::vector<double> curve_K, curve_rsd;  // the fitted model
-  std::optional<double> target;           // per-speed target [%], when there is one
+// One line of a calibration plot against the Bond number K [-]: the design points (K, mean, SE of the
+// mean), the fitted model along K and, when the line has one, its target with the target's SE. Values
+// in %: the RSD of the band-passed load cell relative to the bed weight, the flow index (the mean RSD
+// over the speeds) or the dilation.
+struct PlotCurve {
+  std::string label;                    // "5 rpm", "flow index", "mu_s_pp = 0.3"
+  std::vector<double> K, mean, se;      // design points (with --fit mu_pp, the RSD's: the nearest column's)
+  std::vector<double> curve_K, curve;   // the fitted model (empty: points only)
+  std::optional<double> target, target_se;
+  bool summary = false;  // a line summarising the others (the flow index, the fit at the fitted friction)
 };
+
+// The flow-index line of a calibration against a flow-index target: the design points are the K values
+// every speed has, each with the mean of the speeds' means and SE sqrt(sum SE^2) / n; the curve is the
+// mean of the speeds' curves (all on one K grid). Preconditions: `speeds` not empty, their curves on the
+// same K grid.
+PlotCurve flow_index_line(const std::vector<PlotCurve>& speeds, const ValueTarget& target);
 
 struct CalibrationReport {
   FittedValue K;
@@ -49,7 +62,8 @@ struct CalibrationReport {
   double chi2_min = 0.0;
   int targets = 0;  // number of chi2 terms
   std::vector<Residual> residuals;
-  std::vector<PlotSpeed> plot;
+  std::vector<PlotCurve> rsd_plot;       // per speed, then the flow index when it is the target
+  std::vector<PlotCurve> dilation_plot;  // with --fit mu_pp: per design column, then at the fitted mu_s_pp
   std::vector<std::string> warnings;
   nlohmann::json runs = nlohmann::json::array();  // every run: name, batch, K, mu, rpm, seed, rsd, SE, dilation
   nlohmann::json fit;                             // the method's details (design points, curves, profiles)
@@ -65,7 +79,15 @@ std::string calibrated_material_toml(const Scenario& base, const CalibrationRepo
 nlohmann::json calibration_json(const std::filesystem::path& scenario_file, const CalibrationReport& r,
                                 const std::string& command);
 
-// rsd_vs_K.png (.dat, .gp) in `folder`; returns the plot's warning ("" when rendered).
-std::string write_calibration_plot(const std::filesystem::path& folder, const CalibrationReport& r);
+// The plot of `lines` against K (log axis over the first curve's K range): each line's design points with
+// error bars and its curve in one colour (the flow index, and a line at the fitted friction, in black),
+// each target dashed in its line's colour with its value and SE in the legend, the fitted K as a vertical
+// line and its 68 % interval shaded.
+PlotSpec calibration_plot_spec(const std::vector<PlotCurve>& lines, const FittedValue& K, const std::string& title,
+                               const std::string& y_label);
+
+// rsd_vs_K.png and, when r.dilation_plot has lines, dilation_vs_K.png (each with .dat, .gp) in `folder`;
+// returns the plots' warnings joined by "; " ("" when both rendered).
+std::string write_calibration_plots(const std::filesystem::path& folder, const CalibrationReport& r);
 
 }  // namespace vgdr::scenarios

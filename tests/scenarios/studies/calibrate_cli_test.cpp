@@ -66,6 +66,10 @@ TEST(CalibrateCli, FewerThanTwoSpeedsAndBadNumbersAreRefused) {
   expect_refused("--target-rsd 10:2,20:3 --k-range 5:2000", "--k-range \"5:2000\"", tmp);
   expect_refused("--target-rsd 10:2,20:3 --seeds 0", "--seeds", tmp);
   expect_refused("--target-rsd 10:2,20:3 --set material.bond_number=3", "the calibration sets this key", tmp);
+  // one friction column is refused by the flag check and by the calibration alike, two are allowed
+  const std::string friction = "--target-rsd 10:2,20:3 --fit mu_pp --target-dilation-percent 5 ";
+  expect_refused(friction + "--mu-points 1", "--mu-points: value 1 must be in [2, 50]", tmp);
+  expect_refused(friction + "--mu-points 2 --design-points 1", "--design-points: value 1 must be in [2, 50]", tmp);
 }
 
 TEST(CalibrateCli, MixedRigsOrBedMassesAreRefusedNamingTheFiles) {

@@ -144,5 +144,118 @@ TEST(CalibrationKMuFit, RecoversAKnownPointInsideTheBoxWithIntervalsAroundItAndR
   }
 }
 
+TEST(CalibrationPlots, AFlowIndexTargetGetsItsOwnLineTheMeanOfTheSpeedsWithTheTarget) {
+  // Against a flow index the per-speed lines have no target; the flow-index line has it, and its points
+  // and curve are the speeds' means (the constructed RSD is linear in rpm: the mean is the 12.5 rpm value).
+  const double k = 12.0, mu = 0.4;
+  CalibrationTargets t;
+  double fi = 0.0;
+  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
+  t.flow_index = ValueTarget{fi, 0.05};
+  t.dilation_percent = ValueTarget{dilation_percent(k, mu), 0.5};
+  t.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
+  CalibrationOptions o;
+  o.fit_mu_pp = true;
+  o.profile_points = 401;
+  const Scenario base = default_scenario();
+  const CalibrationReport r = calibration_report({base, t, {4.0, 24.0}, {0.3, 0.6}, o}, design_runs());
+  ASSERT_EQ(r.rsd_plot.size(), 5u);
+  for (std::size_t i = 0; i < 4; ++i) EXPECT_FALSE(r.rsd_plot[i].target.has_value()) << r.rsd_plot[i].label;
+  const PlotCurve& line = r.rsd_plot.back();
+  EXPECT_EQ(line.label, "flow index");
+  EXPECT_TRUE(line.summary);
+  ASSERT_TRUE(line.target && line.target_se);
+  EXPECT_DOUBLE_EQ(*line.target, fi);
+  EXPECT_DOUBLE_EQ(*line.target_se, 0.05);
+  // The RSD's points are the design column nearest the fitted mu (0.45; the fit is 0.4).
+  ASSERT_EQ(line.K.size(), 5u);
+  for (std::size_t j = 0; j < line.K.size(); ++j) {
+    EXPECT_NEAR(line.mean[j], rsd_percent(line.K[j], 0.45, 12.5), 1e-9) << line.K[j];
+    EXPECT_NEAR(line.se[j], std::sqrt(4.0) * r.rsd_plot[0].se[j] / 4.0, 1e-12);
+  }
+  // Its curve, at the fitted mu, passes through the target at the fitted K.
+  ASSERT_EQ(line.curve.size(), line.curve_K.size());
+  std::size_t nearest = 0;
+  for (std::size_t j = 0; j < line.curve_K.size(); ++j)
+    if (std::abs(std::log(line.curve_K[j] / r.K.best)) < std::abs(std::log(line.curve_K[nearest] / r.K.best))) nearest = j;
+  EXPECT_NEAR(line.curve[nearest], fi, 0.01);
+}
+
+TEST(CalibrationPlots, WithFrictionTheDilationHasALinePerDesignColumnAndOneAtTheFitWithTheTarget) {
+  const double k = 12.0, mu = 0.4;
+  CalibrationTargets t;
+  t.per_speed = {{5.0, rsd_percent(k, mu, 5.0), 0.05, "a.csv"}, {10.0, rsd_percent(k, mu, 10.0), 0.05, "b.csv"},
+                 {15.0, rsd_percent(k, mu, 15.0), 0.05, "c.csv"}, {20.0, rsd_percent(k, mu, 20.0), 0.05, "d.csv"}};
+  t.dilation_percent = ValueTarget{dilation_percent(k, mu), 0.5};
+  t.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
+  CalibrationOptions o;
+  o.fit_mu_pp = true;
+  o.profile_points = 401;
+  const Scenario base = default_scenario();
+  const CalibrationReport r = calibration_report({base, t, {4.0, 24.0}, {0.3, 0.6}, o}, design_runs());
+  // per-speed targets: no flow-index line, each speed its own target with its SE
+  ASSERT_EQ(r.rsd_plot.size(), 4u);
+  for (std::size_t i = 0; i < 4; ++i) {
+    ASSERT_TRUE(r.rsd_plot[i].target.has_value());
+    EXPECT_DOUBLE_EQ(*r.rsd_plot[i].target, t.per_speed[i].rsd_percent);
+    EXPECT_DOUBLE_EQ(*r.rsd_plot[i].target_se, 0.05);
+  }
+  ASSERT_EQ(r.dilation_plot.size(), 4u);  // three design columns, then the fit
+  const double columns[] = {0.3, 0.45, 0.6};
+  for (std::size_t c = 0; c < 3; ++c) {
+    const PlotCurve& line = r.dilation_plot[c];
+    EXPECT_FALSE(line.summary);
+    EXPECT_FALSE(line.target.has_value());
+    ASSERT_EQ(line.K.size(), 5u) << line.label;
+    for (std::size_t j = 0; j < line.K.size(); ++j)
+      EXPECT_NEAR(line.mean[j], dilation_percent(line.K[j], columns[c]), 1e-9) << line.label << " K " << line.K[j];
+  }
+  const PlotCurve& fit = r.dilation_plot.back();
+  EXPECT_TRUE(fit.summary);
+  EXPECT_TRUE(fit.K.empty());
+  ASSERT_TRUE(fit.target.has_value());
+  EXPECT_DOUBLE_EQ(*fit.target, dilation_percent(k, mu));
+  ASSERT_FALSE(fit.curve.empty());
+  // the surrogate is exact: along the fitted friction it is the constructed dilation
+  for (std::size_t j = 0; j < fit.curve.size(); j += 50)
+    EXPECT_NEAR(fit.curve[j], dilation_percent(fit.curve_K[j], r.mu_s_pp->best), 1e-6);
+}
+
+TEST(CalibrationPlots, TheSpecDrawsPointsFitAndDashedTargetPerLineTheSummaryInBlackAndTheFittedK) {
+  PlotCurve speed{"5 rpm", {4.0, 24.0}, {1.0, 3.0}, {0.1, 0.2}, {4.0, 24.0}, {1.0, 3.0}, 2.0, 0.05, false};
+  PlotCurve fi{"flow index", {4.0, 24.0}, {1.5, 3.5}, {0.1, 0.1}, {4.0, 24.0}, {1.5, 3.5}, 2.5, std::nullopt, true};
+  const FittedValue K{10.0, 8.0, 12.0, false, false};
+  const PlotSpec spec = calibration_plot_spec({speed, fi}, K, "t", "y");
+  ASSERT_EQ(spec.series.size(), 7u);  // 2 x (runs, fit, target) + fitted K
+  EXPECT_EQ(spec.series[0].title, "5 rpm: runs");
+  EXPECT_EQ(spec.series[0].y_error, speed.se);
+  EXPECT_EQ(spec.series[2].title, "5 rpm: target 2 % +- 0.05 %");
+  EXPECT_EQ(spec.series[2].dash_type, 2);
+  EXPECT_EQ(spec.series[2].color, spec.series[0].color);
+  EXPECT_NE(spec.series[0].color, "#000000");
+  EXPECT_EQ(spec.series[3].color, "#000000");
+  EXPECT_EQ(spec.series[5].title, "flow index: target 2.5 %");
+  EXPECT_EQ(spec.series[6].title, "fitted K = 10");
+  EXPECT_EQ(spec.series[6].x, (std::vector<double>{10.0, 10.0}));
+  ASSERT_EQ(spec.series[6].y.size(), 2u);  // spans the points' error bars, the curves and the targets
+  EXPECT_NEAR(spec.series[6].y[0], 0.9, 1e-12);
+  EXPECT_NEAR(spec.series[6].y[1], 3.6, 1e-12);
+  ASSERT_EQ(spec.shaded_x_bands.size(), 1u);
+  EXPECT_EQ(spec.shaded_x_bands[0], (std::pair<double, double>{8.0, 12.0}));
+  ASSERT_TRUE(spec.x_range.has_value());
+  EXPECT_EQ(*spec.x_range, (std::pair<double, double>{4.0, 24.0}));
+}
+
+TEST(CalibrationPlots, TheFlowIndexLineKeepsOnlyTheKValuesEverySpeedHas) {
+  PlotCurve a{"5 rpm", {4.0, 8.0, 16.0}, {1.0, 2.0, 3.0}, {0.3, 0.3, 0.3}, {4.0, 16.0}, {1.0, 3.0}, {}, {}, false};
+  PlotCurve b{"10 rpm", {4.0, 16.0}, {2.0, 4.0}, {0.4, 0.4}, {4.0, 16.0}, {2.0, 5.0}, {}, {}, false};
+  const PlotCurve fi = flow_index_line({a, b}, ValueTarget{2.5, 0.1});
+  EXPECT_EQ(fi.K, (std::vector<double>{4.0, 16.0}));
+  EXPECT_EQ(fi.mean, (std::vector<double>{1.5, 3.5}));
+  EXPECT_NEAR(fi.se[0], 0.25, 1e-12);  // sqrt(0.3^2 + 0.4^2) / 2
+  EXPECT_EQ(fi.curve, (std::vector<double>{1.5, 4.0}));
+  EXPECT_THROW(flow_index_line({}, ValueTarget{2.5, 0.1}), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace vgdr::scenarios
