@@ -251,6 +251,16 @@ double separation_ratio(std::span<const RunSd> cohesive, std::span<const RunSd> 
   return ratio;
 }
 
+std::vector<double> band_pass(std::span<const double> x, double sample_rate_hz, const Band& band, FilterKind filter,
+                              const ButterworthOptions& butterworth, FftPlanCache& cache) {
+  if (filter == FilterKind::brickwall) return brickwall_bandpass(x, sample_rate_hz, band.lo_hz, band.hi_hz, cache);
+  return butterworth_bandpass(x, sample_rate_hz, band.lo_hz, band.hi_hz, butterworth);
+}
+
+double rsd_percent_of_bed_weight(double sd_N, double bed_weight_N) {
+  return bed_weight_N > 0 ? 100.0 * sd_N / bed_weight_N : kNaN;
+}
+
 namespace {
 
 // Window power of the brick-wall output: the load spectrum with every bin outside `bins` zeroed.
@@ -281,16 +291,11 @@ BandMetrics evaluate_band_impl(std::span<const double> load, std::span<const dou
   m.band = band;
   m.filter = filter;
   const bool has_truth = !e.empty();
-  std::vector<double> F, T;
-  if (filter == FilterKind::brickwall) {
-    F = brickwall_bandpass(load, fs, band.lo_hz, band.hi_hz, cache);
-    if (has_truth) T = brickwall_bandpass(e, fs, band.lo_hz, band.hi_hz, cache);
-  } else {
-    F = butterworth_bandpass(load, fs, band.lo_hz, band.hi_hz, butterworth);
-    if (has_truth) T = butterworth_bandpass(e, fs, band.lo_hz, band.hi_hz, butterworth);
-  }
+  const std::vector<double> F = band_pass(load, fs, band, filter, butterworth, cache);
+  std::vector<double> T;
+  if (has_truth) T = band_pass(e, fs, band, filter, butterworth, cache);
   m.sd_load_N = standard_deviation(F);
-  m.rsd_load_percent = bed_weight_N > 0 ? 100.0 * m.sd_load_N / bed_weight_N : kNaN;
+  m.rsd_load_percent = rsd_percent_of_bed_weight(m.sd_load_N, bed_weight_N);
 
   // Filtered spectra: brick-wall = masked load spectrum (exact); Butterworth = periodogram of F.
   std::optional<BinRange> bins;
@@ -328,8 +333,8 @@ BandMetrics evaluate_band_impl(std::span<const double> load, std::span<const dou
   m.sd_truth_band_N = standard_deviation(T);
   m.sd_truth_broadband_N = standard_deviation(e);
   m.corr_broadband_truth = pearson_correlation(F, e);
-  m.rsd_truth_band_percent = bed_weight_N > 0 ? 100.0 * m.sd_truth_band_N / bed_weight_N : kNaN;
-  m.rsd_truth_broadband_percent = bed_weight_N > 0 ? 100.0 * m.sd_truth_broadband_N / bed_weight_N : kNaN;
+  m.rsd_truth_band_percent = rsd_percent_of_bed_weight(m.sd_truth_band_N, bed_weight_N);
+  m.rsd_truth_broadband_percent = rsd_percent_of_bed_weight(m.sd_truth_broadband_N, bed_weight_N);
   m.rsd_error_broadband = m.sd_truth_broadband_N > 0 ? m.sd_load_N / m.sd_truth_broadband_N - 1.0 : kNaN;
   const double var_T = m.sd_truth_band_N * m.sd_truth_band_N;
   m.truth_fraction_in_band =
@@ -561,29 +566,45 @@ std::vector<std::size_t> rank_bands(StudyResult& result, std::size_t f) {
 
 }  // namespace
 
-StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOptions& options,
-                             FftPlanCache& cache) {
+RunEvaluation evaluate_study_run(const StudyRun& run, const FilterStudyOptions& options, const BandGrid& grid,
+                                 FftPlanCache& cache) {
+  validate(run);
+  if (!(options.grid.hi_max_hz < run.sample_rate_hz / 2))
+    throw std::invalid_argument("grid.hi_max_hz = " + format_number(options.grid.hi_max_hz, 6) +
+                                " must be below the Nyquist frequency " + format_number(run.sample_rate_hz / 2, 6) +
+                                " Hz of run '" + label(run) + "'");
+  RunEvaluation ev;
+  std::vector<double> e;
+  ev.info = describe_run(run, options, cache, e);
+  ev.metrics.resize(options.filters.size() * grid.bands.size());
+  evaluate_run_bands(run, e, options, grid, cache, ev.metrics);
+  return ev;
+}
+
+void set_bed_weight(RunEvaluation& ev, double bed_weight_N) {
+  ev.info.bed_weight_N = bed_weight_N;
+  for (BandMetrics& m : ev.metrics) {
+    m.rsd_load_percent = rsd_percent_of_bed_weight(m.sd_load_N, bed_weight_N);
+    if (!ev.info.has_truth) continue;
+    m.rsd_truth_band_percent = rsd_percent_of_bed_weight(m.sd_truth_band_N, bed_weight_N);
+    m.rsd_truth_broadband_percent = rsd_percent_of_bed_weight(m.sd_truth_broadband_N, bed_weight_N);
+  }
+}
+
+StudyResult assemble_filter_study(const FilterStudyOptions& options, std::vector<RunEvaluation> runs) {
   validate(options);
   StudyResult result;
   result.options = options;
   result.grid = make_band_grid(options.grid);
   const std::size_t n_filters = options.filters.size();
   const std::size_t n_bands = result.grid.bands.size();
-  for (const StudyRun& run : runs) {
-    validate(run);
-    if (!(options.grid.hi_max_hz < run.sample_rate_hz / 2))
-      throw std::invalid_argument("grid.hi_max_hz = " + format_number(options.grid.hi_max_hz, 6) +
-                                  " must be below the Nyquist frequency " + format_number(run.sample_rate_hz / 2, 6) +
-                                  " Hz of run '" + label(run) + "'");
-  }
-  result.metrics.resize(runs.size() * n_filters * n_bands);
-  std::vector<double> e;
-  for (std::size_t r = 0; r < runs.size(); ++r) {
-    RunInfo info = describe_run(runs[r], options, cache, e);
-    const std::size_t n_eval = n_filters * n_bands;
-    evaluate_run_bands(runs[r], e, options, result.grid, cache,
-                       std::span<BandMetrics>(result.metrics).subspan(r * n_eval, n_eval));
-    result.runs.push_back(std::move(info));
+  for (RunEvaluation& ev : runs) {
+    if (ev.metrics.size() != n_filters * n_bands)
+      throw std::invalid_argument("assemble_filter_study: run '" + ev.info.label + "' has " +
+                                  std::to_string(ev.metrics.size()) + " band metrics, the options give " +
+                                  std::to_string(n_filters * n_bands) + " (filters x bands)");
+    result.metrics.insert(result.metrics.end(), ev.metrics.begin(), ev.metrics.end());
+    result.runs.push_back(std::move(ev.info));
   }
   bool any_control = false;
   for (const RunInfo& r : result.runs) any_control = any_control || r.is_control;
@@ -600,6 +621,15 @@ StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOp
       result.paper_band_assessments.push_back(assess_band(result, r, f, result.grid.paper_index, options.adequacy));
   }
   return result;
+}
+
+StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOptions& options,
+                             FftPlanCache& cache) {
+  validate(options);
+  const BandGrid grid = make_band_grid(options.grid);
+  std::vector<RunEvaluation> evaluations;
+  for (const StudyRun& run : runs) evaluations.push_back(evaluate_study_run(run, options, grid, cache));
+  return assemble_filter_study(options, std::move(evaluations));
 }
 
 BandAssessment assess_band(const StudyResult& study, std::size_t run_index, std::size_t filter,

@@ -246,6 +246,14 @@ double pearson_correlation(std::span<const double> x, std::span<const double> y)
 double power_ratio_db(double numerator, double denominator);
 
 
+// x [N] through `filter` over `band`: the brick-wall (FFT mask) or the zero-phase Butterworth of
+// `butterworth`; the one filtering step of every band evaluation. Preconditions: those of
+// brickwall_bandpass / butterworth_bandpass.
+std::vector<double> band_pass(std::span<const double> x, double sample_rate_hz, const Band& band, FilterKind filter,
+                              const ButterworthOptions& butterworth, FftPlanCache& cache);
+// The RSD [%] a GDR reports: 100 sd_N / bed_weight_N; NaN for a bed weight <= 0 (the empty drum alone).
+double rsd_percent_of_bed_weight(double sd_N, double bed_weight_N);
+
 // Sum of psd over bins with |f - centre_hz| <= half_width_hz (bin 0 excluded).
 double window_power(const Spectrum& spectrum, double centre_hz, double half_width_hz);
 
@@ -269,8 +277,30 @@ BandMetrics evaluate_band(std::span<const double> load_N, std::span<const double
                           double bed_weight_N, const StructuralFrequencies& structure, const Band& band,
                           FilterKind filter, const FilterStudyOptions& options, FftPlanCache& cache);
 
-// Runs the study: every run x filter x band, the aggregates, the ranking and the paper-band
-// assessments. Throws std::invalid_argument from validate() (options or a run) or when
+// One run's part of a study: its description and its metrics for every filter and band of `grid`
+// (metrics[filter * grid.bands.size() + band]), a pure function of the run, the options and the grid
+// (make_band_grid(options.grid)); what a study keeps of a run whose record it may not keep. Throws
+// std::invalid_argument from validate(run) or when grid.hi_max_hz is not below the run's Nyquist
+// frequency.
+struct RunEvaluation {
+  RunInfo info;
+  std::vector<BandMetrics> metrics;
+};
+RunEvaluation evaluate_study_run(const StudyRun& run, const FilterStudyOptions& options, const BandGrid& grid,
+                                 FftPlanCache& cache);
+
+// `ev` as evaluate_study_run gives it for the same run with bed_weight_N in place of the run's: the RSDs
+// are the SDs over the bed weight (rsd_percent_of_bed_weight), nothing else depends on it. For a control
+// whose RSD reference is another run's bed (the empty drum: the cohesive runs' weight).
+void set_bed_weight(RunEvaluation& ev, double bed_weight_N);
+
+// The study from its runs' evaluations (each made with `options`, in the study's run order): the
+// aggregates, the ranking and the paper-band assessments. Throws std::invalid_argument from
+// validate(options) or for an evaluation whose metrics do not match the options' filters x bands.
+StudyResult assemble_filter_study(const FilterStudyOptions& options, std::vector<RunEvaluation> runs);
+
+// Runs the study: every run x filter x band (evaluate_study_run), the aggregates, the ranking and the
+// paper-band assessments (assemble_filter_study). Throws std::invalid_argument from validate() (options or a run) or when
 // grid.hi_max_hz is not below a run's Nyquist frequency.
 StudyResult run_filter_study(std::span<const StudyRun> runs, const FilterStudyOptions& options,
                              FftPlanCache& cache);

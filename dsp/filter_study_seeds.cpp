@@ -47,7 +47,7 @@ std::vector<double> masked_bandpass(std::span<const double> x, double fs, const 
 }
 
 double rsd_percent(std::span<const double> f, double bed_weight_N) {
-  return bed_weight_N > 0 ? 100.0 * standard_deviation(f) / bed_weight_N : kNaN;
+  return rsd_percent_of_bed_weight(standard_deviation(f), bed_weight_N);
 }
 
 double ratio_minus_one(double a, double b) { return b > 0 && std::isfinite(a) ? a / b - 1.0 : kNaN; }
@@ -353,7 +353,7 @@ std::map<std::string, std::vector<std::optional<T>>> per_material(const std::vec
 namespace vgdr::dsp {
 namespace {
 
-// What the second pass over the signals gives per cohesive run.
+// What the summary derives per cohesive run from its RunSignalExtras and the fitted rules.
 struct RunExtras {
   std::optional<DrumLineEffect> lines;     // in the paper band, brick-wall
   std::vector<double> blocks;              // block RSDs [%] in the paper band
@@ -366,26 +366,18 @@ double coefficient_of_variation(const std::vector<double>& v) {
   return s.mean > 0 ? s.sd / s.mean : kNaN;
 }
 
-RunExtras run_extras(const StudyResult& s, std::size_t r, const StudyRun& run,
-                     const std::vector<std::optional<SpeedBandRule>>& rules, const SeedSummaryOptions& o,
-                     FftPlanCache& cache) {
+RunExtras run_extras(const StudyResult& s, std::size_t r, const RunSignalExtras& signals,
+                     const std::vector<std::optional<SpeedBandRule>>& rules) {
   const RunInfo& info = s.runs[r];
-  const std::vector<double> e = truth_equivalent_load(run.truth, info.truth_to_load_factor);
-  const Band paper = s.grid.bands[s.grid.paper_index];
   RunExtras x;
-  if (info.structure.wobble_hz)
-    x.lines = drum_line_effect(run.load_N, e, run.sample_rate_hz, run.bed_weight_N, *info.structure.wobble_hz, paper,
-                               o.line_half_width_hz, cache);
-  x.blocks = block_rsd_percent(run.load_N, run.sample_rate_hz, paper, o.block_s, run.bed_weight_N, cache);
+  x.lines = signals.lines;
+  x.blocks = signals.block_rsd_percent;
   x.block_cv = coefficient_of_variation(x.blocks);
   for (std::size_t k = 0; k < rules.size(); ++k) {
     x.rule_rsd_percent.push_back(kNaN);
-    if (!rules[k]) continue;
-    const std::size_t f = k / 2;
+    if (!rules[k] || rules[k]->lo_hz != signals.profile_lo_hz) continue;
     const Band b = rule_band(*rules[k], *info.speed_rpm, s.options.grid.hi_max_hz);
-    x.rule_rsd_percent.back() = evaluate_band(run.load_N, e, run.sample_rate_hz, run.bed_weight_N, info.structure, b,
-                                              s.options.filters[f], s.options, cache)
-                                    .rsd_load_percent;
+    x.rule_rsd_percent.back() = profile_rsd_percent(signals, k / 2, b.hi_hz);
   }
   return x;
 }
@@ -501,14 +493,71 @@ std::vector<bool> beats_paper_on_all(const std::vector<FlowIndexRow>& rows, std:
 
 }  // namespace
 
+void validate(const SeedSummaryOptions& o) {
+  if (!(o.block_s > 0)) throw std::invalid_argument("block_s = " + format_number(o.block_s, 6) + " must be > 0");
+  if (!(o.line_half_width_hz >= 0))
+    throw std::invalid_argument("line_half_width_hz = " + format_number(o.line_half_width_hz, 6) + " must be >= 0");
+  if (o.rule_profile_points < 2)
+    throw std::invalid_argument("rule_profile_points = " + std::to_string(o.rule_profile_points) + " must be >= 2");
+}
+
+RunSignalExtras run_signal_extras(const RunInfo& info, const StudyRun& run, const FilterStudyOptions& options,
+                                  const SeedSummaryOptions& o, FftPlanCache& cache) {
+  validate(o);
+  RunSignalExtras x;
+  if (!is_cohesive(info)) return x;
+  const std::vector<double> e = truth_equivalent_load(run.truth, info.truth_to_load_factor);
+  const Band paper{options.grid.paper_lo_hz, options.grid.paper_hi_hz};
+  if (info.structure.wobble_hz)
+    x.lines = drum_line_effect(run.load_N, e, run.sample_rate_hz, run.bed_weight_N, *info.structure.wobble_hz, paper,
+                               o.line_half_width_hz, cache);
+  x.block_rsd_percent = block_rsd_percent(run.load_N, run.sample_rate_hz, paper, o.block_s, run.bed_weight_N, cache);
+  x.profile_lo_hz = paper.lo_hz;
+  x.profile_hi_hz = log_spaced(paper.lo_hz * kRuleMinWidthRatio, options.grid.hi_max_hz, o.rule_profile_points);
+  for (FilterKind filter : options.filters) {
+    std::vector<double> rsd;
+    for (double hi : x.profile_hi_hz) {
+      try {
+        rsd.push_back(rsd_percent(band_pass(run.load_N, run.sample_rate_hz, {paper.lo_hz, hi}, filter,
+                                            options.butterworth, cache),
+                                  run.bed_weight_N));
+      } catch (const std::invalid_argument&) {
+        if (filter != FilterKind::brickwall) throw;
+        rsd.push_back(kNaN);  // a band narrower than the record's bin spacing holds no bin (brickwall_bins)
+      }
+    }
+    x.profile_rsd_percent.push_back(std::move(rsd));
+  }
+  return x;
+}
+
+double profile_rsd_percent(const RunSignalExtras& x, std::size_t filter, double hi_hz) {
+  const std::vector<double>& h = x.profile_hi_hz;
+  if (filter >= x.profile_rsd_percent.size() || h.size() < 2 || !(hi_hz >= h.front() && hi_hz <= h.back()))
+    return kNaN;
+  const std::vector<double>& v = x.profile_rsd_percent[filter];
+  const auto upper = std::upper_bound(h.begin(), h.end(), hi_hz);
+  const std::size_t i = upper == h.end() ? h.size() - 2 : static_cast<std::size_t>(upper - h.begin()) - 1;
+  const double t = (std::log(hi_hz) - std::log(h[i])) / (std::log(h[i + 1]) - std::log(h[i]));
+  return v[i] + t * (v[i + 1] - v[i]);
+}
+
 SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const StudyRun> runs,
                                       const SeedSummaryOptions& o, FftPlanCache& cache) {
   if (runs.size() != s.runs.size())
     throw std::invalid_argument("summarize_over_seeds: " + std::to_string(runs.size()) + " runs for a study of " +
                                 std::to_string(s.runs.size()));
-  if (!(o.block_s > 0)) throw std::invalid_argument("block_s = " + format_number(o.block_s, 6) + " must be > 0");
-  if (!(o.line_half_width_hz >= 0))
-    throw std::invalid_argument("line_half_width_hz = " + format_number(o.line_half_width_hz, 6) + " must be >= 0");
+  std::vector<RunSignalExtras> extras;
+  for (std::size_t r = 0; r < runs.size(); ++r) extras.push_back(run_signal_extras(s.runs[r], runs[r], s.options, o, cache));
+  return summarize_over_seeds(s, extras, o);
+}
+
+SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const RunSignalExtras> signals,
+                                      const SeedSummaryOptions& o) {
+  if (signals.size() != s.runs.size())
+    throw std::invalid_argument("summarize_over_seeds: " + std::to_string(signals.size()) +
+                                " runs' signal extras for a study of " + std::to_string(s.runs.size()));
+  validate(o);
   const std::size_t n_filters = s.options.filters.size();
   SeedStudySummary out;
   const auto groups = cohesive_groups(s);
@@ -527,7 +576,7 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const Stud
       [&](std::size_t f, const std::string& without) { return choose_fixed_band(s, out.groups, f, without); });
   for (std::size_t r = 0; r < s.runs.size(); ++r) {
     if (!is_cohesive(s.runs[r])) continue;
-    extras[r] = run_extras(s, r, runs[r], rules.at(s.runs[r].material), o, cache);
+    extras[r] = run_extras(s, r, signals[r], rules.at(s.runs[r].material));
   }
   for (GroupSummary& g : out.groups) {
     std::vector<double> share, change, err, err_n, cv, window, prominence;

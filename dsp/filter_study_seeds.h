@@ -6,6 +6,7 @@
 // "The study over presets, speeds and seeds".
 #pragma once
 #include <cstddef>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -77,7 +78,9 @@ struct SpeedBandRule {
   double hi_coefficient = 0.0;   // the high edge at f_rev = 1 Hz [Hz^(1 - exponent)], > 0
   double exponent = 1.0;         // d ln(high edge) / d ln(drum speed), dimensionless
 };
-Band rule_band(const SpeedBandRule& rule, double speed_rpm, double max_hi_hz, double min_width_ratio = 2.0);
+inline constexpr double kRuleMinWidthRatio = 2.0;  // a rule band's high edge is at least this x its low edge
+Band rule_band(const SpeedBandRule& rule, double speed_rpm, double max_hi_hz,
+               double min_width_ratio = kRuleMinWidthRatio);
 // The rule with low edge lo_hz whose high edge fits `best` bands found at `speeds_rpm` (equal sizes,
 // >= 1): the least-squares line ln hi = ln hi_coefficient + exponent ln f_rev (linear_fit); with every
 // speed the same, exponent 0 and the geometric mean of the high edges. Throws std::invalid_argument for
@@ -88,7 +91,32 @@ struct SeedSummaryOptions {
   double block_s = 10.0;                   // block length of block_rsd_percent [s] (1 / paper low edge), > 0
   double line_half_width_hz = 0.02;        // notch and share window around each drum-locked line [Hz], >= 0
   bool leave_one_material_out = true;      // also fit the rule without each material (out-of-sample)
+  // High edges of each run's RSD profile (RunSignalExtras), log-spaced from kRuleMinWidthRatio x the
+  // paper's low edge to grid.hi_max_hz, >= 2: 160 over 0.2-50 Hz are 3.5 % apart.
+  std::size_t rule_profile_points = 160;
 };
+// Throws std::invalid_argument naming the field (block_s, line_half_width_hz, rule_profile_points).
+void validate(const SeedSummaryOptions& options);
+
+// What the summary reads of one cohesive run's signals beyond its band metrics; a pure function of the
+// run, so a study keeps it in place of the record (empty for a control or a run without truth). The
+// load's RSD in [paper low edge, hi] is kept as a profile over hi, from which the speed rules' bands
+// (rule_band: the paper's low edge, a high edge that depends on rules fitted to every run) are read.
+struct RunSignalExtras {
+  std::optional<DrumLineEffect> lines;       // in the paper band, brick-wall; with a wobble line
+  std::vector<double> block_rsd_percent;     // block_rsd_percent in the paper band [%]
+  double profile_lo_hz = 0.0;                // the profile's low edge [Hz] (the paper's)
+  std::vector<double> profile_hi_hz;         // its high edges [Hz], ascending
+  // per filter (options.filters): the RSD [%] at each high edge; NaN where the brick-wall band holds no
+  // FFT bin of the record (narrower than its bin spacing)
+  std::vector<std::vector<double>> profile_rsd_percent;
+};
+// Preconditions: `info` is run_filter_study's (evaluate_study_run's) description of `run` with `options`.
+RunSignalExtras run_signal_extras(const RunInfo& info, const StudyRun& run, const FilterStudyOptions& options,
+                                  const SeedSummaryOptions& o, FftPlanCache& cache);
+// The load's RSD [%] of filter `filter` in [x.profile_lo_hz, hi_hz], linear in ln hi between the
+// profile's high edges; NaN outside them or for a filter the profile lacks.
+double profile_rsd_percent(const RunSignalExtras& x, std::size_t filter, double hi_hz);
 
 // One band's numbers over the seeds of a (material, speed) group.
 struct GroupBand {
@@ -182,5 +210,9 @@ struct SeedStudySummary {
 // Throws std::invalid_argument when the sizes disagree or an option is out of range (naming it).
 SeedStudySummary summarize_over_seeds(const StudyResult& study, std::span<const StudyRun> runs,
                                       const SeedSummaryOptions& options, FftPlanCache& cache);
+// The same from each run's run_signal_extras (same order as study.runs), without the records: what the
+// first overload computes (it calls this one).
+SeedStudySummary summarize_over_seeds(const StudyResult& study, std::span<const RunSignalExtras> signals,
+                                      const SeedSummaryOptions& options);
 
 }  // namespace vgdr::dsp

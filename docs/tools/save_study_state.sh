@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # What a session runs before it stops while the long studies are under way (docs/study-state/README.md):
 # issue 31's report of the runs finished so far (`vgdr filter-study ... --report-finished`, which runs
-# nothing and only reads the study's staging folder), then the snapshots of issue 28's results tree and of
-# that report into docs/study-state/, to be committed. Each part is skipped, with a line saying so, when
-# its study has not started or has finished nothing yet.
+# nothing and writes into the study's staging folder only each finished run's filter_evaluation.json, what
+# the study keeps of a run in place of its record), then the snapshots of issue 28's results tree, of
+# issue 31's (its request and finished runs' summary.json and filter_evaluation.json: the study resumes
+# from it on a new machine) and of that report into docs/study-state/, to be committed. Each part is
+# skipped, with a line saying so, when its study has not started or has finished nothing yet.
 #
 #   docs/tools/save_study_state.sh          (environment: VGDR, VAL_RES, FILT_RES as background_studies.sh)
 set -euo pipefail
@@ -51,6 +53,7 @@ if [[ -d $filt_res/default-scale ]] || compgen -G "$staging/runs/*/summary.json"
     --threads-per-run 1 --jobs 2 --quiet --out "$filt_res/default-scale" --report-finished "$report"
   # the report's PNGs are left out: its .dat and .gp files remake them (gnuplot FILE.gp)
   "$py" "$snap" save --root "$report" --out "$state/filter-so-far.tar.xz" --exclude-suffix .png
+  "$py" "$snap" save --root "$filt_res" --out "$state/filter-results.tar.xz" --exclude-dir so-far
 else
   echo "save_study_state.sh: no finished run in $staging yet: no filter-study report to keep"
 fi

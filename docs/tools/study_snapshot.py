@@ -14,8 +14,13 @@ file by its absolute path (issue 28's scenarios live in its results tree), and -
     study_snapshot.py save --root /work/val-results --out docs/study-state/val-results.tar.xz [--exclude-suffix .png]
     study_snapshot.py restore --archive docs/study-state/val-results.tar.xz --root /work/val-results
 
-Not for a study whose analysis reads the runs' records (vgdr filter-study): its finished runs would be
-restored without them. Save its report (--report-finished DIR) instead, as a plain results folder.
+A filter study (vgdr filter-study) reads more of a finished run: its analysis, which the study keeps
+in the run's filter_evaluation.json (scenarios/studies/filter_run_evaluation.h) once it or
+--report-finished has evaluated the run; kept here too, it stands for the record, which is not. A
+finished filter-study run without that file is restored without anything to report it from (the study
+then says so and names the run): run --report-finished before saving (docs/tools/save_study_state.sh).
+
+    study_snapshot.py save --root /work/filter-results --out docs/study-state/filter-results.tar.xz --exclude-dir so-far
 """
 
 import argparse
@@ -27,7 +32,7 @@ from pathlib import Path
 
 RUN_MARKER = "summary.json"  # a run folder holding it is finished
 # Inside a finished run folder only these are kept (what a study reads, and where a reused run came from).
-RUN_KEEP = {"summary.json", "reused_from.txt"}
+RUN_KEEP = {"summary.json", "reused_from.txt", "filter_evaluation.json"}
 # Folders never kept: frames, checkpoints of unfinished runs.
 SKIP_DIR_SUFFIXES = (".checkpoint",)
 SKIP_DIR_NAMES = {"vtk"}
@@ -47,9 +52,11 @@ def skipped_dir(d: Path) -> bool:
             (d.name.startswith(".") and ".tmp-" in d.name))
 
 
-def select(root: Path, exclude_suffixes=()):
+def select(root: Path, exclude_suffixes=(), exclude_dirs=()):
     """The files of `root` a snapshot keeps, relative to it and sorted, and (count, bytes) left out;
-    files ending in one of `exclude_suffixes` are left out too."""
+    files ending in one of `exclude_suffixes`, and the folders at the paths `exclude_dirs` (relative to
+    `root`), are left out too."""
+    excluded = {Path(d) for d in exclude_dirs}
     kept, left_out, left_bytes = [], 0, 0
 
     def walk(d: Path, in_run: bool):
@@ -59,7 +66,7 @@ def select(root: Path, exclude_suffixes=()):
             if entry.is_symlink():
                 continue
             if entry.is_dir():
-                if skipped_dir(entry):
+                if skipped_dir(entry) or entry.relative_to(root) in excluded:
                     left_out += 1
                     left_bytes += sum(f.stat().st_size for f in entry.rglob("*") if f.is_file())
                 else:
@@ -86,10 +93,13 @@ def add_bytes(tar: tarfile.TarFile, name: str, data: bytes):
     tar.addfile(info, io.BytesIO(data))
 
 
-def save(root: Path, out: Path, exclude_suffixes=()):
+def save(root: Path, out: Path, exclude_suffixes=(), exclude_dirs=()):
     if not root.is_dir():
         raise InputError(f"--root {root}: not a folder")
-    kept, left_out, left_bytes = select(root, exclude_suffixes)
+    for d in exclude_dirs:
+        if Path(d).is_absolute() or ".." in Path(d).parts:
+            raise InputError(f"--exclude-dir {d}: give a folder relative to --root")
+    kept, left_out, left_bytes = select(root, exclude_suffixes, exclude_dirs)
     kept_bytes = sum((root / f).stat().st_size for f in kept)
     buf = io.BytesIO()
     with tarfile.open(fileobj=buf, mode="w", format=tarfile.PAX_FORMAT) as tar:
@@ -135,12 +145,14 @@ def main(argv=None):
     s.add_argument("--root", type=Path, required=True)
     s.add_argument("--out", type=Path, required=True)
     s.add_argument("--exclude-suffix", action="append", default=[], help="leave out files ending so (repeatable)")
+    s.add_argument("--exclude-dir", action="append", default=[],
+                   help="leave out this folder, relative to --root (repeatable)")
     r = sub.add_parser("restore")
     r.add_argument("--archive", type=Path, required=True)
     r.add_argument("--root", type=Path, required=True)
     a = ap.parse_args(argv)
     try:
-        save(a.root, a.out, a.exclude_suffix) if a.cmd == "save" else restore(a.archive, a.root)
+        save(a.root, a.out, a.exclude_suffix, a.exclude_dir) if a.cmd == "save" else restore(a.archive, a.root)
     except InputError as e:
         print(f"study_snapshot.py: {e}", file=sys.stderr)
         return 2

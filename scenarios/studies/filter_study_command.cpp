@@ -18,6 +18,7 @@
 #include "scenarios/report/filter_study_report.h"
 #include "scenarios/report/filter_study_seeds_report.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/studies/filter_run_evaluation.h"
 #include "scenarios/studies/staged_study.h"
 #include "scenarios/studies/sweep.h"
 
@@ -164,37 +165,68 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
   return cases;
 }
 
-// The finished runs of variant `vi` as the filter study's inputs (record, truth channel, bed weight,
-// structural lines).
-std::vector<dsp::StudyRun> variant_study_runs(const std::vector<Case>& cases, std::size_t vi, const Scenario& base,
-                                              int seeds) {
-  std::vector<dsp::StudyRun> runs;
+// The RSD reference of the runs of variant `vi`: each bed run's own (its full-drum-equivalent bed mass
+// times g), and for the empty drum the last bed run's of the variant in case order.
+std::vector<double> variant_bed_weights_N(const std::vector<Case>& cases, std::size_t vi, const Scenario& base) {
+  std::vector<double> weights;
   double bed_weight_N = 0.0;  // the cohesive runs' bed weight is the RSD reference of the empty drum too
   for (const auto& c : cases) {
     if (c.variant != vi) continue;
     std::ifstream in(c.dir / "summary.json");
     const json s = json::parse(in);
-    if (s.contains("bed")) bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
+    const bool bed = s.contains("bed");
+    if (bed) bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
+    weights.push_back(bed ? bed_weight_N : -1.0);
   }
+  for (double& w : weights)
+    if (w < 0) w = bed_weight_N;
+  return weights;
+}
+
+// The analysis of the finished runs of variant `vi`, in case order: each run's evaluation and signal
+// extras, read from its filter_evaluation.json when that was made with this analysis, else computed
+// from its record.csv and kept there (scenarios/studies/filter_run_evaluation.h).
+struct VariantAnalysis {
+  std::vector<dsp::RunEvaluation> evaluations;
+  std::vector<dsp::RunSignalExtras> signals;
+};
+VariantAnalysis analyse_variant_runs(const std::vector<Case>& cases, std::size_t vi, const Scenario& base, int seeds,
+                                     const dsp::FilterStudyOptions& fo, const dsp::SeedSummaryOptions& so,
+                                     dsp::FftPlanCache& cache) {
+  VariantAnalysis out;
+  const dsp::BandGrid grid = dsp::make_band_grid(fo.grid);
+  const std::vector<double> weights = variant_bed_weights_N(cases, vi, base);
+  std::size_t k = 0;
   for (const auto& c : cases) {
     if (c.variant != vi) continue;
     std::ifstream in(c.dir / "summary.json");
     const json s = json::parse(in);
-    const dsp::Recording rec = dsp::load_recording(c.dir / "record.csv", short_record_options(0.0));
     dsp::StudyRunSpec spec;
     spec.material = c.material.empty() ? base.material.name : c.material;
     if (seeds > 1) spec.seed = c.seed;
     spec.is_control = c.control;
     spec.truth_channel = c.material == "empty_drum" ? "" : "truth_weight_moment_about_pivot_Nm";
-    spec.bed_weight_N = s.contains("bed")
-                            ? s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2
-                            : bed_weight_N;
+    spec.bed_weight_N = weights[k++];
     spec.structure.frame_mode_hz = s["rig"]["mode_frequency_hz"].get<double>();
     spec.structure.vibration_hz = base.rig.base_vibration.frequency_hz;
     spec.structure.wobble_hz = rig::wobble_frequency_hz(base.rig.imperfection, c.rpm);
-    runs.push_back(dsp::study_run_from_recording(rec, spec));
+    const json key = filter_evaluation_key(fo, so, spec);
+    std::optional<StoredRunEvaluation> stored = read_filter_evaluation(c.dir, key, spec.bed_weight_N);
+    if (!stored) {
+      const fs::path record = c.dir / "record.csv";
+      if (!fs::exists(record))
+        throw std::runtime_error("filter-study: run " + c.dir.string() + " has finished but holds neither its record.csv "
+                                 "nor an evaluation made with this analysis (" + kFilterEvaluationFile + "); delete "
+                                 "the run's folder and continue with --resume to run it again");
+      const dsp::StudyRun run = dsp::study_run_from_recording(dsp::load_recording(record, short_record_options(0.0)), spec);
+      stored = StoredRunEvaluation{dsp::evaluate_study_run(run, fo, grid, cache), {}};
+      stored->signals = dsp::run_signal_extras(stored->evaluation.info, run, fo, so, cache);
+      write_filter_evaluation(c.dir, key, *stored);
+    }
+    out.evaluations.push_back(std::move(stored->evaluation));
+    out.signals.push_back(std::move(stored->signals));
   }
-  return runs;
+  return out;
 }
 
 }  // namespace
@@ -254,20 +286,22 @@ std::vector<FilterStudyVariantResult> write_study_results(const std::vector<Case
                                                           const fs::path& root) {
   dsp::FilterStudyOptions fo;
   fo.threads = 0;
+  const dsp::SeedSummaryOptions so;
   dsp::FftPlanCache cache;
   std::vector<FilterStudyVariantResult> results;
   const std::vector<double> cpu_s = case_cpu_s(cases);
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
-    const std::vector<dsp::StudyRun> runs = variant_study_runs(cases, vi, base, o.seeds);
-    if (runs.empty()) continue;
-    results.push_back({variants[vi].name, variants[vi].description, dsp::run_filter_study(runs, fo, cache)});
+    VariantAnalysis runs = analyse_variant_runs(cases, vi, base, o.seeds, fo, so, cache);
+    if (runs.evaluations.empty()) continue;
+    results.push_back({variants[vi].name, variants[vi].description,
+                       dsp::assemble_filter_study(fo, std::move(runs.evaluations))});
     const fs::path folder = vi == 0 ? root : root / "variants" / variants[vi].name;
     fs::create_directories(folder);
     for (const auto& w : write_filter_study(folder, results.back().study)) std::cerr << "vgdr: warning: " << w << '\n';
     std::vector<double> variant_cpu;
     for (std::size_t i = 0; i < cases.size(); ++i)
       if (cases[i].variant == vi) variant_cpu.push_back(cpu_s[i]);
-    const dsp::SeedStudySummary summary = dsp::summarize_over_seeds(results.back().study, runs, {}, cache);
+    const dsp::SeedStudySummary summary = dsp::summarize_over_seeds(results.back().study, runs.signals, so);
     for (const auto& w : write_filter_study_seeds(folder, results.back().study, summary, variant_cpu))
       std::cerr << "vgdr: warning: " << w << '\n';
   }
@@ -294,7 +328,8 @@ std::vector<Case> finished_cases(const std::vector<Case>& cases) {
 // --report-finished: the report of the runs the study of `out_dir` has finished so far (its staging
 // folder, while it runs or was interrupted) or of all its runs (its results folder, once it finished:
 // the report again with this binary's analysis), written to `report_dir`; runs nothing and writes
-// nothing in the study's folders (the study may be running).
+// nothing in the study's folders but the finished runs' missing filter_evaluation.json (the study may be
+// running: it would write the same bytes).
 int report_finished_runs(const fs::path& scenario_file, const FilterStudyCliOptions& o, const fs::path& out_dir,
                          const Scenario& base, const std::vector<StudyVariant>& variants) {
   const std::string flag = "--report-finished " + o.report_finished->string();

@@ -67,7 +67,12 @@ std::vector<std::string> variant_set_items(const Scenario& s, const StudyVariant
 // variants) is stored there as filter_study_request.json, and `resume` keeps finished runs, continues
 // checkpointed ones and refuses a changed request. Returns 0 when the results were committed, 3 when
 // runs stopped at stop_at_s. With options.report_finished it runs nothing: the finished runs of the
-// study's staging folder are reported into that folder (atomically), the staging folder only read. With seeds > 1 the runs are named <material>_rpm<rpm>_seed<seed>. Every
+// study's staging folder are reported into that folder (atomically); in the staging folder only each finished
+// run's filter_evaluation.json is written where it is missing (what the study keeps of a run in place of
+// its record, the same bytes whoever writes it: scenarios/studies/filter_run_evaluation.h). Either way a
+// finished run is reported from its filter_evaluation.json when that was made with this analysis, else
+// from its record.csv (then writing the evaluation); a run with neither is an error naming it. With
+// seeds > 1 the runs are named <material>_rpm<rpm>_seed<seed>. Every
 // study's folder (and each variant's) also gets the summary per material and speed over its seeds
 // (seeds.md and its tables: scenarios/report/filter_study_seeds_report.h).
 int run_filter_study_command(const std::filesystem::path& scenario_file, const FilterStudyCliOptions& options,

@@ -250,5 +250,77 @@ TEST(SummarizeOverSeeds, RefusesRunsThatAreNotTheStudys) {
   EXPECT_THROW(summarize_over_seeds(study, runs, bad, cache), std::invalid_argument);
 }
 
+
+// A run's evaluation is its own: evaluated alone it is its part of a study with other runs, so a study
+// may keep each run's evaluation in place of its record and assemble itself from them.
+TEST(EvaluateStudyRun, IsTheRunsPartOfAnyStudyAndTheAssembledStudyIsTheStudy) {
+  const std::vector<StudyRun> runs = test::seed_study_runs(0.3, 0.15);
+  const FilterStudyOptions o = test::seed_study_grid();
+  FftPlanCache cache;
+  const StudyResult study = run_filter_study(runs, o, cache);
+  const BandGrid grid = make_band_grid(o.grid);
+  const RunEvaluation third = evaluate_study_run(runs[2], o, grid, cache);
+  ASSERT_EQ(third.metrics.size(), o.filters.size() * grid.bands.size());
+  for (std::size_t f = 0; f < o.filters.size(); ++f)
+    for (std::size_t b = 0; b < grid.bands.size(); ++b) {
+      const BandMetrics& m = third.metrics[f * grid.bands.size() + b];
+      EXPECT_EQ(m.rsd_load_percent, study.metrics_at(2, f, b).rsd_load_percent);
+      EXPECT_EQ(m.corr_broadband_truth, study.metrics_at(2, f, b).corr_broadband_truth);
+    }
+  EXPECT_EQ(third.info.label, study.runs[2].label);
+  EXPECT_EQ(third.info.truth_peak_hz, study.runs[2].truth_peak_hz);
+  // Reassembled from the runs' evaluations in reverse order: the same ranking as the runs reversed.
+  std::vector<RunEvaluation> reversed;
+  for (std::size_t r = runs.size(); r-- > 0;) reversed.push_back(evaluate_study_run(runs[r], o, grid, cache));
+  const std::vector<StudyRun> runs_reversed(runs.rbegin(), runs.rend());
+  const StudyResult a = assemble_filter_study(o, reversed), b = run_filter_study(runs_reversed, o, cache);
+  EXPECT_EQ(a.ranking, b.ranking);
+  EXPECT_EQ(a.paper_band_assessments.size(), b.paper_band_assessments.size());
+  std::vector<RunEvaluation> short_one{third};
+  short_one[0].metrics.pop_back();
+  EXPECT_THROW(assemble_filter_study(o, short_one), std::invalid_argument);
+}
+
+// The profile holds the load's RSD at its high edges exactly as band_pass gives it, and between them
+// the rule bands' RSD to well within the seeds' spread; outside it, NaN.
+TEST(RunSignalExtras, TheProfileIsTheRsdAtItsEdgesAndReadsTheRuleBandsBetweenThem) {
+  const std::vector<StudyRun> runs = test::seed_study_runs(0.3, 0.15);
+  const FilterStudyOptions o = test::seed_study_grid();
+  FftPlanCache cache;
+  const StudyResult study = run_filter_study(runs, o, cache);
+  SeedSummaryOptions so;
+  so.rule_profile_points = 40;
+  const RunSignalExtras x = run_signal_extras(study.runs[1], runs[1], o, so, cache);
+  ASSERT_EQ(x.profile_hi_hz.size(), 40u);
+  ASSERT_EQ(x.profile_rsd_percent.size(), o.filters.size());
+  EXPECT_DOUBLE_EQ(x.profile_lo_hz, o.grid.paper_lo_hz);
+  EXPECT_DOUBLE_EQ(x.profile_hi_hz.front(), kRuleMinWidthRatio * o.grid.paper_lo_hz);
+  EXPECT_DOUBLE_EQ(x.profile_hi_hz.back(), o.grid.hi_max_hz);
+  EXPECT_TRUE(x.lines.has_value());
+  EXPECT_FALSE(x.block_rsd_percent.empty());
+  auto direct = [&](std::size_t f, double hi) {
+    const auto F = band_pass(runs[1].load_N, runs[1].sample_rate_hz, {o.grid.paper_lo_hz, hi}, o.filters[f],
+                             o.butterworth, cache);
+    return rsd_percent_of_bed_weight(standard_deviation(F), runs[1].bed_weight_N);
+  };
+  for (std::size_t f = 0; f < o.filters.size(); ++f) {
+    EXPECT_DOUBLE_EQ(profile_rsd_percent(x, f, x.profile_hi_hz[7]), direct(f, x.profile_hi_hz[7]));
+    // 10 rpm: the bed tone at 31/60 Hz and the wobble at 1/3 Hz, both far below 4.2 Hz: a flat profile.
+    EXPECT_NEAR(profile_rsd_percent(x, f, 4.2), direct(f, 4.2), 0.01 * direct(f, 4.2));
+  }
+  EXPECT_TRUE(std::isnan(profile_rsd_percent(x, 0, 0.1)));
+  EXPECT_TRUE(std::isnan(profile_rsd_percent(x, 0, 2 * o.grid.hi_max_hz)));
+  EXPECT_TRUE(std::isnan(profile_rsd_percent(x, o.filters.size(), 4.2)));
+  so.rule_profile_points = 1;
+  EXPECT_THROW(run_signal_extras(study.runs[1], runs[1], o, so, cache), std::invalid_argument);
+  // A control keeps nothing of its signals: the summary reads only its band metrics.
+  StudyRun control = runs[1];
+  control.is_control = true;
+  const RunEvaluation ce = evaluate_study_run(control, o, make_band_grid(o.grid), cache);
+  const RunSignalExtras cx = run_signal_extras(ce.info, control, o, SeedSummaryOptions{}, cache);
+  EXPECT_FALSE(cx.lines.has_value());
+  EXPECT_TRUE(cx.profile_hi_hz.empty());
+}
+
 }  // namespace
 }  // namespace vgdr::dsp

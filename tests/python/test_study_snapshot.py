@@ -104,3 +104,21 @@ def test_a_restored_calibration_resumes_to_the_same_fit(tmp_path):
     before.pop("command")
     after.pop("command")
     assert after == before, out.stdout
+
+
+def test_keeps_a_filter_study_runs_evaluation_and_leaves_out_excluded_folders(tmp_path):
+    root = tmp_path / "filt"
+    run = root / ".default-scale.partial" / "runs" / "regular_lactose_rpm5_seed1"
+    write(root / ".default-scale.partial" / "filter_study_request.json", "{}")
+    write(run / "summary.json", "{}")
+    write(run / "filter_evaluation.json", '{"key": {}}')
+    write(run / "record.csv", "t,load\n" * 100)
+    write(root / "so-far" / "seeds.md", "report")
+    kept, _, _ = snap.select(root, (), ("so-far",))
+    assert [p.as_posix() for p in kept] == [
+        ".default-scale.partial/filter_study_request.json",
+        ".default-scale.partial/runs/regular_lactose_rpm5_seed1/filter_evaluation.json",
+        ".default-scale.partial/runs/regular_lactose_rpm5_seed1/summary.json",
+    ]
+    assert "so-far/seeds.md" in [p.as_posix() for p in snap.select(root)[0]]
+    assert snap.main(["save", "--root", str(root), "--out", str(tmp_path / "f.tar.xz"), "--exclude-dir", "/abs"]) == 2

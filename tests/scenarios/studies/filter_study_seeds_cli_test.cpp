@@ -93,5 +93,41 @@ TEST(FilterStudySeeds, TwoSeedsStoppedReportedSoFarRefusedWhenChangedResumedAndS
   EXPECT_THAT(read_text(out / "runs.csv"), HasSubstr("avicel_ph101 15 rpm seed 6"));
 }
 
+// What the study keeps of each finished run in place of its record (filter_evaluation.json): a study
+// folder holding only its request and its runs' summary.json and filter_evaluation.json (what
+// docs/tools/study_snapshot.py keeps through the loss of a machine) resumes to the same report, bytes
+// for bytes; a run with neither its record nor its evaluation is an error that says what to do.
+TEST(FilterStudySeeds, AStudyWhoseRecordsAreGoneReportsTheSameFromItsRunsEvaluations) {
+  TempDir tmp;
+  const std::string args = "filter-study " + kTiny.string() + " --rpm 10 --jobs 2 --quiet --set run.record_duration_s=2.5";
+  const auto done = run_vgdr(args + " --out " + (tmp / "fs").string());
+  ASSERT_EQ(done.exit_code, 0) << done.output;
+  const fs::path restored = tmp / ".restored.partial";
+  fs::create_directories(restored);
+  fs::copy_file(tmp / "fs" / "filter_study_request.json", restored / "filter_study_request.json");
+  std::size_t runs = 0;
+  for (const auto& run : fs::directory_iterator(tmp / "fs" / "runs")) {
+    if (!run.is_directory()) continue;  // the runs' logs beside their folders
+    ASSERT_TRUE(fs::exists(run.path() / "filter_evaluation.json")) << run.path();
+    const fs::path to = restored / "runs" / run.path().filename();
+    fs::create_directories(to);
+    for (const char* kept : {"summary.json", "filter_evaluation.json"}) fs::copy_file(run.path() / kept, to / kept);
+    ++runs;
+  }
+  EXPECT_EQ(runs, 3u) << "the tiny preset, the empty drum and the glass beads";
+  const auto again = run_vgdr(args + " --resume --out " + (tmp / "restored").string());
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_FALSE(fs::exists(tmp / "restored" / "runs" / "empty_drum_rpm10" / "record.csv")) << "nothing ran again";
+  for (const char* file : {"seeds.md", "seed_groups.csv", "report.md", "runs.csv"})
+    EXPECT_EQ(read_text(tmp / "restored" / file), read_text(tmp / "fs" / file)) << file;
+  // Neither record nor evaluation: refused, naming the run and the way out.
+  fs::remove(tmp / "restored" / "runs" / "glass_beads_rpm10" / "filter_evaluation.json");
+  const auto lost = run_vgdr(args + " --out " + (tmp / "restored").string() + " --report-finished " +
+                             (tmp / "so_far").string());
+  EXPECT_NE(lost.exit_code, 0);
+  EXPECT_THAT(lost.output, HasSubstr("glass_beads_rpm10 has finished but holds neither its record.csv"));
+  EXPECT_THAT(lost.output, HasSubstr("delete the run's folder"));
+}
+
 }  // namespace
 }  // namespace vgdr::testing
