@@ -44,18 +44,33 @@ std::vector<CalibrationRunResult> design_runs() {
   return runs;
 }
 
+// The flow index of the constructed responses at (k, mu) [%].
+double flow_index_at(double k, double mu) {
+  double fi = 0.0;
+  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
+  return fi;
+}
+
+// A calibration of K and mu_s_pp against a flow index and a dilation (SEs 0.05 and 0.5 %) over the
+// design box K in [4, 24] x mu_s_pp in [0.3, 0.6]; input() refers to the members.
+struct KMuCalibration {
+  Scenario base = default_scenario();
+  CalibrationTargets targets;
+  CalibrationOptions options;
+  KMuCalibration(double flow_index_percent, double dilation_target_percent) {
+    targets.flow_index = ValueTarget{flow_index_percent, 0.05};
+    targets.dilation_percent = ValueTarget{dilation_target_percent, 0.5};
+    targets.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
+    options.fit_mu_pp = true;
+    options.profile_points = 401;
+  }
+  CalibrationModelInput input() const { return {base, targets, {4.0, 24.0}, {0.3, 0.6}, options}; }
+};
+
 std::vector<std::string> warnings_for(double flow_index_percent, double dilation_target_percent,
                                       const std::vector<CalibrationRunResult>& runs = design_runs()) {
-  const Scenario base = default_scenario();
-  CalibrationTargets t;
-  t.flow_index = ValueTarget{flow_index_percent, 0.05};
-  t.dilation_percent = ValueTarget{dilation_target_percent, 0.5};
-  t.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
-  CalibrationOptions o;
-  o.fit_mu_pp = true;
-  o.profile_points = 401;
-  const CalibrationModelInput in{base, t, {4.0, 24.0}, {0.3, 0.6}, o};
-  return design_warnings(in, runs);
+  const KMuCalibration c(flow_index_percent, dilation_target_percent);
+  return design_warnings(c.input(), runs);
 }
 
 std::string joined(const std::vector<std::string>& w) {
@@ -67,9 +82,7 @@ std::string joined(const std::vector<std::string>& w) {
 TEST(CalibrationKMuWarnings, TargetsInsideTheBoxGiveNone) {
   // The flow index and the dilation of the point K = 12, mu_s_pp = 0.4: both reached inside the box.
   const double k = 12.0, mu = 0.4;
-  double fi = 0.0;
-  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
-  EXPECT_EQ(joined(warnings_for(fi, dilation_percent(k, mu))), "");
+  EXPECT_EQ(joined(warnings_for(flow_index_at(k, mu), dilation_percent(k, mu))), "");
 }
 
 TEST(CalibrationKMuWarnings, ADilationNoPointReachesIsNamedWithTheNearestAndTheFitOnTheEdge) {
@@ -100,8 +113,7 @@ TEST(CalibrationKMuWarnings, AnRsdThatFallsWithKIsNamedWithTheWorstPointTheMonot
   for (CalibrationRunResult& r : runs)
     if (r.K == 24.0) r.rsd_percent -= 1.0;
   const double k = 12.0, mu = 0.4;
-  double fi = 0.0;
-  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
+  const double fi = flow_index_at(k, mu);
   const std::string w = joined(warnings_for(fi, dilation_percent(k, mu), runs));
   EXPECT_THAT(w, HasSubstr("at 5 rpm the monotone fit misses the design point K = "));
   EXPECT_THAT(w, HasSubstr("more point(s) by more than 4 SE: the mean RSD falls with K there"));
@@ -113,17 +125,8 @@ TEST(CalibrationKMuFit, RecoversAKnownPointInsideTheBoxWithIntervalsAroundItAndR
   // Targets made at K = 12, mu_s_pp = 0.4 (between the design's columns 0.3 and 0.45): the column
   // surrogates are exact for these responses, so the fit gives the point back.
   const double k = 12.0, mu = 0.4;
-  CalibrationTargets t;
-  double fi = 0.0;
-  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
-  t.flow_index = ValueTarget{fi, 0.05};
-  t.dilation_percent = ValueTarget{dilation_percent(k, mu), 0.5};
-  t.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
-  CalibrationOptions o;
-  o.fit_mu_pp = true;
-  o.profile_points = 401;
-  const Scenario base = default_scenario();
-  const CalibrationModelInput in{base, t, {4.0, 24.0}, {0.3, 0.6}, o};
+  const KMuCalibration c(flow_index_at(k, mu), dilation_percent(k, mu));
+  const CalibrationModelInput in = c.input();
   const CalibrationReport r = calibration_report(in, design_runs());
   EXPECT_NEAR(r.K.best, k, 0.05 * k);
   ASSERT_TRUE(r.mu_s_pp.has_value());
@@ -148,17 +151,9 @@ TEST(CalibrationPlots, AFlowIndexTargetGetsItsOwnLineTheMeanOfTheSpeedsWithTheTa
   // Against a flow index the per-speed lines have no target; the flow-index line has it, and its points
   // and curve are the speeds' means (the constructed RSD is linear in rpm: the mean is the 12.5 rpm value).
   const double k = 12.0, mu = 0.4;
-  CalibrationTargets t;
-  double fi = 0.0;
-  for (double rpm : kSpeeds_rpm) fi += rsd_percent(k, mu, rpm) / 4.0;
-  t.flow_index = ValueTarget{fi, 0.05};
-  t.dilation_percent = ValueTarget{dilation_percent(k, mu), 0.5};
-  t.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
-  CalibrationOptions o;
-  o.fit_mu_pp = true;
-  o.profile_points = 401;
-  const Scenario base = default_scenario();
-  const CalibrationReport r = calibration_report({base, t, {4.0, 24.0}, {0.3, 0.6}, o}, design_runs());
+  const double fi = flow_index_at(k, mu);
+  const KMuCalibration c(fi, dilation_percent(k, mu));
+  const CalibrationReport r = calibration_report(c.input(), design_runs());
   ASSERT_EQ(r.rsd_plot.size(), 5u);
   for (std::size_t i = 0; i < 4; ++i) EXPECT_FALSE(r.rsd_plot[i].target.has_value()) << r.rsd_plot[i].label;
   const PlotCurve& line = r.rsd_plot.back();
@@ -183,16 +178,12 @@ TEST(CalibrationPlots, AFlowIndexTargetGetsItsOwnLineTheMeanOfTheSpeedsWithTheTa
 
 TEST(CalibrationPlots, WithFrictionTheDilationHasALinePerDesignColumnAndOneAtTheFitWithTheTarget) {
   const double k = 12.0, mu = 0.4;
-  CalibrationTargets t;
+  KMuCalibration c(flow_index_at(k, mu), dilation_percent(k, mu));
+  CalibrationTargets& t = c.targets;  // per-speed targets in place of the flow index
+  t.flow_index.reset();
   t.per_speed = {{5.0, rsd_percent(k, mu, 5.0), 0.05, "a.csv"}, {10.0, rsd_percent(k, mu, 10.0), 0.05, "b.csv"},
                  {15.0, rsd_percent(k, mu, 15.0), 0.05, "c.csv"}, {20.0, rsd_percent(k, mu, 20.0), 0.05, "d.csv"}};
-  t.dilation_percent = ValueTarget{dilation_percent(k, mu), 0.5};
-  t.speeds_rpm.assign(std::begin(kSpeeds_rpm), std::end(kSpeeds_rpm));
-  CalibrationOptions o;
-  o.fit_mu_pp = true;
-  o.profile_points = 401;
-  const Scenario base = default_scenario();
-  const CalibrationReport r = calibration_report({base, t, {4.0, 24.0}, {0.3, 0.6}, o}, design_runs());
+  const CalibrationReport r = calibration_report(c.input(), design_runs());
   // per-speed targets: no flow-index line, each speed its own target with its SE
   ASSERT_EQ(r.rsd_plot.size(), 4u);
   for (std::size_t i = 0; i < 4; ++i) {
