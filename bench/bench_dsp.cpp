@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include "dsp/analysis.h"
+#include "dsp/filter_study.h"
+#include "dsp/filter_study_seeds.h"
 #include "dsp/recording.h"
 
 namespace {
@@ -101,6 +103,51 @@ void BM_WriteCsv200k(benchmark::State& state) {
   std::filesystem::remove(path);
 }
 BENCHMARK(BM_WriteCsv200k)->Unit(benchmark::kMillisecond);
+
+// A filter-study run of the paper's length (the record above as the load, its 0.2 and 2 Hz tones as the
+// truth): what the study computes once per finished run and keeps in filter_evaluation.json.
+StudyRun paper_study_run() {
+  const Recording rec = paper_record();
+  StudyRun run;
+  run.material = "bench";
+  run.speed_rpm = rec.speed_rpm;
+  run.sample_rate_hz = rec.sample_rate_hz;
+  run.load_N = rec.load;
+  run.truth.resize(rec.load.size());
+  for (std::size_t j = 0; j < run.truth.size(); ++j) {
+    const double t = j / rec.sample_rate_hz, w = 2 * std::numbers::pi;
+    run.truth[j] = std::sin(w * 0.2 * t) + 0.5 * std::sin(w * 2 * t);
+  }
+  run.truth_to_load_factor = 1.0;
+  run.bed_weight_N = 25.0;
+  run.structure = {20.0, 180.0, 0.5};
+  return run;
+}
+
+// Every band of the default grid and both filters (dsp::evaluate_study_run), 1 thread.
+void BM_FilterStudyEvaluateRun(benchmark::State& state) {
+  const StudyRun run = paper_study_run();
+  FilterStudyOptions o;
+  o.threads = 1;
+  const BandGrid grid = make_band_grid(o.grid);
+  FftPlanCache cache;
+  evaluate_study_run(run, o, grid, cache);
+  for (auto _ : state) benchmark::DoNotOptimize(evaluate_study_run(run, o, grid, cache));
+}
+BENCHMARK(BM_FilterStudyEvaluateRun)->Unit(benchmark::kMillisecond);
+
+// The summary's second pass over the signals (dsp::run_signal_extras: lines, blocks, the 160-point RSD
+// profile for both filters).
+void BM_FilterStudyRunSignalExtras(benchmark::State& state) {
+  const StudyRun run = paper_study_run();
+  FilterStudyOptions o;
+  o.threads = 1;
+  FftPlanCache cache;
+  const RunEvaluation ev = evaluate_study_run(run, o, make_band_grid(o.grid), cache);
+  const SeedSummaryOptions so;
+  for (auto _ : state) benchmark::DoNotOptimize(run_signal_extras(ev.info, run, o, so, cache));
+}
+BENCHMARK(BM_FilterStudyRunSignalExtras)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
