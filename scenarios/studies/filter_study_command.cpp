@@ -168,18 +168,19 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
 // The RSD reference of the runs of variant `vi`: each bed run's own (its full-drum-equivalent bed mass
 // times g), and for the empty drum the last bed run's of the variant in case order.
 std::vector<double> variant_bed_weights_N(const std::vector<Case>& cases, std::size_t vi, const Scenario& base) {
-  std::vector<double> weights;
+  std::vector<std::optional<double>> own;  // a bed run's weight; none for the empty drum
   double bed_weight_N = 0.0;  // the cohesive runs' bed weight is the RSD reference of the empty drum too
   for (const auto& c : cases) {
     if (c.variant != vi) continue;
     std::ifstream in(c.dir / "summary.json");
     const json s = json::parse(in);
-    const bool bed = s.contains("bed");
-    if (bed) bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
-    weights.push_back(bed ? bed_weight_N : -1.0);
+    own.emplace_back();
+    if (!s.contains("bed")) continue;
+    bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
+    own.back() = bed_weight_N;
   }
-  for (double& w : weights)
-    if (w < 0) w = bed_weight_N;
+  std::vector<double> weights;
+  for (const auto& w : own) weights.push_back(w.value_or(bed_weight_N));
   return weights;
 }
 
