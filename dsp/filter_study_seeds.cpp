@@ -355,8 +355,6 @@ namespace {
 
 // What the summary derives per cohesive run from its RunSignalExtras and the fitted rules.
 struct RunExtras {
-  std::optional<DrumLineEffect> lines;     // in the paper band, brick-wall
-  std::vector<double> blocks;              // block RSDs [%] in the paper band
   double block_cv = kNaN;                  // SD / mean of the block RSDs
   std::vector<double> rule_rsd_percent;    // [filter * 2 + (0: rule, 1: rule without the material)]
 };
@@ -370,9 +368,7 @@ RunExtras run_extras(const StudyResult& s, std::size_t r, const RunSignalExtras&
                      const std::vector<std::optional<SpeedBandRule>>& rules) {
   const RunInfo& info = s.runs[r];
   RunExtras x;
-  x.lines = signals.lines;
-  x.blocks = signals.block_rsd_percent;
-  x.block_cv = coefficient_of_variation(x.blocks);
+  x.block_cv = coefficient_of_variation(signals.block_rsd_percent);
   for (std::size_t k = 0; k < rules.size(); ++k) {
     x.rule_rsd_percent.push_back(kNaN);
     if (!rules[k] || rules[k]->lo_hz != signals.profile_lo_hz) continue;
@@ -581,13 +577,13 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const RunS
   for (GroupSummary& g : out.groups) {
     std::vector<double> share, change, err, err_n, cv, window, prominence;
     for (std::size_t r : g.runs) {
-      if (extras[r].lines) {
-        share.push_back(extras[r].lines->share_of_in_band_variance);
-        change.push_back(extras[r].lines->rsd_change);
-        err.push_back(extras[r].lines->rsd_error_notched);
-        err_n.push_back(extras[r].lines->rsd_error_band_notched);
-        window.push_back(extras[r].lines->window_fraction);
-        prominence.push_back(extras[r].lines->prominence);
+      if (const auto& lines = signals[r].lines) {
+        share.push_back(lines->share_of_in_band_variance);
+        change.push_back(lines->rsd_change);
+        err.push_back(lines->rsd_error_notched);
+        err_n.push_back(lines->rsd_error_band_notched);
+        window.push_back(lines->window_fraction);
+        prominence.push_back(lines->prominence);
       }
       cv.push_back(extras[r].block_cv);
     }
@@ -600,7 +596,8 @@ SeedStudySummary summarize_over_seeds(const StudyResult& s, std::span<const RunS
     g.block_rsd_cv = seed_spread(cv);
   }
   out.low_edges = low_edge_rows(s);
-  for (const RunExtras& x : extras) out.run_block_rsd_percent.push_back(x.blocks);
+  for (std::size_t r = 0; r < s.runs.size(); ++r)
+    out.run_block_rsd_percent.push_back(is_cohesive(s.runs[r]) ? signals[r].block_rsd_percent : std::vector<double>{});
   out.flow_index = flow_index_rows(s, out.groups, extras, rules, fixed, out.notes);
   out.rule_beats_paper_on_all = beats_paper_on_all(out.flow_index, n_filters, "speed rule, fitted without it");
   out.fixed_beats_paper_on_all = beats_paper_on_all(out.flow_index, n_filters, "best fixed band, chosen without it");

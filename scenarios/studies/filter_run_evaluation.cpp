@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "dsp/format.h"
 #include "scenarios/report/results_dir.h"
 
 namespace vgdr::scenarios {
@@ -16,12 +17,8 @@ using nlohmann::json;
 
 namespace {
 
-// A double as JSON: the number (it round-trips exactly), or "nan", "inf", "-inf".
-json number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return v;
-}
+// A double as JSON: the number (it round-trips exactly), or format_number's "nan", "inf", "-inf".
+json number(double v) { return std::isfinite(v) ? json(v) : json(format_number(v)); }
 
 double number_from(const json& j, const std::string& field) {
   if (j.is_number()) return j.get<double>();
