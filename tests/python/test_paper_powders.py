@@ -274,4 +274,39 @@ def test_collect_takes_stage_1_cells_from_the_committed_map_where_its_folders_ar
     # docs/validation.md, "Stage 1 over the four powders": 14 of 28 with the paper's regime, 16 of 28 on flow.
     assert "calibrated 14/28 cells with the paper's regime, 16/28 right on flow vs no flow" in text
     assert f"| hoppers-K/avicel_ph102 | cells taken from {stage1} |" in text
-    assert "No calibration of this stage has finished." in text  # stage 1's calibrations are not in the csv
+    stage1_part = text.split("## stage 1")[1].split("## stage 2")[0]
+    assert "No calibration of this stage has finished." in stage1_part  # stage 1's calibrations are not in the csv
+
+
+def test_collect_takes_stage_1_rows_from_the_committed_table_where_its_folders_are_gone(tmp_path):
+    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
+    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, {p: m["paper_flow_index"] for p, m in presets.items()},
+                              {p: 10.0 for p in POWDERS})
+    write(tmp_path / "targets.json", json.dumps(doc))
+    folder = ROOT / "docs/figures/calibrated-paper-powders-stage1"
+    text = pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS, folder / "cells.csv", folder / "table.md")
+    stage1 = text.split("## stage 1")[1].split("## stage 2")[0]
+    assert "No calibration of this stage has finished." not in stage1
+    # docs/validation.md, "Stage 1 over the four powders": the four fitted Ks, with their own targets.
+    for row in ("| regular_lactose | 48.2 | 4.052 ± 0.092 | 10.67 | **17.9** (17.3 – 18.4) |",
+                "| fast_flo_lactose | 27.8 | 2.337 ± 0.053 | 6 | **5.86** (5.51 – 6.11) |",
+                "| avicel_ph101 | 44.4 | 3.733 ± 0.085 | 8 | **17.6** (17.2 – 17.9) |",
+                "| avicel_ph102 | 38 | 3.195 ± 0.073 | 6.45 | **13.1** (12.5 – 13.8) |"):
+        assert row in text
+    assert f"| calibrate-K/avicel_ph101 | row taken from {folder / 'table.md'} |" in text
+    assert "are taken from" in stage1 and "are taken from" not in text.split("## stage 2")[1]
+
+
+def test_stage_rows_from_table_reads_one_stage_and_refuses_a_damaged_row():
+    header = "| " + " | ".join(pp.CALIBRATION_HEADER) + " |\n|" + "---|" * len(pp.CALIBRATION_HEADER) + "\n"
+    row = "| p | " + " | ".join(str(i) for i in range(len(pp.CALIBRATION_HEADER) - 1)) + " |\n"
+    title1, title2 = pp.STAGES[0][1], pp.STAGES[1][1]
+    text = f"# t\n\n## {title1}\n\n{header}{row}\n### cells\n\n| p | x |\n\n## {title2}\n\n{header}| q |" \
+           + " 1 |" * (len(pp.CALIBRATION_HEADER) - 1) + "\n"
+    assert list(pp.stage_rows_from_table(text, title1)) == ["p"]
+    assert list(pp.stage_rows_from_table(text, title2)) == ["q"]
+    assert pp.stage_rows_from_table(f"## {title1}\n\nNo calibration of this stage has finished.\n", title1) == {}
+    with pytest.raises(pp.InputError, match="has 3 cells, expected 12"):
+        pp.stage_rows_from_table(f"## {title1}\n\n| a | b | c |\n", title1)
+    with pytest.raises(pp.InputError, match="no section"):
+        pp.stage_rows_from_table("# nothing\n", title1)

@@ -8,6 +8,7 @@ for the comparison, and the collected table (paper / today's presets / calibrate
     paper_powders.py hopper-material --calibrated TOML --preset TOML --out FILE
     paper_powders.py table --results DIR --materials-dir DIR --preset-cells docs/figures/hopper-matrix/cells.csv --out FILE
         [--stage1-cells docs/figures/calibrated-paper-powders-stage1/cells.csv]
+        [--stage1-table docs/figures/calibrated-paper-powders-stage1/table.md]
     paper_powders.py design --folder RES/calibrate-K-mu/.P.partial [--quantity dilation|rsd]
 
 Units: flow index and RSD in % of the bed weight, dilation in % of the settled bed's volume, wall
@@ -397,9 +398,11 @@ def cells_section(title, powders, presets, preset_cells, predictions):
 
 
 def table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses, partials=(),
-                   preset_source="docs/figures/hopper-matrix/cells.csv"):
+                   preset_source="docs/figures/hopper-matrix/cells.csv", kept_rows=None):
     """The whole table.md: targets, per stage the calibrations and the cells, the steps' status and the
-    finished runs of unfinished calibrations."""
+    finished runs of unfinished calibrations. kept_rows: {stage: ({powder: row cells}, source)}, rows of
+    an earlier table.md for powders whose calibration folder is gone (their targets are that table's)."""
+    kept_rows = kept_rows or {}
     out = ["# Calibrated paper powders: Table 3 targets, Table 4 cells (collected by paper_powders.py table)", "",
            f"Results folder: `{results}`. Cells: the paper's regime, today's presets' majority and its seed count "
            f"(`{preset_source}`; D/d = 8 per inch), the calibrated prediction (hopper-matrix --material-file, "
@@ -409,13 +412,16 @@ def table_document(results, powders, presets, preset_cells, targets, calibration
         out += [f"Anchor: {a['material']} preset, flow index {a['flow_index_percent']:.3f} ± {a['se_percent']:.3f} % "
                 f"({a['seeds']} seeds).", ""]
     for stage, title in STAGES:
+        kept, kept_source = kept_rows.get(stage, ({}, None))
         rows = [calibration_row(p, presets[p], targets["powders"][p], calibrations[stage][p])
-                for p in powders if p in calibrations.get(stage, {})]
+                if p in calibrations.get(stage, {}) else kept[p]
+                for p in powders if p in calibrations.get(stage, {}) or p in kept]
         out += [f"## {title}", ""]
         if rows:
-            out += [markdown_table(["powder", "paper FI", "target FI [%]", "preset K", "calibrated K (68 %)", "mu_s_pp",
-                                    "chi²", "model at the fit vs target", "dilation near the fit [%]",
-                                    "Table 3 dilation [%]", "runs", "warnings"], rows), ""]
+            out += [markdown_table(CALIBRATION_HEADER, rows), ""]
+            if kept:
+                out += [f"The rows of {', '.join(p for p in powders if p in kept)} are taken from `{kept_source}` "
+                        "(their calibration folders are gone; their targets are of that table's anchor).", ""]
         else:
             out += ["No calibration of this stage has finished.", ""]
         if predictions.get(stage):
@@ -457,7 +463,34 @@ def stage1_predictions_from(rows, powders, presets, have):
     return out
 
 
-def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None):
+CALIBRATION_HEADER = ["powder", "paper FI", "target FI [%]", "preset K", "calibrated K (68 %)", "mu_s_pp", "chi²",
+                      "model at the fit vs target", "dilation near the fit [%]", "Table 3 dilation [%]", "runs",
+                      "warnings"]
+
+
+def stage_rows_from_table(text, stage_title, source="table.md"):
+    """{powder: row cells} of one stage's calibration table in a table.md that `table` wrote earlier (kept
+    where the stage's calibration folders are gone); {} if that stage had no finished calibration."""
+    lines = text.splitlines()
+    try:
+        start = lines.index(f"## {stage_title}")
+    except ValueError:
+        raise InputError(f"{source}: no section '## {stage_title}'") from None
+    rows = {}
+    for line in lines[start + 1:]:
+        if line.startswith("#"):
+            break
+        if not line.startswith("| ") or line.startswith("| powder |"):
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != len(CALIBRATION_HEADER):
+            raise InputError(f"{source}: a row of '{stage_title}' has {len(cells)} cells, expected "
+                             f"{len(CALIBRATION_HEADER)}: {line}")
+        rows[cells[0]] = cells
+    return rows
+
+
+def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None, stage1_table=None):
     results = Path(results)
     targets_file = results / "targets.json"
     targets = json.loads(targets_file.read_text()) if targets_file.exists() else None
@@ -490,8 +523,13 @@ def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None):
                                         predictions["K"])
         predictions["K"].update(taken)
         statuses += [(f"hoppers-K/{p}", f"cells taken from {stage1_cells_csv}") for p in taken]
+    kept = {}
+    if stage1_table:
+        rows = stage_rows_from_table(Path(stage1_table).read_text(), STAGES[0][1], str(stage1_table))
+        kept["K"] = ({p: rows[p] for p in powders if p in rows and p not in calibrations["K"]}, str(stage1_table))
+        statuses += [(f"calibrate-K/{p}", f"row taken from {stage1_table}") for p in kept["K"][0]]
     return table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses,
-                          partials, preset_source=str(preset_cells_csv))
+                          partials, preset_source=str(preset_cells_csv), kept_rows=kept)
 
 
 def main(argv=None):
@@ -512,6 +550,8 @@ def main(argv=None):
             parsers[name].add_argument("--" + flag, required=True)
     parsers["table"].add_argument("--stage1-cells", help="stage 1's committed cells.csv, for powders whose stage-1 "
                                   "hopper folders are not in --results")
+    parsers["table"].add_argument("--stage1-table", help="stage 1's committed table.md, for powders whose stage-1 "
+                                  "calibration folders are not in --results")
     parsers["design"].add_argument("--quantity", choices=("dilation", "rsd"), default="dilation")
     args = ap.parse_args(argv)
     try:
@@ -533,7 +573,8 @@ def main(argv=None):
                 raise InputError(f"{args.folder}: no finished run named K<k>[_mu<m>]_rpm<r>_seed<s>")
             sys.stdout.write(design_table(runs, args.quantity))
         else:
-            write_atomically(args.out, collect(args.results, args.materials_dir, args.preset_cells, args.stage1_cells))
+            write_atomically(args.out, collect(args.results, args.materials_dir, args.preset_cells, args.stage1_cells,
+                                                args.stage1_table))
     except (InputError, OSError, KeyError, json.JSONDecodeError, tomllib.TOMLDecodeError) as e:
         print(f"paper_powders.py {args.command}: {e}", file=sys.stderr)
         return 2

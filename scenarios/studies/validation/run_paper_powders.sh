@@ -105,6 +105,7 @@ main() {
   table() {
     "$py" "$tool" table --results "$res" --materials-dir "$materials" --preset-cells "$repo/docs/figures/hopper-matrix/cells.csv" \
       --stage1-cells "$repo/docs/figures/calibrated-paper-powders-stage1/cells.csv" \
+      --stage1-table "$repo/docs/figures/calibrated-paper-powders-stage1/table.md" \
       --out "$res/table.md" && log "table updated: $res/table.md"
   }
 
