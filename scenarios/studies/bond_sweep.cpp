@@ -13,6 +13,7 @@
 #include "scenarios/report/plot.h"
 #include "scenarios/report/results_dir.h"
 #include "scenarios/schema/schema.h"
+#include "scenarios/studies/run_summary.h"
 #include "scenarios/studies/sweep.h"
 
 namespace vgdr::scenarios {
@@ -72,21 +73,19 @@ std::vector<ScenarioOverrides> checked_overrides(const fs::path& scenario_file, 
 
 // The row of the run at Bond number K from its summary.json.
 Row read_row(const fs::path& run_dir, double K) {
-  std::ifstream in(run_dir / "summary.json");
-  const json s = json::parse(in);
-  const json& t = s.at("truth");
+  const RunSummary s = RunSummary::read(run_dir);
   Row r;
   r.K = K;
-  r.K_used = s.at("material").at("bond_number_used").get<double>();
-  r.rsd_percent = s.at("rsd_percent").get<double>();
-  r.avalanches = t.at("avalanches").get<double>();
-  r.mean_drop_deg = t.at("avalanche_mean_drop_deg").get<double>();
-  r.avalanche_rate_hz = t.at("avalanche_rate_hz").get<double>();
-  r.com_angle_mean_deg = t.at("com_angle_mean_deg").get<double>();
-  r.com_angle_sd_deg = t.at("com_angle_sd_deg").get<double>();
-  r.inertia_sd_kg_m2 = t.at("moment_of_inertia_sd_kg_m2").get<double>();
-  r.inertia_rsd_percent = t.at("moment_of_inertia_rsd_percent").get<double>();
-  r.dilation_percent = s.at("bed").at("dilation_percent").get<double>();
+  r.K_used = s.number({"material", "bond_number_used"});
+  r.rsd_percent = s.number({"rsd_percent"});
+  r.avalanches = s.number({"truth", "avalanches"});
+  r.mean_drop_deg = s.number({"truth", "avalanche_mean_drop_deg"});
+  r.avalanche_rate_hz = s.number({"truth", "avalanche_rate_hz"});
+  r.com_angle_mean_deg = s.number({"truth", "com_angle_mean_deg"});
+  r.com_angle_sd_deg = s.number({"truth", "com_angle_sd_deg"});
+  r.inertia_sd_kg_m2 = s.number({"truth", "moment_of_inertia_sd_kg_m2"});
+  r.inertia_rsd_percent = s.number({"truth", "moment_of_inertia_rsd_percent"});
+  r.dilation_percent = s.number({"bed", "dilation_percent"});
   r.regime = bond_regime(static_cast<std::size_t>(r.avalanches), r.mean_drop_deg);
   return r;
 }

@@ -15,6 +15,7 @@
 #include "scenarios/studies/calibration_output.h"
 #include "scenarios/studies/calibration_reuse.h"
 #include "scenarios/studies/calibration_model.h"
+#include "scenarios/studies/run_summary.h"
 #include "scenarios/studies/staged_study.h"
 #include "scenarios/studies/sweep.h"
 
@@ -206,8 +207,7 @@ void run_jobs(const std::vector<Job>& jobs, const fs::path& scenario_file, const
 std::vector<CalibrationRunResult> read_run_results(const std::vector<Job>& jobs) {
   std::vector<CalibrationRunResult> out;
   for (const Job& j : jobs) {
-    std::ifstream in(j.dir / "summary.json");
-    const json s = json::parse(in);
+    const RunSummary s = RunSummary::read(j.dir);
     CalibrationRunResult r;
     r.name = j.dir.filename().string();
     r.batch = j.batch;
@@ -215,9 +215,9 @@ std::vector<CalibrationRunResult> read_run_results(const std::vector<Job>& jobs)
     r.mu_s_pp = j.point.mu;
     r.speed_rpm = j.rpm;
     r.seed = j.seed;
-    r.rsd_percent = s.at("rsd_percent").get<double>();
-    if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) r.rsd_se_percent = s["rsd_se_percent"].get<double>();
-    r.dilation_percent = s.at("bed").at("dilation_percent").get<double>();
+    r.rsd_percent = s.number({"rsd_percent"});
+    r.rsd_se_percent = s.optional_number({"rsd_se_percent"});  // null where the record is too short for it
+    r.dilation_percent = s.number({"bed", "dilation_percent"});
     out.push_back(r);
   }
   return out;

@@ -19,6 +19,7 @@
 #include "scenarios/report/filter_study_seeds_report.h"
 #include "scenarios/report/results_dir.h"
 #include "scenarios/studies/filter_run_evaluation.h"
+#include "scenarios/studies/run_summary.h"
 #include "scenarios/studies/staged_study.h"
 #include "scenarios/studies/sweep.h"
 
@@ -165,19 +166,37 @@ std::vector<Case> study_cases(const fs::path& scenario_file, const FilterStudyCl
   return cases;
 }
 
-// The RSD reference of the runs of variant `vi`: each bed run's own (its full-drum-equivalent bed mass
-// times g), and for the empty drum the last bed run's of the variant in case order.
-std::vector<double> variant_bed_weights_N(const std::vector<Case>& cases, std::size_t vi, const Scenario& base) {
-  std::vector<std::optional<double>> own;  // a bed run's weight; none for the empty drum
-  double bed_weight_N = 0.0;  // the cohesive runs' bed weight is the RSD reference of the empty drum too
-  for (const auto& c : cases) {
-    if (c.variant != vi) continue;
-    std::ifstream in(c.dir / "summary.json");
-    const json s = json::parse(in);
-    own.emplace_back();
-    if (!s.contains("bed")) continue;
-    bed_weight_N = s["bed"]["mass_full_drum_equivalent_kg"].get<double>() * base.rig.gravity_m_s2;
-    own.back() = bed_weight_N;
+// What the report reads of a finished case's summary.json (RunSummary: read once per case).
+struct CaseFacts {
+  std::optional<double> bed_weight_N;  // the full-drum-equivalent bed mass x g; none for the empty drum
+  double frame_mode_hz = 0.0;          // the rig's frame mode
+  double simulation_cpu_s = 0.0;       // 0 where the summary has no timing
+};
+
+// The facts of every (finished) case, in case order.
+std::vector<CaseFacts> read_case_facts(const std::vector<Case>& cases, const Scenario& base) {
+  std::vector<CaseFacts> facts;
+  for (const Case& c : cases) {
+    const RunSummary s = RunSummary::read(c.dir);
+    CaseFacts f;
+    if (s.has({"bed"})) f.bed_weight_N = s.number({"bed", "mass_full_drum_equivalent_kg"}) * base.rig.gravity_m_s2;
+    f.frame_mode_hz = s.number({"rig", "mode_frequency_hz"});
+    f.simulation_cpu_s = s.optional_number({"timing", "simulation_cpu_time_s"}).value_or(0.0);
+    facts.push_back(f);
+  }
+  return facts;
+}
+
+// The RSD reference of the runs of variant `vi`: each bed run's own, and for the empty drum the last bed
+// run's of the variant in case order (the cohesive runs' bed weight is its reference too).
+std::vector<double> variant_bed_weights_N(const std::vector<Case>& cases, const std::vector<CaseFacts>& facts,
+                                          std::size_t vi) {
+  std::vector<std::optional<double>> own;
+  double bed_weight_N = 0.0;
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    if (cases[i].variant != vi) continue;
+    own.push_back(facts[i].bed_weight_N);
+    if (own.back()) bed_weight_N = *own.back();
   }
   std::vector<double> weights;
   for (const auto& w : own) weights.push_back(w.value_or(bed_weight_N));
@@ -191,24 +210,24 @@ struct VariantAnalysis {
   std::vector<dsp::RunEvaluation> evaluations;
   std::vector<dsp::RunSignalExtras> signals;
 };
-VariantAnalysis analyse_variant_runs(const std::vector<Case>& cases, std::size_t vi, const Scenario& base, int seeds,
+VariantAnalysis analyse_variant_runs(const std::vector<Case>& cases, const std::vector<CaseFacts>& facts,
+                                     std::size_t vi, const Scenario& base, int seeds,
                                      const dsp::FilterStudyOptions& fo, const dsp::SeedSummaryOptions& so,
                                      dsp::FftPlanCache& cache) {
   VariantAnalysis out;
   const dsp::BandGrid grid = dsp::make_band_grid(fo.grid);
-  const std::vector<double> weights = variant_bed_weights_N(cases, vi, base);
+  const std::vector<double> weights = variant_bed_weights_N(cases, facts, vi);
   std::size_t k = 0;
-  for (const auto& c : cases) {
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const Case& c = cases[i];
     if (c.variant != vi) continue;
-    std::ifstream in(c.dir / "summary.json");
-    const json s = json::parse(in);
     dsp::StudyRunSpec spec;
     spec.material = c.material.empty() ? base.material.name : c.material;
     if (seeds > 1) spec.seed = c.seed;
     spec.is_control = c.control;
     spec.truth_channel = c.material == "empty_drum" ? "" : "truth_weight_moment_about_pivot_Nm";
     spec.bed_weight_N = weights[k++];
-    spec.structure.frame_mode_hz = s["rig"]["mode_frequency_hz"].get<double>();
+    spec.structure.frame_mode_hz = facts[i].frame_mode_hz;
     spec.structure.vibration_hz = base.rig.base_vibration.frequency_hz;
     spec.structure.wobble_hz = rig::wobble_frequency_hz(base.rig.imperfection, c.rpm);
     const json key = filter_evaluation_key(fo, so, spec);
@@ -267,17 +286,6 @@ int run_unfinished_cases(const std::vector<Case>& cases, const fs::path& scenari
       .stopped();
 }
 
-// The simulation CPU time [s] of every case's run (summary.json timing), in case order.
-std::vector<double> case_cpu_s(const std::vector<Case>& cases) {
-  std::vector<double> cpu;
-  for (const Case& c : cases) {
-    std::ifstream in(c.dir / "summary.json");
-    const json s = json::parse(in);
-    cpu.push_back(s.contains("timing") ? s["timing"].value("simulation_cpu_time_s", 0.0) : 0.0);
-  }
-  return cpu;
-}
-
 // Scores the (finished) runs of `cases` per variant and writes each variant's report, its summary over
 // seeds and, with several variants, the summary table into `root` (each variant but the baseline in
 // root/variants/<name>); a variant without a run in `cases` is left out.
@@ -290,9 +298,9 @@ std::vector<FilterStudyVariantResult> write_study_results(const std::vector<Case
   const dsp::SeedSummaryOptions so;
   dsp::FftPlanCache cache;
   std::vector<FilterStudyVariantResult> results;
-  const std::vector<double> cpu_s = case_cpu_s(cases);
+  const std::vector<CaseFacts> facts = read_case_facts(cases, base);
   for (std::size_t vi = 0; vi < variants.size(); ++vi) {
-    VariantAnalysis runs = analyse_variant_runs(cases, vi, base, o.seeds, fo, so, cache);
+    VariantAnalysis runs = analyse_variant_runs(cases, facts, vi, base, o.seeds, fo, so, cache);
     if (runs.evaluations.empty()) continue;
     results.push_back({variants[vi].name, variants[vi].description,
                        dsp::assemble_filter_study(fo, std::move(runs.evaluations))});
@@ -301,7 +309,7 @@ std::vector<FilterStudyVariantResult> write_study_results(const std::vector<Case
     for (const auto& w : write_filter_study(folder, results.back().study)) std::cerr << "vgdr: warning: " << w << '\n';
     std::vector<double> variant_cpu;
     for (std::size_t i = 0; i < cases.size(); ++i)
-      if (cases[i].variant == vi) variant_cpu.push_back(cpu_s[i]);
+      if (cases[i].variant == vi) variant_cpu.push_back(facts[i].simulation_cpu_s);
     const dsp::SeedStudySummary summary = dsp::summarize_over_seeds(results.back().study, runs.signals, so);
     for (const auto& w : write_filter_study_seeds(folder, results.back().study, summary, variant_cpu))
       std::cerr << "vgdr: warning: " << w << '\n';

@@ -15,6 +15,7 @@
 #include "scenarios/report/analysis_report.h"
 #include "scenarios/report/results_dir.h"
 #include "scenarios/run/run_command.h"
+#include "scenarios/studies/run_summary.h"
 #include "scenarios/studies/staged_study.h"
 
 namespace vgdr::scenarios {
@@ -186,22 +187,21 @@ SpeedResult add_speed(const std::vector<Job>& jobs, const std::string& m, const 
   std::string unit;
   for (const auto& j : jobs) {
     if (j.material != m || j.rpm != rpm) continue;
-    std::ifstream in(j.dir / "summary.json");
-    const json s = json::parse(in);
-    rsd.push_back(s["rsd_percent"].get<double>());
-    sd.push_back(s["filtered"]["sd"].get<double>());
-    unit = s["signal_unit"].get<std::string>();
-    rsd_se.emplace_back();  // absent from summaries written before vgdr measured it
-    if (s.contains("rsd_se_percent") && s["rsd_se_percent"].is_number()) rsd_se.back() = s["rsd_se_percent"].get<double>();
+    const RunSummary s = RunSummary::read(j.dir);
+    rsd.push_back(s.number({"rsd_percent"}));
+    sd.push_back(s.number({"filtered", "sd"}));
+    unit = s.text({"signal_unit"});
+    // absent from summaries written before vgdr measured it; null where the record is too short for it
+    rsd_se.push_back(s.optional_number({"rsd_se_percent"}));
     per_seed[j.seed].push_back({rpm, rsd.back(), rsd_se.back()});
-    const json& tm = s["timing"];
-    const double run_wall_s = tm.value("simulation_wall_time_s", 0.0);
+    const double run_wall_s = s.optional_number({"timing", "simulation_wall_time_s"}).value_or(0.0);
     t.total_run_wall_s += run_wall_s;
-    t.result["runs"].push_back({{"run", j.dir.filename().string()},
-                                {"simulation_wall_time_s", run_wall_s},
-                                {"simulation_cpu_time_s", tm.value("simulation_cpu_time_s", 0.0)},
-                                {"segments", tm.value("segments", 1)},
-                                {"particles", s["bed"]["particles"]}});
+    t.result["runs"].push_back(
+        {{"run", j.dir.filename().string()},
+         {"simulation_wall_time_s", run_wall_s},
+         {"simulation_cpu_time_s", s.optional_number({"timing", "simulation_cpu_time_s"}).value_or(0.0)},
+         {"segments", static_cast<int>(s.optional_number({"timing", "segments"}).value_or(1.0))},
+         {"particles", static_cast<std::int64_t>(s.number({"bed", "particles"}))}});
   }
   const auto [r_mu, r_sd] = mean_sd(rsd);
   const std::optional<double> r_record_se = dsp::standard_error_of_mean(rsd_se);  // the records' own share

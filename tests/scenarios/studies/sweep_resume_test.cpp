@@ -64,6 +64,32 @@ TEST(SweepCli, StoppedTwiceAndResumedEqualsTheUninterruptedSweepAndKeepsFinished
   EXPECT_FALSE(fs::exists(split / "sweep.lock"));
 }
 
+// A finished run whose summary.json is damaged (cut off) stops the sweep with the file's name and how to
+// recover, keeps the staging folder, and the sweep completes once that run's folder is deleted.
+TEST(SweepCli, ADamagedSummaryOfAFinishedRunIsNamedAndTheRunRunsAgainOnceItsFolderIsDeleted) {
+  TempDir tmp;
+  const fs::path out = tmp / "s", partial = tmp / ".s.partial";
+  ASSERT_EQ(run_vgdr(tiny_sweep(out) + " --stop-at-s 1.35").exit_code, 3);
+  const fs::path run30 = partial / "avicel_ph101_rpm30.0_seed5";
+  ASSERT_TRUE(fs::exists(run30 / "summary.json"));
+  const std::string summary = read_text(run30 / "summary.json"), record = read_text(run30 / "record.csv");
+  ASSERT_FALSE(record.empty());
+  write_text(run30 / "summary.json", summary.substr(0, summary.size() / 2));
+
+  const auto damaged = run_vgdr(tiny_sweep(out) + " --resume");
+  EXPECT_NE(damaged.exit_code, 0);
+  EXPECT_NE(damaged.output.find((run30 / "summary.json").string() + ": not valid JSON"), std::string::npos)
+      << damaged.output;
+  EXPECT_NE(damaged.output.find("delete the run's folder"), std::string::npos) << damaged.output;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_TRUE(fs::exists(partial / "avicel_ph101_rpm15.0_seed5" / "summary.json")) << "the other run is kept";
+
+  fs::remove_all(run30);
+  const auto done = run_vgdr(tiny_sweep(out) + " --resume");
+  ASSERT_EQ(done.exit_code, 0) << done.output;
+  EXPECT_EQ(read_text(out / "avicel_ph101_rpm30.0_seed5" / "record.csv"), record) << "the same run again";
+}
+
 TEST(SweepCli, ResumeRefusesAFolderInUseAndAChangedScenarioFile) {
   TempDir tmp;
   const fs::path scen = tmp / "tiny.toml", out = tmp / "s", partial = tmp / ".s.partial";
