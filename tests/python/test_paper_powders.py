@@ -149,11 +149,17 @@ def write(path, text):
     path.write_text(text)
 
 
-def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_path):
+def write_targets(results):
+    """targets.json of the four powders in a results folder: the Fast-Flo anchor at 2.4 +- 0.02 % over 3
+    seeds, the presets' paper flow indices, every dilation 10 %."""
     presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
-    paper_fi = {p: m["paper_flow_index"] for p, m in presets.items()}
-    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, paper_fi, {p: 10.0 for p in POWDERS})
-    write(tmp_path / "targets.json", json.dumps(doc))
+    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, {p: m["paper_flow_index"] for p, m in presets.items()},
+                              {p: 10.0 for p in POWDERS})
+    write(results / "targets.json", json.dumps(doc))
+
+
+def test_collect_reports_a_finished_powder_a_partial_step_and_the_agreement(tmp_path):
+    write_targets(tmp_path)
     (tmp_path / "anchor").mkdir()
     fitted = {"best": 12.0, "lo_68": 10.0, "hi_68": 14.0, "lo_open": False, "hi_open": True}
     cal = {"fitted": {"bond_number": fitted}, "chi2_min": 0.5,
@@ -224,10 +230,7 @@ def test_partial_design_points_average_the_seeds_and_give_a_flow_index_only_when
 
 
 def test_collect_lists_the_finished_runs_of_a_running_calibration(tmp_path):
-    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
-    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, {p: m["paper_flow_index"] for p, m in presets.items()},
-                              {p: 10.0 for p in POWDERS})
-    write(tmp_path / "targets.json", json.dumps(doc))
+    write_targets(tmp_path)
     for name, rsd in (("K4_rpm05.0_seed1", 1.25), ("K4_rpm05.0_seed2", 1.75)):
         write(tmp_path / f"calibrate-K/.regular_lactose.partial/{name}/summary.json",
               json.dumps({"rsd_percent": rsd, "bed": {"dilation_percent": 8.0}}))
@@ -265,10 +268,7 @@ def test_main_design_reads_a_running_calibration_and_refuses_an_empty_folder(tmp
 
 
 def test_collect_takes_stage_1_cells_from_the_committed_map_where_its_folders_are_gone(tmp_path):
-    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
-    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, {p: m["paper_flow_index"] for p, m in presets.items()},
-                              {p: 10.0 for p in POWDERS})
-    write(tmp_path / "targets.json", json.dumps(doc))
+    write_targets(tmp_path)
     stage1 = ROOT / "docs/figures/calibrated-paper-powders-stage1/cells.csv"
     text = pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS, stage1)
     # docs/validation.md, "Stage 1 over the four powders": 14 of 28 with the paper's regime, 16 of 28 on flow.
@@ -279,10 +279,7 @@ def test_collect_takes_stage_1_cells_from_the_committed_map_where_its_folders_ar
 
 
 def test_collect_takes_stage_1_rows_from_the_committed_table_where_its_folders_are_gone(tmp_path):
-    presets = pp.load_presets(ROOT / "scenarios/materials", POWDERS)
-    doc = pp.targets_document("fast_flo_lactose", 2.4, 0.02, 3, {p: m["paper_flow_index"] for p, m in presets.items()},
-                              {p: 10.0 for p in POWDERS})
-    write(tmp_path / "targets.json", json.dumps(doc))
+    write_targets(tmp_path)
     folder = ROOT / "docs/figures/calibrated-paper-powders-stage1"
     text = pp.collect(tmp_path, ROOT / "scenarios/materials", PRESET_CELLS, folder / "cells.csv", folder / "table.md")
     stage1 = text.split("## stage 1")[1].split("## stage 2")[0]
