@@ -24,18 +24,20 @@ include(cmake/VgdrModule.cmake)
 # Warnings apply to our targets only (vgdr_warnings is linked privately by every module).
 add_library(vgdr_warnings INTERFACE)
 target_compile_options(vgdr_warnings INTERFACE -Wall -Wextra -Wpedantic $<$<BOOL:${VGDR_WERROR}>:-Werror>)
+# -Wno-pass-failed (clang): clang cannot vectorise the `omp simd` loops of an instrumented build and says
+# so as a warning, which -Werror (the CI's sanitizer pass) would turn into an error.
+set(vgdr_instrumented_no_vector_warning $<$<CXX_COMPILER_ID:Clang>:-Wno-pass-failed>)
 if(VGDR_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      ${vgdr_instrumented_no_vector_warning})
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(VGDR_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "VGDR_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
-  # -Wno-pass-failed: clang cannot vectorise the `omp simd` loops of an instrumented build and says so
-  # as a warning, which -Werror (the CI's sanitizer pass) would turn into an error.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined -Wno-pass-failed)
+                      -fno-sanitize-recover=undefined ${vgdr_instrumented_no_vector_warning})
   add_link_options(-fsanitize=address,undefined)
 endif()
 
