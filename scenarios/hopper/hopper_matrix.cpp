@@ -13,6 +13,7 @@
 #include "scenarios/hopper/hopper_output.h"
 #include "scenarios/hopper/regime_map.h"
 #include "scenarios/report/results_dir.h"
+#include "scenarios/studies/run_summary.h"
 #include "scenarios/studies/staged_study.h"
 
 namespace vgdr::scenarios {
@@ -111,24 +112,20 @@ std::vector<std::string> job_args(const Matrix& x, const Job& job, std::size_t j
   return a;
 }
 
-double number_or_nan(const nlohmann::json& j, const char* key) {
-  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : kNaN;
-}
-
-// A finished run's statistics from its summary.json (the numbers regimes.csv and cells.csv use).
-ph::FlowStatistics read_run_stats(const fs::path& summary_file) {
-  std::ifstream in(summary_file);
-  const nlohmann::json j = nlohmann::json::parse(in);
+// A finished run's statistics from its summary.json (the numbers regimes.csv and cells.csv use); a
+// statistic the run could not measure is null there (NaN here, an empty CSV field).
+ph::FlowStatistics read_run_stats(const fs::path& run_dir) {
+  const RunSummary s = RunSummary::read(run_dir);
   ph::FlowStatistics st;
-  const std::string code = j.at("regime").get<std::string>();
+  const std::string code = s.text({"regime"});
   const std::optional<ph::HopperRegime> regime = hopper_regime_from_code(code);
-  if (!regime) throw std::runtime_error(summary_file.string() + ": regime \"" + code + "\" is not a regime code");
+  if (!regime) throw std::runtime_error(s.file().string() + ": regime \"" + code + "\" is not a regime code");
   st.regime = *regime;
-  st.steady_rate_kg_s = number_or_nan(j, "steady_rate_kg_s");
-  st.discharged_fraction = number_or_nan(j, "discharged_fraction");
-  st.wall_to_core_speed_ratio = number_or_nan(j, "wall_to_core_speed_ratio");
-  st.stagnant_fraction = number_or_nan(j, "stagnant_fraction");
-  st.section_stagnant_fraction = number_or_nan(j, "section_stagnant_fraction");
+  st.steady_rate_kg_s = s.optional_number({"steady_rate_kg_s"}).value_or(kNaN);
+  st.discharged_fraction = s.optional_number({"discharged_fraction"}).value_or(kNaN);
+  st.wall_to_core_speed_ratio = s.optional_number({"wall_to_core_speed_ratio"}).value_or(kNaN);
+  st.stagnant_fraction = s.optional_number({"stagnant_fraction"}).value_or(kNaN);
+  st.section_stagnant_fraction = s.optional_number({"section_stagnant_fraction"}).value_or(kNaN);
   return st;
 }
 
@@ -155,7 +152,7 @@ void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scen
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     const fs::path dir = staging / ("run_" + std::to_string(j));
     if (fs::exists(dir / "summary.json")) {
-      jobs[j].r.stats = read_run_stats(dir / "summary.json");
+      jobs[j].r.stats = read_run_stats(dir);
       if (!flags.quiet) std::cerr << "hopper-matrix: " << dir.filename().string() << " finished already: kept\n";
       continue;
     }
@@ -174,7 +171,7 @@ void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scen
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const fs::path summary = staging / runs[i].name / "summary.json";
     if (out.ends[i].finished() && fs::exists(summary)) {
-      jobs[job_of_run[i]].r.stats = read_run_stats(summary);
+      jobs[job_of_run[i]].r.stats = read_run_stats(summary.parent_path());
     } else {
       jobs[job_of_run[i]].error = run_error(runs[i].log, out.ends[i]);
     }

@@ -1,7 +1,8 @@
-// A finished study run's summary.json (written by `vgdr run` into the run's folder; a study counts a run
-// folder holding it as finished), read once where a study takes it in, with errors that name the file
-// and the key. The studies (sweep, bond-sweep, calibrate, filter-study, --reuse-runs) read their runs'
-// results only through this, so a damaged or truncated summary (a full disk, a hand edit, a bad
+// A finished study run's summary.json (written by `vgdr run` or `vgdr hopper` into the run's folder; a study
+// counts a run folder holding it as finished), read once where a study takes it in, with errors that name
+// the file and the key. The studies (sweep, bond-sweep, calibrate, filter-study, hopper-matrix) read their
+// runs' results only through this (calibrate --reuse-runs reads another study's summaries and skips a
+// damaged one as not reusable), so a damaged or truncated summary (a full disk, a hand edit, a bad
 // restore) stops the study with "<run>/summary.json: <key>: <what>" instead of a bare JSON exception.
 #pragma once
 #include <filesystem>
