@@ -260,6 +260,12 @@ def interval_text(fitted):
     return f"**{fitted['best']:.3g}** ({lo} – {hi})"
 
 
+# The columns of calibration_row, in its order.
+CALIBRATION_HEADER = ["powder", "paper FI", "target FI [%]", "preset K", "calibrated K (68 %)", "mu_s_pp", "chi²",
+                      "model at the fit vs target", "dilation near the fit [%]", "Table 3 dilation [%]", "runs",
+                      "warnings"]
+
+
 def calibration_row(powder, preset, target, cal):
     """One row of the calibration table (markdown cells) from a finished calibration.json."""
     fitted = cal["fitted"]
@@ -461,11 +467,6 @@ def stage1_predictions_from(rows, powders, presets, have):
         if p not in have and mine:
             out[p] = predicted_cells(mine, paper_cells(presets[p]))
     return out
-
-
-CALIBRATION_HEADER = ["powder", "paper FI", "target FI [%]", "preset K", "calibrated K (68 %)", "mu_s_pp", "chi²",
-                      "model at the fit vs target", "dilation near the fit [%]", "Table 3 dilation [%]", "runs",
-                      "warnings"]
 
 
 def stage_rows_from_table(text, stage_title, source="table.md"):
