@@ -169,9 +169,9 @@ void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scen
   settings.scenario_file = fs::absolute(base_scenario);
   const FarmOutcome out = farm.run(runs, settings);
   for (std::size_t i = 0; i < runs.size(); ++i) {
-    const fs::path summary = staging / runs[i].name / "summary.json";
-    if (out.ends[i].finished() && fs::exists(summary)) {
-      jobs[job_of_run[i]].r.stats = read_run_stats(summary.parent_path());
+    const fs::path dir = staging / runs[i].name;
+    if (out.ends[i].finished() && fs::exists(dir / "summary.json")) {
+      jobs[job_of_run[i]].r.stats = read_run_stats(dir);
     } else {
       jobs[job_of_run[i]].error = run_error(runs[i].log, out.ends[i]);
     }
