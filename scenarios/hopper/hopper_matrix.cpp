@@ -151,7 +151,7 @@ void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scen
   std::vector<std::size_t> job_of_run;
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     const fs::path dir = staging / ("run_" + std::to_string(j));
-    if (fs::exists(dir / "summary.json")) {
+    if (fs::exists(dir / kRunSummaryFile)) {
       jobs[j].r.stats = read_run_stats(dir);
       if (!flags.quiet) std::cerr << "hopper-matrix: " << dir.filename().string() << " finished already: kept\n";
       continue;
@@ -170,7 +170,7 @@ void run_jobs(const Matrix& x, std::vector<Job>& jobs, const fs::path& base_scen
   const FarmOutcome out = farm.run(runs, settings);
   for (std::size_t i = 0; i < runs.size(); ++i) {
     const fs::path dir = staging / runs[i].name;
-    if (out.ends[i].finished() && fs::exists(dir / "summary.json")) {
+    if (out.ends[i].finished() && fs::exists(dir / kRunSummaryFile)) {
       jobs[job_of_run[i]].r.stats = read_run_stats(dir);
     } else {
       jobs[job_of_run[i]].error = run_error(runs[i].log, out.ends[i]);
@@ -190,8 +190,7 @@ nlohmann::json matrix_request_json(const Matrix& x, const fs::path& base_scenari
   return request;
 }
 
-void write_regimes_csv(const Matrix& x, const std::vector<Job>& jobs, const fs::path& file) {
-  std::ofstream csv(file);
+void write_regimes_csv(const Matrix& x, const std::vector<Job>& jobs, std::ostream& csv) {
   csv << "run,seed,material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,regime,steady_rate_kg_s,discharged_fraction,wall_to_core_speed_ratio,stagnant_fraction,section_stagnant_fraction,error\n";
   for (std::size_t j = 0; j < jobs.size(); ++j) {
     const Job& b = jobs[j];
@@ -224,8 +223,7 @@ PaperComparison paper_comparison(const Matrix& x, const Job& first_seed, const H
 }
 
 void write_cells_csv(const Matrix& x, const std::vector<Job>& jobs, const std::vector<HopperCellSummary>& cells,
-                     const fs::path& file) {
-  std::ofstream ccsv(file);
+                     std::ostream& ccsv) {
   ccsv << "material,paper_flow_index,wall_angle_deg,orifice_in,orifice_over_d,seeds,first_seed,majority_regime,tie,"
           "label,MF,FF,IF,NF,ERR,flowed_fraction,discharged_fraction_mean,discharged_fraction_sd,"
           "steady_rate_mean_kg_s,steady_rate_sd_kg_s,paper_regime,same_regime_as_paper,same_flow_as_paper\n";
@@ -356,8 +354,7 @@ void write_md_paper(const Matrix& x, const std::vector<HopperCellSummary>& cells
   }
 }
 
-void write_regimes_md(const Matrix& x, const std::vector<HopperCellSummary>& cells, const fs::path& file) {
-  std::ofstream md(file);
+void write_regimes_md(const Matrix& x, const std::vector<HopperCellSummary>& cells, std::ostream& md) {
   md << "# Hopper regimes (MF mass flow, FF funnel flow, IF intermittent, NF no flow)\n\n"
         "DEM regimes of `vgdr hopper-matrix` (columns: cone wall angle from the horizontal / orifice). "
         "The flow index is the paper's measured GDR flow index (Faqih et al. 2006, Table 3; RSD %, from the "
@@ -401,9 +398,9 @@ void run_hopper_matrix(const std::vector<std::string>& materials, const std::vec
     if (options.resume) remove_abandoned_temporaries(out.staging_dir());
     run_jobs(x, jobs, base_scenario, out.staging_dir(), farm, flags);
     const std::vector<HopperCellSummary> cells = summarize_cells(x, jobs);
-    write_regimes_csv(x, jobs, out.path("regimes.csv"));
-    write_cells_csv(x, jobs, cells, out.path("cells.csv"));
-    write_regimes_md(x, cells, out.path("regimes.md"));
+    write_staged_file(out.path("regimes.csv"), [&](std::ostream& o) { write_regimes_csv(x, jobs, o); });
+    write_staged_file(out.path("cells.csv"), [&](std::ostream& o) { write_cells_csv(x, jobs, cells, o); });
+    write_staged_file(out.path("regimes.md"), [&](std::ostream& o) { write_regimes_md(x, cells, o); });
     const std::string w = write_regime_map(out.staging_dir(), "regimes", regime_map_input(x, cells));
     if (!w.empty() && !flags.quiet) std::cerr << "warning: " << w << "\n";
     std::error_code ec;

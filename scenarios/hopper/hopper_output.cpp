@@ -3,11 +3,11 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
-#include <fstream>
 #include <iostream>
 
 #include "scenarios/report/heatmap.h"
 #include "scenarios/report/plot.h"
+#include "scenarios/report/results_dir.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -90,8 +90,7 @@ json summary_json(const HopperScenario& s, const HopperRunResult& r) {
 }  // namespace
 
 void write_hopper_outputs(const HopperScenario& s, const HopperRunResult& r, const fs::path& folder, bool quiet) {
-  {
-    std::ofstream out(folder / "discharge.csv");
+  write_staged_file(folder / "discharge.csv", [&](std::ostream& out) {
     out << "time_s,discharged_mass_kg,flow_rate_kg_s,wall_mean_speed_m_s,core_mean_speed_m_s,stagnant_fraction,"
            "section_stagnant_fraction\n";
     out.precision(9);
@@ -102,11 +101,8 @@ void write_hopper_outputs(const HopperScenario& s, const HopperRunResult& r, con
       out << a.time_s << ',' << a.discharged_mass_kg << ',' << rate << ',' << a.wall_mean_speed_m_s << ','
           << a.core_mean_speed_m_s << ',' << a.stagnant_fraction << ',' << a.section_stagnant_fraction << '\n';
     }
-  }
-  {
-    std::ofstream out(folder / "summary.json");
-    out << summary_json(s, r).dump(2) << '\n';
-  }
+  });
+  write_staged_file(folder / kRunSummaryFile, [&](std::ostream& out) { out << summary_json(s, r).dump(2) << '\n'; });
   PlotSpec p;
   p.title = "Hopper discharge: " + s.material.name + " (" + ph::regime_name(r.stats.regime) + ")";
   p.x_label = "time since gate opened [s]";

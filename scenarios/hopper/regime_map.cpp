@@ -1,12 +1,12 @@
 #include "scenarios/hopper/regime_map.h"
 
 #include <algorithm>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
 #include "dsp/format.h"
 #include "scenarios/report/plot.h"
+#include "scenarios/report/results_dir.h"
 
 namespace vgdr::scenarios {
 namespace fs = std::filesystem;
@@ -142,11 +142,7 @@ std::string write_regime_map(const fs::path& folder, const std::string& stem, co
                              const RegimeMapLayout& layout) {
   const std::vector<MapBox> boxes = regime_map_boxes(in, layout);
   const fs::path dat = folder / (stem + ".dat");
-  {
-    std::ofstream out(dat);
-    if (!out) throw std::runtime_error("cannot write regime-map data '" + dat.string() + "'");
-    out << regime_map_data(boxes);
-  }
+  write_staged_file(dat, [&](std::ostream& out) { out << regime_map_data(boxes); });
   return render_gnuplot_script(folder, stem, regime_map_script(in, boxes, layout, stem + ".png", dat.filename().string()),
                                "regime-map");
 }

@@ -1,17 +1,15 @@
 #include "scenarios/report/analysis_report.h"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
-#include <fstream>
 #include <limits>
 #include <stdexcept>
 
 #include "dsp/format.h"
 #include "dsp/normalize.h"
 #include "scenarios/report/plot.h"
+#include "scenarios/report/results_dir.h"
 #include "scenarios/report/version.h"
 
 namespace vgdr::scenarios {
@@ -19,9 +17,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
-// The cause of the failed open or write that has just happened (errno, reset before it).
-std::string io_error_text() { return errno != 0 ? std::strerror(errno) : "I/O error"; }
-
 json peaks_json(const std::vector<dsp::Peak>& peaks) {
   json arr = json::array();
   for (const auto& p : peaks) arr.push_back({{"frequency_hz", p.frequency_hz}, {"power", p.power}});
@@ -71,24 +66,21 @@ std::string si(double v) {
 
 void write_csv(const fs::path& file, const std::vector<std::string>& header,
                const std::vector<std::vector<double>>& columns) {
-  errno = 0;  // what a failed open or write sets names the cause (e.g. no space left)
-  std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error("cannot write '" + file.string() + "': " + io_error_text());
-  std::string line;
-  for (std::size_t c = 0; c < header.size(); ++c) line += (c ? "," : "") + header[c];
-  out << line << '\n';
-  const std::size_t n = columns.empty() ? 0 : columns.front().size();
-  for (std::size_t i = 0; i < n; ++i) {
-    line.clear();
-    for (std::size_t c = 0; c < columns.size(); ++c) {
-      if (c) line += ',';
-      append_number(line, columns[c][i]);
+  write_staged_file(file, [&](std::ostream& out) {
+    std::string line;
+    for (std::size_t c = 0; c < header.size(); ++c) line += (c ? "," : "") + header[c];
+    out << line << '\n';
+    const std::size_t n = columns.empty() ? 0 : columns.front().size();
+    for (std::size_t i = 0; i < n; ++i) {
+      line.clear();
+      for (std::size_t c = 0; c < columns.size(); ++c) {
+        if (c) line += ',';
+        append_number(line, columns[c][i]);
+      }
+      line += '\n';
+      out.write(line.data(), static_cast<std::streamsize>(line.size()));
     }
-    line += '\n';
-    out.write(line.data(), static_cast<std::streamsize>(line.size()));
-  }
-  out.close();  // flushes: a full disk may show only here
-  if (!out) throw std::runtime_error("write failed for '" + file.string() + "': " + io_error_text());
+  });
 }
 
 void decimate_envelope(const std::vector<double>& t, const std::vector<double>& y, std::size_t max_points,
@@ -266,14 +258,12 @@ void write_analysis_outputs(const fs::path& folder, const std::string& prefix, c
   sig.series = {std::move(s_raw), std::move(s_f)};
   if (auto w = write_plot(folder, prefix + "signal", sig); !w.empty()) warnings.push_back(w);
 
-  summary["outputs"] = {prefix + "summary.json", prefix + "spectrum.csv", prefix + "filtered.csv",
+  summary["outputs"] = {prefix + kRunSummaryFile, prefix + "spectrum.csv", prefix + "filtered.csv",
                         prefix + "spectrum.png", prefix + "signal.png"};
   if (!warnings.empty()) {
     for (const auto& w : warnings) summary["warnings"].push_back(w);
   }
-  std::ofstream out(folder / (prefix + "summary.json"));
-  out << summary.dump(2) << '\n';
-  if (!out) throw std::runtime_error("cannot write summary.json in " + folder.string());
+  write_staged_file(folder / (prefix + kRunSummaryFile), [&](std::ostream& out) { out << summary.dump(2) << '\n'; });
 }
 
 std::string write_sd_vs_rpm_plot(const fs::path& folder, const std::string& stem,

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "scenarios/report/heatmap.h"
+#include "scenarios/report/results_dir.h"
 #include "scenarios/schema/schema.h"
 
 namespace vgdr::scenarios {
@@ -49,10 +49,7 @@ std::string csv_field(const std::string& s) {
 std::string band_name(const dsp::Band& b) { return sig(b.lo_hz, 3) + "–" + sig(b.hi_hz, 3) + " Hz"; }
 
 void write_text(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  if (!out) throw std::runtime_error("cannot write '" + file.string() + "'");
-  out << text;
-  if (!out) throw std::runtime_error("write failed: '" + file.string() + "'");
+  write_staged_file(file, [&](std::ostream& out) { out << text; });
 }
 
 bool is_paper(const StudyResult& s, std::size_t band) { return band == s.grid.paper_index; }

@@ -1,11 +1,11 @@
 #include "scenarios/report/heatmap.h"
 #include "scenarios/report/plot.h"
+#include "scenarios/report/results_dir.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -58,9 +58,7 @@ HeatmapRanges heatmap_ranges(const HeatmapSpec& spec) {
 }
 
 // <stem>.dat: the coloured cells (index 0), the cells without a value (index 1), the annotations (2).
-void write_heatmap_data(const fs::path& dat, const HeatmapSpec& spec, double vmin, double vmax) {
-  std::ofstream out(dat);
-  if (!out) throw std::runtime_error("cannot write heat-map data '" + dat.string() + "'");
+void write_heatmap_data(std::ostream& out, const HeatmapSpec& spec, double vmin, double vmax) {
   out.precision(10);
   out << "# index 0: coloured cells: x y x_lo x_hi y_lo y_hi value(clamped to the colour range)\n";
   for (const HeatmapCell& c : spec.cells) {
@@ -143,7 +141,7 @@ std::string write_heatmap(const fs::path& folder, const std::string& stem, const
   const fs::path dat = folder / (stem + ".dat");
   const fs::path png = folder / (stem + ".png");
   const HeatmapRanges r = heatmap_ranges(spec);
-  write_heatmap_data(dat, spec, r.vmin, r.vmax);
+  write_staged_file(dat, [&](std::ostream& out) { write_heatmap_data(out, spec, r.vmin, r.vmax); });
   return render_gnuplot_script(folder, stem, heatmap_script(spec, r, png.filename().string(), dat.filename().string()),
                                "heat-map");
 }

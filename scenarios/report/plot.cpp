@@ -1,6 +1,7 @@
 #include "scenarios/report/plot.h"
 
 #include "dsp/format.h"
+#include "scenarios/report/results_dir.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,6 @@
 #include <ostream>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -156,11 +156,7 @@ std::size_t key_columns_that_fit(int width_px, std::size_t longest_title_chars, 
 std::string render_gnuplot_script(const fs::path& folder, const std::string& stem, const std::string& script,
                                   const std::string& what) {
   const fs::path gp = folder / (stem + ".gp");
-  {
-    std::ofstream out(gp);
-    if (!out) throw std::runtime_error("cannot write " + what + " script '" + gp.string() + "'");
-    out << script;
-  }
+  write_staged_file(gp, [&](std::ostream& out) { out << script; });
   const std::string cmd = "cd " + quote(folder.string()) + " && gnuplot " + quote(gp.filename().string()) +
                           " > /dev/null 2>&1";
   const int rc = std::system(cmd.c_str());
@@ -171,9 +167,7 @@ std::string render_gnuplot_script(const fs::path& folder, const std::string& ste
 std::string write_plot(const fs::path& folder, const std::string& stem, const PlotSpec& spec) {
   const fs::path dat = folder / (stem + ".dat");
   const fs::path png = folder / (stem + ".png");
-  {
-    std::ofstream out(dat);
-    if (!out) throw std::runtime_error("cannot write plot data '" + dat.string() + "'");
+  write_staged_file(dat, [&](std::ostream& out) {
     out.precision(10);
     for (std::size_t s = 0; s < spec.series.size(); ++s) {
       const auto& ser = spec.series[s];
@@ -188,7 +182,7 @@ std::string write_plot(const fs::path& folder, const std::string& stem, const Pl
       }
       out << "\n\n";  // gnuplot data-set separator (index s)
     }
-  }
+  });
   std::ostringstream g;
   g << gnuplot_png_header(png.filename().string(), spec.width_px, spec.height_px, spec.title);
   g << "set xlabel " << quote(spec.x_label) << "\nset ylabel " << quote(spec.y_label) << "\n";

@@ -170,16 +170,25 @@ void sync_path(const fs::path& path) {
   if (rc != 0) throw std::runtime_error("cannot sync '" + path.string() + "' to disk: " + std::strerror(err));
 }
 
+void write_staged_file(const fs::path& file, const std::function<void(std::ostream&)>& write) {
+  errno = 0;  // what a failed open or write sets names the cause (e.g. no space left)
+  std::ofstream out(file, std::ios::binary | std::ios::trunc);
+  if (!out) throw std::runtime_error("cannot create '" + file.string() + "': " + io_error_text());
+  write(out);
+  out.close();  // flushes: a failure of the last buffer shows here
+  if (!out) throw std::runtime_error("write failed for '" + file.string() + "': " + io_error_text());
+}
+
 void write_checked_file(const fs::path& file, const std::function<void(std::ostream&)>& write) {
-  {
-    errno = 0;  // what a failed open or write sets names the cause (e.g. no space left)
-    std::ofstream out(file, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot create '" + file.string() + "': " + io_error_text());
-    write(out);
-    out.close();  // flushes: a failure of the last buffer shows here
-    if (!out) throw std::runtime_error("write failed for '" + file.string() + "': " + io_error_text());
-  }
+  write_staged_file(file, write);
   sync_path(file);
+}
+
+std::string results_not_written_message(const fs::path& final_dir, const std::string& cause, const std::string& note) {
+  std::string msg = "results folder '";
+  msg.append(final_dir.string()).append("' not written (an existing one is kept as it was");
+  if (!note.empty()) msg.append("; ").append(note);
+  return msg.append("): ").append(cause);
 }
 
 void write_file_atomically(const fs::path& file, std::string_view contents) {

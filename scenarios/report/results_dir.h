@@ -9,6 +9,11 @@
 
 namespace vgdr::scenarios {
 
+// The file of a run's results folder (`vgdr run`, `vgdr hopper`; `vgdr analyze` writes it with its prefix)
+// that holds the run's results. A study counts a run folder holding it as finished: the folder is
+// committed whole (ResultsDir), so it never holds the file of an unfinished run.
+inline constexpr const char* kRunSummaryFile = "summary.json";
+
 // A results folder under construction. Preconditions: the parent of `final_dir` exists or can be
 // created and is writable (checked by the constructor, which throws std::runtime_error naming the
 // path before any work is done). `commit()` syncs everything in the staging folder to disk, renames
@@ -62,10 +67,21 @@ void remove_abandoned_staging_folders(const std::filesystem::path& final_dir, co
 // rename).
 void write_file_atomically(const std::filesystem::path& file, std::string_view contents);
 
-// Creates `file`, lets `write` fill it, closes it and syncs it to disk; throws std::runtime_error
-// naming the file if it cannot be opened, if any write (including the final flush) failed, or if the
-// sync fails. For files that are renamed into place afterwards (checkpoints).
+// Creates `file`, lets `write` fill it and closes it; throws std::runtime_error naming the file and the
+// cause (e.g. "No space left on device") if it cannot be opened or any write, the final flush included,
+// failed. Not synced: for the files of a ResultsDir staging folder, which commit() syncs; every results
+// file goes through this (or write_checked_file), so a full disk fails the run instead of committing a
+// folder of empty or cut-off files.
+void write_staged_file(const std::filesystem::path& file, const std::function<void(std::ostream&)>& write);
+
+// write_staged_file, then the file synced to disk (throws naming it when the sync fails). For files
+// that are renamed into place afterwards (checkpoints).
 void write_checked_file(const std::filesystem::path& file, const std::function<void(std::ostream&)>& write);
+
+// The error of a results folder whose writing failed after its run: "results folder '<final_dir>' not
+// written (an existing one is kept as it was[; <note>]): <cause>".
+std::string results_not_written_message(const std::filesystem::path& final_dir, const std::string& cause,
+                                        const std::string& note = {});
 
 // fsync(2) of a file or folder (a folder: its entries, e.g. after a rename). Throws
 // std::runtime_error naming the path on failure.

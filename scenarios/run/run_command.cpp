@@ -353,9 +353,8 @@ class GdrRun {
       write_results();
     } catch (const std::exception& e) {
       // E.g. a full disk: the staging folder goes, an existing results folder stays as it was.
-      std::string msg = "results folder '" + out_dir_.string() + "' not written (an existing one is kept as it was";
-      if (resumable_) msg += "; the last checkpoint is kept: continue with --resume once the cause is fixed";
-      throw std::runtime_error(msg + "): " + e.what());
+      throw std::runtime_error(results_not_written_message(
+          out_dir_, e.what(), resumable_ ? "the last checkpoint is kept: continue with --resume once the cause is fixed" : ""));
     }
     if (options_.final_particles) *options_.final_particles = bed_->engine().particles();
     return 0;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "scenarios/report/results_dir.h"
 #include "scenarios/schema/scenario_overrides.h"
 
 namespace vgdr::scenarios {
@@ -106,7 +107,7 @@ std::optional<fs::path> reusable_run(const ReuseSource& source, const std::strin
                                      const std::string& name_without_mu, const CalibrationRunIdentity& identity) {
   for (const std::string& candidate : {name, name_without_mu}) {
     const fs::path run = source.dir / candidate;
-    std::ifstream in(run / "summary.json");
+    std::ifstream in(run / kRunSummaryFile);
     if (!in) continue;
     json summary;
     try {

@@ -323,7 +323,7 @@ std::vector<FilterStudyVariantResult> write_study_results(const std::vector<Case
 std::vector<Case> finished_cases(const std::vector<Case>& cases) {
   std::vector<Case> done;
   for (const Case& c : cases)
-    if (fs::exists(c.dir / "summary.json")) done.push_back(c);
+    if (fs::exists(c.dir / kRunSummaryFile)) done.push_back(c);
   std::vector<Case> kept;
   for (const Case& c : done) {
     const bool has_bed = std::any_of(done.begin(), done.end(), [&](const Case& d) {

@@ -4,13 +4,15 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "scenarios/report/results_dir.h"
+
 namespace vgdr::scenarios {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 RunSummary RunSummary::read(const fs::path& run_dir) {
-  const fs::path file = run_dir / "summary.json";
+  const fs::path file = run_dir / kRunSummaryFile;
   std::ifstream in(file);
   if (!in) throw std::runtime_error(file.string() + ": cannot be read");
   std::ostringstream text;

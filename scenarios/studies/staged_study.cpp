@@ -62,7 +62,7 @@ void check_or_store_request(const fs::path& file, const json& request, bool resu
 
 std::optional<FarmRun> unfinished_run(const fs::path& dir, const std::vector<std::string>& fresh_args,
                                       const Scenario& resolved, bool quiet, const std::optional<double>& stop_at_s) {
-  if (fs::exists(dir / "summary.json")) {  // finished before the interruption: kept as it is
+  if (fs::exists(dir / kRunSummaryFile)) {  // finished before the interruption: kept as it is
     if (!quiet) std::cerr << "vgdr: kept finished run " << dir.filename().string() << '\n';
     return std::nullopt;
   }

@@ -1,6 +1,6 @@
-// A full or read-only output folder: `vgdr run` fails with a clear error naming the folder, an
-// existing results folder stays as it was, and nothing half-written is left that looks complete
-// (docs/reliability-faults.md, "Full or unwritable output folder"). The file systems are a small tmpfs
+// A full or read-only output folder: `vgdr run` and `vgdr hopper` fail with a clear error naming the
+// folder, an existing results folder stays as it was, and nothing half-written is left that looks
+// complete (docs/reliability-faults.md, "Full or read-only output folder"). The file systems are a small tmpfs
 // and a tmpfs remounted read-only, inside a private mount namespace (unshare -m) so that nothing is
 // left mounted; where that is not permitted the test skips and the manual check in the document applies.
 #include <gtest/gtest.h>
@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "tests/scenarios/cli_test_util.h"
+#include "tests/scenarios/hopper/tiny_hopper.h"
 
 namespace vgdr::testing {
 namespace {
@@ -50,11 +51,15 @@ std::string report_value(const std::string& report, const std::string& key) {
   return report.substr(at + tag.size(), end - at - tag.size());
 }
 
+// Whether this process may make a private mount namespace (unshare -m needs CAP_SYS_ADMIN).
+bool can_unshare_mounts() { return std::system("unshare --mount --propagation private true >/dev/null 2>&1") == 0; }
+
+constexpr const char* kNoNamespace =
+    "no private mount namespace here (unshare -m needs CAP_SYS_ADMIN); run the manual check of "
+    "docs/reliability-faults.md instead";
+
 TEST(OutputFolderFaults, FullAndReadOnlyFoldersFailClearlyAndLeaveTheExistingResultsUntouched) {
-  if (std::system("unshare --mount --propagation private true >/dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "no private mount namespace here (unshare -m needs CAP_SYS_ADMIN); run the manual check "
-                    "of docs/reliability-faults.md instead";
-  }
+  if (!can_unshare_mounts()) GTEST_SKIP() << kNoNamespace;
   TempDir tmp;
   const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml";
   const fs::path good = tmp / "good";
@@ -104,6 +109,47 @@ TEST(OutputFolderFaults, FullAndReadOnlyFoldersFailClearlyAndLeaveTheExistingRes
   EXPECT_NE(full_log.find("No space left on device"), std::string::npos) << full_log;
   EXPECT_NE(full_log.find("an existing one is kept as it was"), std::string::npos) << full_log;
   EXPECT_NE(ro_log.find("Read-only file system"), std::string::npos) << ro_log;
+}
+
+// The hopper's results (discharge.csv, summary.json, the plots' data) are small: a disk with room for
+// the existing folder and a quarter would take them, so here the tmpfs is filled to the last block
+// (a filler file) and the very first write fails. Before its writers checked their files, this run
+// exited 0 and replaced the existing folder with one of empty files (a hopper-matrix then counted the
+// run finished and stopped at its empty summary.json).
+TEST(OutputFolderFaults, AHopperRunIntoAFullFolderFailsAndLeavesTheExistingResultsUntouched) {
+  if (!can_unshare_mounts()) GTEST_SKIP() << kNoNamespace;
+  TempDir tmp;
+  const fs::path scen = tiny_hopper(tmp), good = tmp / "good", full = tmp / "full", report = tmp / "report.txt";
+  const auto made = run_vgdr("hopper " + scen.string() + " --quiet --out " + good.string());
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  fs::create_directories(full);
+  std::ostringstream sh;
+  sh << "set -u\n"
+     << "kb=$(du -sk " << quoted(good) << " | cut -f1)\n"
+     << "mount -t tmpfs -o size=$((kb + kb / 4 + 64))k tmpfs " << quoted(full) << " || exit " << kCannotMount << "\n"
+     << "cp -a " << quoted(good) << " " << quoted(full / "res") << " || exit 98\n"
+     << "dd if=/dev/zero of=" << quoted(full / "filler") << " bs=4k >/dev/null 2>&1\n"  // ends when full
+     << quoted(VGDR_BINARY) << " hopper " << quoted(scen) << " --quiet --out " << quoted(full / "res") << " >"
+     << quoted(tmp / "full.log") << " 2>&1\n"
+     << "echo exit=$? >>" << quoted(report) << "\n"
+     << "diff -r " << quoted(good) << " " << quoted(full / "res") << " >/dev/null 2>&1\n"
+     << "echo diff=$? >>" << quoted(report) << "\n"
+     << "echo entries=$(ls -A " << quoted(full) << " | tr '\\n' ' ') >>" << quoted(report) << "\n";
+  const int status = in_mount_namespace(tmp, sh.str());
+  if (status == kCannotMount) {
+    GTEST_SKIP() << "cannot mount a tmpfs here (" << read_text(tmp / "script.log")
+                 << "); run the manual check of docs/reliability-faults.md instead";
+  }
+  ASSERT_EQ(status, 0) << read_text(tmp / "script.log");
+  const std::string r = read_text(report), log = read_text(tmp / "full.log");
+  EXPECT_EQ(report_value(r, "exit"), "1") << "a failed hopper run: " << log;
+  EXPECT_NE(log.find("vgdr: error: results folder '" + (full / "res").string() + "' not written (an existing one is kept "
+                     "as it was)"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("No space left on device"), std::string::npos) << log;
+  EXPECT_EQ(report_value(r, "diff"), "0") << "the existing results folder changed: " << log;
+  EXPECT_EQ(report_value(r, "entries"), "filler res") << "no staging folder or moved-aside copy is left";
 }
 
 }  // namespace

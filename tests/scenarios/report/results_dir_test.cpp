@@ -3,7 +3,9 @@
 
 #include <algorithm>
 #include <fstream>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/scenarios/cli_test_util.h"
@@ -55,14 +57,22 @@ TEST(ResultsDir, TrailingSeparatorNamesTheFolderItself) {
   EXPECT_EQ(partial_dir_for(tmp.path() / "r" / ""), partial_dir_for(tmp.path() / "r"));
 }
 
-TEST(CheckedWrite, AFailedWriteIsAnErrorNamingTheFile) {
+// Both writers, for a write that fails at once (64 KiB) and one that fails only at the final flush
+// (one byte, still in the stream's buffer when the writer returns).
+TEST(CheckedWrite, AFailedWriteIsAnErrorNamingTheFileAndTheCause) {
   if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
-  try {
-    write_checked_file("/dev/full", [](std::ostream& o) { o << std::string(1 << 16, 'x'); });
-    FAIL() << "a write to a full device did not throw";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << e.what();
+  using Writer = void (*)(const fs::path&, const std::function<void(std::ostream&)>&);
+  for (const auto& [name, writer] : {std::pair<const char*, Writer>{"write_staged_file", write_staged_file},
+                                     {"write_checked_file", write_checked_file}}) {
+    for (const std::size_t bytes : {std::size_t{1}, std::size_t{1} << 16}) {
+      try {
+        writer("/dev/full", [&](std::ostream& o) { o << std::string(bytes, 'x'); });
+        ADD_FAILURE() << name << ": a write of " << bytes << " bytes to a full device did not throw";
+      } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("/dev/full"), std::string::npos) << name << ": " << e.what();
+        EXPECT_NE(std::string(e.what()).find("No space left on device"), std::string::npos) << name << ": " << e.what();
+      }
+    }
   }
 }
 
