@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "scenarios/report/results_dir.h"
 #include "scenarios/studies/farm/child_slots.h"
 #include "scenarios/studies/farm/farm_identity.h"
 #include "scenarios/studies/farm/farm_progress.h"
@@ -223,11 +224,12 @@ std::vector<RankIdentity> check_ranks(const json& batch, int size, const RankIde
   return ids;
 }
 
-// The token rank 0 writes into the results folder for the other ranks to read back.
+// The token rank 0 writes into the results folder for the other ranks to read back (a failed write is an
+// error naming the file and its cause, not a token the ranks then fail to match).
 std::string write_token(const fs::path& file) {
   const std::string token = farm_host_name() + ":" + std::to_string(::getpid()) + ":" +
                             std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
-  std::ofstream(file) << token << '\n';
+  write_staged_file(file, [&](std::ostream& out) { out << token << '\n'; });
   return token;
 }
 }  // namespace
