@@ -324,7 +324,12 @@ int run_command(RunArgs& a) {
   if (a.run_out.empty()) {
     a.run_out = "results/" + std::filesystem::path(a.run_file).stem().string();
   }
-  return run_scenario(sc, a.run_out, a.run_opts);
+  try {
+    return run_scenario(sc, a.run_out, a.run_opts);
+  } catch (const RunFailure& e) {  // a failed run exits with 1, bad input (thrown on to main) with 2
+    std::cerr << "vgdr: error: " << e.what() << '\n';
+    return 1;
+  }
 }
 
 // Runs the hopper command `body`: 0 when it returns, 1 for a failed run (HopperRunFailure, printed

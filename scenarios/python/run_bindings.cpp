@@ -217,6 +217,7 @@ void register_runs(py::module_& m) {
   m.attr("RUN_INTERRUPTED_EXIT_CODE") = scenarios::kRunInterruptedExitCode;
   register_studies(m);
   py::register_exception<scenarios::HopperRunFailure>(m, "HopperRunFailure", PyExc_RuntimeError);
+  py::register_exception<scenarios::RunFailure>(m, "RunFailure", PyExc_RuntimeError);
 }
 
 }  // namespace vgdr::python

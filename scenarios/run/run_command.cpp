@@ -121,6 +121,23 @@ dsp::Recording recording_from_rig_samples(const std::vector<rig::RigSample>& sam
 
 namespace {
 
+// `step()`, with what it throws rethrown as a RunFailure, except bad input (ScenarioError,
+// std::invalid_argument), which stays what it is.
+template <class Step>
+auto as_run_failure(Step&& step) -> decltype(step()) {
+  try {
+    return step();
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const std::invalid_argument&) {
+    throw;
+  } catch (const RunFailure&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw RunFailure(e.what());
+  }
+}
+
 // Below this wall_layer_speed_over_drum a run warns that its bed slides on the drum wall (a carried bed
 // gives about 1; docs/validation.md, "Wall slip", for the values measured).
 constexpr double kWallLayerSlipRatio = 0.5;
@@ -175,7 +192,7 @@ void print_warnings(const json& summary, const std::vector<std::string>& late) {
 }
 
 int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOptions& options) {
-  ResultsDir out(out_dir);
+  ResultsDir out(out_dir);  // an unwritable folder is refused here, before any work
   const auto t0 = std::chrono::steady_clock::now();
   const double fs_hz = sc.rig.adc.sample_rate_hz;
   const double rev_s = 60.0 / sc.run.speed_rpm;
@@ -192,12 +209,11 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
     rig_params.counterweight.body.mass_kg = rig::choose_counterweight(
         rig_params, 0.0, Eigen::Vector3d::Zero(), *sc.run.counterweight_preload_fraction);
   }
-  const auto samples = rig::run_rig(rig_params, sc.run.speed_rpm, total_s, static_cast<std::uint64_t>(sc.run.seed));
+  const auto samples = as_run_failure(
+      [&] { return rig::run_rig(rig_params, sc.run.speed_rpm, total_s, static_cast<std::uint64_t>(sc.run.seed)); });
   const auto first = static_cast<std::size_t>(std::llround(conditioning_s * fs_hz));
   const dsp::Recording rec = recording_from_rig_samples(samples, first, fs_hz, sc.run.speed_rpm,
                                                         "vgdr run " + sc.file + " (empty cylinder)");
-  dsp::write_recording_csv(out.path("record.csv"), rec);
-  if (options.final_record) *options.final_record = rec;
 
   const dsp::AnalysisOptions aopt = analysis_options(sc.analysis);
   dsp::FftPlanCache cache;
@@ -221,8 +237,14 @@ int run_empty_cylinder(const Scenario& sc, const fs::path& out_dir, const RunOpt
   summary["wall_time_s"] = wall_s;
   std::vector<std::string> warnings;
   const auto lines = rig_lines(rig_params, mode_hz, sc.run.speed_rpm);
-  write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings, lines);
-  out.commit();
+  try {
+    dsp::write_recording_csv(out.path("record.csv"), rec);
+    write_analysis_outputs(out.staging_dir(), "", result, analysed_raw_signal(rec, aopt), summary, warnings, lines);
+    out.commit();
+  } catch (const std::exception& e) {  // e.g. a full disk
+    throw RunFailure(results_not_written_message(out_dir, e.what()));
+  }
+  if (options.final_record) *options.final_record = rec;
   print_warnings(summary, {});
   std::printf("empty cylinder at %g rpm: SD %.4g N in %.3g-%.3g Hz; strongest peaks:", sc.run.speed_rpm, result.sd,
               result.band_lo_hz, result.band_hi_hz);
@@ -343,17 +365,20 @@ class GdrRun {
   int run() {
     // The staging folders that killed runs into this results folder left (never presented as results).
     remove_abandoned_staging_folders(out_dir_, out_.staging_dir());
-    prepare_bed();
-    set_up_rig();
-    set_up_loop();
-    if (options_.resume) resume_loop();
-    if (const int stopped = simulate(); stopped != 0) return stopped;
+    const int stopped = as_run_failure([&] {
+      prepare_bed();
+      set_up_rig();
+      set_up_loop();
+      if (options_.resume) resume_loop();
+      return simulate();
+    });
+    if (stopped != 0) return stopped;
     try {
       write_final_bed();
       write_results();
     } catch (const std::exception& e) {
       // E.g. a full disk: the staging folder goes, an existing results folder stays as it was.
-      throw std::runtime_error(results_not_written_message(
+      throw RunFailure(results_not_written_message(
           out_dir_, e.what(), resumable_ ? "the last checkpoint is kept: continue with --resume once the cause is fixed" : ""));
     }
     if (options_.final_particles) *options_.final_particles = bed_->engine().particles();
@@ -433,7 +458,7 @@ class GdrRun {
 void GdrRun::prepare_bed() {
   if (options_.resume) {
     std::ifstream in(ckpt_dir_ / "run.json");
-    if (!in) throw std::runtime_error("--resume: no checkpoint in " + ckpt_dir_.string());
+    if (!in) throw std::invalid_argument("--resume: no checkpoint in " + ckpt_dir_.string());
     state_ = gdr_checkpoint_from_json(json::parse(in), (ckpt_dir_ / "run.json").string());
   }
   particles::BedPreparationParams prep = bed_preparation_params(sc_.bed, sc_.drum, seed_);

@@ -5,6 +5,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "dsp/recording.h"
@@ -75,7 +76,18 @@ bool recover_checkpoint(const std::filesystem::path& out_dir);
 void check_resumed_scenario(const std::filesystem::path& out_dir, const std::string& scenario_file,
                             const std::string& values_now);
 
-// Runs `scenario` and writes the results into `out_dir` atomically. Returns the exit code.
+// A run that started and could not finish: the bed's state became invalid (particles::DemRunError),
+// the rig's integrator failed, a checkpoint could not be read back, or the results could not be written
+// (a full disk). The `vgdr` command exits with 1 for it, as for a failed hopper run; bad input
+// (ScenarioError, std::invalid_argument, an unwritable output folder refused before any work) exits
+// with 2. In every case nothing is committed: an existing results folder stays as it was.
+class RunFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Runs `scenario` and writes the results into `out_dir` atomically. Returns the exit code; throws
+// RunFailure when the run fails, ScenarioError or std::invalid_argument for bad input.
 int run_scenario(const Scenario& scenario, const std::filesystem::path& out_dir, const RunOptions& options);
 
 // The recording a real DAQ would give (the ADC reading in N) plus the channels only a simulation

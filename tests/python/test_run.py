@@ -92,3 +92,17 @@ def test_ctrl_c_stops_with_a_checkpoint_and_resume_finishes_it_identically(runs)
     resumed = vgdr.run(sc, out=out, resume=True)
     assert (resumed.folder / "record.csv").read_bytes() == (tmp / "cli" / "record.csv").read_bytes()
     assert not (tmp / "interrupted.checkpoint").exists()
+
+
+def test_a_run_whose_bed_blows_up_raises_run_failure_and_bad_input_scenario_error(tmp_path):
+    """An unsafe time step let through on purpose: a grain escapes during the fill (vgdr.RunFailure, the
+    CLI's exit 1, nothing written); one the coupling cannot use is bad input (vgdr.ScenarioError)."""
+    sc = vgdr.Scenario(TINY)
+    sc["dem.allow_unsafe_timestep"] = True
+    sc["dem.timestep_s"] = 5e-4
+    with pytest.raises(vgdr.RunFailure, match="escaped the domain box"):
+        vgdr.run(sc, out=tmp_path / "res")
+    assert not (tmp_path / "res").exists()
+    with pytest.raises(vgdr.ScenarioError, match="whole number of DEM steps"):
+        sc["dem.timestep_s"] = 1e-3
+        vgdr.run(sc, out=tmp_path / "res")

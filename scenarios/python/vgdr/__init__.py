@@ -21,7 +21,7 @@ Example::
 """
 
 from . import _vgdr
-from ._vgdr import ScenarioError, HopperRunFailure, Recording, ParticleState
+from ._vgdr import ScenarioError, HopperRunFailure, RunFailure, Recording, ParticleState
 from .analysis import AnalysisResult, analyze, read_recording, flow_index
 from .scenario import Scenario, presets
 from .runs import Record, RunResult, StudyResult, run, sweep, bond_sweep, hopper, read_bed, executable
@@ -30,7 +30,7 @@ __version__ = _vgdr.__version__
 git_describe = _vgdr.git_describe
 
 __all__ = [
-    "AnalysisResult", "HopperRunFailure", "ParticleState", "Record", "Recording", "RunResult", "Scenario",
-    "ScenarioError", "StudyResult", "analyze", "bond_sweep", "executable", "flow_index", "hopper", "presets",
-    "read_bed", "read_recording", "run", "sweep",
+    "AnalysisResult", "HopperRunFailure", "ParticleState", "Record", "Recording", "RunFailure", "RunResult",
+    "Scenario", "ScenarioError", "StudyResult", "analyze", "bond_sweep", "executable", "flow_index",
+    "hopper", "presets", "read_bed", "read_recording", "run", "sweep",
 ]

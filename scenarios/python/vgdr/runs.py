@@ -149,7 +149,8 @@ def run(scenario=None, out=None, progress=None, *, quiet=True, stop_at_s=None, r
     (during the fill and settle, when the loop starts), writing a checkpoint when the scenario checkpoints (``output.checkpoint_interval_s > 0``), which
     ``resume=True`` (or ``vgdr run --resume OUT``) continues bit-identically; the exception is re-raised.
     ``stop_at_s`` stops at that simulated time with a checkpoint (exit code 3, no results yet: returns
-    None). Returns a :class:`RunResult`.
+    None). Returns a :class:`RunResult`. A run that fails (the bed's state became invalid, its results
+    could not be written) raises :class:`RunFailure`; bad input :class:`ScenarioError` or ValueError.
     """
     sc = _scenario(scenario)
     out = _out(out, "", sc.file)

@@ -105,6 +105,9 @@ TEST(OutputFolderFaults, FullAndReadOnlyFoldersFailClearlyAndLeaveTheExistingRes
     EXPECT_EQ(report_value(r, name + "_entries"), "res")
         << name << ": only the existing results folder is left, no staging folder or moved-aside copy";
   }
+  // A full disk is a failed run (1); a read-only folder is refused before any work, as bad input (2).
+  EXPECT_EQ(report_value(r, "full_exit"), "1");
+  EXPECT_EQ(report_value(r, "ro_exit"), "2");
   const std::string full_log = read_text(tmp / "full.log"), ro_log = read_text(tmp / "ro.log");
   EXPECT_NE(full_log.find("No space left on device"), std::string::npos) << full_log;
   EXPECT_NE(full_log.find("an existing one is kept as it was"), std::string::npos) << full_log;

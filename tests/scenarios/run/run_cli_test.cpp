@@ -6,6 +6,7 @@
 #include <map>
 #include <numbers>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "tests/scenarios/cli_test_util.h"
@@ -352,6 +353,30 @@ TEST(RunCli, ResumeRecoversTheCheckpointOfAKillDuringACheckpointWrite) {
   const auto s = read_json(tmp / "split" / "summary.json");
   EXPECT_EQ(s["timing"]["segments"].get<int>(), 2);
   EXPECT_GT(s["timing"]["simulation_cpu_time_s"].get<double>(), 0.0);
+}
+
+// The exit status tells a failed run from bad input: a bed that blows up (an unsafe time step let
+// through on purpose: a grain escapes during the fill) is a failed run, 1, with the DEM's reason and
+// an existing results folder untouched; a time step the coupling cannot use is bad input, 2, before
+// any work.
+TEST(RunCli, AFailedRunExitsWithOneAndBadInputWithTwo) {
+  TempDir tmp;
+  const fs::path scen = fs::path(VGDR_TEST_DATA_DIR) / "tiny_gdr.toml", res = tmp / "res";
+  fs::create_directories(res);
+  write_text(res / "kept.txt", "an earlier result");
+  const std::string common = "run " + scen.string() + " --quiet --set analysis.band_lo_hz=2 --set run.record_duration_s=0.5"
+                             " --set output.vtk_interval_s=0 --set dem.allow_unsafe_timestep=true --out " + res.string();
+  const auto failed = run_vgdr(common + " --set dem.timestep_s=5e-4");
+  EXPECT_EQ(failed.exit_code, 1) << failed.output;
+  EXPECT_NE(failed.output.find("vgdr: error: DEM run stopped at step"), std::string::npos) << failed.output;
+  EXPECT_NE(failed.output.find("escaped the domain box"), std::string::npos) << failed.output;
+  const auto bad = run_vgdr(common + " --set dem.timestep_s=1e-3");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("must be a whole number of DEM steps"), std::string::npos) << bad.output;
+  EXPECT_EQ(read_text(res / "kept.txt"), "an earlier result");
+  std::vector<std::string> entries;
+  for (const auto& e : fs::directory_iterator(tmp.path())) entries.push_back(e.path().filename().string());
+  EXPECT_EQ(entries, std::vector<std::string>{"res"}) << "no staging folder or checkpoint is left";
 }
 
 }  // namespace
