@@ -141,7 +141,15 @@ def test_dilation_near_fit_takes_the_design_k_nearest_in_log():
     runs = [{"run": "a", "bond_number": 4.0, "dilation_percent": 6.0},
             {"run": "b", "bond_number": 9.8, "dilation_percent": 10.0},
             {"run": "c", "bond_number": 9.8, "dilation_percent": 12.0}]
-    assert pp.dilation_near_fit(runs, 7.0) == (9.8, 11.0, 2)  # ln(9.8/7) < ln(7/4)
+    assert pp.dilation_near_fit(runs, 7.0) == (9.8, None, 11.0, 2)  # ln(9.8/7) < ln(7/4)
+
+
+def test_dilation_near_fit_of_stage_2_takes_the_friction_column_of_the_fit():
+    runs = [{"run": f"r{i}", "bond_number": k, "mu_s_pp": mu, "dilation_percent": d}
+            for i, (k, mu, d) in enumerate([(6.26, 0.3, 9.0), (6.26, 0.3, 8.8), (6.26, 0.45, 7.0), (6.26, 0.6, 6.0),
+                                            (4.0, 0.3, 5.6)])]
+    assert pp.dilation_near_fit(runs, 6.06, 0.3) == (6.26, 0.3, 8.9, 2)
+    assert pp.dilation_near_fit(runs, 6.06, 0.58) == (6.26, 0.6, 6.0, 1)
 
 
 def write(path, text):

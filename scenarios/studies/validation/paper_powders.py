@@ -242,16 +242,26 @@ def preset_predictions(rows, presets, source):
     return out
 
 
-def dilation_near_fit(runs, k_best):
-    """(design K nearest the fitted K, mean dilation [%] of its runs over speeds and seeds, runs):
-    what the runs measured closest to the fit (stage 1 does not fit the dilation)."""
+def dilation_near_fit(runs, k_best, mu_best=None):
+    """(design K nearest the fitted K, design mu_s_pp nearest the fitted one or None, mean dilation [%]
+    of those runs over speeds and seeds, runs): what the runs measured closest to the fit. Stage 1
+    (`mu_best` None) fits K alone and does not fit the dilation; stage 2 takes the friction column of
+    the fit too (the mean over every friction at that K would mix in dilations the fit rejects)."""
+    if mu_best is not None:
+        mus = sorted({float(r["mu_s_pp"]) for r in runs})
+        if not mus:
+            raise InputError("calibration.json: no runs")
+        mu = min(mus, key=lambda v: (abs(v - mu_best), v))
+        runs = [r for r in runs if float(r["mu_s_pp"]) == mu]
+    else:
+        mu = None
     ks = sorted({float(r["bond_number"]) for r in runs})
     if not ks:
         raise InputError("calibration.json: no runs")
     k = min(ks, key=lambda v: (abs(math.log(v / k_best)), v))
     values = [finite(r["dilation_percent"], f"run {r.get('run')} dilation_percent") for r in runs
               if float(r["bond_number"]) == k]
-    return k, sum(values) / len(values), len(values)
+    return k, mu, sum(values) / len(values), len(values)
 
 
 def interval_text(fitted):
@@ -272,10 +282,12 @@ def calibration_row(powder, preset, target, cal):
     mu = interval_text(fitted["mu_s_pp"]) if "mu_s_pp" in fitted else f"{preset['mu_s_pp']:g} (preset)"
     res = "; ".join(f"{r['what']}: {r['model']:.3g} ± {r['model_se']:.2g} vs {r['target']:.3g}"
                     + (f" (pull {r['pull']:+.2f})" if r.get("pull") is not None else "") for r in cal["residuals"])
-    k_near, dil, n = dilation_near_fit(cal["runs"], fitted["bond_number"]["best"])
+    mu_fit = fitted["mu_s_pp"]["best"] if "mu_s_pp" in fitted else None
+    k_near, mu_near, dil, n = dilation_near_fit(cal["runs"], fitted["bond_number"]["best"], mu_fit)
+    near = f"K {k_near:g}" + (f", mu_s_pp {mu_near:g}" if mu_near is not None else "")
     return [powder, f"{preset['paper_flow_index']:g}", f"{target['flow_index_percent']:.3f} ± {target['flow_index_se_percent']:.3f}",
             f"{preset['bond_number']:g}", interval_text(fitted["bond_number"]), mu, f"{cal['chi2_min']:.3g}", res,
-            f"{dil:.1f} (K {k_near:g}, {n} runs)", f"{target['dilation_percent']:g}", str(len(cal["runs"])),
+            f"{dil:.1f} ({near}, {n} runs)", f"{target['dilation_percent']:g}", str(len(cal["runs"])),
             str(len(cal.get("warnings", [])))]
 
 
