@@ -324,12 +324,7 @@ int run_command(RunArgs& a) {
   if (a.run_out.empty()) {
     a.run_out = "results/" + std::filesystem::path(a.run_file).stem().string();
   }
-  try {
-    return run_scenario(sc, a.run_out, a.run_opts);
-  } catch (const RunFailure& e) {  // a failed run exits with 1, bad input (thrown on to main) with 2
-    std::cerr << "vgdr: error: " << e.what() << '\n';
-    return 1;
-  }
+  return run_scenario(sc, a.run_out, a.run_opts);
 }
 
 // Runs the hopper command `body`: 0 when it returns, 1 for a failed run (HopperRunFailure, printed
@@ -641,7 +636,10 @@ int main(int argc, char** argv) {
     for (const auto& [subcommand, run_it] : commands) {
       if (*subcommand) return run_it();
     }
-  } catch (const std::exception& e) {
+  } catch (const RunFailure& e) {  // a run, or a study's runs, that failed: 1
+    std::cerr << "vgdr: error: " << e.what() << '\n';
+    return 1;
+  } catch (const std::exception& e) {  // bad input: 2
     std::cerr << "vgdr: error: " << e.what() << '\n';
     return 2;
   }

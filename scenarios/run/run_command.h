@@ -78,9 +78,10 @@ void check_resumed_scenario(const std::filesystem::path& out_dir, const std::str
 
 // A run that started and could not finish: the bed's state became invalid (particles::DemRunError),
 // the rig's integrator failed, a checkpoint could not be read back, or the results could not be written
-// (a full disk). The `vgdr` command exits with 1 for it, as for a failed hopper run; bad input
-// (ScenarioError, std::invalid_argument, an unwritable output folder refused before any work) exits
-// with 2. In every case nothing is committed: an existing results folder stays as it was.
+// (a full disk); also a study whose runs failed (run_study_runs). The `vgdr` command exits with 1 for
+// it, as for a failed hopper run; bad input (ScenarioError, std::invalid_argument, an unwritable output
+// folder refused before any work) exits with 2. A failed run commits nothing: an existing results
+// folder stays as it was.
 class RunFailure : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dsp/format.h"
+#include "scenarios/run/run_command.h"
 #include "scenarios/studies/farm/child_slots.h"
 
 namespace vgdr::scenarios {
@@ -57,7 +58,7 @@ FarmOutcome run_study_runs(RunFarm& farm, const std::vector<FarmRun>& runs, cons
                            const std::string& study, const std::string& after_fixing) {
   const FarmOutcome out = farm.run(runs, settings);
   if (const int failed = out.failed(); failed > 0) {
-    throw std::runtime_error(study + ": " + std::to_string(failed) + " of " + std::to_string(runs.size()) +
+    throw RunFailure(study + ": " + std::to_string(failed) + " of " + std::to_string(runs.size()) +
                              " runs failed (" + out.failed_names(runs) + "; logs in " + settings.results_dir.string() +
                              ")" + after_fixing);
   }

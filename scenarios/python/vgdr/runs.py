@@ -174,7 +174,8 @@ def sweep(scenario, rpm=(5, 10, 15, 20), *, seeds=1, materials=None, jobs=0, thr
     :func:`executable`) on this machine's run farm: ``jobs`` runs at once (0: the cores /
     ``threads_per_run``), ``threads_per_run`` DEM threads each (0: the scenario's dem.threads). For
     many machines, run ``mpirun -np P vgdr sweep ...`` instead (docs/cluster.md). A :class:`Scenario`'s ``--set`` items and material go to every run. The runs'
-    folders (record.csv, summary.json) are inside ``folder``. Returns a :class:`StudyResult`.
+    folders (record.csv, summary.json) are inside ``folder``. Returns a :class:`StudyResult`. When runs
+    fail it raises :class:`RunFailure` naming them (the staging folder kept for ``resume=True``).
     """
     sc = _scenario(scenario)
     o = _vgdr.SweepOptions()

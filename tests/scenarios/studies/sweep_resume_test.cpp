@@ -119,5 +119,19 @@ TEST(SweepCli, ResumeRefusesAFolderInUseAndAChangedScenarioFile) {
   EXPECT_TRUE(fs::exists(partial / "avicel_ph101_rpm15.0_seed5.checkpoint" / "run.json"));
 }
 
+// A sweep whose runs fail (an unsafe time step let through on purpose: a grain escapes in the fill)
+// exits with 1, a failed run's status, naming the runs and their logs; its staging folder is kept.
+TEST(SweepCli, ASweepWhoseRunsFailExitsWithOneNamingThem) {
+  TempDir tmp;
+  const auto r = run_vgdr(tiny_sweep(tmp / "res") + " --set dem.allow_unsafe_timestep=true --set dem.timestep_s=5e-4");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("vgdr: error: sweep: 2 of 2 runs failed (avicel_ph101_rpm15.0_seed5"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("logs in " + (tmp / ".res.partial").string()), std::string::npos) << r.output;
+  EXPECT_NE(read_text(tmp / ".res.partial" / "avicel_ph101_rpm15.0_seed5.log").find("escaped the domain box"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(tmp / "res"));
+}
+
 }  // namespace
 }  // namespace vgdr::testing
