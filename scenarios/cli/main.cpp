@@ -327,18 +327,6 @@ int run_command(RunArgs& a) {
   return run_scenario(sc, a.run_out, a.run_opts);
 }
 
-// Runs the hopper command `body`: 0 when it returns, 1 for a failed run (HopperRunFailure, printed
-// like main's errors); bad input propagates to main (exit code 2).
-int exit_code_of_hopper_runs(const std::function<void()>& body) {
-  try {
-    body();
-  } catch (const HopperRunFailure& e) {
-    std::cerr << "vgdr: error: " << e.what() << '\n';
-    return 1;
-  }
-  return 0;
-}
-
 struct HopperArgs {
   std::string hop_file, hop_out;
   bool hop_quiet = false;
@@ -361,7 +349,8 @@ CLI::App* add_hopper(CLI::App& app, HopperArgs& a) {
 }
 int hopper_command(HopperArgs& a) {
   if (a.hop_out.empty()) a.hop_out = "results/hopper-" + std::filesystem::path(a.hop_file).stem().string();
-  return exit_code_of_hopper_runs([&] { run_hopper(a.hop_file, a.hop_out, a.hop_quiet, a.hop_over); });
+  run_hopper(a.hop_file, a.hop_out, a.hop_quiet, a.hop_over);  // a failed run: HopperRunFailure, exit 1 in main
+  return 0;
 }
 
 struct HopperMatrixArgs {
@@ -427,10 +416,9 @@ int hopper_matrix_command(HopperMatrixArgs& a) {
     for (const std::string& f : a.hm_material_files) materials.push_back(std::filesystem::absolute(f).string());
   }
   return on_run_farm("hopper-matrix", [&](RunFarm& farm) {
-    return exit_code_of_hopper_runs([&] {
-      run_hopper_matrix(materials, a.hm_angles, a.hm_orifices, a.hm_base, a.hm_out, farm, a.hm_farm,
-                        {a.hm_seeds, from_files, a.hm_resume});
-    });
+    run_hopper_matrix(materials, a.hm_angles, a.hm_orifices, a.hm_base, a.hm_out, farm, a.hm_farm,
+                      {a.hm_seeds, from_files, a.hm_resume});
+    return 0;
   });
 }
 
@@ -636,7 +624,7 @@ int main(int argc, char** argv) {
     for (const auto& [subcommand, run_it] : commands) {
       if (*subcommand) return run_it();
     }
-  } catch (const RunFailure& e) {  // a run, or a study's runs, that failed: 1
+  } catch (const RunFailure& e) {  // a run, a study's runs or a hopper run that failed: 1
     std::cerr << "vgdr: error: " << e.what() << '\n';
     return 1;
   } catch (const std::exception& e) {  // bad input: 2

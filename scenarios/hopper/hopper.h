@@ -15,6 +15,7 @@
 #include "particles/hopper/discharge_laws.h"
 #include "particles/hopper/drum_bed_transfer.h"
 #include "particles/hopper/flow.h"
+#include "scenarios/run/run_failure.h"
 #include "scenarios/schema/hopper_schema.h"
 #include "scenarios/studies/study_runs.h"
 
@@ -56,11 +57,11 @@ HopperRunResult simulate_hopper(const HopperScenario& s, const std::filesystem::
                                 bool quiet = true);
 
 // A hopper command whose scenario was valid but whose run failed (a fill that did not settle, an
-// unwritable results folder, a hopper-matrix cell that threw): the CLI's exit code 1. Bad input
-// throws ScenarioError / std::invalid_argument instead (exit code 2).
-class HopperRunFailure : public std::runtime_error {
+// unwritable results folder, a hopper-matrix cell that threw): a RunFailure, the CLI's exit code 1.
+// Bad input throws ScenarioError / std::invalid_argument instead (exit code 2).
+class HopperRunFailure : public RunFailure {
  public:
-  using std::runtime_error::runtime_error;
+  using RunFailure::RunFailure;
 };
 
 // `vgdr hopper`: loads the scenario (ScenarioError on bad input), runs it and writes the results

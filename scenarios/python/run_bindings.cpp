@@ -216,8 +216,8 @@ void register_runs(py::module_& m) {
   m.attr("RUN_STOPPED_EXIT_CODE") = scenarios::kRunStoppedExitCode;
   m.attr("RUN_INTERRUPTED_EXIT_CODE") = scenarios::kRunInterruptedExitCode;
   register_studies(m);
-  py::register_exception<scenarios::HopperRunFailure>(m, "HopperRunFailure", PyExc_RuntimeError);
-  py::register_exception<scenarios::RunFailure>(m, "RunFailure", PyExc_RuntimeError);
+  const auto& run_failure = py::register_exception<scenarios::RunFailure>(m, "RunFailure", PyExc_RuntimeError);
+  py::register_exception<scenarios::HopperRunFailure>(m, "HopperRunFailure", run_failure.ptr());
 }
 
 }  // namespace vgdr::python

@@ -5,12 +5,12 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <stdexcept>
 #include <string>
 
 #include "dsp/recording.h"
 #include "particles/particle_state.h"
 #include "rig/types.h"
+#include "scenarios/run/run_failure.h"
 #include "scenarios/schema/scenario.h"
 #include "scenarios/schema/scenario_overrides.h"
 
@@ -75,17 +75,6 @@ bool recover_checkpoint(const std::filesystem::path& out_dir);
 // checkpoint of a vgdr older than this check stores none: a warning on stderr, no check.
 void check_resumed_scenario(const std::filesystem::path& out_dir, const std::string& scenario_file,
                             const std::string& values_now);
-
-// A run that started and could not finish: the bed's state became invalid (particles::DemRunError),
-// the rig's integrator failed, a checkpoint could not be read back, or the results could not be written
-// (a full disk); also a study whose runs failed (run_study_runs). The `vgdr` command exits with 1 for
-// it, as for a failed hopper run; bad input (ScenarioError, std::invalid_argument, an unwritable output
-// folder refused before any work) exits with 2. A failed run commits nothing: an existing results
-// folder stays as it was.
-class RunFailure : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // Runs `scenario` and writes the results into `out_dir` atomically. Returns the exit code; throws
 // RunFailure when the run fails, ScenarioError or std::invalid_argument for bad input.

@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "dsp/format.h"
-#include "scenarios/run/run_command.h"
+#include "scenarios/run/run_failure.h"
 #include "scenarios/studies/farm/child_slots.h"
 
 namespace vgdr::scenarios {

@@ -45,7 +45,7 @@ std::vector<std::string> child_run_args(const std::filesystem::path& scenario_fi
 FarmRun study_run(std::string name, std::vector<std::string> args, const std::filesystem::path& dir,
                   const Scenario& resolved);
 
-// Runs `runs` on `farm`; throws RunFailure (scenarios/run/run_command.h: the command exits with 1)
+// Runs `runs` on `farm`; throws RunFailure (scenarios/run/run_failure.h: the command exits with 1)
 // "<study>: N of M runs failed (a, b, ...); logs in <staging>" when any failed. Returns the outcome
 // (with the stopped runs).
 FarmOutcome run_study_runs(RunFarm& farm, const std::vector<FarmRun>& runs, const FarmSettings& settings,

@@ -106,3 +106,4 @@ def test_a_run_whose_bed_blows_up_raises_run_failure_and_bad_input_scenario_erro
     with pytest.raises(vgdr.ScenarioError, match="whole number of DEM steps"):
         sc["dem.timestep_s"] = 1e-3
         vgdr.run(sc, out=tmp_path / "res")
+    assert issubclass(vgdr.HopperRunFailure, vgdr.RunFailure)  # one failed-run type to catch
