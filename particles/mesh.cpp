@@ -527,6 +527,7 @@ void save_stl_binary(const std::string& path, const TriangleMesh& mesh) {
     const std::uint16_t attr = 0;
     out.write(reinterpret_cast<const char*>(&attr), 2);
   }
+  out.close();  // flushes: a failure of the last buffer shows here
   if (!out) stl_error(path, "write failed");
 }
 
@@ -545,6 +546,7 @@ void save_stl_ascii(const std::string& path, const TriangleMesh& mesh, const std
     out << "    endloop\n  endfacet\n";
   }
   out << "endsolid " << solid_name << "\n";
+  out.close();  // flushes: a failure of the last buffer shows here
   if (!out) stl_error(path, "write failed");
 }
 

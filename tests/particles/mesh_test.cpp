@@ -331,6 +331,21 @@ TEST_F(StlRoundTrip, ErrorsNameTheFile) {
   expect_throws_with([&] { load_stl(junk, opt); }, "scale_to_m = 0");
 }
 
+// A small mesh fits in the stream's buffer, so a full disk shows only when the file is closed: both
+// writers still report it, naming the file.
+TEST(StlWrite, AFullDiskIsAnErrorNamingTheFile) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full on this system";
+  const TriangleMesh box = make_box_inward(Eigen::Vector3d::Zero(), Eigen::Vector3d::Constant(1e-2));
+  for (const bool binary : {true, false}) {
+    try {
+      binary ? save_stl_binary("/dev/full", box) : save_stl_ascii("/dev/full", box, "box");
+      ADD_FAILURE() << (binary ? "binary" : "ASCII") << ": a write to a full device did not throw";
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr("STL file '/dev/full': write failed"));
+    }
+  }
+}
+
 // Found by fuzzing (tests/data/fuzz/stl/): a vertex at 1.1e39 m with the default 1e-7 m weld
 // tolerance made a weld-grid cell index beyond long long (undefined behaviour). The far vertex is
 // now read as its own vertex, and the rest welds as before.
