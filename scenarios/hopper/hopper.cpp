@@ -11,8 +11,8 @@ namespace fs = std::filesystem;
 
 void run_hopper(const fs::path& scenario_file, const fs::path& out_dir, bool quiet, const HopperOverrides& overrides) {
   const HopperScenario s = load_hopper_scenario(scenario_file, overrides);
+  ResultsDir out(out_dir);  // an unwritable folder is refused here, before any work: bad input, as in `vgdr run`
   try {
-    ResultsDir out(out_dir);
     const HopperRunResult r = simulate_hopper(s, s.hopper.vtk_interval_s > 0 ? out.path("vtk") : fs::path{}, quiet);
     try {
       write_hopper_outputs(s, r, out.staging_dir(), quiet);

@@ -56,9 +56,10 @@ struct HopperRunResult {
 HopperRunResult simulate_hopper(const HopperScenario& s, const std::filesystem::path& vtk_dir = {},
                                 bool quiet = true);
 
-// A hopper command whose scenario was valid but whose run failed (a fill that did not settle, an
-// unwritable results folder, a hopper-matrix cell that threw): a RunFailure, the CLI's exit code 1.
-// Bad input throws ScenarioError / std::invalid_argument instead (exit code 2).
+// A hopper command whose scenario was valid but whose run failed (a fill that did not settle, results
+// that could not be written, a hopper-matrix cell that threw): a RunFailure, the CLI's exit code 1.
+// Bad input throws ScenarioError / std::invalid_argument instead, and a results folder refused before
+// any work (its parent cannot be made or is not writable) std::runtime_error (both exit code 2).
 class HopperRunFailure : public RunFailure {
  public:
   using RunFailure::RunFailure;
@@ -66,7 +67,7 @@ class HopperRunFailure : public RunFailure {
 
 // `vgdr hopper`: loads the scenario (ScenarioError on bad input), runs it and writes the results
 // folder (discharge.csv, summary.json, plots; vtk/ with hopper.vtk_interval_s > 0). Throws
-// HopperRunFailure when the run fails (then no folder is left).
+// HopperRunFailure when the run fails (then no folder is left, and an existing one stays as it was).
 void run_hopper(const std::filesystem::path& scenario_file, const std::filesystem::path& out_dir, bool quiet,
                 const HopperOverrides& overrides = {});
 

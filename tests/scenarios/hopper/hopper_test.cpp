@@ -194,6 +194,18 @@ TEST(HopperCommand, AFailedRunIsAHopperRunFailureAndABadMatrixInputIsInvalid) {
     EXPECT_NE(std::string(e.what()).find("hopper.max_settle_time_s = 0.01"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir / "out"));
+  // A results folder that cannot be made (its parent is a file) is refused before any work: not a
+  // failed run but bad input (exit code 2, as `vgdr run`), naming the folder.
+  std::ofstream(dir / "a_file") << "not a folder";
+  const fs::path refused = dir / "a_file" / "out";
+  try {
+    run_hopper(f, refused, true);
+    ADD_FAILURE() << "no error";
+  } catch (const RunFailure& e) {
+    ADD_FAILURE() << "a refused folder counted as a failed run: " << e.what();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(refused.string()), std::string::npos) << e.what();
+  }
   // The matrix: an angle out of range and a bad seed count are bad input, before any run.
   const auto farm = make_local_farm(VGDR_BINARY);
   EXPECT_THROW(run_hopper_matrix({"glass_beads"}, {95.0}, {0.5}, f, dir / "m", *farm, quiet()), std::invalid_argument);
