@@ -2,6 +2,7 @@
 byte for byte, releases the GIL while it runs, and stops cleanly at Ctrl-C with a checkpoint."""
 
 import os
+import re
 import signal
 import subprocess
 import threading
@@ -11,7 +12,7 @@ import numpy as np
 import pytest
 
 import vgdr
-from conftest import TINY
+from conftest import ROOT, TINY
 
 
 @pytest.fixture(scope="module")
@@ -107,3 +108,15 @@ def test_a_run_whose_bed_blows_up_raises_run_failure_and_bad_input_scenario_erro
         sc["dem.timestep_s"] = 1e-3
         vgdr.run(sc, out=tmp_path / "res")
     assert issubclass(vgdr.HopperRunFailure, vgdr.RunFailure)  # one failed-run type to catch
+
+
+def test_a_results_folder_refused_before_any_work_is_a_runtime_error_not_a_run_failure(tmp_path):
+    """A results folder that cannot be made (its parent is a file): refused before the run starts, a
+    RuntimeError naming it that is not a RunFailure (the CLI's exit 2, bad input), for run and hopper."""
+    (tmp_path / "a_file").write_text("not a folder")
+    refused = tmp_path / "a_file" / "res"
+    hopper_file = ROOT / "bench" / "identity" / "hopper_lattice.toml"
+    for call in (lambda: vgdr.run(TINY, out=refused), lambda: vgdr.hopper(hopper_file, out=refused)):
+        with pytest.raises(RuntimeError, match=re.escape(str(refused))) as caught:
+            call()
+        assert not isinstance(caught.value, vgdr.RunFailure)

@@ -150,7 +150,8 @@ def run(scenario=None, out=None, progress=None, *, quiet=True, stop_at_s=None, r
     ``resume=True`` (or ``vgdr run --resume OUT``) continues bit-identically; the exception is re-raised.
     ``stop_at_s`` stops at that simulated time with a checkpoint (exit code 3, no results yet: returns
     None). Returns a :class:`RunResult`. A run that fails (the bed's state became invalid, its results
-    could not be written) raises :class:`RunFailure`; bad input :class:`ScenarioError` or ValueError.
+    could not be written) raises :class:`RunFailure`; bad input :class:`ScenarioError` or ValueError; a
+    results folder refused before any work (its parent cannot be made or written) RuntimeError.
     """
     sc = _scenario(scenario)
     out = _out(out, "", sc.file)
@@ -212,7 +213,8 @@ def hopper(scenario_file, out=None, *, quiet=True):
     """``vgdr hopper``: one hopper discharge (a hopper scenario file, e.g. scenarios/hopper_flow.toml)
     and its flow regime. Returns a :class:`StudyResult` (summary.json as ``summary``, the discharge
     curve as ``discharge``: discharge.csv's columns as numpy arrays). A run that fails raises
-    :class:`HopperRunFailure`; bad input :class:`ScenarioError`."""
+    :class:`HopperRunFailure`; bad input :class:`ScenarioError`; a results folder refused before any
+    work RuntimeError (as :func:`run`)."""
     file = os.fspath(scenario_file)
     out = _out(out, "hopper-", file)
     result = StudyResult(out, _vgdr.hopper(file, out, quiet), "summary.json")
