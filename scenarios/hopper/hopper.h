@@ -88,7 +88,9 @@ void run_hopper(const std::filesystem::path& scenario_file, const std::filesyste
 // The runs live in the staging folder ".<out name>.partial" (scenarios/studies/staged_study.h), kept
 // when the matrix is interrupted; its request (materials, angles, orifices, seeds, the base scenario's
 // text, threads) is stored there, and `resume` keeps the finished runs, starts the others again and
-// refuses a changed request (a new matrix refuses an existing staging folder).
+// refuses a changed request (a new matrix refuses an existing staging folder). Those refusals, and a
+// results folder that cannot be made, are std::runtime_error before any run (exit code 2, as sweep's);
+// a stopped matrix is FarmInterrupted, a failed write HopperRunFailure (exit code 1).
 inline constexpr int kMaxHopperMatrixSeeds = 100;
 struct HopperMatrixOptions {
   int seeds = 1;                 // seeds per cell, [1, kMaxHopperMatrixSeeds]

@@ -390,11 +390,13 @@ void run_hopper_matrix(const std::vector<std::string>& materials, const std::vec
     for (std::size_t a = 0; a < angles_deg.size(); ++a)
       for (std::size_t o = 0; o < orifices_in.size(); ++o)
         for (int k = 0; k < seeds; ++k) jobs.push_back({m, a, o, k, {}, {}});
+  // Refused before any run, as bad input (exit code 2, as sweep): a folder that cannot be made, an
+  // interrupted matrix without --resume, a second process on it, a changed request.
+  ResultsDir out(out_dir, ResultsDir::KeepPartial{options.resume});
+  const StudyLock lock(out.staging_dir(), "hopper_matrix.lock", "hopper-matrix");
+  check_or_store_request(out.path("hopper_matrix_request.json"), matrix_request_json(x, base_scenario, flags),
+                         options.resume, "hopper-matrix");
   try {
-    ResultsDir out(out_dir, ResultsDir::KeepPartial{options.resume});
-    const StudyLock lock(out.staging_dir(), "hopper_matrix.lock", "hopper-matrix");
-    check_or_store_request(out.path("hopper_matrix_request.json"), matrix_request_json(x, base_scenario, flags),
-                           options.resume, "hopper-matrix");
     if (options.resume) remove_abandoned_temporaries(out.staging_dir());
     run_jobs(x, jobs, base_scenario, out.staging_dir(), farm, flags);
     const std::vector<HopperCellSummary> cells = summarize_cells(x, jobs);

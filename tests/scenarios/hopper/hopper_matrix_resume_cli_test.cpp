@@ -40,13 +40,19 @@ TEST(HopperMatrixResume, AStoppedMatrixKeepsItsFinishedRunsRefusesAChangedReques
   EXPECT_FALSE(fs::exists(out));
   ASSERT_TRUE(fs::exists(partial / "run_0" / "summary.json"));
 
-  // A fresh matrix refuses the staging folder; a changed request is refused naming what changed.
+  // A fresh matrix refuses the staging folder; a changed request is refused naming what changed; a
+  // folder that cannot be made is refused. All three before any run, as bad input (2; a stopped or
+  // failed matrix is 1).
   const auto fresh = run_vgdr(grid + " --quiet --out " + out.string());
-  EXPECT_NE(fresh.exit_code, 0);
+  EXPECT_EQ(fresh.exit_code, 2) << fresh.output;
   EXPECT_NE(fresh.output.find(".m.partial"), std::string::npos) << fresh.output;
   const auto changed = run_vgdr(grid + " --seeds 2 --resume --quiet --out " + out.string());
-  EXPECT_NE(changed.exit_code, 0);
+  EXPECT_EQ(changed.exit_code, 2) << changed.output;
   EXPECT_NE(changed.output.find("seeds"), std::string::npos) << changed.output;
+  write_text(tmp / "a_file", "not a folder");
+  const auto refused = run_vgdr(grid + " --quiet --out " + (tmp / "a_file" / "m").string());
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("cannot create parent folder"), std::string::npos) << refused.output;
 
   const auto resumed = run_vgdr(grid + " --resume --out " + out.string());
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
