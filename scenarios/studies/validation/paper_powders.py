@@ -247,18 +247,13 @@ def dilation_near_fit(runs, k_best, mu_best=None):
     of those runs over speeds and seeds, runs): what the runs measured closest to the fit. Stage 1
     (`mu_best` None) fits K alone and does not fit the dilation; stage 2 takes the friction column of
     the fit too (the mean over every friction at that K would mix in dilations the fit rejects)."""
-    if mu_best is not None:
-        mus = sorted({float(r["mu_s_pp"]) for r in runs})
-        if not mus:
-            raise InputError("calibration.json: no runs")
-        mu = min(mus, key=lambda v: (abs(v - mu_best), v))
-        runs = [r for r in runs if float(r["mu_s_pp"]) == mu]
-    else:
-        mu = None
-    ks = sorted({float(r["bond_number"]) for r in runs})
-    if not ks:
+    if not runs:
         raise InputError("calibration.json: no runs")
-    k = min(ks, key=lambda v: (abs(math.log(v / k_best)), v))
+    mu = None
+    if mu_best is not None:  # the friction column is one of the runs' own, so it keeps at least one run
+        mu = min({float(r["mu_s_pp"]) for r in runs}, key=lambda v: (abs(v - mu_best), v))
+        runs = [r for r in runs if float(r["mu_s_pp"]) == mu]
+    k = min({float(r["bond_number"]) for r in runs}, key=lambda v: (abs(math.log(v / k_best)), v))
     values = [finite(r["dilation_percent"], f"run {r.get('run')} dilation_percent") for r in runs
               if float(r["bond_number"]) == k]
     return k, mu, sum(values) / len(values), len(values)
