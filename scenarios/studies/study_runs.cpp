@@ -59,8 +59,8 @@ FarmOutcome run_study_runs(RunFarm& farm, const std::vector<FarmRun>& runs, cons
   const FarmOutcome out = farm.run(runs, settings);
   if (const int failed = out.failed(); failed > 0) {
     throw RunFailure(study + ": " + std::to_string(failed) + " of " + std::to_string(runs.size()) +
-                             " runs failed (" + out.failed_names(runs) + "; logs in " + settings.results_dir.string() +
-                             ")" + after_fixing);
+                     " runs failed (" + out.failed_names(runs) + "; logs in " + settings.results_dir.string() + ")" +
+                     after_fixing);
   }
   return out;
 }
