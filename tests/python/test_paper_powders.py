@@ -282,6 +282,7 @@ def test_collect_takes_stage_1_cells_from_the_committed_map_where_its_folders_ar
     # docs/validation.md, "Stage 1 over the four powders": 14 of 28 with the paper's regime, 16 of 28 on flow.
     assert "calibrated 14/28 cells with the paper's regime, 16/28 right on flow vs no flow" in text
     assert f"| hoppers-K/avicel_ph102 | cells taken from {stage1} |" in text
+    assert text.count("| hoppers-K/avicel_ph102 |") == 1  # its own "not started" row is replaced, not repeated
     stage1_part = text.split("## stage 1")[1].split("## stage 2")[0]
     assert "No calibration of this stage has finished." in stage1_part  # stage 1's calibrations are not in the csv
 
@@ -299,6 +300,7 @@ def test_collect_takes_stage_1_rows_from_the_committed_table_where_its_folders_a
                 "| avicel_ph102 | 38 | 3.195 ± 0.073 | 6.45 | **13.1** (12.5 – 13.8) |"):
         assert row in text
     assert f"| calibrate-K/avicel_ph101 | row taken from {folder / 'table.md'} |" in text
+    assert text.count("| calibrate-K/avicel_ph101 |") == 1
     assert "are taken from" in stage1 and "are taken from" not in text.split("## stage 2")[1]
 
 

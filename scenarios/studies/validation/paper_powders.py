@@ -498,6 +498,15 @@ def stage_rows_from_table(text, stage_title, source="table.md"):
     return rows
 
 
+def set_status(statuses, step, status):
+    """Sets the status of `step` in the (step, status) list in place, or appends it if the step is not listed."""
+    for i, (name, _) in enumerate(statuses):
+        if name == step:
+            statuses[i] = (step, status)
+            return
+    statuses.append((step, status))
+
+
 def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None, stage1_table=None):
     results = Path(results)
     targets_file = results / "targets.json"
@@ -530,12 +539,14 @@ def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None, sta
         taken = stage1_predictions_from(read_cells_csv(Path(stage1_cells_csv).read_text()), powders, presets,
                                         predictions["K"])
         predictions["K"].update(taken)
-        statuses += [(f"hoppers-K/{p}", f"cells taken from {stage1_cells_csv}") for p in taken]
+        for p in taken:
+            set_status(statuses, f"hoppers-K/{p}", f"cells taken from {stage1_cells_csv}")
     kept = {}
     if stage1_table:
         rows = stage_rows_from_table(Path(stage1_table).read_text(), STAGES[0][1], str(stage1_table))
         kept["K"] = ({p: rows[p] for p in powders if p in rows and p not in calibrations["K"]}, str(stage1_table))
-        statuses += [(f"calibrate-K/{p}", f"row taken from {stage1_table}") for p in kept["K"][0]]
+        for p in kept["K"][0]:
+            set_status(statuses, f"calibrate-K/{p}", f"row taken from {stage1_table}")
     return table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses,
                           partials, preset_source=str(preset_cells_csv), kept_rows=kept)
 
