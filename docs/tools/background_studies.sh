@@ -6,8 +6,11 @@
 #
 #   docs/tools/background_studies.sh start|freeze|thaw|status
 #
-# Environment: VGDR (a copy of the binary the studies keep: replacing build/vgdr must not change a study
-# half-way; default /work/study-bin/vgdr), VAL_RES (default /work/val-results/paper-powders), FILT_RES
+# Environment: VAL (1 starts issue 28's driver too; default 0: that study finished on 2026-12-25 at 14:05,
+# docs/validation.md, and its driver would only find every step done, or, on a machine without its
+# restored results, start it all again), VGDR (a copy of the binary the studies keep: replacing build/vgdr
+# must not change a study half-way; default /work/study-bin/vgdr), VAL_RES (default
+# /work/val-results/paper-powders), FILT_RES
 # (default /work/filter-results), LOGS (default /work/study-logs), STAGE1 (passed to the validation
 # driver; default 0 here: stage 1 is finished and written up, docs/validation.md, and its run folders were
 # lost with the machine of 2026-12-24, so the restarted study runs stage 2 alone). Linux cgroup v1 with
@@ -22,8 +25,8 @@ filt_res=${FILT_RES:-/work/filter-results}
 logs=${LOGS:-/work/study-logs}
 cg_cpu=/sys/fs/cgroup/cpu/bg
 cg_frz=/sys/fs/cgroup/freezer/bg
-# Issue 28 first (four-fifths of what the session leaves: it is the nearer to finishing), issue 31's two
-# steps beside it; SHARES_VAL / SHARES_FILT / SHARES_SLICE override.
+# With VAL=1 issue 28 first (four-fifths of what the session leaves), issue 31's two steps beside it;
+# without it those two share what the session leaves equally. SHARES_VAL / SHARES_FILT / SHARES_SLICE override.
 declare -A shares=([val]=${SHARES_VAL:-4096} [filt]=${SHARES_FILT:-512} [slice]=${SHARES_SLICE:-512})
 
 cgroups() {
@@ -68,7 +71,11 @@ case ${1:-start} in
   start)
     [[ -x $vgdr ]] || { echo "background_studies.sh: no binary at $vgdr (copy build/vgdr there)" >&2; exit 2; }
     mkdir -p "$logs"; cgroups
-    launch val env VGDR="$vgdr" STAGE1="${STAGE1:-0}" bash "$repo/scenarios/studies/validation/run_paper_powders.sh" "$val_res"
+    if [[ ${VAL:-0} == 1 ]]; then
+      launch val env VGDR="$vgdr" STAGE1="${STAGE1:-0}" bash "$repo/scenarios/studies/validation/run_paper_powders.sh" "$val_res"
+    else
+      echo "val: not started (issue 28's study has finished; VAL=1 starts its driver)"
+    fi
     launch filt env VGDR="$vgdr" SLICE=0 bash "$repo/scenarios/studies/filter/run_filter_seeds.sh" "$filt_res"
     launch slice env VGDR="$vgdr" DEFAULT_SCALE=0 bash "$repo/scenarios/studies/filter/run_filter_seeds.sh" "$filt_res" ;;
   freeze) freezer FROZEN ;;
