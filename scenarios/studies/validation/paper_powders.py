@@ -439,7 +439,7 @@ def table_document(results, powders, presets, preset_cells, targets, calibration
             out += ["No calibration of this stage has finished.", ""]
         if predictions.get(stage):
             out += [cells_section(f"Table 4 cells, {title}", powders, presets, preset_cells, predictions[stage]), ""]
-    out += ["## Steps", "", markdown_table(["step", "status"], [[k, v] for k, v in statuses]), ""]
+    out += ["## Steps", "", markdown_table(["step", "status"], [[k, v] for k, v in statuses.items()]), ""]
     for block in partials:
         out += [block]
     return "\n".join(out)
@@ -498,15 +498,6 @@ def stage_rows_from_table(text, stage_title, source="table.md"):
     return rows
 
 
-def set_status(statuses, step, status):
-    """Sets the status of `step` in the (step, status) list in place, or appends it if the step is not listed."""
-    for i, (name, _) in enumerate(statuses):
-        if name == step:
-            statuses[i] = (step, status)
-            return
-    statuses.append((step, status))
-
-
 def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None, stage1_table=None):
     results = Path(results)
     targets_file = results / "targets.json"
@@ -516,13 +507,15 @@ def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None, sta
     powders = [p for p in order if p in powders] + [p for p in powders if p not in order]
     presets = load_presets(materials_dir, powders)
     preset_cells = preset_predictions(read_cells_csv(Path(preset_cells_csv).read_text()), presets, preset_cells_csv)
-    calibrations, predictions, statuses = {}, {}, [("anchor", step_status(results / "anchor"))]
+    # step -> status, in the order the steps run; a step set again keeps its place
+    calibrations, predictions, statuses = {}, {}, {"anchor": step_status(results / "anchor")}
     partials = []
     for stage, _ in STAGES:
         calibrations[stage], predictions[stage] = {}, {}
         for p in powders:
             cal_dir, hop_dir = results / f"calibrate-{stage}" / p, results / f"hoppers-{stage}" / p / "matrix"
-            statuses += [(f"calibrate-{stage}/{p}", step_status(cal_dir)), (f"hoppers-{stage}/{p}", step_status(hop_dir))]
+            statuses[f"calibrate-{stage}/{p}"] = step_status(cal_dir)
+            statuses[f"hoppers-{stage}/{p}"] = step_status(hop_dir)
             partial = cal_dir.parent / f".{cal_dir.name}.partial"
             if not cal_dir.exists() and partial.is_dir():
                 points = partial_design_points(read_partial_runs(partial), FLOW_INDEX_SPEEDS_RPM)
@@ -533,20 +526,20 @@ def collect(results, materials_dir, preset_cells_csv, stage1_cells_csv=None, sta
             if (hop_dir / "cells.csv").exists():
                 rows = read_cells_csv((hop_dir / "cells.csv").read_text())
                 predictions[stage][p] = predicted_cells(rows, paper_cells(presets[p]))
-        statuses.append((f"hoppers-{stage}/all (the map of the four)",
-                         step_status(results / f"hoppers-{stage}" / "all" / "matrix")))
+        map_dir = results / f"hoppers-{stage}" / "all" / "matrix"
+        statuses[f"hoppers-{stage}/all (the map of the four)"] = step_status(map_dir)
     if stage1_cells_csv:
         taken = stage1_predictions_from(read_cells_csv(Path(stage1_cells_csv).read_text()), powders, presets,
                                         predictions["K"])
         predictions["K"].update(taken)
         for p in taken:
-            set_status(statuses, f"hoppers-K/{p}", f"cells taken from {stage1_cells_csv}")
+            statuses[f"hoppers-K/{p}"] = f"cells taken from {stage1_cells_csv}"
     kept = {}
     if stage1_table:
         rows = stage_rows_from_table(Path(stage1_table).read_text(), STAGES[0][1], str(stage1_table))
         kept["K"] = ({p: rows[p] for p in powders if p in rows and p not in calibrations["K"]}, str(stage1_table))
         for p in kept["K"][0]:
-            set_status(statuses, f"calibrate-K/{p}", f"row taken from {stage1_table}")
+            statuses[f"calibrate-K/{p}"] = f"row taken from {stage1_table}"
     return table_document(results, powders, presets, preset_cells, targets, calibrations, predictions, statuses,
                           partials, preset_source=str(preset_cells_csv), kept_rows=kept)
 
